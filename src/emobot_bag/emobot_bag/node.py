@@ -1,0 +1,7 @@
+"""Not built yet: filled in by its issue."""
+import sys
+
+
+def main():
+    print("emobot_bag/node: not implemented yet", file=sys.stderr)
+    return 3

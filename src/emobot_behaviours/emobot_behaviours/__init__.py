@@ -1,0 +1,1 @@
+"""The EMOBOT bank of behaviour primitives with switching and mixing controllers."""

@@ -1,0 +1,1 @@
+"""Starts the EMOBOT node graph as separate processes and supervises it."""

@@ -1,0 +1,27 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'emobot_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='EMOBOT developers',
+    maintainer_email='emobot@example.org',
+    description='Starts the EMOBOT node graph as separate processes and supervises it.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'run = emobot_bringup.run:main',
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Shared contract of the EMOBOT graph: names, robot description, QoS and node helpers."""

@@ -1,0 +1,80 @@
+"""The names every part of the EMOBOT graph agrees on.
+
+One place for topic names, frames, the order of the internal values and the
+canonical behaviour ids, so that the nodes, the experiments and the tests cannot
+drift apart. docs/interfaces.md explains each of them; this module holds no logic.
+"""
+
+NUM_IR = 18
+"""Infrared distance sensors around the body (paper §6.2, Fig. 8)."""
+
+IR_MIN_RANGE = 0.10
+IR_MAX_RANGE = 0.80
+"""Reliable range of the infrared rangers in metres (paper §6.2)."""
+
+# --- frames (REP 103 / REP 105) -------------------------------------------------
+FRAME_WORLD = 'world'        # fixed frame of the arena (ground truth, markers)
+FRAME_ODOM = 'odom'
+FRAME_BASE = 'base_link'
+FRAME_LIGHT_RIGHT = 'light_right_link'
+FRAME_LIGHT_CEILING = 'light_ceiling_link'
+
+
+def ir_frame(index: int) -> str:
+    return f'ir_{index:02d}_link'
+
+
+# --- topics (relative names, so a namespace can hold a second robot) ------------
+TOPIC_CLOCK = '/clock'
+TOPIC_CMD_VEL = 'cmd_vel'
+TOPIC_ODOM = 'odom'
+TOPIC_GROUND_TRUTH = 'ground_truth/odom'
+TOPIC_CONTACTS = 'contacts'
+TOPIC_LIGHT_RIGHT = 'light/right'
+TOPIC_LIGHT_CEILING = 'light/ceiling'
+TOPIC_MARKERS = 'arena/markers'
+
+
+def ir_topic(index: int) -> str:
+    return f'ir/range_{index:02d}'
+
+
+VIRTUAL_SENSORS = ('active', 'food', 'home', 'distraction')
+"""Binary virtual sensors, published on ``virtual/<name>`` (std_msgs/Bool) and
+their continuous levels on ``virtual/<name>_level`` (std_msgs/Float32)."""
+TOPIC_VIRTUAL_STATE = 'virtual/state'
+
+
+def virtual_topic(name: str) -> str:
+    return f'virtual/{name}'
+
+
+def virtual_level_topic(name: str) -> str:
+    return f'virtual/{name}_level'
+
+
+DRIVES = ('fatigue', 'hunger', 'homesickness', 'curiosity')
+EMOTIONS = ('fear', 'anger', 'boredom', 'happiness')
+INTERNAL_VALUES = DRIVES + EMOTIONS
+"""The order of the IVS snapshot (paper §4.2-4.3)."""
+TOPIC_IVS_STATE = 'ivs/state'
+
+
+def ivs_topic(name: str) -> str:
+    return f'ivs/{name}'
+
+
+TOPIC_BEHAVIOUR = 'behaviour'              # selected id, latched
+TOPIC_SELECTION = 'selection'              # per-tick weights over the bank
+TOPIC_BEHAVIOUR_STATUS = 'behaviour/status'
+TOPIC_REWARD = 'reward'
+
+# --- the bank of behaviour primitives (paper §6.2) ------------------------------
+LOW_LEVEL = ('forward', 'backward', 'turn_left', 'turn_right', 'curve_left', 'curve_right', 'sit_and_rest')
+MID_LEVEL_1 = ('wall_follow_left', 'wall_follow_right', 'braitenberg_3b', 'position_at_object')
+MID_LEVEL_2 = ('random_move', 'escape', 'search_passage', 'round_trip', 'orbit')
+CANONICAL_BEHAVIOURS = LOW_LEVEL + MID_LEVEL_1 + MID_LEVEL_2
+"""Canonical behaviour ids; the bank may add parameterised variants (its own list)."""
+
+NOMINAL_SPEED = 0.2                 # m/s (paper §6.2)
+NOMINAL_TURN_RATE_DEG = 96.0        # deg/s (paper §6.2)

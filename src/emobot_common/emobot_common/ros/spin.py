@@ -1,0 +1,45 @@
+"""A node's main(): init, spin, and a clean shutdown on SIGINT.
+
+Follows ros2/examples: Ctrl-C (KeyboardInterrupt) and an external shutdown end
+the spin quietly with exit code 0; an error while building the node (a bad
+parameter, a malformed file) is printed as one line naming what is wrong and
+ends the process with exit code 1, instead of a traceback.
+"""
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+
+
+class StartupError(Exception):
+    """Raised by a node's constructor for bad configuration; printed without a traceback."""
+
+
+def run_node(node_class, args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = node_class()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (StartupError, ValueError, OSError) as exc:
+        name = node.get_name() if node is not None else node_class.__name__
+        print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
+        code = 1
+    finally:
+        if node is not None:
+            closer = getattr(node, 'close', None)
+            if closer is not None:
+                closer()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+def main_for(node_class):
+    """Build a console-script entry point for a node class."""
+    def main(args=None):
+        sys.exit(run_node(node_class, args))
+    return main

@@ -1,0 +1,75 @@
+"""One control tick of raw sensor data, and its assembly from separate messages.
+
+The simulator (and the hardware driver) publish every sensor of a tick with the
+same header stamp: 18 Range, 2 Illuminance, 1 Odometry. Consumers that need them
+together (the virtual sensors, the behaviour primitives) collect them by stamp,
+like message_filters' exact-time policy. This is what keeps a lockstep run
+deterministic: a node computes on a complete tick, never on a mix of two.
+"""
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from emobot_common.contract import NUM_IR
+
+
+@dataclass
+class SensorFrame:
+    stamp: float                        # s (simulated time under the simulator)
+    ranges: np.ndarray = field(default_factory=lambda: np.full(NUM_IR, math.inf))
+    """Metres, REP 117: +inf nothing within max_range, -inf too close, nan invalid."""
+    light_right: float = 0.0            # lux
+    light_ceiling: float = 0.0          # lux
+    x: float = 0.0                      # odometry pose in the odom frame
+    y: float = 0.0
+    yaw: float = 0.0
+    v: float = 0.0                      # odometry twist in base_link
+    omega: float = 0.0
+
+
+_PARTS = NUM_IR + 3
+
+
+class FrameAssembler:
+    """Collects the parts of each stamp; returns a SensorFrame once all have come.
+
+    Parts of older stamps that never complete (a message lost on a best-effort
+    link) are dropped when a newer stamp completes, so memory stays bounded.
+    """
+
+    def __init__(self, max_pending: int = 8):
+        self._pending = {}
+        self._max_pending = max_pending
+
+    def _slot(self, stamp):
+        slot = self._pending.get(stamp)
+        if slot is None:
+            slot = self._pending[stamp] = [SensorFrame(stamp=stamp), set()]
+            while len(self._pending) > self._max_pending:
+                del self._pending[min(self._pending)]
+        return slot
+
+    def _complete(self, stamp, slot, part):
+        slot[1].add(part)
+        if len(slot[1]) < _PARTS:
+            return None
+        for old in [s for s in self._pending if s <= stamp]:
+            del self._pending[old]
+        return slot[0]
+
+    def add_range(self, stamp: float, index: int, value: float):
+        slot = self._slot(stamp)
+        slot[0].ranges[index] = value
+        return self._complete(stamp, slot, ('ir', index))
+
+    def add_light(self, stamp: float, which: str, lux: float):
+        slot = self._slot(stamp)
+        setattr(slot[0], 'light_' + which, lux)
+        return self._complete(stamp, slot, ('light', which))
+
+    def add_odom(self, stamp: float, x: float, y: float, yaw: float, v: float, omega: float):
+        slot = self._slot(stamp)
+        frame = slot[0]
+        frame.x, frame.y, frame.yaw, frame.v, frame.omega = x, y, yaw, v, omega
+        return self._complete(stamp, slot, 'odom')

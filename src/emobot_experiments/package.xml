@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>emobot_experiments</name>
+  <version>0.1.0</version>
+  <description>Reproductions of the EMOBOT paper experiments, baselines and benchmarks, on the pure cores.</description>
+  <maintainer email="emobot@example.org">EMOBOT developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>emobot_common</exec_depend>
+  <exec_depend>emobot_sim</exec_depend>
+  <exec_depend>emobot_sensors</exec_depend>
+  <exec_depend>emobot_ivs</exec_depend>
+  <exec_depend>emobot_selector</exec_depend>
+  <exec_depend>emobot_behaviours</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

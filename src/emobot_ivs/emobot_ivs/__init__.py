@@ -1,0 +1,1 @@
+"""The EMOBOT internal value system: drives and emotions."""

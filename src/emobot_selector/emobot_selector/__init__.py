@@ -1,0 +1,1 @@
+"""The EMOBOT action-selection matrix, its reinforcement learning and the human trainer reward."""

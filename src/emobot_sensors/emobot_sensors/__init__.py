@@ -1,0 +1,1 @@
+"""Virtual sensors (Active, Food, Home, Distraction) of the EMOBOT sensory upstream."""
