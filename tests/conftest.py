@@ -16,7 +16,7 @@ for _pkg in sorted(os.listdir(os.path.join(ROOT, 'src'))):
         sys.path.insert(0, _path)
 sys.path.insert(0, os.path.join(ROOT, 'tests'))
 
-from support.domains import DomainLease  # noqa: E402
+from emobot_bringup.domains import DomainLease  # noqa: E402
 
 
 @pytest.fixture

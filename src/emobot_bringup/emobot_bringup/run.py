@@ -1,7 +1,158 @@
-"""Not built yet: filled in by its issue."""
+"""`scripts/emobot run`: start the EMOBOT graph, one process per node, and supervise it.
+
+The run ends when the simulated duration is over (the simulator shuts itself
+down at `end_time`), when the wall-clock duration is over (hardware driver),
+or on Ctrl-C / SIGTERM. Then every node gets SIGINT, SIGKILL after a grace
+period. The exit code is 0 for a clean run and 1 when a node died or had to be
+killed; each node's output is in <run dir>/logs/<node>.log.
+"""
+import argparse
+import contextlib
+import datetime
+import json
+import os
+import signal
 import sys
+import time
+
+from emobot_bringup.domains import DomainLease
+from emobot_bringup.graph import RunOptions, build_graph, ros_args
+from emobot_bringup.supervisor import Supervisor, command_for
+
+SOURCE_NODES = ('sim', 'driver')
+STOP_ORDER = ('sim', 'driver', 'virtual_sensors', 'ivs', 'selector', 'behaviours', 'recorder')
 
 
-def main():
-    print("emobot_bringup/run: not implemented yet", file=sys.stderr)
-    return 3
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog='scripts/emobot run', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--duration', type=float, default=None,
+                        help='simulated seconds to run (wall seconds with --driver hardware); default: until Ctrl-C')
+    parser.add_argument('--speed', default='1', help="real-time factor, or 'max' for lockstep (default 1)")
+    parser.add_argument('--world', default='default', help="simulator world: a name or a YAML path (default 'default')")
+    parser.add_argument('--seed', type=int, default=0, help='seed of every random generator (default 0)')
+    parser.add_argument('--bag', default=None, help='bag directory to record into (default <run dir>/bag)')
+    parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
+    parser.add_argument('--driver', choices=('sim', 'hardware'), default='sim', help='sensor source (default sim)')
+    parser.add_argument('--port', default='/dev/ttyUSB0', help='serial port of the robot with --driver hardware')
+    parser.add_argument('--stamped', action='store_true', help='cmd_vel as geometry_msgs/TwistStamped')
+    parser.add_argument('--params-file', default=None, help='a ROS 2 parameter file passed to every node')
+    parser.add_argument('--domain-id', type=int, default=None,
+                        help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear each other)')
+    parser.add_argument('--discovery', choices=('localhost', 'subnet'), default='localhost',
+                        help="DDS discovery range; 'subnet' opts in to a graph across machines (use with --domain-id)")
+    parser.add_argument('--run-dir', default=None, help='where logs (and the default bag) go (default runs/<time>)')
+    parser.add_argument('--grace', type=float, default=10.0, help='seconds a node gets to stop after SIGINT')
+    args = parser.parse_args(argv)
+    if args.discovery == 'subnet' and args.domain_id is None:
+        parser.error('--discovery subnet needs an explicit --domain-id')
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        parser.error('--domain-id must be in 0..232')
+    if args.duration is not None and not args.duration > 0:
+        parser.error('--duration must be positive')
+    return args
+
+
+def default_run_dir() -> str:
+    root = os.environ.get('EMOBOT_ROOT', os.getcwd())
+    return os.path.join(root, 'runs', datetime.datetime.now().strftime('%Y%m%d-%H%M%S'))
+
+
+def report(text: str) -> None:
+    print(f'emobot run: {text}', file=sys.stderr, flush=True)
+
+
+class _StopRequest:
+    def __init__(self):
+        self.signal = None
+
+    def __call__(self, signum, _frame):
+        self.signal = signum
+
+
+def supervise(args, domain_id: int) -> int:
+    run_dir = os.path.abspath(args.run_dir or default_run_dir())
+    log_dir = os.path.join(run_dir, 'logs')
+    os.makedirs(log_dir, exist_ok=True)
+    bag = None if args.no_record else os.path.abspath(args.bag or os.path.join(run_dir, 'bag'))
+    options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
+                         driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
+                         stamped=args.stamped)
+    try:
+        nodes = build_graph(options)
+        commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
+                    for spec in nodes]
+    except (ValueError, FileNotFoundError) as exc:
+        report(f'error: {exc}')
+        return 2
+
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = args.discovery.upper()
+    env['ROS_LOG_DIR'] = os.path.join(run_dir, 'ros_log')
+    env['PYTHONUNBUFFERED'] = '1'
+    report(f'run directory {run_dir}; ROS_DOMAIN_ID={domain_id} ({args.discovery} discovery)')
+
+    stop = _StopRequest()
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
+    supervisor = Supervisor(env, log_dir, report)
+    started = time.monotonic()
+    died = []
+    ended_by = None
+    for name, argv in commands:
+        supervisor.start(name, argv)
+    while ended_by is None:
+        time.sleep(0.1)
+        if stop.signal is not None:
+            ended_by = signal.Signals(stop.signal).name
+            break
+        if args.driver == 'hardware' and args.duration and time.monotonic() - started >= args.duration:
+            ended_by = 'duration'
+            break
+        exited = supervisor.first_exited()
+        if exited is None:
+            continue
+        if exited.name in SOURCE_NODES and exited.returncode == 0 and args.duration is not None:
+            ended_by = 'duration'
+        else:
+            died.append(exited)
+            report(f'node {exited.name} died (exit code {exited.returncode}); last lines of {exited.log_path}:\n'
+                   + exited.log_tail())
+            ended_by = f'death of {exited.name}'
+    report(f'stopping ({ended_by})')
+    supervisor.stop(STOP_ORDER, args.grace)
+
+    failed = [p for p in supervisor.processes if p in died or p.killed or p.returncode not in (0, None)]
+    summary = {
+        'ended_by': ended_by,
+        'domain_id': domain_id,
+        'bag': bag,
+        'nodes': {p.name: {'exit_code': p.returncode, 'killed': p.killed, 'log': p.log_path}
+                  for p in supervisor.processes},
+        'failed': [p.name for p in failed],
+    }
+    with open(os.path.join(run_dir, 'run.json'), 'w') as stream:
+        json.dump(summary, stream, indent=2)
+    for process in supervisor.processes:
+        state = 'killed' if process.killed else f'exit {process.returncode}'
+        report(f'  {process.name:16s} {state:8s} {process.log_path}')
+    if bag:
+        report(f'bag: {bag}')
+    if failed:
+        report('failed: ' + ', '.join(p.name for p in failed))
+        return 1
+    return 0
+
+
+def main(argv=None) -> int:
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.domain_id is not None:
+        lease = contextlib.nullcontext(args.domain_id)
+    else:
+        lease = DomainLease()
+    with lease as domain_id:
+        return supervise(args, domain_id)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

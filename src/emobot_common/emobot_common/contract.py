@@ -29,7 +29,7 @@ TOPIC_CLOCK = '/clock'
 TOPIC_CMD_VEL = 'cmd_vel'
 TOPIC_ODOM = 'odom'
 TOPIC_GROUND_TRUTH = 'ground_truth/odom'
-TOPIC_CONTACTS = 'contacts'
+TOPIC_CONTACTS = 'contacts'  # JointState snapshot: count (cumulative), in_contact (0/1)
 TOPIC_LIGHT_RIGHT = 'light/right'
 TOPIC_LIGHT_CEILING = 'light/ceiling'
 TOPIC_MARKERS = 'arena/markers'
@@ -68,6 +68,12 @@ TOPIC_BEHAVIOUR = 'behaviour'              # selected id, latched
 TOPIC_SELECTION = 'selection'              # per-tick weights over the bank
 TOPIC_BEHAVIOUR_STATUS = 'behaviour/status'
 TOPIC_REWARD = 'reward'
+TOPIC_SELECTOR_BOX = 'selector/box'                # std_msgs/String, e.g. 'fatigue=H,hunger=vL,...'
+TOPIC_SELECTOR_PRIORITIES = 'selector/priorities'  # JointState: priorities of the current box
+TOPIC_SELECTOR_MATRIX = 'selector/matrix'          # Float32MultiArray [box, behaviour], low rate
+TOPIC_SELECTOR_MATRIX_INFO = 'selector/matrix_info'  # String (JSON: axes, levels, behaviours), latched
+LEVELS = ('vL', 'L', 'H', 'vH')
+"""Quantisation levels of an internal value (READING-NOTES.md §3)."""
 
 # --- the bank of behaviour primitives (paper §6.2) ------------------------------
 LOW_LEVEL = ('forward', 'backward', 'turn_left', 'turn_right', 'curve_left', 'curve_right', 'sit_and_rest')

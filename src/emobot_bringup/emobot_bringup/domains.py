@@ -1,4 +1,4 @@
-"""Hands out ROS_DOMAIN_IDs so that concurrent tests and runs never share one.
+"""Hands out ROS_DOMAIN_IDs so that concurrent runs and tests never share one.
 
 A domain is claimed with an exclusive lock on a file under /tmp; the lock goes
 away with the process, so a crashed test never leaks its domain.
@@ -8,10 +8,12 @@ import os
 import random
 
 LOCK_DIR = '/tmp/emobot-domains'
-FIRST, LAST = 101, 200   # clear of 0 (the default) and of the hardware-driver docs' examples
+FIRST, LAST = 101, 200   # clear of 0, the domain a user picks by hand with --domain-id
 
 
 class DomainLease:
+    """`with DomainLease() as domain_id:` holds a free domain id for the block."""
+
     def __enter__(self) -> int:
         os.makedirs(LOCK_DIR, exist_ok=True)
         candidates = list(range(FIRST, LAST + 1))

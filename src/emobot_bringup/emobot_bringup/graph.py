@@ -1,0 +1,90 @@
+"""Which nodes make up an EMOBOT run, and the parameters each is started with.
+
+Pure data: the runner turns it into processes, the tests read it to know what
+to expect. One NodeSpec per process; every node is an installed executable that
+`ros2 run <package> <executable>` would start.
+"""
+from dataclasses import dataclass, field
+from typing import Optional
+
+
+@dataclass
+class NodeSpec:
+    name: str                 # the node's name, also the name of its log file
+    package: str
+    executable: str
+    params: dict = field(default_factory=dict)
+
+
+@dataclass
+class RunOptions:
+    duration: Optional[float] = None   # simulated seconds (wall seconds with the hardware driver)
+    speed: str = '1'                   # a real-time factor, or 'max' for lockstep
+    world: str = 'default'
+    seed: int = 0
+    driver: str = 'sim'                # 'sim' or 'hardware'
+    port: str = '/dev/ttyUSB0'
+    record: bool = True
+    bag: Optional[str] = None
+    stamped: bool = False
+
+    @property
+    def lockstep(self) -> bool:
+        return self.speed == 'max'
+
+    def speed_factor(self) -> float:
+        if self.lockstep:
+            return 1.0
+        try:
+            factor = float(self.speed)
+        except ValueError:
+            raise ValueError(f"--speed must be a positive number or 'max', not {self.speed!r}") from None
+        if not factor > 0.0:
+            raise ValueError(f"--speed must be a positive number or 'max', not {self.speed!r}")
+        return factor
+
+
+def build_graph(options: RunOptions) -> list:
+    """The nodes of one run, in start-up order (the recorder first, the sensor source last)."""
+    sim = options.driver == 'sim'
+    if options.driver not in ('sim', 'hardware'):
+        raise ValueError(f"--driver must be 'sim' or 'hardware', not {options.driver!r}")
+    common = {'use_sim_time': sim}
+    seeded = dict(common, seed=options.seed)
+    stepped = dict(seeded, lockstep=options.lockstep and sim)
+    nodes = []
+    if options.record:
+        nodes.append(NodeSpec('recorder', 'emobot_bag', 'recorder_node', dict(common, bag=options.bag)))
+    nodes += [
+        NodeSpec('behaviours', 'emobot_behaviours', 'behaviour_node', dict(stepped, stamped=options.stamped)),
+        NodeSpec('selector', 'emobot_selector', 'selector_node', dict(stepped)),
+        NodeSpec('ivs', 'emobot_ivs', 'ivs_node', dict(common)),
+        NodeSpec('virtual_sensors', 'emobot_sensors', 'virtual_sensors_node', dict(common)),
+    ]
+    if sim:
+        # The simulator keeps its own clock (it is the source of /clock), so no use_sim_time for it.
+        sim_params = dict(seed=options.seed, lockstep=options.lockstep, world=options.world,
+                          speed=options.speed_factor(), stamped=options.stamped)
+        if options.duration is not None:
+            sim_params['end_time'] = float(options.duration)
+        nodes.append(NodeSpec('sim', 'emobot_sim', 'sim_node', sim_params))
+    else:
+        nodes.append(NodeSpec('driver', 'emobot_driver', 'driver_node',
+                              dict(common, port=options.port, stamped=options.stamped)))
+    return nodes
+
+
+def ros_args(spec: NodeSpec, params_file: Optional[str] = None) -> list:
+    """The --ros-args part of a node's command line."""
+    args = ['--ros-args']
+    for key, value in spec.params.items():
+        if value is None:
+            continue
+        if isinstance(value, bool):
+            text = 'true' if value else 'false'
+        else:
+            text = str(value)
+        args += ['-p', f'{key}:={text}']
+    if params_file:
+        args += ['--params-file', params_file]
+    return args

@@ -1,0 +1,51 @@
+"""Which nodes a run starts, with which parameters (the runner's pure part)."""
+import pytest
+
+from emobot_bringup.graph import RunOptions, build_graph, ros_args
+
+
+def by_name(nodes):
+    return {node.name: node for node in nodes}
+
+
+def test_a_simulated_run_starts_the_contract_nodes_recorder_first_and_source_last():
+    nodes = build_graph(RunOptions(bag='/tmp/b'))
+    assert [n.name for n in nodes] == ['recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim']
+    assert all(n.params['use_sim_time'] is True for n in nodes if n.name != 'sim')
+    assert 'use_sim_time' not in nodes[-1].params   # the simulator is the clock
+
+
+def test_max_speed_means_lockstep_for_the_simulator_and_the_stepped_nodes():
+    nodes = by_name(build_graph(RunOptions(speed='max', duration=30, seed=7)))
+    assert nodes['sim'].params['lockstep'] and nodes['behaviours'].params['lockstep']
+    assert nodes['selector'].params['lockstep']
+    assert nodes['sim'].params['end_time'] == 30.0
+    assert {nodes[n].params['seed'] for n in ('sim', 'behaviours', 'selector')} == {7}
+
+
+def test_a_factor_is_passed_as_the_simulator_speed():
+    nodes = by_name(build_graph(RunOptions(speed='4', record=False)))
+    assert 'recorder' not in nodes
+    assert nodes['sim'].params['speed'] == 4.0 and nodes['sim'].params['lockstep'] is False
+
+
+@pytest.mark.parametrize('speed', ['0', '-1', 'fast'])
+def test_a_bad_speed_is_refused(speed):
+    with pytest.raises(ValueError, match='--speed'):
+        build_graph(RunOptions(speed=speed))
+
+
+def test_the_hardware_driver_replaces_the_simulator_and_there_is_no_sim_time():
+    nodes = by_name(build_graph(RunOptions(driver='hardware', port='/dev/ttyACM3', speed='max')))
+    assert 'sim' not in nodes
+    assert nodes['driver'].params['port'] == '/dev/ttyACM3'
+    assert all(n.params['use_sim_time'] is False for n in nodes.values())
+    assert nodes['behaviours'].params['lockstep'] is False
+
+
+def test_ros_args_spell_parameters_as_ros2_run_expects():
+    node = build_graph(RunOptions(speed='max', record=False))[0]
+    args = ros_args(node, params_file='/tmp/p.yaml')
+    assert args[0] == '--ros-args'
+    assert '-p' in args and 'lockstep:=true' in args and 'use_sim_time:=true' in args
+    assert args[-2:] == ['--params-file', '/tmp/p.yaml']

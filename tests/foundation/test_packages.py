@@ -1,0 +1,81 @@
+"""Every package is a real ament_python package that `ros2 run` can use (issue 2)."""
+import ast
+import configparser
+import os
+import xml.etree.ElementTree as ET
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SRC = os.path.join(ROOT, 'src')
+PACKAGES = sorted(p for p in os.listdir(SRC) if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
+REQUIRED = {'emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours'}
+# Python modules that come from ROS packages: an import of them needs an exec_depend on the package.
+ROS_MODULE_PACKAGES = ('rclpy', 'std_msgs', 'sensor_msgs', 'nav_msgs', 'geometry_msgs', 'visualization_msgs',
+                       'rosgraph_msgs', 'diagnostic_msgs', 'std_srvs', 'rcl_interfaces', 'builtin_interfaces')
+
+
+def exec_depends(package):
+    root = ET.parse(os.path.join(SRC, package, 'package.xml')).getroot()
+    return root, {e.text for e in root.findall('exec_depend')} | {e.text for e in root.findall('depend')}
+
+
+def imported_ros_packages(package):
+    found = set()
+    for folder, _dirs, files in os.walk(os.path.join(SRC, package, package)):
+        for name in files:
+            if not name.endswith('.py'):
+                continue
+            with open(os.path.join(folder, name)) as stream:
+                tree = ast.parse(stream.read())
+            for item in ast.walk(tree):
+                names = [a.name for a in item.names] if isinstance(item, ast.Import) else (
+                    [item.module] if isinstance(item, ast.ImportFrom) and item.module and item.level == 0 else [])
+                for module in names:
+                    top = module.split('.')[0]
+                    if top in ROS_MODULE_PACKAGES or (top.startswith('emobot_') and top != package):
+                        found.add(top)
+    return found
+
+
+def test_the_required_packages_exist():
+    assert REQUIRED <= set(PACKAGES)
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_package_xml_is_format_3_ament_python(package):
+    root, _ = exec_depends(package)
+    assert root.get('format') == '3'
+    assert root.findtext('name') == package
+    assert root.find('export').findtext('build_type') == 'ament_python'
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_exec_depends_cover_what_the_code_imports(package):
+    _, depends = exec_depends(package)
+    missing = imported_ros_packages(package) - depends
+    assert not missing, f'{package} imports {sorted(missing)} but package.xml has no exec_depend on them'
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_setup_cfg_installs_executables_where_ros2_run_looks(package):
+    config = configparser.ConfigParser()
+    config.read(os.path.join(SRC, package, 'setup.cfg'))
+    assert config['install']['install_scripts'] == f'$base/lib/{package}'
+    assert config['develop']['script_dir'] == f'$base/lib/{package}'
+    assert os.path.isfile(os.path.join(SRC, package, 'resource', package))
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_console_scripts_are_installed(package):
+    with open(os.path.join(SRC, package, 'setup.py')) as stream:
+        tree = ast.parse(stream.read())
+    scripts = []
+    for item in ast.walk(tree):
+        if isinstance(item, ast.Constant) and isinstance(item.value, str) and ' = ' in item.value and ':' in item.value:
+            scripts.append(item.value.split(' = ')[0].strip())
+    install = os.path.join(ROOT, 'install', package, 'lib', package)
+    if not os.path.isdir(os.path.join(ROOT, 'install', package)):
+        pytest.skip('workspace not built (scripts/emobot test builds it)')
+    for script in scripts:
+        assert os.access(os.path.join(install, script), os.X_OK), f'{script} not installed in {install}'
