@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'emobot_driver'
@@ -11,8 +9,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*')),
     ],
+    package_data={package_name: ['calibration.yaml']},
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='EMOBOT developers',

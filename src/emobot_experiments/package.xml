@@ -13,6 +13,11 @@
   <exec_depend>emobot_ivs</exec_depend>
   <exec_depend>emobot_selector</exec_depend>
   <exec_depend>emobot_behaviours</exec_depend>
+  <exec_depend>emobot_bringup</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
 

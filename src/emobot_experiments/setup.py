@@ -13,6 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*')),
     ],
+    package_data={package_name: ['gridworld.txt']},
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='EMOBOT developers',
@@ -23,6 +24,8 @@ setup(
         'console_scripts': [
             'experiment = emobot_experiments.experiment:main',
             'bench = emobot_experiments.bench:main',
+            'bench_pingpong = emobot_experiments.pingpong_node:main',
+            'bench_latency_probe = emobot_experiments.latency_probe_node:main',
         ],
     },
 )

@@ -23,6 +23,8 @@ setup(
         'console_scripts': [
             'ivs_node = emobot_ivs.node:main',
             'ivs_replay = emobot_ivs.replay:main',
+            'ivs_scenario = emobot_ivs.scenario:main',
+            'ivs_plot = emobot_ivs.plot:main',
         ],
     },
 )

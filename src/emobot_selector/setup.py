@@ -8,6 +8,7 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
+    package_data={package_name: ['data/*.csv']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -23,7 +24,7 @@ setup(
         'console_scripts': [
             'selector_node = emobot_selector.node:main',
             'matrix_dump = emobot_selector.matrix_dump:main',
-            'teleop_reward = emobot_selector.teleop_reward:main',
+            'teleop_reward = emobot_selector.teleop_reward_node:main',
         ],
     },
 )

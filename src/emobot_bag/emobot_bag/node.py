@@ -1,7 +1,205 @@
-"""Not built yet: filled in by its issue."""
+"""recorder_node: records the graph's topics into a rosbag2-compatible MCAP bag.
+
+At start it subscribes to the run's topics (contract_topics.py), and every
+``discovery_period`` it looks at the graph and subscribes, as serialized
+messages, to every topic with a publisher (or only to those in ``topics``), with
+the QoS rosbag2 would choose (qos.recording_qos), so new topics are picked up
+while it runs and a subscription whose type or QoS does not fit the publishers is
+made again. A topic enters the bag at its first message, with the offered QoS and
+type hash of its publishers as the graph reports them. Each message goes to the
+bag (bag.BagWriter) with log time = receive time on the node's clock: under
+``use_sim_time`` that is simulated time, as with rosbag2, so a ``--speed max``
+run has a bag on the run's own timeline.
+SIGINT/SIGTERM close the bag completely; the tally of received/written/dropped
+messages is logged at the end and saved in the bag directory
+(``recorder_tally.json``, also refreshed every discovery period while recording).
+"""
+import importlib
+import os
 import sys
+import time
+from dataclasses import dataclass
+from functools import partial
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from emobot_bag import contract_topics
+from emobot_bag import qos as qos_core
+from emobot_bag.bag import BagError, BagWriter
+from emobot_bag.msgdefs import DefinitionError
+from emobot_bag.tally import Tally
+from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.spin import StartupError, main_for
+
+QUEUE_DEPTH = 1000
+"""Reader history per topic: room for 1000 ticks, so a recorder that falls behind a
+--speed max run for a while loses nothing (every publisher of the run is reliable)."""
+
+PARAMS = (
+    ParamSpec('bag', '', 'bag directory to create (must not exist or be empty); '
+              "'' = rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory"),
+    ParamSpec('topics', [''], "topics to record (absolute names); [''] or [] = every topic"),
+    ParamSpec('split_size', 0, 'start a new .mcap file after this many bytes (0 = never)',
+              min=0, max=2**40),
+    ParamSpec('split_duration', 0.0, 'start a new .mcap file after this many seconds of log time '
+              '(0 = never)', min=0.0, max=1e9),
+    ParamSpec('chunk_size', 1024 * 1024, 'bytes of messages per zstd chunk: at most this much '
+              'is lost when the recorder is killed', min=1024, max=2**30),
+    ParamSpec('contract_topics', True, "subscribe at start to the run's topics (contract_topics.py), "
+              'so that nothing published before discovery sees a publisher is lost'),
+    ParamSpec('discovery_period', 0.5, 'seconds (wall clock) between looks for new topics',
+              min=0.01, max=60.0),
+)
 
 
-def main():
-    print("emobot_bag/node: not implemented yet", file=sys.stderr)
-    return 3
+def _message_class(type_name: str):
+    package, namespace, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.{namespace}'), name)
+
+
+def _offered(endpoint) -> dict:
+    profile = endpoint.qos_profile
+    return qos_core.profile(
+        history=profile.history.name.lower(), depth=profile.depth,
+        reliability=profile.reliability.name.lower(), durability=profile.durability.name.lower(),
+        deadline=qos_core.duration(profile.deadline.nanoseconds),
+        lifespan=qos_core.duration(profile.lifespan.nanoseconds),
+        liveliness=profile.liveliness.name.lower(),
+        liveliness_lease_duration=qos_core.duration(profile.liveliness_lease_duration.nanoseconds),
+        avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions)
+
+
+@dataclass
+class _Recording:
+    subscription: object
+    type_name: str
+    qos: dict                   # {'reliability', 'durability'} subscribed with
+    single_publisher: bool
+
+
+class RecorderNode(Node):
+    def __init__(self):
+        super().__init__('recorder')
+        p = declare_parameters(self, PARAMS)
+        bag_dir = p['bag'] or time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        self._wanted = {t for t in p['topics'] if t}
+        try:
+            self._writer = BagWriter(bag_dir, chunk_size=p['chunk_size'], split_size=p['split_size'],
+                                     split_duration=int(p['split_duration'] * 1e9))
+        except (BagError, OSError) as exc:
+            raise StartupError(str(exc)) from None
+        self._bag_dir = bag_dir
+        self._tally = Tally()
+        self._recording = {}            # absolute topic name -> _Recording
+        self._refused = set()           # topics not recordable (several types, no definition)
+        self._closed = False
+        self.get_logger().info(f'recording into {os.path.abspath(bag_dir)}')
+        if p['contract_topics']:
+            for name, type_name in contract_topics.run_topics().items():
+                resolved = self.resolve_topic_name(name)
+                if self._is_wanted(resolved):
+                    self._subscribe(resolved, type_name, contract_topics.initial_qos(name), True)
+        self._discover()
+        # Discovery runs on the wall clock: under use_sim_time a ROS-time timer would wait for /clock.
+        self.create_timer(p['discovery_period'], self._on_timer,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _is_wanted(self, name):
+        return name not in self._refused and (not self._wanted or name in self._wanted)
+
+    def _on_timer(self):
+        self._discover()
+        self._tally.save(self._bag_dir, closed=False)
+
+    def _discover(self):
+        """Subscribe to new topics; re-subscribe where the publishers need another type or QoS."""
+        for name, _ in self.get_topic_names_and_types():
+            if not self._is_wanted(name):
+                continue
+            endpoints = self.get_publishers_info_by_topic(name)
+            if not endpoints:
+                continue
+            # The publishers' types: the graph's list also holds those of subscriptions (ours too).
+            types = sorted({e.topic_type for e in endpoints})
+            if len(types) != 1:
+                self._refuse(name, f'has several types {types}')
+                continue
+            chosen = qos_core.recording_qos(_offered(e) for e in endpoints)
+            self._subscribe(name, types[0], chosen, len(endpoints) == 1)
+
+    def _subscribe(self, name, type_name, chosen, single_publisher):
+        current = self._recording.get(name)
+        if current is not None:
+            current.single_publisher = single_publisher
+            if (current.type_name, current.qos) == (type_name, chosen):
+                return
+            if name in self._writer.topics and self._writer.topics[name].type != type_name:
+                self._refuse(name, f'changed type to {type_name} after recording '
+                                   f'{self._writer.topics[name].type}')
+                return
+            self.destroy_subscription(current.subscription)
+        try:
+            msg_class = _message_class(type_name)
+        except (ImportError, AttributeError, ValueError) as exc:
+            self._refuse(name, f'type {type_name} cannot be loaded ({exc})')
+            return
+        profile = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
+                             reliability=ReliabilityPolicy[chosen['reliability'].upper()],
+                             durability=DurabilityPolicy[chosen['durability'].upper()])
+        subscription = self.create_subscription(msg_class, name, partial(self._on_message, name),
+                                                profile, raw=True)
+        self._recording[name] = _Recording(subscription, type_name, chosen, single_publisher)
+        self.get_logger().info(f'recording {name} [{type_name}] '
+                               f'({chosen["reliability"]}, {chosen["durability"]})')
+
+    def _refuse(self, name, why):
+        self._refused.add(name)
+        recording = self._recording.pop(name, None)
+        if recording is not None:
+            self.destroy_subscription(recording.subscription)
+        self.get_logger().warning(f'not recording {name}: {why}')
+
+    def _register(self, topic):
+        """Add the topic to the bag at its first message, with the publishers' QoS and type hash."""
+        endpoints = self.get_publishers_info_by_topic(topic)
+        type_name = self._recording[topic].type_name
+        hashes = [str(e.topic_type_hash) for e in endpoints if e.topic_type == type_name]
+        self._writer.add_topic(topic, type_name, [_offered(e) for e in endpoints],
+                               hashes[0] if hashes else '')
+
+    def _on_message(self, topic, data, info):
+        log_time = self.get_clock().now().nanoseconds
+        recording = self._recording.get(topic)
+        if recording is None:           # refused while the message was on its way
+            return
+        sequence = info.get('publication_sequence_number')
+        self._tally.received(topic, sequence, recording.single_publisher)
+        if self._closed:
+            return
+        if topic not in self._writer.topics:
+            try:
+                self._register(topic)
+            except (DefinitionError, ValueError) as exc:
+                self._refuse(topic, str(exc))
+                return
+        self._writer.write(topic, data, log_time, publish_time=info.get('source_timestamp'),
+                           sequence=sequence or 0)
+        self._tally.written(topic)
+
+    def close(self):
+        """Called once by main_for after the spin ends (SIGINT, SIGTERM, shutdown)."""
+        if self._closed:
+            return
+        self._closed = True
+        metadata = self._writer.close()
+        path = self._tally.save(self._bag_dir, closed=True)
+        # The context is already shut down here, so rclpy's logger could not reach /rosout.
+        for line in list(self._tally.lines()) + [
+                f'bag closed: {metadata["message_count"]} messages in {len(metadata["files"])} '
+                f'file(s); tally in {path}']:
+            print(f'[{self.get_name()}] {line}', file=sys.stderr, flush=True)
+
+
+main = main_for(RecorderNode)

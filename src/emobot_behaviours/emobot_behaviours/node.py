@@ -1,7 +1,144 @@
-"""Not built yet: filled in by its issue."""
-import sys
+"""behaviour_node: the bank of behaviour primitives in the ROS graph (docs/behaviours.md).
+
+Per tick (docs/interfaces.md, the tick protocol): one SensorFrame (all 21 sensor
+messages of a stamp) and the weights of the selector's `selection` of the same
+stamp go through BehaviourBank.step; exactly one `cmd_vel` and one
+`behaviour/status` go out. With lockstep:=true the node waits for both halves of
+a stamp; otherwise each frame uses the latest selection. A tick seen again (the
+simulator re-publishes a tick whose answer it missed) gets the cached command
+again, without stepping the primitives twice. A `behaviour` message (String)
+selects by hand while no selector publishes `selection`.
+"""
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from emobot_common.contract import FRAME_BASE, TOPIC_BEHAVIOUR, TOPIC_BEHAVIOUR_STATUS, TOPIC_CMD_VEL, TOPIC_SELECTION
+from emobot_common.ros.convert import named_values, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.qos import LATCHED, PIPELINE
+from emobot_common.ros.sensors import SensorSubscriber
+from emobot_common.ros.spin import StartupError, main_for
+
+from emobot_behaviours.bank import CONTROLLERS, BehaviourBank
+from emobot_behaviours.gains import GAINS
+
+PARAMS = [
+    ParamSpec('controller', 'switch_before', 'controller variant of paper §5.2', choices=CONTROLLERS, read_only=True),
+    ParamSpec('seed', 0, 'seed of the random primitives', min=0, max=2**31 - 1, read_only=True),
+    ParamSpec('lockstep', False, 'compute tick k only with both the sensors and the selection of stamp t_k',
+              read_only=True),
+    ParamSpec('stamped', False, 'publish cmd_vel as TwistStamped (stamp = t_k) instead of Twist', read_only=True),
+    ParamSpec('sensor_timeout', 0.5, 'no sensor frame for this long (s, node clock) commands zero velocity',
+              min=0.05, max=10.0, read_only=True),
+] + list(GAINS)
+
+CACHE = 16   # ticks whose commands (and pending halves) are kept, for re-published ticks
 
 
-def main():
-    print("emobot_behaviours/node: not implemented yet", file=sys.stderr)
-    return 3
+class BehaviourNode(Node):
+    def __init__(self):
+        super().__init__('behaviours')
+        p = declare_parameters(self, PARAMS)
+        try:
+            self.bank = BehaviourBank(seed=p['seed'], controller=p['controller'],
+                                      gains={g.name: p[g.name] for g in GAINS}, sensor_timeout=p['sensor_timeout'])
+        except ValueError as exc:
+            raise StartupError(str(exc)) from None
+        self.lockstep, self.stamped = p['lockstep'], p['stamped']
+        self.frames, self.selections, self.done = {}, {}, {}
+        self.latest_selection = None    # weights of the newest `selection`
+        self.manual = None              # weights from a `behaviour` message
+        self.silence_reported = False
+        self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
+        self.status_pub = self.create_publisher(String, TOPIC_BEHAVIOUR_STATUS, PIPELINE)
+        self.sensors = SensorSubscriber(self, self.on_frame)
+        self.create_subscription(JointState, TOPIC_SELECTION, self.on_selection, PIPELINE)
+        self.create_subscription(String, TOPIC_BEHAVIOUR, self.on_behaviour, LATCHED)
+        self.create_timer(0.1, self.on_watchdog)
+        self.get_logger().info(f'controller {p["controller"]}, {len(self.bank.ids)} primitives, '
+                               f'lockstep {self.lockstep}')
+
+    # --- inputs ------------------------------------------------------------------
+    def on_frame(self, frame):
+        self.silence_reported = False
+        self.frames[frame.stamp] = frame
+        self.try_tick(frame.stamp)
+
+    def on_selection(self, msg):
+        if len(msg.name) != len(msg.position):
+            self.get_logger().warning(f'selection with {len(msg.name)} names and {len(msg.position)} weights: ignored',
+                                      throttle_duration_sec=5.0)
+            return
+        stamp = stamp_to_sec(msg.header.stamp)
+        self.latest_selection = named_values(msg)
+        self.selections[stamp] = self.latest_selection
+        self.try_tick(stamp)
+
+    def on_behaviour(self, msg):
+        self.manual = {msg.data: 1.0}
+        if self.latest_selection is None:     # the selector's own `behaviour` echoes are not news
+            self.get_logger().info(f'behaviour {msg.data!r} selected by hand')
+
+    # --- one tick -------------------------------------------------------------------
+    def weights_for(self, stamp):
+        """The weights for tick `stamp`, or None when (in lockstep) its selection has not come yet."""
+        if self.lockstep and (self.latest_selection is not None or self.manual is None):
+            return self.selections.get(stamp)
+        if self.latest_selection is not None:
+            return self.latest_selection
+        return self.manual if self.manual is not None else {}
+
+    def try_tick(self, stamp):
+        if stamp in self.done:
+            if stamp in self.frames:          # the tick came again: answer it again, do not step again
+                self.frames.pop(stamp)
+                self.publish(stamp, self.done[stamp])
+            return
+        frame = self.frames.get(stamp)
+        weights = self.weights_for(stamp) if frame is not None else None
+        if weights is None:
+            self.trim()
+            return
+        if self.done and stamp < max(self.done):
+            self.frames.pop(stamp)            # older than a tick already answered: too late
+            return
+        cmd = self.bank.step(frame, weights)
+        if cmd.error:
+            self.get_logger().warning(cmd.error, throttle_duration_sec=2.0)
+        self.frames.pop(stamp)
+        self.done[stamp] = cmd
+        self.publish(stamp, cmd)
+        self.trim()
+
+    def trim(self):
+        for table in (self.frames, self.selections, self.done):
+            while len(table) > CACHE:
+                del table[min(table)]
+
+    def publish(self, stamp, cmd):
+        twist = Twist()
+        twist.linear.x, twist.angular.z = float(cmd.v), float(cmd.omega)
+        if self.stamped:
+            msg = TwistStamped()
+            msg.header.stamp = sec_to_stamp(stamp)
+            msg.header.frame_id = FRAME_BASE
+            msg.twist = twist
+            self.cmd_pub.publish(msg)
+        else:
+            self.cmd_pub.publish(twist)
+        self.status_pub.publish(String(data=cmd.status))
+
+    def on_watchdog(self):
+        """No frame for sensor_timeout (after at least one came): command zero, once per silence."""
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if self.bank.last_stamp is None or self.silence_reported or not self.bank.silent(now):
+            return
+        self.silence_reported = True
+        cmd = self.bank.stop('sensors silent')
+        self.get_logger().warning(f'no sensor frame for {now - self.bank.last_stamp:.2f} s: stopping')
+        self.publish(now, cmd)
+
+
+main = main_for(BehaviourNode)

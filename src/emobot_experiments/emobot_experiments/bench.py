@@ -1,7 +1,302 @@
-"""Not built yet: filled in by its issue."""
+"""`bench [--json FILE]`: how fast EMOBOT runs, measured side by side in one run.
+
+- headless_rtf: the closed loop of all cores in one process (closed_loop.py), default
+  world, Fig. 10 selector; physics_only_rtf: the simulator's bare physics step alone
+  (Simulator.step_physics, no sensing); simulator_rtf: physics plus the sensors.
+  headless_profile: where the headless loop's time goes, by package (cProfile).
+- lockstep_rtf: the real node graph, one process per node over DDS, `scripts/emobot run
+  --speed max --no-record`, timed from start to exit; two runs (D/6 and D simulated
+  seconds) are timed and the factor is their difference, so that the start-up of the
+  processes cancels out (lockstep_rtf_incl_startup is D over the long run's wall time);
+  pingpong_rtt_ms: two bare rclpy processes bouncing one message
+  at a time in the same run, the floor of one lockstep tick's hops.
+- realtime_latency_p50_ms / _p99_ms: at real time (`--speed 1 --stamped`), from the
+  arrival of a tick's sensor message to the arrival of the cmd_vel stamped with it
+  (latency_probe_node.py).
+- recorder_msgs_per_s, recorder_dropped: a lockstep run with the recorder on; its
+  tally (recorder_tally.json) says what it wrote and what it missed. The rate is per
+  wall second of the whole run, start-up included (a lower bound).
+A part that cannot run (no graph, a node failing) is reported under `errors` with
+its reason and the others still run; the exit code is then 1.
+"""
+import argparse
+import cProfile
+import json
+import os
+import pstats
+import subprocess
 import sys
+import tempfile
+import time
+
+import numpy as np
+
+from emobot_experiments.framework import machine_info, write_json_atomic
+
+GOALS = {'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0),
+         'realtime_latency_p99_ms': ('<=', 5.0), 'recorder_dropped': ('<=', 0)}
+PACKAGES = ('emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours',
+            'emobot_experiments', 'emobot_common', 'pymunk', 'numpy')
 
 
-def main():
-    print("emobot_experiments/bench: not implemented yet", file=sys.stderr)
-    return 3
+class BenchError(RuntimeError):
+    """A part of the benchmark could not run; the message says why."""
+
+
+def _closed_loop(seed: int):
+    from emobot_selector.selector import Selector, SelectorConfig
+    from emobot_experiments.closed_loop import ClosedLoop
+    return ClosedLoop(Selector(SelectorConfig(), seed=seed), seed=seed)
+
+
+def headless_rtf(duration: float, seed: int = 1) -> float:
+    loop = _closed_loop(seed)
+    start = time.perf_counter()
+    loop.run(duration)
+    return duration / (time.perf_counter() - start)
+
+
+def headless_profile(duration: float, seed: int = 1) -> dict:
+    """Share of the headless loop's own time (tottime) spent in each package's code."""
+    loop = _closed_loop(seed)
+    profiler = cProfile.Profile()
+    profiler.runcall(loop.run, duration)
+    stats = pstats.Stats(profiler).stats
+    shares, total = {}, 0.0
+    for (path, _, _), (_, _, tottime, _, _) in stats.items():
+        total += tottime
+        owner = next((pkg for pkg in PACKAGES if f'/{pkg}/' in path), 'other (builtins, C)')
+        shares[owner] = shares.get(owner, 0.0) + tottime
+    return {k: round(v / total, 3) for k, v in sorted(shares.items(), key=lambda kv: -kv[1])}
+
+
+def _simulator(seed: int):
+    from emobot_sim.simulator import Simulator
+    from emobot_sim.world import load_world
+    return Simulator(load_world('default'), seed=seed)
+
+
+def physics_only_rtf(duration: float, seed: int = 1) -> float:
+    sim = _simulator(seed)
+    steps = int(round(duration * sim.physics_rate))
+    start = time.perf_counter()
+    for _ in range(steps):
+        sim.step_physics(0.1, 0.3)
+    return duration / (time.perf_counter() - start)
+
+
+def simulator_rtf(duration: float, seed: int = 1) -> float:
+    sim = _simulator(seed)
+    ticks = int(round(duration * sim.sensor_rate))
+    start = time.perf_counter()
+    for _ in range(ticks):
+        sim.step(0.1, 0.3)
+    return duration / (time.perf_counter() - start)
+
+
+# --- the node graph -----------------------------------------------------------------
+
+def _root() -> str:
+    root = os.environ.get('EMOBOT_ROOT')
+    if not root:
+        raise BenchError('EMOBOT_ROOT is not set: run this through `scripts/emobot bench`')
+    return root
+
+
+def _graph_env(domain_id: int) -> dict:
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def _executable(name: str) -> str:
+    path = os.path.join(_root(), 'install', 'emobot_experiments', 'lib', 'emobot_experiments', name)
+    if not os.access(path, os.X_OK):
+        raise BenchError(f'{path} is not installed (is the workspace built?)')
+    return path
+
+
+def _json_line(output: str, what: str) -> dict:
+    for line in reversed(output.strip().splitlines()):
+        if line.startswith('{'):
+            return json.loads(line)
+    raise BenchError(f'{what} printed no result: {output.strip()[-300:]!r}')
+
+
+def pingpong_rtt_ms(count: int = 500, timeout: float = 60.0) -> dict:
+    from emobot_bringup.domains import DomainLease
+    with DomainLease() as domain_id:
+        env = _graph_env(domain_id)
+        pong = subprocess.Popen([_executable('bench_pingpong'), '--ros-args', '-p', 'role:=pong'], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        try:
+            ping = subprocess.run([_executable('bench_pingpong'), '--ros-args', '-p', 'role:=ping',
+                                   '-p', f'count:={count}', '-p', f'timeout:={timeout}'],
+                                  env=env, capture_output=True, text=True, timeout=timeout + 30.0)
+        finally:
+            pong.terminate()
+            try:
+                pong.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                pong.kill()
+                pong.wait()
+    result = _json_line(ping.stdout, 'bench_pingpong')
+    if result.get('error') or not result['rtt_ms']:
+        raise BenchError(f"ping-pong: {result.get('error') or 'no round trip'}")
+    rtt = np.array(result['rtt_ms'])
+    return {'p50': round(float(np.percentile(rtt, 50)), 3), 'p99': round(float(np.percentile(rtt, 99)), 3),
+            'mean': round(float(rtt.mean()), 3), 'count': int(rtt.size)}
+
+
+def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: float):
+    command = [os.path.join(_root(), 'scripts', 'emobot'), 'run', '--duration', str(duration),
+               '--domain-id', str(domain_id), '--run-dir', run_dir] + args
+    start = time.perf_counter()
+    try:
+        done = subprocess.run(command, env=_graph_env(domain_id), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise BenchError(f'`{" ".join(command)}` did not end within {timeout:g} s') from None
+    wall = time.perf_counter() - start
+    if done.returncode != 0:
+        raise BenchError(f'`scripts/emobot run {" ".join(args)}` exited {done.returncode}: '
+                         f'{done.stderr.strip()[-400:]}')
+    return wall
+
+
+def lockstep_rtf(duration: float, work: str, timeout: float) -> dict:
+    """Steady-state factor from two runs of different length, so start-up and shutdown cancel out."""
+    from emobot_bringup.domains import DomainLease
+    short = max(duration / 6.0, 2.0)
+    if not duration > short:
+        raise BenchError(f'--graph-duration must exceed {short:g} s to separate start-up from running')
+    walls = []
+    for length in (short, duration):
+        with DomainLease() as domain_id:
+            walls.append(_run_graph(['--speed', 'max', '--no-record'], length, domain_id,
+                                    os.path.join(work, f'lockstep_{length:g}'), timeout))
+    if not walls[1] > walls[0]:
+        raise BenchError(f'the {duration:g} s run took no longer than the {short:g} s one: too noisy to measure')
+    rtf = (duration - short) / (walls[1] - walls[0])
+    return {'lockstep_rtf': round(rtf, 1), 'lockstep_rtf_incl_startup': round(duration / walls[1], 1),
+            'lockstep_startup_s': round(walls[1] - duration / rtf, 2)}
+
+
+def recorder(duration: float, work: str, timeout: float) -> dict:
+    from emobot_bringup.domains import DomainLease
+    bag = os.path.join(work, 'recorder', 'bag')
+    with DomainLease() as domain_id:
+        wall = _run_graph(['--speed', 'max', '--bag', bag], duration, domain_id,
+                          os.path.join(work, 'recorder'), timeout)
+    path = os.path.join(bag, 'recorder_tally.json')
+    try:
+        with open(path) as handle:
+            tally = json.load(handle)
+        totals = tally['totals']
+        written, dropped = int(totals['written']), int(totals['dropped'])
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise BenchError(f'{path}: no usable recorder tally ({error})') from None
+    return {'recorder_msgs_per_s': round(written / wall, 1),
+            'recorder_msgs_per_sim_s': round(written / duration, 1), 'recorder_dropped': dropped,
+            'recorder_written': written, 'recorder_run_wall_s': round(wall, 2),
+            'recorder_closed': bool(tally.get('closed'))}
+
+
+def realtime_latency(duration: float, work: str, timeout: float) -> dict:
+    from emobot_bringup.domains import DomainLease
+    with DomainLease() as domain_id:
+        env = _graph_env(domain_id)
+        # The probe listens a little less than the run lasts: start-up comes first.
+        probe = subprocess.Popen([_executable('bench_latency_probe'), '--ros-args', '-p',
+                                  f'duration:={max(duration - 2.0, 1.0)}'],
+                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            _run_graph(['--speed', '1', '--stamped', '--no-record'], duration, domain_id,
+                       os.path.join(work, 'realtime'), timeout)
+            out, err = probe.communicate(timeout=30.0)
+        finally:
+            if probe.poll() is None:
+                probe.kill()
+                probe.wait()
+    result = _json_line(out, 'bench_latency_probe')
+    latency = np.array(result['latency_ms'])
+    if latency.size == 0:
+        raise BenchError('the latency probe saw no cmd_vel answering a sensor tick (is cmd_vel stamped?)')
+    return {'realtime_latency_p50_ms': round(float(np.percentile(latency, 50)), 3),
+            'realtime_latency_p99_ms': round(float(np.percentile(latency, 99)), 3),
+            'realtime_latency_samples': int(latency.size),
+            'realtime_unanswered_ticks': int(result['unanswered'])}
+
+
+def goals(results: dict) -> dict:
+    out = {}
+    for key, (op, target) in GOALS.items():
+        value = results.get(key)
+        met = None if value is None else (value >= target if op == '>=' else value <= target)
+        out[key] = {'goal': f'{op} {target:g}', 'value': value, 'met': met}
+    return out
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog='bench', description=__doc__.splitlines()[0])
+    parser.add_argument('--json', default=None, help='write the results to this file as well')
+    parser.add_argument('--headless-duration', type=float, default=300.0, help='simulated s (default 300)')
+    parser.add_argument('--graph-duration', type=float, default=60.0,
+                        help='simulated s of each lockstep run (default 60)')
+    parser.add_argument('--realtime-duration', type=float, default=20.0,
+                        help='seconds of the real-time latency run (default 20)')
+    parser.add_argument('--pings', type=int, default=500, help='ping-pong round trips (default 500)')
+    parser.add_argument('--skip-graph', action='store_true', help='only the in-process measurements')
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    for name in ('headless_duration', 'graph_duration', 'realtime_duration'):
+        if not getattr(args, name) > 0:
+            print(f'bench: --{name.replace("_", "-")} must be > 0', file=sys.stderr)
+            return 2
+    results, errors = {}, {}
+    load_at_start = round(os.getloadavg()[0], 2)    # other work on the machine slows every number
+
+    def part(name, func, *func_args):
+        print(f'bench: {name} ...', file=sys.stderr, flush=True)
+        try:
+            value = func(*func_args)
+        except (BenchError, ImportError, OSError, ValueError) as error:
+            errors[name] = str(error)
+            print(f'bench: {name} failed: {error}', file=sys.stderr, flush=True)
+            return
+        if isinstance(value, dict) and name not in ('headless_profile', 'pingpong_rtt_ms'):
+            results.update(value)
+        else:
+            results[name] = round(value, 1) if isinstance(value, float) else value
+
+    part('headless_rtf', headless_rtf, args.headless_duration)
+    part('physics_only_rtf', physics_only_rtf, args.headless_duration)
+    part('simulator_rtf', simulator_rtf, args.headless_duration)
+    part('headless_profile', headless_profile, min(args.headless_duration, 60.0))
+    if not args.skip_graph:
+        timeout = 120.0 + 20.0 * args.graph_duration
+        with tempfile.TemporaryDirectory(prefix='emobot-bench-') as work:
+            part('lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout)
+            part('pingpong_rtt_ms', pingpong_rtt_ms, args.pings)
+            part('realtime_latency', realtime_latency, args.realtime_duration, work,
+                 args.realtime_duration + 120.0)
+            part('recorder', recorder, args.graph_duration, work, timeout)
+    machine = machine_info()
+    machine['load_average_1m_at_start'] = load_at_start
+    document = {'machine': machine, 'results': results, 'goals': goals(results), 'errors': errors,
+                'settings': {'headless_duration_s': args.headless_duration,
+                             'graph_duration_s': args.graph_duration,
+                             'realtime_duration_s': args.realtime_duration, 'pings': args.pings}}
+    text = json.dumps(document, indent=2)
+    print(text)
+    if args.json:
+        write_json_atomic(args.json, document)
+    return 1 if errors else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,7 +1,282 @@
-"""Not built yet: filled in by its issue."""
-import sys
+"""selector_node: the action selection of the EMOBOT graph (tick protocol step 4).
+
+Thin ROS layer over emobot_selector.selector.Selector: it declares the parameters,
+pairs each `ivs/state` with the learning inputs of the same stamp (StampSync),
+calls Selector.step and publishes the decision and the introspection topics.
+docs/selector.md lists every topic and parameter.
+"""
+import json
+
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
+from std_srvs.srv import Trigger
+
+from rclpy.node import Node
+
+from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAVIOUR, TOPIC_CONTACTS,
+                                    TOPIC_IVS_STATE, TOPIC_REWARD, TOPIC_SELECTION, TOPIC_SELECTOR_BOX,
+                                    TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO, TOPIC_SELECTOR_PRIORITIES,
+                                    TOPIC_VIRTUAL_STATE)
+from emobot_common.ros.convert import named_values, named_values_msg, stamp_to_sec
+from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_SUB
+from emobot_common.ros.sensors import SensorSubscriber
+from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.stamp_sync import StampSync
+
+from emobot_selector.matrix import DEFAULT_BEHAVIOURS
+from emobot_selector.reinforcement import SOURCES, ReinforcementConfig, observation_from
+from emobot_selector.selection import RULES
+from emobot_selector.selector import DEFAULT_WEIGHTS, INITS, POLICIES, Selector, SelectorConfig
+
+LEARNING_INPUTS = ('virtual', 'contacts', 'frame')
+_R = ReinforcementConfig()
+_C = SelectorConfig()
+
+PARAMS = [
+    ParamSpec('seed', 0, 'seed of the selection and initialisation random generators', min=0, read_only=True),
+    ParamSpec('lockstep', False, 'wait for every learning input of a stamp before deciding (tick protocol)',
+              read_only=True),
+    ParamSpec('learning_inputs', list(LEARNING_INPUTS),
+              'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame (IR + odom)',
+              read_only=True),
+    ParamSpec('axes', list(DRIVES), 'internal values spanning the matrix, outermost first', read_only=True),
+    ParamSpec('behaviours', list(DEFAULT_BEHAVIOURS), 'canonical ids the selector chooses from', read_only=True),
+    ParamSpec('policy', _C.policy, 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)', choices=POLICIES,
+              read_only=True),
+    ParamSpec('init', _C.init, 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
+              choices=INITS, read_only=True),
+    ParamSpec('matrix_file', _C.matrix_file, 'assignment CSV or priority JSON to start from ("" = Fig. 10)',
+              read_only=True),
+    ParamSpec('assigned_priority', _C.assigned_priority, 'priority of the behaviour an assignment gives a box',
+              read_only=True),
+    ParamSpec('unassigned_priority', _C.unassigned_priority, 'priority of the other behaviours of a box',
+              read_only=True),
+    ParamSpec('init_low', _C.init_low, 'lower end of the random initial priorities (Fig. 11: 95)', read_only=True),
+    ParamSpec('init_high', _C.init_high, 'upper end of the random initial priorities (Fig. 11: 100)',
+              read_only=True),
+    ParamSpec('rule', _C.rule, 'selection rule', choices=RULES, read_only=True),
+    ParamSpec('temperature', _C.temperature, 'softmax temperature (priority units)', min=1e-6, read_only=True),
+    ParamSpec('reward_step', _C.reward_step, 'priority increase per unit of weighted reward', min=0.0,
+              read_only=True),
+    ParamSpec('punish_step', _C.punish_step, 'priority decrease per unit of weighted punishment', min=0.0,
+              read_only=True),
+    ParamSpec('priority_min', _C.priority_min, 'priorities are clamped to [priority_min, priority_max]',
+              read_only=True),
+    ParamSpec('priority_max', _C.priority_max, 'upper clamp of the priorities', read_only=True),
+    ParamSpec('credit_delay', _C.credit_delay, 's: a reinforcement goes to the pair active this long before',
+              min=0.0, max=60.0, read_only=True),
+    ParamSpec('current_credit', list(_C.current_credit), 'sources credited to the current pair instead',
+              read_only=True),
+    *[ParamSpec(f'weight_{name}', DEFAULT_WEIGHTS[name], f'weight of the {name} reinforcement source',
+                read_only=True) for name in SOURCES],
+    ParamSpec('objective_contact', _R.objective_contact, 'objective: punishment per second in contact',
+              read_only=True),
+    ParamSpec('objective_closeness', _R.objective_closeness, 'objective: punishment per second at closest',
+              read_only=True),
+    ParamSpec('objective_forward', _R.objective_forward, 'objective: reward per second of pure forward motion',
+              read_only=True),
+    ParamSpec('safe_distance', _R.safe_distance, 'm: obstacles nearer than this are punished', min=0.11, max=0.8,
+              read_only=True),
+    ParamSpec('event_food', _R.event_food, 'reinforcement of a Food discovery', read_only=True),
+    ParamSpec('event_contact', _R.event_contact, 'reinforcement of each new contact', read_only=True),
+    ParamSpec('event_home', _R.event_home, 'reinforcement of reaching Home', read_only=True),
+    ParamSpec('emotion_good_max', _R.good_max, 'good state: fear, anger, boredom below this', read_only=True),
+    ParamSpec('emotion_good_happiness_min', _R.good_happiness_min, 'good state: happiness at least this',
+              read_only=True),
+    ParamSpec('emotion_unwanted_threshold', _R.unwanted_threshold,
+              'punish when fear, anger or boredom crosses this upwards', read_only=True),
+    ParamSpec('periodic_interval', _R.periodic_interval, 's between periodic punishments (Fig. 11)', min=0.01,
+              read_only=True),
+    ParamSpec('min_dwell', _C.min_dwell, 's a decision is held before the next one', min=0.0, max=60.0,
+              read_only=True),
+    ParamSpec('hysteresis', _C.hysteresis, 'a level is kept until the value is this far beyond it (0 = paper)',
+              min=0.0, max=0.25, read_only=True),
+    ParamSpec('reward_bound', _C.reward_bound, 'human rewards are clipped to +-this', min=1e-6, read_only=True),
+    ParamSpec('hidden', _C.hidden, 'neural: hidden units (0 = perceptron)', min=0, max=1024, read_only=True),
+    ParamSpec('learning_rate', _C.learning_rate, 'neural: gradient step size', min=1e-9, read_only=True),
+    ParamSpec('discount_tau', _C.discount_tau, 'neural: s, time constant of the temporal discount', min=1e-6,
+              read_only=True),
+    ParamSpec('discount_window', _C.discount_window, 'neural: s of decisions a reinforcement reaches', min=0.0,
+              read_only=True),
+    ParamSpec('checkpoint_path', _C.checkpoint_path, 'state file; loaded at start when present ("" = none)',
+              read_only=True),
+    ParamSpec('checkpoint_interval', _C.checkpoint_interval, 's of stamp time between checkpoints', min=1e-3,
+              read_only=True),
+    ParamSpec('matrix_period', 1.0, 's of stamp time between selector/matrix snapshots', min=1e-3,
+              read_only=True),
+]
 
 
-def main():
-    print("emobot_selector/node: not implemented yet", file=sys.stderr)
-    return 3
+def strings(p: dict, name: str) -> tuple:
+    """A string-array parameter; `name:=[]` on the command line arrives without a type, as None."""
+    return tuple(p[name] or ())
+
+
+def config_from(p: dict) -> SelectorConfig:
+    reinforcement = ReinforcementConfig(
+        objective_contact=p['objective_contact'], objective_closeness=p['objective_closeness'],
+        objective_forward=p['objective_forward'], safe_distance=p['safe_distance'],
+        event_food=p['event_food'], event_contact=p['event_contact'], event_home=p['event_home'],
+        good_max=p['emotion_good_max'], good_happiness_min=p['emotion_good_happiness_min'],
+        unwanted_threshold=p['emotion_unwanted_threshold'], periodic_interval=p['periodic_interval'])
+    return SelectorConfig(
+        axes=strings(p, 'axes'), behaviours=strings(p, 'behaviours'), policy=p['policy'], init=p['init'],
+        matrix_file=p['matrix_file'], assigned_priority=p['assigned_priority'],
+        unassigned_priority=p['unassigned_priority'], init_low=p['init_low'], init_high=p['init_high'],
+        rule=p['rule'], temperature=p['temperature'], reward_step=p['reward_step'],
+        punish_step=p['punish_step'], priority_min=p['priority_min'], priority_max=p['priority_max'],
+        credit_delay=p['credit_delay'], current_credit=strings(p, 'current_credit'),
+        weights={name: p[f'weight_{name}'] for name in SOURCES}, reinforcement=reinforcement,
+        min_dwell=p['min_dwell'], hysteresis=p['hysteresis'], reward_bound=p['reward_bound'],
+        hidden=p['hidden'],
+        learning_rate=p['learning_rate'], discount_tau=p['discount_tau'], discount_window=p['discount_window'],
+        checkpoint_path=p['checkpoint_path'], checkpoint_interval=p['checkpoint_interval'])
+
+
+class SelectorNode(Node):
+    def __init__(self):
+        super().__init__('selector')
+        p = declare_parameters(self, PARAMS)
+        inputs = strings(p, 'learning_inputs')
+        for name in inputs:
+            if name not in LEARNING_INPUTS:
+                raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
+        try:
+            self.selector = Selector(config_from(p), p['seed'])
+        except ValueError as exc:
+            raise StartupError(str(exc)) from None
+        self.layout = self.selector.layout
+        self.matrix_period = p['matrix_period']
+        self._matrix_at = None
+        self._latched = None
+        self.sync = StampSync(('ivs',) + inputs, trigger='ivs', lockstep=p['lockstep'])
+
+        self.pub_selection = self.create_publisher(JointState, TOPIC_SELECTION, PIPELINE)
+        self.pub_behaviour = self.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED)
+        self.pub_box = self.create_publisher(String, TOPIC_SELECTOR_BOX, PIPELINE)
+        self.pub_priorities = self.create_publisher(JointState, TOPIC_SELECTOR_PRIORITIES, PIPELINE)
+        self.pub_matrix = self.create_publisher(Float32MultiArray, TOPIC_SELECTOR_MATRIX, PIPELINE)
+        self.pub_info = self.create_publisher(String, TOPIC_SELECTOR_MATRIX_INFO, LATCHED)
+
+        self.create_subscription(JointState, TOPIC_IVS_STATE, self._on_ivs, PIPELINE)
+        if 'virtual' in inputs:
+            self.create_subscription(JointState, TOPIC_VIRTUAL_STATE, self._on_virtual, PIPELINE)
+        if 'contacts' in inputs:
+            self.create_subscription(JointState, TOPIC_CONTACTS, self._on_contacts, SENSOR_SUB)
+        if 'frame' in inputs:
+            self.sensors = SensorSubscriber(self, lambda frame: self._add('frame', frame.stamp, frame))
+        self.create_subscription(Float32, TOPIC_REWARD, self._on_reward, PIPELINE)
+        self.create_service(Trigger, '~/save', self._on_save)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+
+        self.pub_info.publish(String(data=json.dumps({
+            'axes': list(self.layout.axes), 'levels': list(LEVELS), 'behaviours': list(self.layout.behaviours)})))
+        self._publish_matrix()
+        source = self.selector.restored_from
+        self.get_logger().info(f'{p["policy"]} selector over {list(self.layout.axes)} '
+                               f'({self.layout.n_boxes} boxes, {len(self.layout.behaviours)} behaviours), rule '
+                               f'{p["rule"]}' + (f', continuing from {source} (stamp {self.selector.resume_stamp})'
+                                                  if source else ''))
+
+    # --- inputs ----------------------------------------------------------------------
+    def _on_ivs(self, msg):
+        stamp = stamp_to_sec(msg.header.stamp)
+        last = self.selector.decision
+        if last is not None and stamp == last.stamp:
+            self._publish_selection(last)          # a re-sent tick: same answer, no learning
+            return
+        self._add('ivs', stamp, named_values(msg))
+
+    def _on_virtual(self, msg):
+        self._add('virtual', stamp_to_sec(msg.header.stamp), named_values(msg))
+
+    def _on_contacts(self, msg):
+        self._add('contacts', stamp_to_sec(msg.header.stamp), named_values(msg))
+
+    def _add(self, stream, stamp, value):
+        ready = self.sync.add(stream, stamp, value)
+        if ready is not None:
+            self._tick(*ready)
+
+    def _on_reward(self, msg):
+        last = self.selector.decision
+        used = self.selector.reward(last.stamp if last else 0.0, msg.data)
+        if used is None:
+            self.get_logger().warning(f'dropped a non-finite reward ({msg.data})', throttle_duration_sec=5.0)
+        elif used != msg.data:
+            self.get_logger().warning(f'reward {msg.data} clipped to {used}', throttle_duration_sec=5.0)
+
+    # --- the tick --------------------------------------------------------------------
+    def _tick(self, stamp, inputs):
+        last = self.selector.decision
+        if last is not None and stamp == last.stamp:
+            self._publish_selection(last)
+            return
+        values = {name: value for name, value in inputs['ivs'].items() if name in INTERNAL_VALUES}
+        restarts = self.selector.clock_restarts
+        try:
+            self.selector.step(stamp, values, observation_from(inputs.get('virtual'), inputs.get('contacts'),
+                                                               inputs.get('frame')))
+            if self.selector.clock_restarts != restarts:
+                self.get_logger().warning(f'time went back from {last.stamp:.3f} to {stamp:.3f} s: keeping the '
+                                          'matrix, starting history, dwell and timers again')
+                self._matrix_at = None
+        except ValueError as exc:
+            self.get_logger().warning(f'ivs/state at {stamp:.3f}: {exc}; keeping the last decision',
+                                      throttle_duration_sec=5.0)
+            if last is not None:
+                self._publish_selection(last, stamp)
+            return
+        decision = self.selector.decision
+        self._publish_selection(decision)
+        if decision.behaviour != self._latched:           # also the first after a restart from a checkpoint
+            self._latched = decision.behaviour
+            self.pub_behaviour.publish(String(data=decision.behaviour))
+        self.pub_box.publish(String(data=decision.box_label))
+        self.pub_priorities.publish(named_values_msg(stamp, self.layout.behaviours, decision.priorities))
+        if self._matrix_at is None or stamp - self._matrix_at >= self.matrix_period - 1e-9:
+            self._matrix_at = stamp
+            self._publish_matrix()
+
+    def _publish_selection(self, decision, stamp=None):
+        weights = [1.0 if i == decision.index else 0.0 for i in range(len(self.layout.behaviours))]
+        self.pub_selection.publish(named_values_msg(decision.stamp if stamp is None else stamp,
+                                                    self.layout.behaviours, weights))
+
+    def _publish_matrix(self):
+        matrix = self.selector.matrix()
+        msg = Float32MultiArray()
+        boxes, behaviours = matrix.shape
+        msg.layout.dim = [MultiArrayDimension(label='box', size=boxes, stride=boxes * behaviours),
+                          MultiArrayDimension(label='behaviour', size=behaviours, stride=behaviours)]
+        msg.data = [float(v) for v in matrix.ravel()]
+        self.pub_matrix.publish(msg)
+
+    # --- services and shutdown -------------------------------------------------------
+    def _on_save(self, request, response):
+        path = self.selector.config.checkpoint_path
+        if not path:
+            response.success, response.message = False, 'no checkpoint_path configured'
+            return response
+        try:
+            self.selector.save(path)
+        except (OSError, ValueError) as exc:
+            response.success, response.message = False, f'{path}: {exc}'
+            return response
+        response.success, response.message = True, f'saved to {path}'
+        return response
+
+    def _on_reset(self, request, response):
+        self.selector.reset()
+        self._publish_matrix()
+        response.success, response.message = True, 'matrix, history and timers reset to their initial state'
+        return response
+
+    def close(self):
+        """On a clean shutdown the latest learning is kept, not only the last periodic checkpoint."""
+        if self.selector.config.checkpoint_path and self.selector.decision is not None:
+            self.selector.save(self.selector.config.checkpoint_path)
+
+
+main = main_for(SelectorNode)

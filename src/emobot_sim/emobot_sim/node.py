@@ -1,7 +1,310 @@
-"""Not built yet: filled in by its issue."""
-import sys
+"""sim_node: the headless simulator on ROS 2 (docs/sim.md).
+
+The node declares its parameters, loads the world, and steps the one core
+(emobot_sim.simulator.Simulator) either on a wall-clock timer (real time, or a
+factor of it) or in lockstep with the controller: publish tick k, wait for the
+cmd_vel that answers it, step, publish tick k+1 (docs/interfaces.md, the tick
+protocol). It is the source of /clock, so its own timers run on the steady
+wall clock, never on simulated time.
+"""
+import math
+import time
+
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Illuminance, JointState, Range
+from visualization_msgs.msg import MarkerArray
+
+from emobot_common import contract
+from emobot_common.ros.convert import named_values_msg, quaternion_from_yaw, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
+from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.drive import CommandGate
+from emobot_sim.markers import scene
+from emobot_sim.simulator import Simulator
+from emobot_sim.world import load_world
+
+PARAMS = (
+    ParamSpec('world', 'default', "world: a shipped name ('default', 'open_room') or a path to a YAML file",
+              read_only=True),
+    ParamSpec('seed', 0, 'seed of every noise generator: the same seed gives the same run', min=0, read_only=True),
+    ParamSpec('physics_rate', 100.0, 'physics steps per simulated second (a multiple of sensor_rate)',
+              min=1.0, max=10000.0, read_only=True),
+    ParamSpec('sensor_rate', 20.0, 'control ticks per simulated second: sensors, /clock, one cmd_vel each',
+              min=0.1, max=1000.0, read_only=True),
+    ParamSpec('speed', 1.0, 'real-time factor when not in lockstep (1.0 = real time)', min=0.001, max=100000.0,
+              read_only=True),
+    ParamSpec('lockstep', False, 'advance one tick only after the cmd_vel answering the last one (--speed max)',
+              read_only=True),
+    ParamSpec('lockstep_timeout', 1.0, 'wall seconds to wait for an answer before publishing the tick again',
+              min=0.01, max=3600.0, read_only=True),
+    ParamSpec('start_delay', 3.0, 'lockstep: wall seconds the graph must be still (no new publisher or subscriber) '
+              'before the first tick', min=0.0, max=60.0, read_only=True),
+    ParamSpec('settle_time', 0.1, 'wall seconds to drop duplicate answers after a repeated tick (unstamped lockstep)',
+              min=0.0, max=10.0, read_only=True),
+    ParamSpec('end_time', 0.0, 'simulated seconds after which the node shuts down cleanly (0 = run forever)',
+              min=0.0, read_only=True),
+    ParamSpec('cmd_timeout', 0.5, 'simulated seconds without a valid cmd_vel before the robot stops',
+              min=0.001, max=3600.0, read_only=True),
+    ParamSpec('stamped', False, 'subscribe cmd_vel as TwistStamped (its stamp names the tick it answers)',
+              read_only=True),
+    ParamSpec('marker_rate', 5.0, 'arena/markers per simulated second (0 = only at start and when a wall moves)',
+              min=0.0, max=100.0, read_only=True),
+)
+WAITING_LOG_PERIOD = 5.0        # wall s between "waiting for a controller" messages
+STARTUP_TOPICS = (contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0), contract.TOPIC_ODOM, contract.TOPIC_CLOCK)
 
 
-def main():
-    print("emobot_sim/node: not implemented yet", file=sys.stderr)
-    return 3
+class SimNode(Node):
+    def __init__(self):
+        super().__init__('sim')
+        p = declare_parameters(self, PARAMS)
+        try:
+            world = load_world(p['world'])
+            self.sim = Simulator(world, seed=p['seed'], physics_rate=p['physics_rate'], sensor_rate=p['sensor_rate'])
+        except ValueError as exc:
+            raise StartupError(str(exc)) from None
+        robot = self.sim.robot
+        self.gate = CommandGate(robot.max_speed, robot.max_turn_rate, p['cmd_timeout'])
+        self.lockstep, self.stamped = p['lockstep'], p['stamped']
+        self.lockstep_timeout, self.settle_time = p['lockstep_timeout'], p['settle_time']
+        self.start_delay = p['start_delay']
+        self.graph_seen, self.graph_still_since = None, 0.0
+        self.end_time = p['end_time']
+        self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
+        self.ticks = 0
+        self.finished = False
+
+        self.clock_pub = self.create_publisher(ClockMsg, contract.TOPIC_CLOCK, SENSOR_PUB)
+        self.range_pubs = [self.create_publisher(Range, contract.ir_topic(i), SENSOR_PUB)
+                           for i in range(contract.NUM_IR)]
+        self.right_pub = self.create_publisher(Illuminance, contract.TOPIC_LIGHT_RIGHT, SENSOR_PUB)
+        self.ceiling_pub = self.create_publisher(Illuminance, contract.TOPIC_LIGHT_CEILING, SENSOR_PUB)
+        self.odom_pub = self.create_publisher(Odometry, contract.TOPIC_ODOM, SENSOR_PUB)
+        self.truth_pub = self.create_publisher(Odometry, contract.TOPIC_GROUND_TRUTH, SENSOR_PUB)
+        self.contacts_pub = self.create_publisher(JointState, contract.TOPIC_CONTACTS, SENSOR_PUB)
+        self.marker_pub = self.create_publisher(MarkerArray, contract.TOPIC_MARKERS, LATCHED)
+        self.ranges = [self._range_template(i) for i in range(contract.NUM_IR)]
+        self.create_subscription(TwistStamped if self.stamped else Twist, contract.TOPIC_CMD_VEL,
+                                 self.on_cmd_vel, PIPELINE)
+        self._declare_wall_parameters(world)
+
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        # Lockstep state: the tick published last waits for its answer until `deadline`;
+        # after a repeat, answers that come until `settle_until` are duplicates.
+        self.awaiting = False
+        self.deadline = 0.0
+        self.repeats = 0
+        self.settle_until = None
+        self.last_waiting_log = -math.inf
+        if self.lockstep:
+            self.create_timer(min(0.02, self.lockstep_timeout / 4), self.on_lockstep_watchdog, clock=steady)
+        else:
+            self.publish_tick()
+            self.create_timer(self.sim.period / p['speed'], self.on_timer, clock=steady)
+        mode = 'lockstep' if self.lockstep else f'speed x{p["speed"]:g}'
+        self.get_logger().info(f'world {world.name!r} ({world.source}), {mode}, seed {p["seed"]}, '
+                               f'physics {p["physics_rate"]:g} Hz, sensors {p["sensor_rate"]:g} Hz'
+                               + (f', until t={self.end_time:g} s' if self.end_time > 0 else ''))
+
+    # --- the tick ----------------------------------------------------------------
+    def advance(self):
+        """Apply the current command for one control period and publish the new tick."""
+        v, omega = self.gate.command(self.sim.time)
+        self.sim.step(v, omega)
+        self.publish_tick()
+
+    def publish_tick(self):
+        frame = self.sim.observe()
+        self.ticks += 1
+        stamp = sec_to_stamp(frame.stamp)
+        self.clock_pub.publish(ClockMsg(clock=stamp))
+        for msg, pub, value in zip(self.ranges, self.range_pubs, frame.ranges):
+            msg.header.stamp = stamp
+            msg.range = float(value)
+            pub.publish(msg)
+        for pub, frame_id, lux in ((self.right_pub, contract.FRAME_LIGHT_RIGHT, frame.light_right),
+                                   (self.ceiling_pub, contract.FRAME_LIGHT_CEILING, frame.light_ceiling)):
+            msg = Illuminance(illuminance=float(lux), variance=0.0)
+            msg.header.stamp, msg.header.frame_id = stamp, frame_id
+            pub.publish(msg)
+        self.odom_pub.publish(self._odometry(stamp, contract.FRAME_ODOM, (frame.x, frame.y, frame.yaw),
+                                             (frame.v, 0.0, frame.omega)))
+        self.truth_pub.publish(self._odometry(stamp, contract.FRAME_WORLD, self.sim.pose, self.sim.twist))
+        self.contacts_pub.publish(named_values_msg(frame.stamp, ('count', 'in_contact'),
+                                                   (self.sim.contacts, 1.0 if self.sim.in_contact else 0.0)))
+        tick = round(frame.stamp * self.sim.sensor_rate)
+        if self.ticks == 1 or (self.marker_every and tick % self.marker_every == 0):
+            self.publish_markers(stamp, frame)
+        if self.lockstep:
+            self.awaiting = True
+            self.deadline = time.monotonic() + self.lockstep_timeout
+        if self.end_time > 0 and frame.stamp >= self.end_time - 1e-9 and not self.finished:
+            self.finish()
+
+    def publish_markers(self, stamp=None, frame=None):
+        frame = frame or self.sim.observe()
+        stamp = stamp or sec_to_stamp(frame.stamp)
+        self.marker_pub.publish(scene(stamp, self.sim.walls(), self.sim.world, self.sim.robot, self.sim.pose,
+                                      frame.ranges))
+
+    def finish(self):
+        self.finished = True
+        self.awaiting = False
+        self.get_logger().info(f'end_time {self.end_time:g} s reached after {self.ticks} ticks: shutting down')
+        # Leave a moment for the reliable publishers to deliver the last tick, then end spin().
+        self.create_timer(0.2, lambda: self.context.try_shutdown(), clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    # --- real time ---------------------------------------------------------------
+    def on_timer(self):
+        if not self.finished:
+            self.advance()
+
+    # --- lockstep ----------------------------------------------------------------
+    def on_lockstep_watchdog(self):
+        if self.finished:
+            return
+        now = time.monotonic()
+        if self.ticks == 0:
+            if self.ready_to_start(now):
+                self.publish_tick()
+            return
+        if self.settle_until is not None:
+            if now >= self.settle_until:
+                self.settle_until = None
+                self.advance()
+            return
+        if self.awaiting and now >= self.deadline:
+            self.repeats += 1
+            text = (f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within {self.lockstep_timeout:g} s: '
+                    'publishing the tick again')
+            if self.ticks == 1:     # the first tick: the rest of the graph is still starting up
+                self.get_logger().info(text + ' (the graph is starting)', throttle_duration_sec=5.0)
+            else:
+                self.get_logger().warning(text, throttle_duration_sec=5.0)
+            self.ticks -= 1
+            self.publish_tick()
+
+    def ready_to_start(self, now) -> bool:
+        """Lockstep starts once a controller publishes cmd_vel and the graph has been
+        still for start_delay: no new publisher or subscriber of our topics. Late
+        discovery (a recorder, a test probe) would otherwise miss the first ticks,
+        and in lockstep waiting a moment costs nothing of the run."""
+        graph = (self.count_publishers(contract.TOPIC_CMD_VEL),
+                 *(self.count_subscribers(topic) for topic in STARTUP_TOPICS))
+        if graph != self.graph_seen:
+            self.graph_seen, self.graph_still_since = graph, now
+        if graph[0] > 0 and now - self.graph_still_since >= self.start_delay:
+            self.get_logger().info(f'lockstep: starting; subscribers of {", ".join(STARTUP_TOPICS)}: '
+                                   f'{", ".join(map(str, graph[1:]))}')
+            return True
+        if now - self.last_waiting_log >= WAITING_LOG_PERIOD:
+            self.last_waiting_log = now
+            self.get_logger().info('lockstep: waiting for a cmd_vel publisher' if graph[0] == 0 else
+                                   'lockstep: waiting for the graph to settle')
+        return False
+
+    def on_answer(self, stamp):
+        """A cmd_vel came in lockstep: step if it answers the tick we wait for."""
+        if not self.awaiting:
+            return
+        if stamp is not None and abs(stamp - self.sim.time) > 0.5e-3:
+            return                                  # an answer to an older tick (a repeat's duplicate)
+        self.awaiting = False
+        if self.repeats and stamp is None and self.settle_time > 0:
+            # The tick was published more than once: more answers to it may follow; drop them first.
+            self.settle_until = time.monotonic() + self.settle_time
+            self.repeats = 0
+            return
+        self.repeats = 0
+        self.advance()
+
+    # --- inputs ------------------------------------------------------------------
+    def on_cmd_vel(self, msg):
+        stamp = stamp_to_sec(msg.header.stamp) if self.stamped else None
+        twist = msg.twist if self.stamped else msg
+        if self.settle_until is not None:
+            return                                  # a duplicate answer to a repeated tick
+        if not self.lockstep or self.awaiting and (stamp is None or abs(stamp - self.sim.time) <= 0.5e-3):
+            problem = self.gate.offer(twist.linear.x, twist.angular.z, self.sim.time)
+            if problem:
+                self.get_logger().warning(f'cmd_vel ignored, holding the last valid command: {problem}',
+                                          throttle_duration_sec=2.0)
+        if self.lockstep:
+            self.on_answer(stamp)
+
+    # --- moving walls during a run ---------------------------------------------------
+    def _declare_wall_parameters(self, world):
+        """walls.<id>.offset [dx m, dy m, dyaw deg] and walls.<id>.present for each movable wall."""
+        self.wall_state = {}
+        for wall in world.walls:
+            if not wall.movable:
+                continue
+            offset = self.declare_parameter(f'walls.{wall.id}.offset', [0.0, 0.0, 0.0]).value
+            present = self.declare_parameter(f'walls.{wall.id}.present', True).value
+            self.wall_state[wall.id] = [list(offset), present]
+            problem = self._apply_wall(wall.id, list(offset), present)
+            if problem:
+                raise StartupError(f'parameter walls.{wall.id}: {problem}')
+        self.add_on_set_parameters_callback(self.on_set_parameters)
+
+    def _apply_wall(self, wall_id, offset, present):
+        if len(offset) != 3 or not all(isinstance(v, float) and math.isfinite(v) for v in offset):
+            return f'offset must be three finite numbers [dx m, dy m, dyaw deg], got {list(offset)}'
+        if present:
+            self.sim.move_wall(wall_id, offset[0], offset[1], math.radians(offset[2]))
+        else:
+            self.sim.remove_wall(wall_id)
+        return None
+
+    def on_set_parameters(self, params):
+        for param in params:
+            name = param.name
+            if not name.startswith('walls.'):
+                continue
+            wall_id, _, field = name[len('walls.'):].rpartition('.')
+            state = self.wall_state.get(wall_id)
+            if state is None:
+                return SetParametersResult(successful=False, reason=f'{name}: no movable wall {wall_id!r}')
+            offset, present = state
+            if field == 'offset':
+                offset = [float(v) if isinstance(v, (int, float)) else v for v in param.value]
+            elif field == 'present':
+                present = bool(param.value)
+            problem = self._apply_wall(wall_id, offset, present)
+            if problem:
+                return SetParametersResult(successful=False, reason=f'{name}: {problem}')
+            state[:] = [offset, present]
+            self.get_logger().info(f'wall {wall_id!r} ' + (f'moved by {offset}' if present else 'removed'))
+            self.publish_markers()
+        return SetParametersResult(successful=True)
+
+    # --- message helpers ---------------------------------------------------------------
+    def _range_template(self, index):
+        robot = self.sim.robot
+        msg = Range()
+        msg.header.frame_id = contract.ir_frame(index)
+        msg.radiation_type = Range.INFRARED
+        msg.field_of_view = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
+        msg.min_range, msg.max_range = robot.ir_min_range, robot.ir_max_range
+        return msg
+
+    @staticmethod
+    def _odometry(stamp, frame_id, pose, twist):
+        msg = Odometry()
+        msg.header.stamp, msg.header.frame_id = stamp, frame_id
+        msg.child_frame_id = contract.FRAME_BASE
+        msg.pose.pose.position.x, msg.pose.pose.position.y = float(pose[0]), float(pose[1])
+        q = msg.pose.pose.orientation
+        q.x, q.y, q.z, q.w = quaternion_from_yaw(pose[2])
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(twist[0]), float(twist[1])
+        msg.twist.twist.angular.z = float(twist[2])
+        return msg
+
+
+main = main_for(SimNode)

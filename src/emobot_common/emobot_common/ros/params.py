@@ -1,25 +1,18 @@
 """Declaring parameters with descriptors, as ros2/demos does.
 
-A ParamSpec names a parameter, its default, a description and (for numbers) a
+A ParamSpec (emobot_common.param_spec, pure, so cores and tools share the
+tables) names a parameter, its default, a description and (for numbers) a
 range; rclpy itself refuses values outside a FloatingPointRange/IntegerRange, and
 `choices` adds a check for string parameters through an on-set callback.
 """
-from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Sequence
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 
+from emobot_common.param_spec import ParamSpec
 
-@dataclass(frozen=True)
-class ParamSpec:
-    name: str
-    default: Any
-    description: str
-    min: Optional[float] = None
-    max: Optional[float] = None
-    choices: Optional[Sequence[str]] = None
-    read_only: bool = False
+__all__ = ['ParamSpec', 'declare_parameters']
 
 
 def _descriptor(spec: ParamSpec) -> ParameterDescriptor:

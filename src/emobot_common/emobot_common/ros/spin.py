@@ -5,6 +5,7 @@ the spin quietly with exit code 0; an error while building the node (a bad
 parameter, a malformed file) is printed as one line naming what is wrong and
 ends the process with exit code 1, instead of a traceback.
 """
+import os
 import sys
 
 import rclpy
@@ -25,7 +26,7 @@ def run_node(node_class, args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (StartupError, ValueError, OSError) as exc:
-        name = node.get_name() if node is not None else node_class.__name__
+        name = node.get_name() if node is not None else os.path.basename(sys.argv[0] or node_class.__name__)
         print(f'[{name}] error: {exc}', file=sys.stderr, flush=True)
         code = 1
     finally:

@@ -1,0 +1,149 @@
+"""The full 256-box matrix learned from emotions, against three other ways to choose (paper §5.5, §6.3).
+
+Policies, each run for `duration` simulated seconds per seed in the closed loop:
+- `emotion_learned`: the selector core from uniformly random priorities [95, 100],
+  exploring by probability-proportional selection, with only the emotion-based
+  reinforcement (source 'emotion': reward while in a good emotional state,
+  punishment when Fear, Anger or Boredom crosses the unwanted threshold);
+- `fig10`: the designed matrix of Fig. 10, winner-takes-all, no learning;
+- `random`: every decision uniformly at random over the same behaviours (the
+  selector core with equal priorities and proportional selection, no learning);
+- `q_learning`: tabular Q-learning over the same boxes with the homeostatic
+  drive-reduction reward of Keramati & Gutkin (qlearning.py).
+Every policy decides at most every min_dwell = 0.5 s (Q-learning every
+decision_period = 1 s) and drives the same bank of behaviours.
+
+Reported per policy, mean and spread over seeds: mean |drive| (the mean over
+ticks of the mean absolute value of the four drives), Food discoveries and
+contact events per simulated hour, and the fraction of ticks in the selector's
+good emotional state. `late_*` are the same over the last quarter of each run,
+after most of the learning.
+"""
+import os
+
+import numpy as np
+
+from emobot_selector.layout import MatrixLayout
+from emobot_selector.selector import Selector, SelectorConfig
+
+from emobot_experiments.closed_loop import ClosedLoop, Metrics
+from emobot_experiments.framework import ExperimentError, save_figure
+from emobot_experiments.qlearning import QConfig, QLearner
+
+NAME = 'emotion_learning'
+DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'
+DEFAULT_SEEDS = 10
+POLICIES = ('emotion_learned', 'fig10', 'random', 'q_learning')
+METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
+HEADLINE = ('policies_mean',)
+NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'periodic': 0.0}
+PARAMS = {
+    'duration': 7200.0,            # simulated seconds a run (2 h)
+    'policies': 'emotion_learned,fig10,random,q_learning',
+    'world': 'default',
+    'q_alpha': 0.1,
+    'q_gamma': 0.9,
+    'q_epsilon': 0.1,
+    'first_seed': 1,
+}
+
+
+def make_policy(name: str, seed: int, params: dict):
+    if name == 'emotion_learned':
+        return Selector(SelectorConfig(init='random', rule='proportional',
+                                       weights=dict(NO_LEARNING, emotion=1.0)), seed=seed)
+    if name == 'fig10':
+        return Selector(SelectorConfig(init='file', rule='wta', weights=dict(NO_LEARNING)), seed=seed)
+    if name == 'random':
+        return Selector(SelectorConfig(init='random', init_low=100.0, init_high=100.0, rule='proportional',
+                                       weights=dict(NO_LEARNING)), seed=seed)
+    if name == 'q_learning':
+        c = SelectorConfig()
+        layout = MatrixLayout(c.axes, behaviours=c.behaviours)
+        return QLearner(layout, QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'],
+                                        epsilon=params['q_epsilon']), seed=seed)
+    raise ExperimentError(f'unknown policy {name!r} (one of {list(POLICIES)})')
+
+
+def _policies(params):
+    names = [name.strip() for name in params['policies'].split(',') if name.strip()]
+    unknown = [name for name in names if name not in POLICIES]
+    if not names or unknown:
+        raise ExperimentError(f'policies must be a comma-separated subset of {list(POLICIES)}, got '
+                              f"{params['policies']!r}")
+    return names
+
+
+def tasks(params, seeds):
+    if not params['duration'] > 0.0:
+        raise ExperimentError('duration must be > 0')
+    names = _policies(params)
+    for name in names:
+        try:
+            make_policy(name, 0, params)
+        except ValueError as error:
+            raise ExperimentError(f'{name}: {error}') from None
+    return [dict(params, policy=name, seed=params['first_seed'] + i) for name in names for i in range(seeds)]
+
+
+def run_task(task):
+    policy = make_policy(task['policy'], task['seed'], task)
+    loop = ClosedLoop(policy, world=task['world'], seed=task['seed'])
+    whole, late = Metrics(), Metrics()
+    late_from = 0.75 * task['duration']
+
+    def on_tick(tick):
+        whole.add(tick)
+        if tick.stamp >= late_from:
+            late.add(tick)
+
+    loop.run(task['duration'], on_tick)
+    period = loop.sim.period
+    return {'policy': task['policy'], 'seed': task['seed'], 'whole': whole.summary(period),
+            'late': late.summary(period)}
+
+
+def _spread(values):
+    values = np.asarray(values, dtype=float)
+    return {'mean': round(float(values.mean()), 4), 'std': round(float(values.std(ddof=1)) if len(values) > 1
+                                                                 else 0.0, 4),
+            'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
+
+
+def summarise(params, seeds, results):
+    policies = {}
+    for name in _policies(params):
+        runs = [r for r in results if r['policy'] == name]
+        entry = {'seeds': len(runs)}
+        for metric in METRICS:
+            entry[metric] = _spread([r['whole'][metric] for r in runs])
+            entry['late_' + metric] = _spread([r['late'][metric] for r in runs])
+        share = {}
+        for r in runs:
+            for behaviour, fraction in r['whole']['behaviour_fraction'].items():
+                share[behaviour] = share.get(behaviour, 0.0) + fraction / len(runs)
+        entry['behaviour_fraction'] = {k: round(v, 4) for k, v in sorted(share.items())}
+        policies[name] = entry
+    means = {name: {metric: entry[metric]['mean'] for metric in METRICS} for name, entry in policies.items()}
+    return {'policies': policies, 'policies_mean': means, 'simulated_hours_per_run': params['duration'] / 3600.0}
+
+
+def figures(params, summary, results, out_dir):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    names = list(summary['policies'])
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(15, 3.8))
+    for ax, metric in zip(axes, METRICS):
+        for i, name in enumerate(names):
+            values = [r['whole'][metric] for r in results if r['policy'] == name]
+            ax.scatter(np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
+                       color='gray', zorder=3)
+            spread = summary['policies'][name][metric]
+            ax.bar(i, spread['mean'], yerr=spread['std'], color=plt.get_cmap('tab10')(i), alpha=0.7, capsize=4)
+        ax.set_xticks(range(len(names)), names, rotation=30, ha='right', fontsize=8)
+        ax.set_title(metric, fontsize=9)
+    fig.suptitle(f'Policies over {params["duration"] / 3600.0:g} simulated h per seed '
+                 f'(bars: mean ± std over seeds; dots: seeds)')
+    return [save_figure(fig, os.path.join(out_dir, 'emotion_learning.png'))]

@@ -1,0 +1,120 @@
+"""A scripted human trainer teaches the robot to avoid one behaviour (paper §6.3: "approx 5-10 minutes").
+
+The robot runs the designed Fig. 10 matrix with winner-takes-all selection; the
+only reinforcement is the human one (the selector's 'human' source, weight 1).
+The trainer watches the selected behaviour and, whenever the chosen one is
+active, presses "punish" once every `press_interval` seconds, which calls the
+selector core's reward(t, −1): the same path the `reward` topic takes in the
+node. The selector credits it, as it credits any human reward, to the pair
+active `credit_delay` earlier.
+
+Minutes to avoid: the simulated time of the last tick on which the behaviour
+was still selected, provided it then stayed unselected for at least `hold`
+seconds until the end of the run; otherwise the run did not learn to avoid it
+and counts as longer than the run in the median.
+"""
+import os
+
+import numpy as np
+
+from emobot_selector.selector import Selector, SelectorConfig
+
+from emobot_experiments.closed_loop import ClosedLoop
+from emobot_experiments.framework import ExperimentError, save_figure
+
+NAME = 'human_training'
+DESCRIPTION = 'A scripted trainer punishes one behaviour through the reward path until it is avoided'
+DEFAULT_SEEDS = 10
+HEADLINE = ('minutes_to_avoid_median', 'avoided_runs', 'runs')
+PARAMS = {
+    'target': 'wall_follow_right',  # the behaviour the trainer punishes
+    'duration': 1800.0,             # simulated seconds a run
+    'hold': 300.0,                  # s the behaviour must stay unselected to count as avoided
+    'press_interval': 2.0,          # s between the trainer's key presses while it is active
+    'punishment': -1.0,             # the value the trainer sends (the selector scales it by punish_step)
+    'world': 'default',
+    'first_seed': 1,
+}
+
+
+def selector_config() -> SelectorConfig:
+    return SelectorConfig(rule='wta', weights={'objective': 0.0, 'human': 1.0, 'events': 0.0,
+                                               'emotion': 0.0, 'periodic': 0.0})
+
+
+def tasks(params, seeds):
+    if params['target'] not in selector_config().behaviours:
+        raise ExperimentError(f"target {params['target']!r} is not in the selector's bank "
+                              f"{list(selector_config().behaviours)}")
+    if not (params['duration'] > params['hold'] > 0.0 and params['press_interval'] > 0.0):
+        raise ExperimentError('need duration > hold > 0 and press_interval > 0')
+    if not params['punishment'] < 0.0:
+        raise ExperimentError('punishment must be negative')
+    return [dict(params, seed=params['first_seed'] + i) for i in range(seeds)]
+
+
+def run_task(task):
+    selector = Selector(selector_config(), seed=task['seed'])
+    loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
+    target = task['target']
+    state = {'next_press': 0.0, 'last_seen': None, 'presses': 0, 'share': []}
+    minute = {'ticks': 0, 'target': 0}
+
+    def on_tick(tick):
+        if tick.behaviour == target:
+            state['last_seen'] = tick.stamp
+            minute['target'] += 1
+            if tick.stamp >= state['next_press'] - 1e-9:
+                selector.reward(tick.stamp, task['punishment'])
+                state['presses'] += 1
+                state['next_press'] = tick.stamp + task['press_interval']
+        minute['ticks'] += 1
+        if minute['ticks'] * loop.sim.period >= 60.0 - 1e-9:
+            state['share'].append(minute['target'] / minute['ticks'])
+            minute['ticks'] = minute['target'] = 0
+
+    loop.run(task['duration'], on_tick)
+    end = loop.sim.time
+    last = state['last_seen']
+    avoided = last is None or end - last >= task['hold']
+    return {'seed': task['seed'], 'avoided': avoided,
+            'minutes_to_avoid': (0.0 if last is None else last / 60.0) if avoided else None,
+            'presses': state['presses'], 'share_per_minute': state['share']}
+
+
+def summarise(params, seeds, results):
+    # A run that never avoided the behaviour counts as longer than any that did; a
+    # median that falls on such a run is unknown (null), not the median of the rest.
+    minutes = [r['minutes_to_avoid'] if r['avoided'] else np.inf for r in results]
+    median = float(np.median(minutes))
+    return {
+        'target': params['target'],
+        'runs': len(results),
+        'avoided_runs': sum(r['avoided'] for r in results),
+        'minutes_to_avoid_median': round(median, 2) if np.isfinite(median) else None,
+        'minutes_to_avoid': [None if r['minutes_to_avoid'] is None else round(r['minutes_to_avoid'], 2)
+                             for r in results],
+        'presses': [r['presses'] for r in results],
+        'paper': {'minutes_to_avoid': '5-10'},
+    }
+
+
+def figures(params, summary, results, out_dir):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for result in results:
+        share = result['share_per_minute']
+        ax.plot(np.arange(1, len(share) + 1), share, lw=1, alpha=0.7)
+    ax.axvspan(5, 10, color='tab:green', alpha=0.12, label='paper: 5-10 min')
+    ax.set_xlabel('simulated minute')
+    ax.set_ylabel(f'share of ticks with {params["target"]}')
+    median = summary['minutes_to_avoid_median']
+    ax.set_title(f'Scripted trainer punishing {params["target"]}: median '
+                 f'{"not reached" if median is None else f"{median:.1f} min"} '
+                 f'({summary["avoided_runs"]}/{summary["runs"]} runs)', fontsize=9)
+    ax.legend(fontsize=8)
+    return [save_figure(fig, os.path.join(out_dir, 'human_training.png'))]
+

@@ -1,0 +1,152 @@
+"""The learning experiment behind the paper's Fig. 11 (READING-NOTES §4), in the simulated arena.
+
+One axis (Hunger, 4 boxes), two behaviours (braitenberg_3b, wall_follow_right),
+priorities drawn uniformly from [95, 100], winner-takes-all selection. Every 30 s
+the current behaviour in the current box is punished (the selector's 'periodic'
+source, credited to the current pair); each Food discovery rewards the behaviour
+that was active in the box of 1.5 s earlier (the 'events' source with only Food
+counting, credit_delay 1.5 s). All of it is the selector core's own learning; this
+module only configures it, runs the closed loop and reads the matrix.
+A run succeeds when, after the run, braitenberg_3b wins in the very-low-Hunger box
+and wall_follow_right in the other three, as in the paper.
+"""
+from collections import deque
+import os
+import time
+
+import numpy as np
+
+from emobot_common.contract import LEVELS
+from emobot_selector.reinforcement import ReinforcementConfig
+from emobot_selector.selector import Selector, SelectorConfig
+
+from emobot_experiments.closed_loop import ClosedLoop
+from emobot_experiments.framework import ExperimentError, save_figure
+
+NAME = 'hunger_learning'
+DESCRIPTION = 'Fig. 11: learning Braitenberg vs wall following right over the Hunger boxes'
+DEFAULT_SEEDS = 10
+HEADLINE = ('runs', 'success_rate', 'mean_wall_seconds_per_run')
+BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')
+EXPECTED = ('braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right')
+"""The paper's result, box by box in the order vL, L, H, vH of Hunger."""
+PARAMS = {
+    'duration': 1200.0,            # simulated seconds a run (20 min)
+    'world': 'default',
+    'punish_interval': 30.0,       # s between periodic punishments
+    'credit_delay': 1.5,           # s: Food rewards the pair active this long before
+    'reward_step': 1.0,            # priority added per reward
+    'punish_step': 2.0,            # priority taken per punishment
+    'init_low': 95.0,
+    'init_high': 100.0,
+    'trace_interval': 5.0,         # s between samples of the priorities for the figure
+    'first_seed': 1,
+}
+
+
+def selector_config(params) -> SelectorConfig:
+    return SelectorConfig(
+        axes=('hunger',), behaviours=BEHAVIOURS, init='random',
+        init_low=params['init_low'], init_high=params['init_high'], rule='wta',
+        reward_step=params['reward_step'], punish_step=params['punish_step'],
+        credit_delay=params['credit_delay'], current_credit=('periodic',),
+        weights={'objective': 0.0, 'human': 0.0, 'events': 1.0, 'emotion': 0.0, 'periodic': 1.0},
+        reinforcement=ReinforcementConfig(event_food=1.0, event_home=0.0, event_contact=0.0,
+                                          periodic_interval=params['punish_interval']))
+
+
+def tasks(params, seeds):
+    if not params['duration'] > 0.0 or not params['trace_interval'] > 0.0:
+        raise ExperimentError('duration and trace_interval must be > 0')
+    try:
+        selector_config(params).validate()
+    except ValueError as error:
+        raise ExperimentError(str(error)) from None
+    return [dict(params, seed=params['first_seed'] + i) for i in range(seeds)]
+
+
+def run_task(task):
+    start = time.monotonic()
+    selector = Selector(selector_config(task), seed=task['seed'])
+    loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
+    initial = selector.matrix().tolist()
+    trace_t, trace_p = [0.0], [initial]
+    state = {'next': task['trace_interval'], 'food': None}
+    # Diagnostics: seconds each behaviour was active in each box, and the Food
+    # discoveries that followed it within credit_delay (what the reward credits).
+    period = loop.sim.period
+    recent = deque(maxlen=max(1, int(round(task['credit_delay'] / period)) + 1))
+    active = np.zeros((len(LEVELS), len(BEHAVIOURS)))
+    found = np.zeros((len(LEVELS), len(BEHAVIOURS)))
+
+    def on_tick(tick):
+        pair = (selector.decision.box, BEHAVIOURS.index(tick.behaviour))
+        recent.append(pair)
+        active[pair] += period
+        if tick.food and state['food'] is False:
+            found[recent[0]] += 1
+        state['food'] = tick.food
+        if tick.stamp >= state['next'] - 1e-9:
+            trace_t.append(tick.stamp)
+            trace_p.append(selector.matrix().tolist())
+            state['next'] += task['trace_interval']
+
+    loop.run(task['duration'], on_tick)
+    winners = selector.winners()
+    return {'seed': task['seed'], 'winners': winners, 'success': tuple(winners) == EXPECTED,
+            'initial': initial, 'final': selector.matrix().tolist(), 'food_events': int(found.sum()),
+            'updates': selector.updates, 'active_seconds': active.tolist(), 'food_credited': found.tolist(),
+            'trace_t': trace_t, 'trace': trace_p,
+            'wall_seconds': time.monotonic() - start}
+
+
+def summarise(params, seeds, results):
+    successes = [r['success'] for r in results]
+    active = np.sum([r['active_seconds'] for r in results], axis=0)
+    found = np.sum([r['food_credited'] for r in results], axis=0)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        rate = np.where(active > 0, found / active, np.nan)
+    return {
+        'runs': len(results),
+        'success_rate': sum(successes) / len(results),
+        'mean_wall_seconds_per_run': round(float(np.mean([r['wall_seconds'] for r in results])), 3),
+        'expected_winners': dict(zip(LEVELS, EXPECTED)),
+        'per_seed': [{'seed': r['seed'], 'success': r['success'],
+                      'winners': dict(zip(LEVELS, r['winners'])), 'food_events': r['food_events'],
+                      'updates': r['updates'],
+                      'final_priorities': {level: dict(zip(BEHAVIOURS, [round(p, 2) for p in row]))
+                                           for level, row in zip(LEVELS, r['final'])}}
+                     for r in results],
+        'foraging_by_box': {level: {name: {'active_seconds': round(float(active[i, j]), 1),
+                                           'food_per_minute': (None if np.isnan(rate[i, j])
+                                                               else round(60.0 * float(rate[i, j]), 3))}
+                                    for j, name in enumerate(BEHAVIOURS)}
+                            for i, level in enumerate(LEVELS)},
+        'break_even_food_per_minute': round(60.0 * params['punish_step']
+                                            / (params['reward_step'] * params['punish_interval']), 3),
+        'paper': {'result': 'braitenberg_3b wins only in the very-low-Hunger box after 20 minutes'},
+    }
+
+
+def figures(params, summary, results, out_dir):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(LEVELS), figsize=(14, 3.6), sharey=True)
+    colours = {'braitenberg_3b': 'tab:orange', 'wall_follow_right': 'tab:blue'}
+    for box, (ax, level) in enumerate(zip(axes, LEVELS)):
+        for number, result in enumerate(results):
+            t = np.array(result['trace_t']) / 60.0
+            trace = np.array(result['trace'])
+            for j, name in enumerate(BEHAVIOURS):
+                ax.plot(t, trace[:, box, j], color=colours[name], lw=2.0 if number == 0 else 0.6,
+                        alpha=1.0 if number == 0 else 0.35,
+                        label=(name if number == 0 else None))
+        ax.set_title(f'Hunger {level}: expected {EXPECTED[box]}', fontsize=9)
+        ax.set_xlabel('simulated minutes')
+    axes[0].set_ylabel('priority')
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f'Priorities while learning (cf. Fig. 11): seed {results[0]["seed"]} bold, '
+                 f'{len(results) - 1} more seeds faint; success rate {summary["success_rate"]:.2f}')
+    return [save_figure(fig, os.path.join(out_dir, 'hunger_learning_priorities.png'))]

@@ -1,0 +1,118 @@
+"""Every parameter of the IVS: one table for the node, the replay tool and the docs.
+
+Entries carry the fields of emobot_common.ros.params.ParamSpec (name, default,
+description, min, max, choices) as plain dicts, so that this module stays free of
+ROS: ivs_node turns each into a ParamSpec, ivs_replay parses its --set overrides
+against the same entries with `resolve`. Defaults of the EMOBOT set are the printed
+numbers of equations (1)-(8); the four decays are not given in the paper.
+"""
+import math
+
+from emobot_common.contract import INTERNAL_VALUES
+
+SIM62_VALUES = ('boredom', 'curiosity', 'home_sweet_home', 'joy', 'tiredness')
+"""The internal values of the paper's §6.2 simulation, in snapshot order (docs/ivs.md)."""
+
+VALUE_SETS = ('emobot', 'sim62')
+
+_TIME = dict(min=1e-3, max=1e6)      # seconds; a time constant of 0 would divide by zero
+_DIVISOR = dict(min=1e-3, max=1e6)
+_DECAY = dict(min=0.0, max=10.0)     # per second
+
+
+def _time(name, default, what):
+    return dict(name=name, default=default, description=f'{what} (s)', **_TIME)
+
+
+def _divisor(name, default, what):
+    return dict(name=name, default=default, description=f'divisor of {what} (printed value {default:g})', **_DIVISOR)
+
+
+def _initial(prefix, value):
+    return dict(name=f'{prefix}{value}_initial', default=0.0, min=-1.0, max=1.0,
+                description=f'initial value of {value} (-1..1)')
+
+
+PARAMETERS = (
+    dict(name='value_set', default='emobot', choices=VALUE_SETS,
+         description='which internal value set to run: the EMOBOT drives and emotions (paper §4) '
+                     'or the five values of the §6.2 simulation'),
+    dict(name='update_rate', default=20.0, min=0.1, max=1000.0,
+         description='integration rate (Hz): each input interval is integrated in steps of at most '
+                     '1/update_rate s; one ivs/state is published per input whatever the rate'),
+    # --- drives, eq. (1)-(4) with the errata of READING-NOTES §1
+    _time('fatigue_rise_time', 120.0, 'eq. 1: Fatigue rises by Δt/this while Active'),
+    _time('fatigue_fall_time', 40.0, 'eq. 1: Fatigue falls by Δt/this while not Active'),
+    _time('hunger_rise_time', 60.0, 'eq. 2: Hunger rises by Δt/this while no Food is seen'),
+    dict(name='hunger_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0,
+         description='eq. 2: Hunger falls by this on each rising edge of Food'),
+    _time('homesickness_rise_time', 240.0, 'eq. 3: Homesickness rises by Δt/this away from Home'),
+    _time('homesickness_fall_time', 20.0, 'eq. 3: Homesickness falls by Δt/this at Home'),
+    _time('curiosity_rise_time', 60.0, 'eq. 4: Curiosity rises by Δt/this without Distraction'),
+    _time('curiosity_fall_time', 1.0, 'eq. 4: Curiosity falls by Δt/this while Distraction'),
+    # --- emotions, eq. (5)-(8) as rates per second (READING-NOTES §2)
+    _divisor('fear_fatigue_divisor', 15.0, 'Fatigue in eq. 5'),
+    _divisor('fear_homesickness_divisor', 20.0, 'Ho + abs(Ho) in eq. 5'),
+    _divisor('fear_curiosity_divisor', 30.0, 'abs(Cu) in eq. 5'),
+    dict(name='fear_decay', default=0.01, description='dec_Fe of eq. 5 (per second)', **_DECAY),
+    _divisor('anger_hunger_divisor', 10.0, 'Hunger in eq. 6'),
+    _divisor('anger_homesickness_divisor', 35.0, 'Homesickness in eq. 6'),
+    _divisor('anger_curiosity_divisor', 100.0, 'Cu + abs(Cu) in eq. 6'),
+    _divisor('anger_fatigue_divisor', 30.0, 'Fatigue in eq. 6'),
+    dict(name='anger_decay', default=0.01, description='dec_An of eq. 6 (per second)', **_DECAY),
+    _divisor('boredom_divisor', 30.0, '(-Hu - Ho - Cu - Fa) in eq. 7'),
+    dict(name='boredom_decay', default=0.01, description='dec_Bo of eq. 7 (per second)', **_DECAY),
+    _divisor('happiness_major_divisor', 40.0, 'the Hunger, Homesickness, Anger, Fear term of eq. 8'),
+    _divisor('happiness_minor_divisor', 100.0, 'the Curiosity, Fatigue, Boredom term of eq. 8'),
+    dict(name='happiness_decay', default=0.01,
+         description='dec_Ha of eq. 8 (per second); added, as printed: Happiness rises with time', **_DECAY),
+    *(_initial('', value) for value in INTERNAL_VALUES),
+    # --- the §6.2 value set (docs/ivs.md gives the equations)
+    _time('sim62_boredom_rise_time', 60.0, '§6.2 Boredom rises by Δt/this without Distraction'),
+    _time('sim62_boredom_fall_time', 5.0, '§6.2 Boredom falls by Δt/this while Distraction'),
+    _time('sim62_curiosity_rise_time', 90.0, '§6.2 Curiosity rises by Δt/this unless exploring'),
+    _time('sim62_curiosity_fall_time', 3.0,
+          '§6.2 Curiosity falls by Δt/this while exploring (Active and Distraction)'),
+    _time('sim62_home_sweet_home_rise_time', 240.0,
+          '§6.2 Home sweet Home rises by Δt/this while moving away from Home'),
+    _time('sim62_home_sweet_home_fall_time', 20.0, '§6.2 Home sweet Home falls by Δt/this at Home'),
+    _time('sim62_joy_rise_time', 60.0, '§6.2 Joy rises by Δt/this while no Food light is seen'),
+    dict(name='sim62_joy_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0,
+         description='§6.2 Joy falls by this on each rising edge of Food (the special sensory pattern)'),
+    _time('sim62_tiredness_rise_time', 120.0, '§6.2 Tiredness rises by Δt/this while Active'),
+    _time('sim62_tiredness_fall_time', 40.0, '§6.2 Tiredness falls by Δt/this while not Active'),
+    *(_initial('sim62_', value) for value in SIM62_VALUES),
+)
+
+BY_NAME = {entry['name']: entry for entry in PARAMETERS}
+DEFAULTS = {entry['name']: entry['default'] for entry in PARAMETERS}
+
+
+def check(name: str, value):
+    """Return `value` if it is allowed for parameter `name`, else raise ValueError naming it."""
+    entry = BY_NAME.get(name)
+    if entry is None:
+        raise ValueError(f'unknown parameter {name!r}')
+    default = entry['default']
+    if isinstance(default, str):
+        if not isinstance(value, str) or ('choices' in entry and value not in entry['choices']):
+            raise ValueError(f'parameter {name!r} = {value!r}: must be one of {list(entry["choices"])}')
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f'parameter {name!r} = {value!r}: must be a finite number')
+    if not entry['min'] <= value <= entry['max']:
+        raise ValueError(f'parameter {name!r} = {value!r}: must be in [{entry["min"]:g}, {entry["max"]:g}]')
+    return float(value)
+
+
+def resolve(overrides: dict) -> dict:
+    """All parameters, defaults overridden by `overrides` ({name: value or text}); every value checked."""
+    values = dict(DEFAULTS)
+    for name, value in overrides.items():
+        if isinstance(value, str) and name in BY_NAME and not isinstance(BY_NAME[name]['default'], str):
+            try:
+                value = float(value)
+            except ValueError:
+                raise ValueError(f'parameter {name!r} = {value!r}: not a number') from None
+        values[name] = value
+    return {name: check(name, value) for name, value in values.items()}

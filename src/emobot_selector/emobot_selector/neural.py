@@ -1,0 +1,121 @@
+"""The neural selector of paper §5.8: an MLP over the internal values, trained by reinforcement.
+
+The input X is the vector of the selector's axes (internal values in [-1, 1]);
+the output Y (tanh, one unit per behaviour) is post-processed by the decision
+rule into the decision vector DV: +1 for the winner, −1 for all others (winner-
+takes-all, 1 out of n). There is no teacher, so one is made from reinforcement
+(as in the real-valued simulation, READING-NOTES.md §5): a reinforcement δ at
+time t_ref pushes the outputs of the recent decisions toward their DV (δ > 0) or
+away from it (δ < 0), discounted in time,
+
+    T_i = clip(Y(X_i) + δ · exp(−(t_ref − t_i)/τ) · DV_i, −1, 1)   for t_ref − window < t_i ≤ t_ref,
+
+and one gradient step on ½‖Y(X_i) − T_i‖² per decision. `hidden = 0` is the
+single-layer perceptron. The selection rules see (Y + 1)/2 as priorities in [0, 1].
+"""
+import math
+
+import numpy as np
+
+from emobot_selector.layout import MatrixLayout
+from emobot_selector.persistence import (StateFileError, field, finite_rows, layout_of, learner_of, read_json,
+                                         write_json_atomic)
+
+MLP_FORMAT = 'emobot_selector.mlp'
+
+
+class NeuralPolicy:
+    def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float, window: float, rng):
+        if hidden < 0:
+            raise ValueError(f'hidden units must be >= 0, got {hidden}')
+        if not (tau > 0.0 and window >= 0.0 and learning_rate > 0.0):
+            raise ValueError('neural selector needs tau > 0, window >= 0 and learning_rate > 0')
+        self.layout = layout
+        self.hidden = hidden
+        self.learning_rate = learning_rate
+        self.tau = tau
+        self.window = window
+        n_in, n_out = len(layout.axes), len(layout.behaviours)
+        sizes = [n_in] + ([hidden] if hidden else []) + [n_out]
+        self.weights = [rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1)) for a, b in zip(sizes, sizes[1:])]
+
+    # --- the network -----------------------------------------------------------------
+    def _forward(self, x):
+        activations = [np.asarray(x, dtype=float)]
+        for w in self.weights:
+            activations.append(np.tanh(w @ np.append(activations[-1], 1.0)))
+        return activations
+
+    def outputs(self, x) -> np.ndarray:
+        return self._forward(x)[-1]
+
+    def _train(self, x, target):
+        activations = self._forward(x)
+        error = (activations[-1] - target) * (1.0 - activations[-1] ** 2)
+        for layer in reversed(range(len(self.weights))):
+            inputs = np.append(activations[layer], 1.0)
+            grad = np.outer(error, inputs)
+            if layer:
+                error = (self.weights[layer][:, :-1].T @ error) * (1.0 - activations[layer] ** 2)
+            self.weights[layer] -= self.learning_rate * grad
+
+    # --- the policy interface of the Selector ----------------------------------------
+    def key(self, values: dict, box: int):
+        return tuple(float(values[name]) for name in self.layout.axes)
+
+    def priorities(self, key) -> np.ndarray:
+        return (self.outputs(key) + 1.0) / 2.0
+
+    def reinforce(self, history, t_ref: float, delta: float):
+        entries = [entry for entry in history.since(t_ref - self.window) if entry[0] <= t_ref]
+        if not entries:
+            entry = history.at(t_ref)
+            entries = [entry] if entry is not None else []
+        for t_i, x, behaviour in entries:
+            decision = -np.ones(len(self.layout.behaviours))
+            decision[behaviour] = 1.0
+            gain = delta * math.exp(-(t_ref - t_i) / self.tau)
+            self._train(x, np.clip(self.outputs(x) + gain * decision, -1.0, 1.0))
+
+    def winners(self) -> list:
+        """Winner of each box's centre, for the matrix_dump and selector/matrix views."""
+        return [self.layout.behaviours[int(np.argmax(row))] for row in self.box_priorities()]
+
+    def box_priorities(self) -> np.ndarray:
+        n = len(self.layout.levels)
+        centres = {level: -1.0 + (2 * i + 1) / n for i, level in enumerate(self.layout.levels)}
+        return np.array([self.priorities([centres[level] for level in levels])
+                         for levels in self.layout.all_box_levels()])
+
+    def save(self, path: str, learner: dict = None):
+        write_json_atomic(path, {
+            'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
+            'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
+            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'learner': learner or {}})
+
+    @classmethod
+    def from_file(cls, path: str) -> 'NeuralPolicy':
+        """A network as saved, whatever its layout (for matrix_dump); training settings are defaults."""
+        content = read_json(path, MLP_FORMAT)
+        hidden = content.get('hidden')
+        if isinstance(hidden, bool) or not isinstance(hidden, int):
+            raise StateFileError(f'{path}: field "hidden" must be an integer, got {hidden!r}')
+        net = cls(layout_of(content, path, MatrixLayout), hidden, 0.05, 1.0, 1.0, np.random.default_rng(0))
+        net.load(path)
+        return net
+
+    def load(self, path: str) -> dict:
+        """Replace the weights by a file's; refuse a file of another layout or shape. Returns the learner state."""
+        content = read_json(path, MLP_FORMAT)
+        found = layout_of(content, path, MatrixLayout)
+        differences = self.layout.differences(found)
+        if content.get('hidden') != self.hidden:
+            differences.append(f'hidden: configured {self.hidden}, file has {content.get("hidden")!r}')
+        if differences:
+            raise StateFileError(f'{path}: does not match the configured selector: ' + '; '.join(differences))
+        layers = field(content, 'weights', path)
+        if len(layers) != len(self.weights):
+            raise StateFileError(f'{path}: {len(layers)} weight layers, expected {len(self.weights)}')
+        self.weights = [np.array(finite_rows(rows, w.shape[0], w.shape[1], path, f'weights[{i}]'))
+                        for i, (rows, w) in enumerate(zip(layers, self.weights))]
+        return learner_of(content, path)

@@ -1,0 +1,205 @@
+"""The reinforcement sources of paper §5.5, plus the periodic punishment of Fig. 11.
+
+Each source turns one tick's observation into a signed reinforcement (reward > 0,
+punishment < 0) before weighting; the Selector weights, credits and applies them.
+Sources that describe a *condition* (the objective function, the good emotional
+state) give a rate per second, multiplied by the tick's Δt, so the learning speed
+does not depend on the tick rate; sources that describe an *event* (Food
+discovered, a contact, crossing an unwanted emotion threshold, the 30 s timer)
+give a fixed amount once per event.
+
+- 'objective': −contact per second in contact, −closeness per second near an
+  obstacle (0 at `safe_distance` and beyond, 1 at the rangers' minimum range or
+  too close), +forward per second of pure forward motion and −forward per second
+  of pure turning: (v/v_nom − |ω|/ω_nom) / (|v|/v_nom + |ω|/ω_nom).
+- 'human': the trainer's `reward` messages (queued by the Selector, not here).
+- 'events': rising edges of the Food and Home virtual sensors, increments of the
+  contact count.
+- 'emotion': +1 per second while fear, anger and boredom are below `good_max`
+  and happiness at least `good_happiness_min`; −1 each time fear, anger or boredom
+  crosses `unwanted_threshold` upwards.
+- 'periodic': −1 every `periodic_interval` seconds.
+"""
+from dataclasses import dataclass
+import math
+from typing import Optional
+
+import numpy as np
+
+from emobot_common.contract import IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
+
+SOURCES = ('objective', 'human', 'events', 'emotion', 'periodic')
+UNWANTED_EMOTIONS = ('fear', 'anger', 'boredom')
+NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)
+
+
+@dataclass
+class Observation:
+    """What one tick offers the learning besides the internal values; None = not available."""
+    food: Optional[bool] = None
+    home: Optional[bool] = None
+    contact_count: Optional[float] = None
+    in_contact: Optional[bool] = None
+    ranges: Optional[np.ndarray] = None     # metres, REP 117 (+inf nothing seen, -inf too close, nan invalid)
+    v: Optional[float] = None               # m/s, odometry
+    omega: Optional[float] = None           # rad/s, odometry
+
+
+def observation_from(virtual: Optional[dict], contacts: Optional[dict], frame) -> Observation:
+    """An Observation from the stamped snapshots of the graph, each None when not available.
+
+    virtual: the `virtual/state` names → values (food, home as 0/1); contacts: the
+    `contacts` snapshot (count, in_contact); frame: a SensorFrame (ranges, v, omega).
+    """
+    obs = Observation()
+    if virtual is not None:
+        if 'food' in virtual:
+            obs.food = virtual['food'] > 0.5
+        if 'home' in virtual:
+            obs.home = virtual['home'] > 0.5
+    if contacts is not None:
+        obs.contact_count = contacts.get('count')
+        if 'in_contact' in contacts:
+            obs.in_contact = contacts['in_contact'] > 0.5
+    if frame is not None:
+        obs.ranges, obs.v, obs.omega = frame.ranges, frame.v, frame.omega
+    return obs
+
+
+@dataclass
+class ReinforcementConfig:
+    objective_contact: float = 1.0
+    objective_closeness: float = 1.0
+    objective_forward: float = 1.0
+    safe_distance: float = 0.3              # m
+    event_food: float = 1.0
+    event_contact: float = -1.0
+    event_home: float = 1.0
+    good_max: float = 0.0
+    good_happiness_min: float = 0.0
+    unwanted_threshold: float = 0.5
+    periodic_interval: float = 30.0         # s (Fig. 11)
+
+    def __post_init__(self):
+        if not self.safe_distance > IR_MIN_RANGE:
+            raise ValueError(f'safe_distance must exceed the rangers\' minimum range {IR_MIN_RANGE} m, '
+                             f'got {self.safe_distance}')
+        if not self.periodic_interval > 0.0:
+            raise ValueError(f'periodic_interval must be > 0, got {self.periodic_interval}')
+
+
+def closeness(ranges, safe_distance: float) -> float:
+    """0 when nothing is nearer than safe_distance, 1 at the minimum range or too close; NaN readings ignored."""
+    worst = 0.0
+    for r in np.asarray(ranges, dtype=float):
+        if math.isnan(r):
+            continue
+        if r == -math.inf:
+            return 1.0
+        worst = max(worst, min(1.0, max(0.0, (safe_distance - r) / (safe_distance - IR_MIN_RANGE))))
+    return worst
+
+
+def forward_ratio(v: float, omega: float) -> float:
+    """+1 for pure forward motion, −1 for pure turning or backing, 0 when standing (or non-finite input)."""
+    if not (math.isfinite(v) and math.isfinite(omega)):
+        return 0.0
+    f, w = v / NOMINAL_SPEED, abs(omega) / NOMINAL_TURN_RATE
+    denominator = abs(f) + w
+    return (f - w) / denominator if denominator > 1e-6 else 0.0
+
+
+class ReinforcementSources:
+    """The automatic sources; keeps the edge detectors and the periodic timer between ticks."""
+
+    def __init__(self, config: ReinforcementConfig):
+        self.config = config
+        self.reset()
+
+    def reset(self):
+        self._food = None
+        self._home = None
+        self._contacts = None
+        self._unwanted = {}
+        self._periodic_next = None
+
+    def state(self) -> dict:
+        return {'food': self._food, 'home': self._home, 'contacts': self._contacts,
+                'unwanted': dict(self._unwanted), 'periodic_next': self._periodic_next}
+
+    def restore(self, state: dict):
+        self._food = state.get('food')
+        self._home = state.get('home')
+        self._contacts = state.get('contacts')
+        self._unwanted = dict(state.get('unwanted') or {})
+        self._periodic_next = state.get('periodic_next')
+
+    def update(self, t: float, dt: float, values: dict, obs: Optional[Observation]) -> dict:
+        """{source: reinforcement} of this tick, for the sources that have something to say."""
+        obs = obs or Observation()
+        out = {}
+        objective = self._objective(dt, obs)
+        if objective:
+            out['objective'] = objective
+        events = self._events(obs)
+        if events:
+            out['events'] = events
+        emotion = self._emotion(dt, values)
+        if emotion:
+            out['emotion'] = emotion
+        periodic = self._periodic(t)
+        if periodic:
+            out['periodic'] = periodic
+        return out
+
+    def _objective(self, dt, obs):
+        c = self.config
+        rate = 0.0
+        if obs.in_contact is not None:
+            rate -= c.objective_contact * float(bool(obs.in_contact))
+        if obs.ranges is not None:
+            rate -= c.objective_closeness * closeness(obs.ranges, c.safe_distance)
+        if obs.v is not None and obs.omega is not None:
+            rate += c.objective_forward * forward_ratio(obs.v, obs.omega)
+        return rate * dt
+
+    def _events(self, obs):
+        c = self.config
+        total = 0.0
+        if obs.food is not None:
+            if obs.food and self._food is False:
+                total += c.event_food
+            self._food = bool(obs.food)
+        if obs.home is not None:
+            if obs.home and self._home is False:
+                total += c.event_home
+            self._home = bool(obs.home)
+        if obs.contact_count is not None and math.isfinite(obs.contact_count):
+            if self._contacts is not None and obs.contact_count > self._contacts:
+                total += c.event_contact * (obs.contact_count - self._contacts)
+            self._contacts = float(obs.contact_count)
+        return total
+
+    def _emotion(self, dt, values):
+        c = self.config
+        if not all(name in values for name in UNWANTED_EMOTIONS + ('happiness',)):
+            return 0.0
+        total = 0.0
+        if all(values[name] < c.good_max for name in UNWANTED_EMOTIONS) and values['happiness'] >= c.good_happiness_min:
+            total += dt
+        for name in UNWANTED_EMOTIONS:
+            above = values[name] >= c.unwanted_threshold
+            if above and self._unwanted.get(name) is False:
+                total -= 1.0
+            self._unwanted[name] = above
+        return total
+
+    def _periodic(self, t):
+        if self._periodic_next is None:
+            self._periodic_next = t + self.config.periodic_interval
+            return 0.0
+        count = 0
+        while t >= self._periodic_next - 1e-9:
+            count += 1
+            self._periodic_next += self.config.periodic_interval
+        return -float(count)

@@ -1,0 +1,38 @@
+"""Choosing one behaviour from a vector of priorities (paper §5.6).
+
+- 'wta' (winner-takes-all): the highest priority; pure exploitation. Of equal
+  priorities the first (in the configured behaviour order) wins, so it is deterministic.
+- 'proportional': probability p_i = P_i / sum P (priorities below 0 count as 0;
+  all zero → uniform); the paper's exploration rule.
+- 'softmax': p_i ∝ exp(P_i / T); the temperature T sets how greedy it is, and
+  unlike 'proportional' it depends only on differences of priorities.
+"""
+import numpy as np
+
+RULES = ('wta', 'proportional', 'softmax')
+
+
+def probabilities(priorities, rule: str, temperature: float = 1.0) -> np.ndarray:
+    p = np.asarray(priorities, dtype=float)
+    if rule == 'wta':
+        out = np.zeros(p.size)
+        out[int(np.argmax(p))] = 1.0
+        return out
+    if rule == 'proportional':
+        w = np.clip(p, 0.0, None)
+        total = w.sum()
+        return w / total if total > 0.0 else np.full(p.size, 1.0 / p.size)
+    if rule == 'softmax':
+        if not temperature > 0.0:
+            raise ValueError(f'softmax temperature must be > 0, got {temperature}')
+        z = np.exp((p - p.max()) / temperature)
+        return z / z.sum()
+    raise ValueError(f'unknown selection rule {rule!r} (one of {list(RULES)})')
+
+
+def choose(priorities, rule: str, temperature: float, rng) -> int:
+    """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by the random rules."""
+    if rule == 'wta':
+        return int(np.argmax(priorities))
+    p = probabilities(priorities, rule, temperature)
+    return int(rng.choice(p.size, p=p))

@@ -1,7 +1,0 @@
-"""Not built yet: filled in by its issue."""
-import sys
-
-
-def main():
-    print("emobot_selector/teleop_reward: not implemented yet", file=sys.stderr)
-    return 3

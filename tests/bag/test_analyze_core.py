@@ -1,0 +1,89 @@
+"""The computations behind analyze's summary, and the tally, without a bag."""
+import json
+
+import pytest
+
+from emobot_bag import analyze
+from emobot_bag.tally import Tally
+
+
+def test_rising_edges_count_discoveries_not_ticks():
+    assert analyze.rising_edges([]) == 0
+    assert analyze.rising_edges([True, True, False, True, False, False, True]) == 3
+
+
+def test_path_length():
+    assert analyze.path_length([(0, 0), (3, 4), (3, 5)]) == pytest.approx(6.0)
+    assert analyze.path_length([(1, 1)]) == 0.0
+
+
+def test_time_per_behaviour_holds_each_choice_until_the_next():
+    timeline = [(0.0, 'a'), (1.5, 'b'), (2.0, 'a')]
+    assert analyze.time_per_behaviour(timeline, 5.0) == {'a': 4.5, 'b': 0.5}
+    assert analyze.time_per_behaviour(timeline, 1.0) == {'a': 1.5, 'b': 0.5}   # ends at its last point
+
+
+def test_segments_merge_consecutive_ticks_of_one_behaviour():
+    timeline = [(0.0, 'a'), (0.05, 'a'), (0.1, 'b'), (0.15, 'a')]
+    assert analyze.segments(timeline, 0.15) == [('a', 0.0, 0.1), ('b', 0.1, 0.15), ('a', 0.15, 0.15)]
+
+
+def test_behaviours_at():
+    timeline = [(0.0, 'a'), (1.5, 'b')]
+    assert analyze.behaviours_at(timeline, [-1.0, 1.4, 1.5, 9.0]) == [None, 'a', 'b', 'b']
+
+
+def test_mean_abs_ignores_non_finite_values():
+    assert analyze.mean_abs([0.5, -1.0, float('nan'), float('inf')]) == pytest.approx(0.75)
+    assert analyze.mean_abs([]) is None
+
+
+def test_matrix_rows_are_row_major_over_the_axes():
+    rows = analyze.matrix_rows(['fatigue', 'hunger'], ['vL', 'L', 'H', 'vH'])
+    assert len(rows) == 16
+    assert rows[:2] == ['fatigue=vL,hunger=vL', 'fatigue=vL,hunger=L']
+    assert rows[4] == 'fatigue=L,hunger=vL'
+
+
+def test_topics_resolve_under_a_namespace():
+    assert analyze.resolve('ivs/state') == '/ivs/state'
+    assert analyze.resolve('ivs/state', '/robot1/') == '/robot1/ivs/state'
+    assert analyze.resolve('/clock', 'robot1') == '/clock'
+
+
+def test_tally_counts_gaps_only_with_a_single_publisher(tmp_path):
+    tally = Tally()
+    for seq in (1, 2, 5, 6):
+        tally.received('/a', seq, single_publisher=True)
+        tally.written('/a')
+    for seq in (1, 7, 2):
+        tally.received('/b', seq, single_publisher=False)
+    tally.received('/c', None, single_publisher=True)
+    assert tally.topics['/a'].dropped == 2 and tally.topics['/b'].dropped == 0
+    assert tally.totals() == {'received': 8, 'written': 4, 'dropped': 2}
+    saved = json.loads(open(tally.save(str(tmp_path), closed=True)).read())
+    assert saved['closed'] is True and saved['topics']['/a'] == {'received': 4, 'written': 4, 'dropped': 2}
+    assert list(tally.lines())[-1] == 'total: received 8, written 4, dropped 2 on 3 topics'
+
+
+def _pose(x, y):
+    from types import SimpleNamespace as N
+    return N(pose=N(pose=N(position=N(x=x, y=y))))
+
+
+def test_summarize_uses_the_fallback_topics_and_skips_non_finite_poses():
+    from types import SimpleNamespace as N
+    nan = float('nan')
+    messages = {
+        'odom': [(0.0, 0, _pose(0.0, 0.0)), (1.0, 0, _pose(nan, 1.0)), (2.0, 0, _pose(3.0, 4.0))],
+        'behaviour': [(0.0, 0, N(data='forward')), (1.5, 0, N(data='sit_and_rest'))],
+        'virtual/food': [(t, 0, N(data=v)) for t, v in ((0, False), (1, True), (2, True), (3, False), (4, True))],
+        'ivs/hunger': [(0.0, 0, N(data=-0.5)), (1.0, 0, N(data=0.25))],
+    }
+    summary = analyze.summarize(messages, (0.0, 4.0))
+    assert summary['distance_travelled'] == pytest.approx(5.0)
+    assert summary['duration'] == 2.0
+    assert summary['food_found'] == 2 and summary['home_visits'] is None and summary['contacts'] is None
+    assert summary['time_per_behaviour'] == {'forward': 1.5, 'sit_and_rest': 2.5}
+    assert summary['mean_abs_drive_each']['hunger'] == pytest.approx(0.375)
+    assert summary['mean_abs_drive'] == pytest.approx(0.375)

@@ -1,0 +1,93 @@
+"""Closed-loop runs of the behaviour bank on the simulator's headless core, and ground-truth measures.
+
+The primitives see only the simulated sensors (SensorFrame); the measures here
+use the simulator's ground truth (pose, contacts, walls), which the primitives
+never get.
+"""
+from dataclasses import dataclass, field, replace
+import math
+
+import numpy as np
+
+from emobot_behaviours.bank import BehaviourBank
+from emobot_sim.simulator import Simulator
+from emobot_sim.world import World, load_world
+
+ROOM = {'id': 'outer', 'closed': True, 'points': [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]}
+
+
+def world(name='default', start=None, walls=None):
+    """A shipped world, or a 4 x 3 m room with extra `walls` (dicts as in a world file)."""
+    if walls is None:
+        w = load_world(name)
+    else:
+        w = World.from_dict({
+            'name': 'test', 'size': [4.0, 3.0], 'walls': [ROOM] + list(walls), 'lights': [],
+            'home': {'x': 0.5, 'y': 0.5, 'rx': 0.2, 'ry': 0.2, 'lux': 400.0},
+            'start': {'x': 1.0, 'y': 1.0, 'yaw': 0.0}})
+    if start is not None:
+        w = replace(w, start=(start[0], start[1], math.radians(start[2])))
+    return w
+
+
+@dataclass
+class Run:
+    poses: np.ndarray                  # (N, 3) ground truth x, y, yaw after each tick (row 0: the start)
+    statuses: list
+    commands: np.ndarray               # (N-1, 2) v, omega sent
+    contacts: int
+    sim: Simulator = field(repr=False)
+
+    @property
+    def path_length(self) -> float:
+        return float(np.hypot(*np.diff(self.poses[:, :2], axis=0).T).sum())
+
+
+def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, until=None, noise=True):
+    """Drive the bank on the simulator for `seconds` of simulated time (or until until(sim, status))."""
+    sim = Simulator(w, seed=seed, noise=noise)
+    bank = BehaviourBank(seed=seed, controller=controller, gains=gains)
+    if isinstance(weights, str):
+        weights = {weights: 1.0}
+    frame = sim.observe()
+    poses, statuses, commands = [sim.pose], [], []
+    for _ in range(int(round(seconds * sim.sensor_rate))):
+        cmd = bank.step(frame, weights)
+        frame = sim.step(cmd.v, cmd.omega)
+        poses.append(sim.pose)
+        statuses.append(cmd.status)
+        commands.append((cmd.v, cmd.omega))
+        if until is not None and until(sim, cmd.status):
+            break
+    return Run(np.array(poses), statuses, np.array(commands), sim.contacts, sim)
+
+
+def footprint(pose, robot, samples=16):
+    """Points on the outline of the body at a ground-truth pose."""
+    x, y, yaw = pose
+    hl, hw = robot.length / 2.0, robot.width / 2.0
+    t = np.linspace(-1.0, 1.0, samples, endpoint=False)
+    local = np.vstack([np.column_stack([np.full_like(t, hl), t * hw]), np.column_stack([-t * hl, np.full_like(t, hw)]),
+                       np.column_stack([np.full_like(t, -hl), -t * hw]), np.column_stack([t * hl, np.full_like(t, -hw)])])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.column_stack([x + c * local[:, 0] - s * local[:, 1], y + s * local[:, 0] + c * local[:, 1]])
+
+
+def segments_of(walls):
+    """(M, 5): x0, y0, x1, y1, half thickness of every wall piece."""
+    return np.vstack([np.column_stack([w.segments(), np.full(len(w.segments()), w.thickness / 2.0)]) for w in walls])
+
+
+def point_segment_distance(points, segs):
+    """(P, M) distance from each point to each segment's surface."""
+    a, b = segs[:, :2], segs[:, 2:4]
+    d = b - a
+    rel = points[:, None, :] - a[None, :, :]
+    t = np.clip((rel * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
+    closest = a[None] + t[..., None] * d[None]
+    return np.hypot(*(points[:, None, :] - closest).transpose(2, 0, 1)) - segs[None, :, 4]
+
+
+def clearance(pose, robot, segs) -> np.ndarray:
+    """Distance from the body's outline to each segment (M,)."""
+    return point_segment_distance(footprint(pose, robot), segs).min(axis=0)

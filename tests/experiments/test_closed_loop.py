@@ -1,0 +1,95 @@
+"""The closed loop of all cores in one process, its metrics, and the Q-learning baseline."""
+import math
+
+import numpy as np
+import pytest
+
+from emobot_common.contract import DRIVES, INTERNAL_VALUES
+from emobot_selector.layout import MatrixLayout
+
+from emobot_experiments.closed_loop import ClosedLoop, Metrics, Tick
+from emobot_experiments.qlearning import QConfig, QLearner, drive_distance
+
+
+class FixedSelector:
+    """Always the same behaviour; records what the loop hands the selector."""
+
+    def __init__(self, behaviour):
+        self.behaviour, self.calls = behaviour, []
+
+    def step(self, t, values, obs):
+        self.calls.append((t, dict(values), obs))
+        return self.behaviour
+
+
+def test_ticks_follow_the_protocol_order_and_stamps():
+    selector = FixedSelector('forward')
+    loop = ClosedLoop(selector, seed=3)
+    x0 = loop.sim.pose[0]
+    ticks = []
+    loop.run(2.0, ticks.append)
+    period = loop.sim.period
+    assert len(ticks) == loop.ticks == round(2.0 / period)
+    stamps = [t for t, _, _ in selector.calls]
+    assert stamps == pytest.approx([k * period for k in range(len(ticks))])
+    assert all(set(values) == set(INTERNAL_VALUES) for _, values, _ in selector.calls)
+    assert selector.calls[-1][2].contact_count == loop.sim.contacts
+    assert all(t.behaviour == 'forward' for t in ticks)
+    assert ticks[-1].v > 0.0 and loop.sim.pose[0] - x0 > 0.2        # it did drive forward
+    fatigue = [values['fatigue'] for _, values, _ in selector.calls]
+    assert fatigue[-1] > fatigue[5]                                   # eq. (1): moving makes tired
+
+
+def test_same_seed_same_run_and_a_resting_robot_stays():
+    poses = []
+    for _ in range(2):
+        loop = ClosedLoop(FixedSelector('random_move'), seed=7)
+        loop.run(3.0)
+        poses.append(loop.sim.pose)
+    assert poses[0] == poses[1]
+    loop = ClosedLoop(FixedSelector('sit_and_rest'), seed=7)
+    start = loop.sim.pose
+    loop.run(2.0)
+    assert np.allclose(loop.sim.pose[:2], start[:2], atol=1e-3)
+    with pytest.raises(ValueError):
+        loop.run(math.nan)
+
+
+def _tick(stamp, food=False, contacts=0, **values):
+    named = dict.fromkeys(INTERNAL_VALUES, 0.0)
+    named.update(values)
+    return Tick(stamp, named, 'forward', food, False, contacts, 0.0, 0.0)
+
+
+def test_metrics_count_rising_edges_and_rates():
+    metrics = Metrics()
+    metrics.add(_tick(0.0, contacts=2, fatigue=0.4, hunger=-0.4, fear=-0.1, anger=-0.1, boredom=-0.1))
+    metrics.add(_tick(0.05, food=True, contacts=3))
+    metrics.add(_tick(0.10, food=True, contacts=3))
+    metrics.add(_tick(0.15, food=False, contacts=4, fear=0.2))
+    summary = metrics.summary(0.05)
+    hours = 4 * 0.05 / 3600.0
+    assert summary['food_per_hour'] == pytest.approx(1 / hours)
+    assert summary['contacts_per_hour'] == pytest.approx(2 / hours)
+    assert summary['mean_abs_drive'] == pytest.approx(0.8 / 4 / 4)
+    # good: fear, anger, boredom < 0 and happiness >= 0 -- only the first tick
+    assert summary['good_emotion_fraction'] == pytest.approx(0.25)
+    with pytest.raises(ValueError):
+        Metrics().summary(0.05)
+
+
+def test_q_learning_updates_with_drive_reduction_and_holds_decisions():
+    layout = MatrixLayout(DRIVES, behaviours=('forward', 'sit_and_rest'))
+    q = QLearner(layout, QConfig(alpha=0.5, gamma=0.0, epsilon=0.0, decision_period=1.0, reward_scale=1.0), seed=0)
+    high = dict(fatigue=0.6, hunger=0.0, homesickness=0.0, curiosity=0.0)
+    low = dict(fatigue=0.2, hunger=0.0, homesickness=0.0, curiosity=0.0)
+    assert drive_distance(high) == pytest.approx(0.6)
+    first = q.step(0.0, high)
+    assert q.step(0.5, low) == first and q.updates == 0            # decision held for 1 s
+    q.step(1.0, low)
+    box, action = layout.box_of(high), layout.behaviours.index(first)
+    assert q.updates == 1
+    assert q.q[box, action] == pytest.approx(0.5 * (0.6 - 0.2))     # alpha * (D(h_t) - D(h_t+1))
+    assert q.winners()[box] == first
+    with pytest.raises(ValueError):
+        QLearner(layout, QConfig(gamma=1.0))

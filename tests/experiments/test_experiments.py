@@ -1,0 +1,60 @@
+"""Each closed-loop experiment in a reduced size: its JSON keys, its figures, its own checks."""
+import json
+import os
+
+import pytest
+
+from emobot_experiments.experiment import main as experiment_main
+
+
+def _run(tmp_path, name, *args):
+    out = tmp_path / name
+    code = experiment_main([name, '--out', str(out), '--no-progress', *args])
+    assert code == 0
+    document = json.loads((out / f'{name}.json').read_text())
+    assert document['figures']
+    for figure in document['figures']:
+        assert os.path.getsize(out / figure) > 1000
+    return document
+
+
+def test_hunger_learning_reduced(tmp_path):
+    doc = _run(tmp_path, 'hunger_learning', '--seeds', '2', '--set', 'duration=65', '--jobs', '2')
+    for key in ('runs', 'success_rate', 'mean_wall_seconds_per_run', 'per_seed', 'foraging_by_box'):
+        assert key in doc
+    assert doc['runs'] == 2 and 0.0 <= doc['success_rate'] <= 1.0 and doc['mean_wall_seconds_per_run'] > 0
+    for seed in doc['per_seed']:
+        assert seed['updates'] >= 2                      # punished at 30 s and 60 s at least
+        assert set(seed['winners'].values()) <= {'braitenberg_3b', 'wall_follow_right'}
+        assert seed['success'] == (list(seed['winners'].values()) == list(doc['expected_winners'].values()))
+    assert doc['per_seed'][0]['final_priorities'] != doc['per_seed'][1]['final_priorities']
+
+
+def test_human_training_reduced(tmp_path):
+    doc = _run(tmp_path, 'human_training', '--seeds', '1', '--set', 'duration=90', '--set', 'hold=20')
+    for key in ('minutes_to_avoid_median', 'avoided_runs', 'runs', 'presses'):
+        assert key in doc
+    # a behaviour the Fig. 10 matrix never selects needs no training at all
+    never = _run(tmp_path / 'never', 'human_training', '--seeds', '1', '--set', 'target=orbit',
+                 '--set', 'duration=30', '--set', 'hold=10')
+    assert never['minutes_to_avoid_median'] == 0.0 and never['presses'] == [0]
+
+
+def test_human_training_rejects_an_unknown_target(tmp_path, capsys):
+    assert experiment_main(['human_training', '--out', str(tmp_path), '--set', 'target=dance']) == 1
+    assert "target 'dance'" in capsys.readouterr().err
+
+
+def test_emotion_learning_reduced(tmp_path):
+    doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--jobs', '2')
+    assert set(doc['policies']) == {'emotion_learned', 'fig10', 'random', 'q_learning'}
+    for entry in doc['policies'].values():
+        assert entry['seeds'] == 2
+        for metric in ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction'):
+            spread = entry[metric]
+            assert spread['min'] <= spread['mean'] <= spread['max'] and spread['std'] >= 0.0
+        assert 0.0 <= entry['good_emotion_fraction']['mean'] <= 1.0
+        assert sum(entry['behaviour_fraction'].values()) == pytest.approx(1.0, abs=1e-3)
+    assert set(doc['policies']['fig10']['behaviour_fraction']) <= {
+        'braitenberg_3b', 'wall_follow_left', 'wall_follow_right', 'position_at_object', 'random_move',
+        'escape', 'sit_and_rest'}                         # the 7 primitives Fig. 10 uses

@@ -1,0 +1,66 @@
+"""The experiment framework: parameter overrides, parallel tasks, atomic output, progress."""
+import io
+import os
+import json
+import math
+
+import pytest
+
+from emobot_experiments.framework import (ExperimentError, Progress, parse_overrides, run_tasks,
+                                          write_json_atomic)
+
+DEFAULTS = {'n': 3, 'x': 0.5, 'name': 'a', 'flag': False, 'values': [1.0, 2.0]}
+
+
+def test_overrides_are_typed_like_their_defaults():
+    params = parse_overrides(DEFAULTS, ['n=7', 'x=1e-3', 'name=b', 'flag=true', 'values=0,0.5,2'])
+    assert params == {'n': 7, 'x': 0.001, 'name': 'b', 'flag': True, 'values': [0.0, 0.5, 2.0]}
+    assert DEFAULTS['n'] == 3                     # the defaults are not touched
+
+
+@pytest.mark.parametrize('pair, message', [
+    ('n', 'key=value'), ('m=1', "unknown parameter 'm'"), ('n=1.5', "parameter 'n'"),
+    ('x=nan', 'NaN'), ('flag=maybe', "parameter 'flag'"), ('values=1,b', "parameter 'values'"),
+])
+def test_bad_overrides_name_the_parameter(pair, message):
+    with pytest.raises(ExperimentError, match=message):
+        parse_overrides(DEFAULTS, [pair])
+
+
+def test_parallel_tasks_come_back_in_task_order():
+    tasks = [9.0, 1.0, 16.0, 4.0, 25.0]
+    serial = run_tasks(math.sqrt, tasks, 1, Progress(len(tasks), 't', enabled=False))
+    parallel = run_tasks(math.sqrt, tasks, 2, Progress(len(tasks), 't', enabled=False))
+    assert serial == parallel == [3.0, 1.0, 4.0, 2.0, 5.0]
+
+
+def test_json_is_written_atomically_and_nan_is_refused(tmp_path):
+    path = tmp_path / 'sub' / 'r.json'
+    write_json_atomic(str(path), {'a': 1})
+    assert json.loads(path.read_text()) == {'a': 1}
+    with pytest.raises(ValueError):
+        write_json_atomic(str(path), {'a': float('nan')})
+    assert json.loads(path.read_text()) == {'a': 1}      # the old result survives
+    assert [p.name for p in path.parent.iterdir()] == ['r.json']
+
+
+def test_progress_bar_counts_to_the_total():
+    stream = io.StringIO()
+    progress = Progress(4, 'exp', stream=stream, enabled=True)
+    for _ in range(4):
+        progress.advance()
+    text = stream.getvalue()
+    assert '4/4' in text and text.endswith('\n') and '[' + '#' * 30 + ']' in text
+    quiet = io.StringIO()
+    Progress(2, 'exp', stream=quiet, enabled=False).advance()
+    assert quiet.getvalue() == ''
+
+
+def test_results_are_readable_by_others(tmp_path):
+    path = tmp_path / 'r.json'
+    old = os.umask(0o022)
+    try:
+        write_json_atomic(str(path), {'a': 1})
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644

@@ -1,0 +1,312 @@
+"""selector_node as a real process: the tick protocol, introspection, reward handling, kill and restart."""
+import json
+import math
+import signal
+import time
+
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float32, Float32MultiArray, String
+from std_srvs.srv import Trigger
+
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Illuminance, Range
+
+from emobot_common.contract import (INTERNAL_VALUES, NUM_IR, TOPIC_CONTACTS, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT,
+                                    TOPIC_ODOM, ir_frame, ir_topic)
+from emobot_common.ros.convert import named_values_msg, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
+from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.selector import Selector, SelectorConfig
+
+from selector_ros import Probe, start_selector, stop
+
+DT = 0.05
+CALM = {'fatigue': -0.8, 'hunger': -0.8, 'homesickness': -0.8, 'curiosity': -0.8,
+        'fear': 0.0, 'anger': 0.0, 'boredom': 0.0, 'happiness': 0.0}
+RESEND = 2.0      # s of wall time before a tick is sent again, as the simulator does in lockstep
+
+
+class Driver:
+    """Plays the upstream nodes: publishes virtual/state and ivs/state per tick, waits for `selection`."""
+
+    def __init__(self, probe, process):
+        self.probe, self.process = probe, process
+        probe.subscribe(JointState, 'selection', PIPELINE)
+        probe.subscribe(JointState, 'selector/priorities', PIPELINE)
+        probe.subscribe(String, 'selector/box', PIPELINE)
+        probe.subscribe(Float32MultiArray, 'selector/matrix', PIPELINE)
+        probe.subscribe(String, 'behaviour', LATCHED)
+        probe.subscribe(String, 'selector/matrix_info', LATCHED)
+        self.ivs = probe.publisher(JointState, 'ivs/state', PIPELINE)
+        self.virtual = probe.publisher(JointState, 'virtual/state', PIPELINE)
+        self.reward = probe.publisher(Float32, 'reward', PIPELINE)
+        probe.spin_until(lambda: self.ivs.get_subscription_count() and self.reward.get_subscription_count()
+                         and probe.received['selector/matrix_info'], 'the selector to appear', process)
+
+    def stamped(self, topic, stamp):
+        return [m for m in self.probe.received[topic] if abs(stamp_to_sec(m.header.stamp) - stamp) < 1e-6]
+
+    def selections(self, stamp):
+        return self.stamped('selection', stamp)
+
+    def tick(self, stamp, values, food=None, resent=False, ivs_last=True, extra=None):
+        """Send one tick; return the selected behaviour id once its selection (and, unless it is a
+        re-sent tick, its box and priorities) have arrived. The trigger goes last, as in the graph,
+        unless ivs_last is false (in lockstep the selector must then wait for the rest); extra()
+        publishes any further inputs of the tick."""
+        count = len(self.selections(stamp))
+        boxes = len(self.probe.received['selector/box'])
+
+        def send():
+            messages = [(self.ivs, named_values_msg(stamp, list(values), list(values.values())))]
+            if food is not None:
+                virtual = (self.virtual, named_values_msg(stamp, ['food', 'home'], [float(food), 0.0]))
+                messages.insert(0 if ivs_last else 1, virtual)
+            if extra is not None:
+                extra()
+            for publisher, msg in messages:
+                publisher.publish(msg)
+            return time.monotonic()
+
+        sent = send()
+
+        def answered():
+            nonlocal sent
+            if len(self.selections(stamp)) > count and (resent or (
+                    self.stamped('selector/priorities', stamp) and len(self.probe.received['selector/box']) > boxes)):
+                return True
+            if time.monotonic() - sent > RESEND:
+                sent = send()
+            return False
+        self.probe.spin_until(answered, f'the selection of stamp {stamp}', self.process)
+        msg = self.selections(stamp)[-1]
+        assert sum(msg.position) == 1.0 and set(msg.position) <= {0.0, 1.0}
+        return msg.name[list(msg.position).index(1.0)]
+
+
+def call(probe, service, process):
+    client = probe.node.create_client(Trigger, service)
+    probe.spin_until(client.service_is_ready, f'service {service}', process)
+    future = client.call_async(Trigger.Request())
+    probe.spin_until(future.done, f'the answer of {service}', process)
+    return future.result().success, future.result().message
+
+
+@pytest.fixture
+def probe(ros_env):
+    p = Probe(ros_env)
+    yield p
+    p.close()
+
+
+def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
+    log = tmp_path / 'selector.log'
+    process = start_selector(ros_env, log, lockstep='true', learning_inputs="['virtual']", min_dwell=0.0,
+                             credit_delay=0.0, reward_bound=10.0, reward_step=1.0, weight_events=1.0,
+                             event_food=2.0)
+    try:
+        d = Driver(probe, process)
+        info = json.loads(probe.received['selector/matrix_info'][-1].data)
+        assert info['axes'] == ['fatigue', 'hunger', 'homesickness', 'curiosity']
+        assert info['levels'] == ['vL', 'L', 'H', 'vH'] and len(info['behaviours']) == 10
+
+        assert d.tick(1.0, CALM, food=False) == 'braitenberg_3b'
+        assert probe.received['selector/box'][-1].data == 'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL'
+        probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)
+        matrix = probe.received['selector/matrix'][-1]
+        assert [(dim.label, dim.size) for dim in matrix.layout.dim] == [('box', 256), ('behaviour', 10)]
+        assert len(matrix.data) == 2560
+        probe.spin_until(lambda: probe.received['behaviour'], 'the latched behaviour', process)
+        assert probe.received['behaviour'][-1].data == 'braitenberg_3b'
+
+        # a re-sent tick gets the same answer again, and counts once per input
+        assert d.tick(1.0, dict(CALM, fatigue=0.9), food=False, resent=True) == 'braitenberg_3b'
+        assert len(d.selections(1.0)) == 2
+
+        # Food discovered: the current pair (credit_delay 0) gets event_food x reward_step
+        assert d.tick(1.05, CALM, food=True) == 'braitenberg_3b'
+        priorities = dict(zip(probe.received['selector/priorities'][-1].name,
+                              probe.received['selector/priorities'][-1].position))
+        assert priorities['braitenberg_3b'] == 102.0
+        assert stamp_to_sec(probe.received['selector/priorities'][-1].header.stamp) == pytest.approx(1.05)
+
+        # the human reward: NaN dropped, 100 clipped to the bound 10; applied at a following tick
+        d.reward.publish(Float32(data=math.nan))
+        d.reward.publish(Float32(data=100.0))
+        stamp = 1.10
+
+        def rewarded():
+            nonlocal stamp
+            d.tick(stamp, CALM, food=True)
+            stamp = round(stamp + DT, 6)
+            last = probe.received['selector/priorities'][-1]
+            return dict(zip(last.name, last.position))['braitenberg_3b'] != 102.0
+        probe.spin_until(rewarded, 'the reward to be applied', process)
+        last = probe.received['selector/priorities'][-1]
+        assert dict(zip(last.name, last.position))['braitenberg_3b'] == 112.0
+
+        # Fatigue very high: the behaviour changes to rest, published once on the latched topic
+        before = len(probe.received['behaviour'])
+        assert d.tick(stamp, dict(CALM, fatigue=0.9), food=True) == 'sit_and_rest'
+        probe.spin_until(lambda: len(probe.received['behaviour']) > before, 'the behaviour change', process)
+        assert [m.data for m in probe.received['behaviour'][before:]] == ['sit_and_rest']
+
+        # NaN internal values: the last decision is kept and published with the new stamp
+        stamp = round(stamp + DT, 6)
+        assert d.tick(stamp, dict(CALM, hunger=math.nan), food=True, resent=True) == 'sit_and_rest'
+
+        # the services: no checkpoint_path, so ~/save refuses; ~/reset brings Fig. 10 back
+        assert call(probe, '/selector/save', process) == (False, 'no checkpoint_path configured')
+        assert call(probe, '/selector/reset', process)[0] is True
+        stamp = round(stamp + DT, 6)
+        assert d.tick(stamp, CALM, food=False) == 'braitenberg_3b'
+        last = probe.received['selector/priorities'][-1]
+        assert dict(zip(last.name, last.position))['braitenberg_3b'] == 100.0
+    finally:
+        stop(process)
+    text = log.read_text()
+    assert 'dropped a non-finite reward' in text
+    assert 'clipped to 10.0' in text
+    assert "'hunger' is nan" in text
+
+
+def learning_params(checkpoint):
+    return dict(lockstep='true', learning_inputs="['virtual']", seed=11, init='random', rule='proportional',
+                min_dwell=0.0, weight_periodic=1.0, weight_human=0.0, weight_events=1.0, credit_delay=0.5,
+                periodic_interval=0.25, checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
+
+
+def learning_config(checkpoint):
+    return SelectorConfig(init='random', rule='proportional', min_dwell=0.0, credit_delay=0.5,
+                          weights={'periodic': 1.0, 'human': 0.0, 'events': 1.0, 'objective': 0.0, 'emotion': 0.0},
+                          reinforcement=ReinforcementConfig(periodic_interval=0.25),
+                          checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
+
+
+def values_at(k):
+    return {name: math.sin(0.02 * k * (i + 1) + i) for i, name in enumerate(INTERNAL_VALUES)}
+
+
+def food_at(k):
+    return k % 23 < 4
+
+
+def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env, probe, tmp_path):
+    checkpoint = tmp_path / 'selector.json'
+    log = tmp_path / 'selector.log'
+    process = start_selector(ros_env, log, **learning_params(checkpoint))
+    try:
+        d = Driver(probe, process)
+        for k in range(1, 111):                      # 5.5 s of learning, a checkpoint every 1 s
+            d.tick(round(k * DT, 6), values_at(k), food=food_at(k), ivs_last=k % 2 == 0)
+        process.send_signal(signal.SIGKILL)
+        process.wait(timeout=60)
+    finally:
+        stop(process)
+    saved = json.loads(checkpoint.read_text())
+    last_tick = 110 * DT
+    assert last_tick - 1.0 <= saved['learner']['stamp'] <= last_tick       # lost at most one interval
+
+    # the checkpoint holds exactly what the core learns from the same ticks up to its stamp
+    reference = Selector(learning_config(tmp_path / 'reference.json'), seed=11)
+    k = 1
+    while round(k * DT, 6) <= saved['learner']['stamp'] + 1e-9:
+        reference.step(round(k * DT, 6), values_at(k), Observation(food=food_at(k)))
+        k += 1
+    assert np.array_equal(np.array(saved['priorities']), reference.matrix())
+    assert not np.allclose(reference.matrix(), Selector(learning_config(tmp_path / 'fresh.json'), seed=11).matrix())
+
+    # restarted, the node continues from the checkpoint: it answers the next ticks as the core does
+    probe.received.clear()
+    process = start_selector(ros_env, log, **learning_params(checkpoint))
+    try:
+        d = Driver(probe, process)
+        for k in range(111, 151):
+            stamp = round(k * DT, 6)
+            expected = reference.step(stamp, values_at(k), Observation(food=food_at(k)))
+            assert d.tick(stamp, values_at(k), food=food_at(k)) == expected
+        probe.spin_until(lambda: probe.received['behaviour'] and probe.received['behaviour'][-1].data == expected,
+                         f'the latched behaviour after the restart to be {expected}', process)
+        probe.spin_until(lambda: any(abs(stamp_to_sec(m.header.stamp) - 150 * DT) < 1e-6
+                                     for m in probe.received['selector/priorities']), 'the last priorities', process)
+        process.send_signal(signal.SIGINT)
+        process.wait(timeout=60)
+        assert process.returncode == 0
+    finally:
+        stop(process)
+    text = log.read_text()
+    assert f'continuing from {checkpoint}' in text
+    final = json.loads(checkpoint.read_text())           # the clean shutdown saved the latest state
+    assert final['learner']['stamp'] == pytest.approx(150 * DT)
+    assert np.array_equal(np.array(final['priorities']), reference.matrix())
+
+
+def test_bad_matrix_file_stops_the_node_naming_the_entry(ros_env, tmp_path):
+    bad = tmp_path / 'bad.csv'
+    bad.write_text('fatigue,hunger,homesickness,curiosity,behaviour\nvL,vL,vL,vL,moonwalk\n')
+    process = start_selector(ros_env, tmp_path / 'bad.log', matrix_file=str(bad))
+    assert process.wait(timeout=60) == 1
+    text = (tmp_path / 'bad.log').read_text()
+    assert f"{bad}: line 2: unknown behaviour 'moonwalk'" in text
+    assert 'Traceback' not in text
+
+
+def sensor_messages(stamp, ranges, v, omega):
+    """(topic, message) of one tick of the raw sensors, all stamped `stamp`."""
+    out = []
+    for i in range(NUM_IR):
+        msg = Range(radiation_type=Range.INFRARED, min_range=0.10, max_range=0.80, range=float(ranges[i]))
+        msg.header.stamp, msg.header.frame_id = sec_to_stamp(stamp), ir_frame(i)
+        out.append((ir_topic(i), msg))
+    for topic in (TOPIC_LIGHT_RIGHT, TOPIC_LIGHT_CEILING):
+        msg = Illuminance(illuminance=100.0)
+        msg.header.stamp = sec_to_stamp(stamp)
+        out.append((topic, msg))
+    odom = Odometry()
+    odom.header.stamp = sec_to_stamp(stamp)
+    odom.pose.pose.orientation.w = 1.0
+    odom.twist.twist.linear.x, odom.twist.twist.angular.z = v, omega
+    out.append((TOPIC_ODOM, odom))
+    return out
+
+
+def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_path):
+    """All learning inputs (virtual/state, contacts, the SensorFrame) paired by stamp; the objective
+    function and the contact event change the priorities exactly as the core computes."""
+    process = start_selector(ros_env, tmp_path / 'selector.log', lockstep='true', min_dwell=0.0, credit_delay=0.0,
+                             weight_objective=1.0, weight_events=1.0, weight_human=0.0)
+    reference = Selector(SelectorConfig(min_dwell=0.0, credit_delay=0.0,
+                                        weights={'objective': 1.0, 'events': 1.0, 'human': 0.0}), seed=0)
+    try:
+        d = Driver(probe, process)
+        publishers = {topic: probe.publisher(type(msg), topic, SENSOR_PUB)
+                      for topic, msg in sensor_messages(0.0, [1.0] * NUM_IR, 0.0, 0.0)}
+        publishers[TOPIC_CONTACTS] = probe.publisher(JointState, TOPIC_CONTACTS, SENSOR_PUB)
+        probe.spin_until(lambda: all(p.get_subscription_count() for p in publishers.values()),
+                         'the sensor subscriptions', process)
+        ticks = [  # (ranges, v, omega, contact count, in contact)
+            ([1.0] * NUM_IR, 0.2, 0.0, 0.0, 0.0),
+            ([0.2] + [math.inf] * (NUM_IR - 1), 0.1, 0.8, 0.0, 0.0),
+            ([-math.inf] * NUM_IR, 0.0, 1.5, 1.0, 1.0),
+            ([0.15] * NUM_IR, -0.1, 0.0, 1.0, 1.0),
+        ]
+        for k, (ranges, v, omega, count, touching) in enumerate(ticks):
+            stamp = 2.0 + k * DT
+
+            def sensors():
+                for topic, msg in sensor_messages(stamp, ranges, v, omega):
+                    publishers[topic].publish(msg)
+                publishers[TOPIC_CONTACTS].publish(named_values_msg(stamp, ['count', 'in_contact'], [count, touching]))
+            got = d.tick(stamp, CALM, food=False, extra=sensors)
+            expected = reference.step(stamp, CALM, Observation(
+                food=False, home=False, contact_count=count, in_contact=touching > 0.5,
+                ranges=np.array(ranges, dtype=np.float32).astype(float),   # Range.range is float32
+                v=v, omega=omega))
+            assert got == expected
+            assert np.allclose(d.stamped('selector/priorities', stamp)[-1].position, reference.decision.priorities,
+                               rtol=0.0, atol=1e-9)
+        assert reference.decision.priorities.min() < 100.0 - 0.1     # the objective and the contact did punish
+    finally:
+        stop(process)

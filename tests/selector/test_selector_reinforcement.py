@@ -1,0 +1,101 @@
+"""Each reinforcement source of paper §5.5 and the periodic punishment of Fig. 11, before weighting."""
+import math
+
+import numpy as np
+import pytest
+
+from emobot_common.contract import NOMINAL_SPEED, NUM_IR
+from emobot_selector.reinforcement import (Observation, ReinforcementConfig, ReinforcementSources, closeness,
+                                           forward_ratio, observation_from)
+
+DT = 0.05
+CALM = {'fear': -0.5, 'anger': -0.5, 'boredom': -0.5, 'happiness': 0.5}
+
+
+def ranges(nearest=math.inf):
+    r = np.full(NUM_IR, math.inf)
+    r[4] = nearest
+    return r
+
+
+def test_closeness_from_ranges():
+    assert closeness(ranges(), 0.3) == 0.0
+    assert closeness(ranges(0.5), 0.3) == 0.0
+    assert closeness(ranges(0.3), 0.3) == 0.0
+    assert closeness(ranges(0.2), 0.3) == pytest.approx(0.5)
+    assert closeness(ranges(0.10), 0.3) == pytest.approx(1.0)
+    assert closeness(ranges(-math.inf), 0.3) == 1.0          # REP 117: too close
+    assert closeness(ranges(math.nan), 0.3) == 0.0           # invalid reading: no evidence
+
+
+def test_forward_ratio():
+    assert forward_ratio(NOMINAL_SPEED, 0.0) == 1.0
+    assert forward_ratio(0.0, 1.0) == -1.0
+    assert forward_ratio(-NOMINAL_SPEED, 0.0) == -1.0
+    assert forward_ratio(0.0, 0.0) == 0.0
+    assert forward_ratio(math.nan, 0.0) == 0.0
+    assert forward_ratio(NOMINAL_SPEED, math.radians(96.0)) == pytest.approx(0.0)
+
+
+def test_objective_is_a_rate_times_dt():
+    sources = ReinforcementSources(ReinforcementConfig())
+    free = sources.update(0.0, DT, {}, Observation(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED, omega=0.0))
+    assert free == {'objective': pytest.approx(DT)}
+    stuck = sources.update(DT, DT, {}, Observation(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
+    assert stuck['objective'] == pytest.approx(-3 * DT)         # contact, closest, pure turning
+    twice = ReinforcementSources(ReinforcementConfig()).update(0.0, 2 * DT, {}, Observation(in_contact=True))
+    assert twice['objective'] == pytest.approx(-2 * DT)
+
+
+def test_trigger_events_are_edges():
+    sources = ReinforcementSources(ReinforcementConfig(event_food=2.0, event_home=0.5, event_contact=-1.0))
+    seq = [Observation(food=False, home=False, contact_count=3.0),   # baseline, nothing yet
+           Observation(food=True, home=False, contact_count=3.0),    # Food discovered
+           Observation(food=True, home=False, contact_count=3.0),    # still on it: no second reward
+           Observation(food=False, home=True, contact_count=5.0),    # Home reached, two contacts
+           Observation(food=True, home=True, contact_count=5.0)]     # Food again
+    got = [sources.update(k * DT, DT, {}, obs).get('events', 0.0) for k, obs in enumerate(seq)]
+    assert got == [0.0, 2.0, 0.0, 0.5 - 2.0, 2.0]
+
+
+def test_emotion_good_region_and_unwanted_threshold():
+    sources = ReinforcementSources(ReinforcementConfig(good_max=0.0, good_happiness_min=0.0, unwanted_threshold=0.5))
+    assert sources.update(0.0, DT, CALM, None) == {'emotion': pytest.approx(DT)}
+    unhappy = dict(CALM, happiness=-0.1)
+    assert 'emotion' not in sources.update(DT, DT, unhappy, None)
+    afraid = dict(CALM, fear=0.6)
+    assert sources.update(2 * DT, DT, afraid, None) == {'emotion': -1.0}     # crossing upwards
+    assert 'emotion' not in sources.update(3 * DT, DT, afraid, None)          # staying above
+    assert sources.update(4 * DT, DT, dict(afraid, anger=0.5), None) == {'emotion': -1.0}
+    assert sources.update(5 * DT, DT, CALM, None) == {'emotion': pytest.approx(DT)}
+    assert 'emotion' not in ReinforcementSources(ReinforcementConfig()).update(0.0, DT, {'fear': 0.0}, None)
+
+
+def test_periodic_punishment_every_interval():
+    sources = ReinforcementSources(ReinforcementConfig(periodic_interval=30.0))
+    times = np.round(np.arange(0.0, 95.0, DT), 6)
+    hits = [t for t in times if sources.update(t, DT, {}, None).get('periodic')]
+    assert hits == [30.0, 60.0, 90.0]
+    assert sources.update(200.0, 105.05, {}, None) == {'periodic': -3.0}    # 120, 150, 180 s in one gap
+
+
+def test_state_round_trip():
+    sources = ReinforcementSources(ReinforcementConfig(periodic_interval=1.0))
+    sources.update(0.0, DT, CALM, Observation(food=True, contact_count=2.0))
+    again = ReinforcementSources(ReinforcementConfig(periodic_interval=1.0))
+    again.restore(sources.state())
+    assert again.update(1.0, DT, CALM, Observation(food=True, contact_count=2.0)) == \
+        sources.update(1.0, DT, CALM, Observation(food=True, contact_count=2.0))
+
+
+def test_observation_from_snapshots():
+    obs = observation_from({'active': 1.0, 'food': 1.0, 'home': 0.0}, {'count': 4.0, 'in_contact': 1.0}, None)
+    assert (obs.food, obs.home, obs.contact_count, obs.in_contact, obs.ranges) == (True, False, 4.0, True, None)
+    assert observation_from(None, None, None) == Observation()
+
+
+def test_bad_config():
+    with pytest.raises(ValueError, match='safe_distance'):
+        ReinforcementConfig(safe_distance=0.05)
+    with pytest.raises(ValueError, match='periodic_interval'):
+        ReinforcementConfig(periodic_interval=0.0)
