@@ -20,6 +20,7 @@ def test_max_speed_means_lockstep_for_the_simulator_and_the_stepped_nodes():
     assert nodes['sim'].params['lockstep'] and nodes['behaviours'].params['lockstep']
     assert nodes['selector'].params['lockstep']
     assert nodes['sim'].params['end_time'] == 30.0
+    assert nodes['sim'].params['wait_for_nodes'] == 'recorder,behaviours,selector,ivs,virtual_sensors'
     assert {nodes[n].params['seed'] for n in ('sim', 'behaviours', 'selector')} == {7}
 
 

@@ -79,3 +79,15 @@ def test_console_scripts_are_installed(package):
         pytest.skip('workspace not built (scripts/emobot test builds it)')
     for script in scripts:
         assert os.access(os.path.join(install, script), os.X_OK), f'{script} not installed in {install}'
+
+
+# The recorder needs the .msg definitions of the types it records (it reads them at run time).
+READS_DEFINITIONS = {'emobot_bag'}
+
+
+@pytest.mark.parametrize('package', sorted(set(PACKAGES) - READS_DEFINITIONS))
+def test_every_ros_exec_depend_is_used(package):
+    _, depends = exec_depends(package)
+    listed = {d for d in depends if d in ROS_MODULE_PACKAGES}
+    unused = listed - imported_ros_packages(package)
+    assert not unused, f'{package}/package.xml lists {sorted(unused)} but no module imports them'

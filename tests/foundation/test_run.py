@@ -71,3 +71,21 @@ def _pid_of(run_dir, executable):
         if any(arg.endswith(b'/' + executable.encode()) for arg in argv[:2]):
             return pid
     raise AssertionError(f'no process runs {executable}')
+
+
+def test_ctrl_c_stops_every_node_cleanly(ros_env, tmp_path):
+    run_dir = tmp_path / 'run'
+    probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {'cmd_vel': run_topics('sim')['cmd_vel']})
+    try:
+        run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(tmp_path / 'bag'))
+        assert probe.spin_until(lambda: probe.counts['cmd_vel'] > 10, timeout=120), 'the graph never ran'
+        run.send_signal(signal.SIGINT)
+        out, err = run.communicate(timeout=120)
+    finally:
+        probe.close()
+    assert run.returncode == 0, err
+    summary = json.loads((run_dir / 'run.json').read_text())
+    assert summary['ended_by'] == 'SIGINT'
+    assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values()), summary
+    assert (tmp_path / 'bag' / 'metadata.yaml').is_file()      # the recorder closed its bag
+    assert leftovers(run_dir) == []

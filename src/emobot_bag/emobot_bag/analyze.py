@@ -22,9 +22,10 @@ import os
 import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from emobot_bag.bag import BagError, write_atomic
+from emobot_bag.bag import BagError
 from emobot_bag.reading import bag_topics, read_messages, time_span
 from emobot_common import contract
+from emobot_common.files import replacing, write_json_atomic
 
 CONTRACT_TOPICS = {
     'truth': contract.TOPIC_GROUND_TRUTH, 'odom': contract.TOPIC_ODOM,
@@ -240,9 +241,11 @@ def plot_all(messages, span: Tuple[float, float], out_dir: str):
 
     def save(fig, name):
         path = os.path.join(out_dir, name)
-        fig.savefig(path + '.tmp.png', dpi=110, bbox_inches='tight')
-        plt.close(fig)
-        os.replace(path + '.tmp.png', path)
+        try:
+            with replacing(path) as tmp:
+                fig.savefig(tmp, dpi=110, bbox_inches='tight')
+        finally:
+            plt.close(fig)
         written.append(path)
 
     path = _path(messages)
@@ -344,7 +347,7 @@ def analyze(bag: str, out_dir: str, namespace: str = ''):
     os.makedirs(out_dir, exist_ok=True)
     written, notes = plot_all(messages, span, out_dir)
     summary_path = os.path.join(out_dir, 'summary.json')
-    write_atomic(summary_path, (json.dumps(summary, indent=1) + '\n').encode('utf-8'))
+    write_json_atomic(summary_path, summary, indent=1)
     return summary, written + [summary_path], notes
 
 

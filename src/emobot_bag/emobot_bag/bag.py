@@ -24,6 +24,7 @@ from mcap.writer import CompressionType, Writer
 
 from emobot_bag import msgdefs
 from emobot_bag import qos as qos_yaml
+from emobot_common.files import write_atomic
 
 METADATA_VERSION = 9        # rosbag2 metadata version of ROS 2 Jazzy
 ROS_DISTRO = 'jazzy'
@@ -106,15 +107,6 @@ def bag_metadata(topics, files) -> dict:
         'custom_data': None,
         'ros_distro': ROS_DISTRO,
     }
-
-
-def write_atomic(path: str, data: bytes):
-    tmp = path + '.tmp'
-    with open(tmp, 'wb') as handle:
-        handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
 
 
 def write_metadata_yaml(bag_dir: str, topics, files):

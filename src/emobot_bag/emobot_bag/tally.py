@@ -7,12 +7,11 @@ gaps in the publication sequence numbers DDS attaches to every sample. Sequence
 numbers are per publisher and the middleware does not say which publisher a
 sample came from, so gaps are only counted on topics with a single publisher.
 """
-import json
 import os
 from dataclasses import asdict, dataclass
 from typing import Dict, Optional
 
-from emobot_bag.bag import write_atomic
+from emobot_common.files import write_json_atomic
 
 TALLY_FILE = 'recorder_tally.json'
 
@@ -53,7 +52,7 @@ class Tally:
 
     def save(self, bag_dir: str, closed: bool) -> str:
         path = os.path.join(bag_dir, TALLY_FILE)
-        write_atomic(path, (json.dumps(self.as_dict(closed), indent=1) + '\n').encode('utf-8'))
+        write_json_atomic(path, self.as_dict(closed), indent=1)
         return path
 
     def lines(self):

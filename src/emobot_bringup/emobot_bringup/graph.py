@@ -67,6 +67,8 @@ def build_graph(options: RunOptions) -> list:
                           speed=options.speed_factor(), stamped=options.stamped)
         if options.duration is not None:
             sim_params['end_time'] = float(options.duration)
+        if options.lockstep:
+            sim_params['wait_for_nodes'] = ','.join(node.name for node in nodes)
         nodes.append(NodeSpec('sim', 'emobot_sim', 'sim_node', sim_params))
     else:
         nodes.append(NodeSpec('driver', 'emobot_driver', 'driver_node',

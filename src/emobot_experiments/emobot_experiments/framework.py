@@ -10,13 +10,13 @@ An experiment is a module with
 The tasks of one run go to a multiprocessing pool (one process per core by default):
 seeds are independent, so the pool changes the wall time and nothing else.
 """
-import json
 import multiprocessing
 import os
 import platform
 import sys
-import tempfile
 import time
+
+from emobot_common import files
 
 
 class ExperimentError(ValueError):
@@ -99,45 +99,18 @@ def _indexed(item):
     return index, func(task)
 
 
-def _public_mode(path: str) -> None:
-    """mkstemp creates 0600 files; results are for everyone to read (0666 less the umask)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
 def write_json_atomic(path: str, data) -> None:
-    """Write ``data`` as JSON to ``path`` via a temporary file and os.replace."""
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(prefix='.' + os.path.basename(path), dir=directory)
-    try:
-        with os.fdopen(handle, 'w') as out:
-            json.dump(data, out, indent=2, sort_keys=False, allow_nan=False)
-            out.write('\n')
-        _public_mode(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    files.write_json_atomic(path, data, indent=2)
 
 
 def save_figure(fig, path: str) -> str:
-    """Save a matplotlib figure atomically (temp file + os.replace) and close it."""
+    """Save a matplotlib figure atomically and close it."""
     import matplotlib.pyplot as plt
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(prefix='.' + os.path.basename(path), suffix='.png', dir=directory)
-    os.close(handle)
     try:
-        fig.savefig(tmp, dpi=110, bbox_inches='tight')
-        _public_mode(tmp)
-        os.replace(tmp, path)
+        with files.replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110, bbox_inches='tight')
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return path
 
 

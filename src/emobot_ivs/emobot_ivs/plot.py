@@ -10,9 +10,9 @@ import argparse
 import csv
 import os
 import sys
-import tempfile
 
 from emobot_common.contract import DRIVES, EMOTIONS, VIRTUAL_SENSORS
+from emobot_common.files import replacing
 
 
 def read_columns(lines, source: str) -> dict:
@@ -66,16 +66,11 @@ def plot_values(values: dict, out_path: str, inputs: dict = None, title: str = N
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    directory = os.path.dirname(os.path.abspath(out_path))
-    handle, tmp = tempfile.mkstemp(dir=directory, prefix='.ivs_plot-', suffix='.png')
-    os.close(handle)
     try:
-        fig.savefig(tmp, format='png', dpi=100)
-        os.replace(tmp, out_path)
+        with replacing(out_path) as tmp:
+            fig.savefig(tmp, format='png', dpi=100)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _read(path: str) -> dict:

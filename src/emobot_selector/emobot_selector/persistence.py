@@ -8,7 +8,8 @@ the old checkpoint or the new one.
 import json
 import math
 import os
-import tempfile
+
+from emobot_common import files
 
 
 class StateFileError(ValueError):
@@ -16,20 +17,7 @@ class StateFileError(ValueError):
 
 
 def write_json_atomic(path: str, content: dict):
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(prefix='.' + os.path.basename(path) + '.', suffix='.tmp', dir=directory)
-    try:
-        with os.fdopen(handle, 'w') as out:
-            json.dump(content, out, allow_nan=False, separators=(',', ':'))
-            out.write('\n')
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    files.write_json_atomic(path, content, separators=(',', ':'))
 
 
 def read_json(path: str, expected_format: str) -> dict:

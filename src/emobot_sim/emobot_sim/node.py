@@ -45,6 +45,8 @@ PARAMS = (
               min=0.01, max=3600.0, read_only=True),
     ParamSpec('start_delay', 3.0, 'lockstep: wall seconds the graph must be still (no new publisher or subscriber) '
               'before the first tick', min=0.0, max=60.0, read_only=True),
+    ParamSpec('wait_for_nodes', '', 'lockstep: comma-separated names of nodes that must subscribe to /clock before '
+              'the first tick (the runner lists the rest of its graph, recorder included)', read_only=True),
     ParamSpec('settle_time', 0.1, 'wall seconds to drop duplicate answers after a repeated tick (unstamped lockstep)',
               min=0.0, max=10.0, read_only=True),
     ParamSpec('end_time', 0.0, 'simulated seconds after which the node shuts down cleanly (0 = run forever)',
@@ -74,6 +76,7 @@ class SimNode(Node):
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
         self.lockstep_timeout, self.settle_time = p['lockstep_timeout'], p['settle_time']
         self.start_delay = p['start_delay']
+        self.wait_for_nodes = {name.strip() for name in p['wait_for_nodes'].split(',') if name.strip()}
         self.graph_seen, self.graph_still_since = None, 0.0
         self.end_time = p['end_time']
         self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
@@ -191,21 +194,25 @@ class SimNode(Node):
             self.publish_tick()
 
     def ready_to_start(self, now) -> bool:
-        """Lockstep starts once a controller publishes cmd_vel and the graph has been
-        still for start_delay: no new publisher or subscriber of our topics. Late
+        """Lockstep starts once a controller publishes cmd_vel, every node of
+        wait_for_nodes reads /clock, and the graph has been still for start_delay:
+        no new publisher or subscriber of our topics. Late
         discovery (a recorder, a test probe) would otherwise miss the first ticks,
         and in lockstep waiting a moment costs nothing of the run."""
         graph = (self.count_publishers(contract.TOPIC_CMD_VEL),
                  *(self.count_subscribers(topic) for topic in STARTUP_TOPICS))
         if graph != self.graph_seen:
             self.graph_seen, self.graph_still_since = graph, now
-        if graph[0] > 0 and now - self.graph_still_since >= self.start_delay:
+        clock_readers = {info.node_name for info in self.get_subscriptions_info_by_topic(contract.TOPIC_CLOCK)}
+        missing = self.wait_for_nodes - clock_readers
+        if graph[0] > 0 and not missing and now - self.graph_still_since >= self.start_delay:
             self.get_logger().info(f'lockstep: starting; subscribers of {", ".join(STARTUP_TOPICS)}: '
                                    f'{", ".join(map(str, graph[1:]))}')
             return True
         if now - self.last_waiting_log >= WAITING_LOG_PERIOD:
             self.last_waiting_log = now
             self.get_logger().info('lockstep: waiting for a cmd_vel publisher' if graph[0] == 0 else
+                                   f'lockstep: waiting for {", ".join(sorted(missing))}' if missing else
                                    'lockstep: waiting for the graph to settle')
         return False
 

@@ -10,6 +10,8 @@ from typing import Sequence
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 
+from rclpy.parameter import Parameter
+
 from emobot_common.param_spec import ParamSpec
 
 __all__ = ['ParamSpec', 'declare_parameters']
@@ -32,6 +34,17 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
     return descriptor
 
 
+def _accept_whole_numbers_for_doubles(overrides: dict, spec: ParamSpec) -> None:
+    """`-p speed:=2` gives an INTEGER override; rclpy would refuse it for a double parameter.
+
+    rclpy reads command-line overrides from Node._parameter_overrides at declare
+    time; a whole number given for a double is turned into that double first.
+    """
+    given = overrides.get(spec.name)
+    if (given is not None and isinstance(spec.default, float) and given.type_ == Parameter.Type.INTEGER):
+        overrides[spec.name] = Parameter(spec.name, Parameter.Type.DOUBLE, float(given.value))
+
+
 def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict:
     """Declare every spec on the node; return {name: value} as read at start-up.
 
@@ -40,7 +53,9 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict:
     """
     values = {}
     by_name = {spec.name: spec for spec in specs}
+    overrides = getattr(node, '_parameter_overrides', {})
     for spec in specs:
+        _accept_whole_numbers_for_doubles(overrides, spec)
         try:
             param = node.declare_parameter(spec.name, spec.default, _descriptor(spec))
         except Exception as exc:  # rclpy raises several types for a bad override
