@@ -17,7 +17,6 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pymunk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

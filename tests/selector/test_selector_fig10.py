@@ -1,7 +1,7 @@
 """matrix_dump of the default matrix reproduces every box of Fig. 10 (issue 7, Acceptance).
 
 The expected table below is a second, independent transcription of Fig. 10 of
-/work/shared/paper/emobot-goerke-2006.txt, in the paper's own grid layout (rows
+../shared/paper/emobot-goerke-2006.txt, in the paper's own grid layout (rows
 Fatigue × Hunger, column groups Homesickness, within a group Curiosity vL L H vH;
 READING-NOTES.md §3), with its own label map. The package's data file is a long
 list of boxes read by a CSV reader; this grid is split on '|' and blanks.
@@ -77,9 +77,13 @@ def test_default_dump_is_fig10(capsys):
     assert not wrong, f'{len(wrong)} boxes differ from Fig. 10, e.g. {list(wrong.items())[:3]}'
 
 
+PAPER = os.path.join(ROOT, '..', 'shared', 'paper', 'emobot-goerke-2006.txt')
+
+
+@pytest.mark.skipif(not os.path.exists(PAPER), reason='the paper (../shared/paper beside the checkout) is not here')
 def test_grid_transcription_matches_paper_text():
     """The test's own grid is checked against the paper text, so a typo in either transcription shows."""
-    with open('/work/shared/paper/emobot-goerke-2006.txt') as src:
+    with open(PAPER) as src:
         text = src.read()
     paper_rows = [line.split() for line in text.splitlines()
                   if line.split()[-1:] in (['WR'],) and len(line.split()) in (17, 18)]

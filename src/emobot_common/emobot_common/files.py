@@ -47,3 +47,15 @@ def write_atomic(path: str, data) -> None:
 def write_json_atomic(path: str, content, **dump_options) -> None:
     """Write `content` as JSON (NaN refused) to `path` atomically."""
     write_atomic(path, json.dumps(content, allow_nan=False, **dump_options) + '\n')
+
+
+def read_yaml(path: str, what: str = 'file'):
+    """The parsed content of a YAML file; a ValueError that names the file says why it cannot be read."""
+    import yaml
+    try:
+        with open(path) as stream:
+            return yaml.safe_load(stream)
+    except OSError as exc:
+        raise ValueError(f'{path}: cannot read {what} ({exc.strerror})') from None
+    except yaml.YAMLError as exc:
+        raise ValueError(f'{path}: not valid YAML ({exc})') from None

@@ -15,8 +15,8 @@ import math
 import os
 
 import numpy as np
-import yaml
 
+from emobot_common.files import read_yaml
 from emobot_driver.protocol import IR_FAULT
 
 
@@ -89,13 +89,7 @@ def load_calibration(path: str = None, min_range: float = 0.10, max_range: float
     """
     path = path or default_calibration_path()
     try:
-        try:
-            with open(path) as stream:
-                doc = yaml.safe_load(stream)
-        except OSError as exc:
-            raise ValueError(f'cannot read: {exc.strerror}') from None
-        except yaml.YAMLError as exc:
-            raise ValueError(f'not valid YAML ({exc})') from None
+        doc = read_yaml(path, 'calibration')
         ir = _section(doc, 'infrared')
         adc_bits = int(_number(ir, 'adc_bits', 'infrared'))
         if not 1 <= adc_bits <= 15:
@@ -130,4 +124,5 @@ def load_calibration(path: str = None, min_range: float = 0.10, max_range: float
             counts_per_metre=_number(enc, 'counts_per_metre', 'encoders'),
             track_width_factor=_number(enc, 'track_width_factor', 'encoders'))
     except ValueError as exc:
-        raise ValueError(f'{path}: {exc}') from None
+        text = str(exc)
+        raise ValueError(text if text.startswith(f'{path}: ') else f'{path}: {text}') from None

@@ -12,7 +12,8 @@ import os
 import re
 
 import numpy as np
-import yaml
+
+from emobot_common.files import read_yaml
 
 WORLDS_DIR = os.path.join(os.path.dirname(__file__), 'worlds')
 _ID = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
@@ -249,11 +250,4 @@ def load_world(name_or_path: str = 'default') -> World:
         if not os.path.exists(path):
             raise ValueError(f'unknown world {name_or_path!r}: shipped worlds are {list(world_names())}, '
                              'or give a path to a .yaml file')
-    try:
-        with open(path) as stream:
-            doc = yaml.safe_load(stream)
-    except OSError as exc:
-        raise ValueError(f'{path}: cannot read world file ({exc.strerror})') from None
-    except yaml.YAMLError as exc:
-        raise ValueError(f'{path}: not valid YAML ({exc})') from None
-    return World.from_dict(doc, source=path)
+    return World.from_dict(read_yaml(path, 'world file'), source=path)
