@@ -142,6 +142,10 @@ class SelectorNode(Node):
         for name in inputs:
             if name not in LEARNING_INPUTS:
                 raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
+        if p['weight_objective'] == 0.0:
+            # The sensor frame feeds only the objective function: with its weight 0 the 21 sensor
+            # subscriptions would cost a callback each per tick for nothing.
+            inputs = tuple(name for name in inputs if name != 'frame')
         try:
             self.selector = Selector(config_from(p), p['seed'])
         except ValueError as exc:
