@@ -5,7 +5,6 @@ use), answers it with one cmd_vel from a policy function, answers a repeated
 tick again with the same command (the tick protocol), and records the ground
 truth, the contacts and the markers.
 """
-import time
 
 import rclpy
 from geometry_msgs.msg import Twist, TwistStamped
@@ -22,6 +21,7 @@ from emobot_common.contract import (TOPIC_CLOCK, TOPIC_CMD_VEL, TOPIC_CONTACTS, 
 from emobot_common.ros.convert import named_values, sec_to_stamp, stamp_to_sec, yaw_from_quaternion
 from emobot_common.ros.qos import LATCHED, PIPELINE
 from emobot_common.ros.sensors import SensorSubscriber
+from support.probe import spin_until
 
 
 class Controller:
@@ -72,12 +72,7 @@ class Controller:
                                                       msg.twist.twist.linear.x)
 
     def spin_until(self, condition, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.05)
-            if condition():
-                return True
-        return False
+        return spin_until(self.executor, condition, timeout)
 
     def set_parameter(self, name, value, timeout=30.0):
         """Set one parameter of /sim; returns the SetParametersResult."""

@@ -6,6 +6,16 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 
+def spin_until(executor, condition, timeout: float) -> bool:
+    """Spin `executor` until `condition()` holds (True) or `timeout` wall seconds pass (False)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        if condition():
+            return True
+    return False
+
+
 class TopicProbe:
     def __init__(self, domain_id: int, topics: dict, keep=()):
         """topics: {name: (type, latched)}; messages of the topics in `keep` are stored, others only counted."""
@@ -29,12 +39,7 @@ class TopicProbe:
         return on_message
 
     def spin_until(self, condition, timeout: float) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            self.executor.spin_once(timeout_sec=0.05)
-            if condition():
-                return True
-        return False
+        return spin_until(self.executor, condition, timeout)
 
     def silent(self):
         return sorted(name for name, count in self.counts.items() if count == 0)

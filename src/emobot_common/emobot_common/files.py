@@ -10,6 +10,8 @@ import json
 import os
 import tempfile
 
+import yaml
+
 
 @contextlib.contextmanager
 def replacing(path: str):
@@ -51,7 +53,6 @@ def write_json_atomic(path: str, content, **dump_options) -> None:
 
 def read_yaml(path: str, what: str = 'file'):
     """The parsed content of a YAML file; a ValueError that names the file says why it cannot be read."""
-    import yaml
     try:
         with open(path) as stream:
             return yaml.safe_load(stream)

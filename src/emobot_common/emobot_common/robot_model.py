@@ -7,9 +7,8 @@ from dataclasses import dataclass
 import math
 import os
 
-import yaml
-
 from emobot_common.contract import NUM_IR
+from emobot_common.files import read_yaml
 
 
 @dataclass(frozen=True)
@@ -63,9 +62,8 @@ def _pose(entry, where):
 def load_robot(path: str = None) -> RobotModel:
     """Load and validate a robot description; errors name the file and the field."""
     path = path or default_robot_path()
+    doc = read_yaml(path, 'robot description')
     try:
-        with open(path) as stream:
-            doc = yaml.safe_load(stream)
         body, drive, ir, light = doc['body'], doc['drive'], doc['infrared'], doc['light']
         sensors = ir['sensors']
         if len(sensors) != NUM_IR:
@@ -84,5 +82,5 @@ def load_robot(path: str = None) -> RobotModel:
         )
     except KeyError as exc:
         raise ValueError(f'{path}: missing field {exc}') from None
-    except (ValueError, TypeError, yaml.YAMLError) as exc:
+    except (ValueError, TypeError) as exc:
         raise ValueError(f'{path}: {exc}') from None
