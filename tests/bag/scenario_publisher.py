@@ -8,6 +8,7 @@ latched samples stay offered).
 import argparse
 import os
 import sys
+import time
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -74,6 +75,12 @@ def main():
     markers = pub('arena/markers', MarkerArray, LATCHED)
 
     while any(p.get_subscription_count() < required.get(p.topic_name, 1) for p in pubs.values()):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    # Our side seeing the reader does not mean the reader has matched us yet: a volatile
+    # sample sent in between is lost (seen on a loaded machine: the first 6 ticks). Give the
+    # other side of discovery time to finish, as the simulator's start_delay does.
+    settle = time.monotonic() + 2.0
+    while time.monotonic() < settle:
         rclpy.spin_once(node, timeout_sec=0.05)
 
     outline = Marker()
