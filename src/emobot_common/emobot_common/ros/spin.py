@@ -16,13 +16,41 @@ class StartupError(Exception):
     """Raised by a node's constructor for bad configuration; printed without a traceback."""
 
 
+MAX_FAILED_TAKES = 100
+
+
+def _spin(node) -> None:
+    """rclpy.spin, except that a message rclpy fails to take is dropped with an error, not fatal.
+
+    Seen rarely under load: `take_message` raising RuntimeError ("Unable to convert
+    call argument '0' to Python object") inside the executor, which would end the
+    node. One bad message must not stop the graph; a run of them still does.
+    """
+    executor = rclpy.get_global_executor()
+    executor.add_node(node)
+    failed_in_a_row = 0
+    try:
+        while rclpy.ok():
+            try:
+                executor.spin_once()
+                failed_in_a_row = 0
+            except RuntimeError as exc:
+                failed_in_a_row += 1
+                node.get_logger().error(f'dropped an event the executor could not handle: {exc}',
+                                        throttle_duration_sec=5.0)
+                if failed_in_a_row >= MAX_FAILED_TAKES:
+                    raise
+    finally:
+        executor.remove_node(node)
+
+
 def run_node(node_class, args=None) -> int:
     rclpy.init(args=args)
     node = None
     code = 0
     try:
         node = node_class()
-        rclpy.spin(node)
+        _spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (StartupError, ValueError, OSError) as exc:
