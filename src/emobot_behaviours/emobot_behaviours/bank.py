@@ -121,7 +121,7 @@ class BehaviourBank:
 
     # --- one tick --------------------------------------------------------------
     def _check(self, weights):
-        unknown = sorted(set(weights) - set(self.primitives))
+        unknown = sorted(k for k in weights if k not in self.primitives)
         if unknown:
             return f'unknown behaviour id {", ".join(map(repr, unknown))}'
         bad = [k for k, w in weights.items() if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0)]

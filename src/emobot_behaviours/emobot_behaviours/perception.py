@@ -61,7 +61,7 @@ def distances(ranges) -> np.ndarray:
     d = np.array(ranges, dtype=float)
     if d.shape != (NUM_IR,):
         raise ValueError(f'expected {NUM_IR} ranges, got shape {d.shape}')
-    d[np.isneginf(d)] = 0.0
+    d[d == -math.inf] = 0.0
     return d
 
 
@@ -76,7 +76,8 @@ class Observation:
         self.v, self.omega = float(frame.v), float(frame.omega)
         self.light_right, self.light_ceiling = float(frame.light_right), float(frame.light_ceiling)
         self.sectors = sectors
-        if not all(math.isfinite(a) for a in (self.stamp, self.x, self.y, self.yaw)):
+        if not (math.isfinite(self.stamp) and math.isfinite(self.x) and math.isfinite(self.y)
+                and math.isfinite(self.yaw)):
             raise ValueError('sensor frame with a non-finite stamp or odometry pose')
 
     # Plain Python over a list: on 18 values it is several times faster than numpy,

@@ -86,17 +86,28 @@ class Braitenberg3b(Primitive):
         self.spin = 0
 
     def activations(self, obs):
-        ctx = self.ctx
+        """(left, right): the strongest weighted activation of each side's rangers."""
+        ctx, d = self.ctx, obs.dl
         reach = min(ctx.gains['braitenberg_range'], ctx.max_range)
         span = reach - ctx.min_range
 
         def strongest(indices, weights):
-            return max(w * min(1.0, (reach - d) / span) for w, d in zip(weights, obs.capped(indices, reach)))
+            best = -math.inf
+            for i, w in zip(indices, weights):
+                r = d[i] if d[i] < reach else reach     # free space and invalid (nan) read as reach: 0
+                a = (reach - r) / span
+                a = w * (a if a < 1.0 else 1.0)
+                if a > best:
+                    best = a
+            return best
         return strongest(self.left, self.w_left), strongest(self.right, self.w_right)
 
     def step(self, obs):
+        return self.drive(obs, *self.activations(obs))
+
+    def drive(self, obs, left, right):
+        """The step for activations already computed (RandomMove looks at them first)."""
         g = self.ctx.gains
-        left, right = self.activations(obs)
         front = obs.nearest(self.ctx.sectors.front)
         v0, k = g['speed'], g['braitenberg_gain']
         track_left = v0 * (1.0 - k * right)
@@ -270,7 +281,7 @@ class RandomMove(Primitive):
             self.segment = (g['speed'] * self.rng.uniform(0.3, 1.0), g['turn_rate'] * self.rng.uniform(-0.5, 0.5))
         left, right = self.avoid.activations(obs)
         if max(left, right) > 0.35 or self.avoid.spin:
-            v, omega, _ = self.avoid.step(obs)
+            v, omega, _ = self.avoid.drive(obs, left, right)
             return v, omega, 'avoiding'
         v, omega = self.segment
         towards = 1 if omega > 0.0 else -1

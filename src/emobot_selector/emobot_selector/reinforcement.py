@@ -89,15 +89,15 @@ class ReinforcementConfig:
 
 
 def closeness(ranges, safe_distance: float) -> float:
-    """0 when nothing is nearer than safe_distance, 1 at the minimum range or too close; NaN readings ignored."""
-    worst = 0.0
-    for r in np.asarray(ranges, dtype=float):
-        if math.isnan(r):
-            continue
-        if r == -math.inf:
-            return 1.0
-        worst = max(worst, min(1.0, max(0.0, (safe_distance - r) / (safe_distance - IR_MIN_RANGE))))
-    return worst
+    """0 when nothing is nearer than safe_distance, 1 at the minimum range or too close; NaN readings ignored.
+
+    The closeness of one reading falls with its distance, so the worst reading is
+    the nearest one (plain Python floats: 18 values are too few for numpy)."""
+    values = np.asarray(ranges, dtype=float).tolist()
+    if -math.inf in values:
+        return 1.0
+    nearest = min((r for r in values if not math.isnan(r)), default=math.inf)
+    return min(1.0, max(0.0, (safe_distance - nearest) / (safe_distance - IR_MIN_RANGE)))
 
 
 def forward_ratio(v: float, omega: float) -> float:
@@ -134,22 +134,24 @@ class ReinforcementSources:
         self._unwanted = dict(state.get('unwanted') or {})
         self._periodic_next = state.get('periodic_next')
 
-    def update(self, t: float, dt: float, values: dict, obs: Optional[Observation]) -> dict:
-        """{source: reinforcement} of this tick, for the sources that have something to say."""
+    def update(self, t: float, dt: float, values: dict, obs: Optional[Observation], wanted=SOURCES) -> dict:
+        """{source: reinforcement} of this tick, for the sources in `wanted` that have something to say.
+
+        A source left out of `wanted` (the Selector leaves out those of weight 0) is
+        not computed if it keeps no state (the objective function); the others still
+        follow their inputs, so that their edge detectors and timer are where they
+        would be, whatever is wanted (for the learner's state and its checkpoints).
+        """
         obs = obs or Observation()
         out = {}
-        objective = self._objective(dt, obs)
-        if objective:
-            out['objective'] = objective
-        events = self._events(obs)
-        if events:
-            out['events'] = events
-        emotion = self._emotion(dt, values)
-        if emotion:
-            out['emotion'] = emotion
-        periodic = self._periodic(t)
-        if periodic:
-            out['periodic'] = periodic
+        if 'objective' in wanted:
+            objective = self._objective(dt, obs)
+            if objective:
+                out['objective'] = objective
+        for name, value in (('events', self._events(obs)), ('emotion', self._emotion(dt, values)),
+                            ('periodic', self._periodic(t))):
+            if value and name in wanted:
+                out[name] = value
         return out
 
     def _objective(self, dt, obs):
@@ -182,13 +184,16 @@ class ReinforcementSources:
 
     def _emotion(self, dt, values):
         c = self.config
-        if not all(name in values for name in UNWANTED_EMOTIONS + ('happiness',)):
+        try:
+            happiness = values['happiness']
+            unwanted = [values[name] for name in UNWANTED_EMOTIONS]
+        except KeyError:
             return 0.0
         total = 0.0
-        if all(values[name] < c.good_max for name in UNWANTED_EMOTIONS) and values['happiness'] >= c.good_happiness_min:
+        if all(value < c.good_max for value in unwanted) and happiness >= c.good_happiness_min:
             total += dt
-        for name in UNWANTED_EMOTIONS:
-            above = values[name] >= c.unwanted_threshold
+        for name, value in zip(UNWANTED_EMOTIONS, unwanted):
+            above = value >= c.unwanted_threshold
             if above and self._unwanted.get(name) is False:
                 total -= 1.0
             self._unwanted[name] = above

@@ -33,6 +33,7 @@ def probabilities(priorities, rule: str, temperature: float = 1.0) -> np.ndarray
 def choose(priorities, rule: str, temperature: float, rng) -> int:
     """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by the random rules."""
     if rule == 'wta':
-        return int(np.argmax(priorities))
+        values = np.asarray(priorities, dtype=float).tolist()   # plain max over ~10 finite priorities beats np.argmax
+        return values.index(max(values))                      # the first of equals, as np.argmax
     p = probabilities(priorities, rule, temperature)
     return int(rng.choice(p.size, p=p))

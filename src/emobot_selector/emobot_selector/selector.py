@@ -156,6 +156,7 @@ class Selector:
         self.config.validate()
         self.seed = int(seed)
         self.layout = MatrixLayout(self.config.axes, LEVELS, self.config.behaviours)
+        self._labels = {}           # box -> its label, formatted once: the layout never changes
         self.restored_from = None
         self.reset()
         path = self.config.checkpoint_path
@@ -223,11 +224,17 @@ class Selector:
             index = choose(priorities, c.rule, c.temperature, self.rng)
             self._decided_at = t
         behaviour = self.layout.behaviours[index]
-        self.decision = Decision(t, box, self.layout.box_label(box), behaviour, index, priorities,
+        self.decision = Decision(t, box, self._label(box), behaviour, index, priorities,
                                  last is None or behaviour != last.behaviour)
         self.history.record(t, key, index)
         self._maybe_checkpoint(t)
         return behaviour
+
+    def _label(self, box: int) -> str:
+        label = self._labels.get(box)
+        if label is None:
+            label = self._labels[box] = self.layout.box_label(box)
+        return label
 
     def _restart_clock(self):
         """Time went back (a new run or episode on a restored matrix, a simulator reset): what was learnt
@@ -255,7 +262,9 @@ class Selector:
 
     def _learn(self, t, dt, values, obs):
         c = self.config
-        contributions = [(source, t, value) for source, value in self.sources.update(t, dt, values, obs).items()]
+        wanted = {source for source, weight in c.weights.items() if weight != 0.0}   # weight 0: not computed
+        reinforcements = self.sources.update(t, dt, values, obs, wanted)
+        contributions = [(source, t, value) for source, value in reinforcements.items()]
         contributions += [('human', min(t_r, t), r) for t_r, r in self._pending_rewards]
         self._pending_rewards = []
         for source, t_event, value in contributions:

@@ -50,12 +50,14 @@ class VirtualReading:
         return [float(getattr(self, name)) for name in SNAPSHOT_NAMES]
 
 
-def nearness(ranges, min_range: float = IR_MIN_RANGE, max_range: float = IR_MAX_RANGE) -> np.ndarray:
-    """Map IR ranges to [0, 1]: 1 at min_range, 0 at max_range; 0 for anything not a valid distance."""
-    r = np.asarray(ranges, dtype=float)
-    with np.errstate(invalid='ignore'):
-        valid = np.isfinite(r) & (r >= min_range) & (r <= max_range)
-    return np.where(valid, (max_range - np.where(valid, r, max_range)) / (max_range - min_range), 0.0)
+def nearness(ranges, min_range: float = IR_MIN_RANGE, max_range: float = IR_MAX_RANGE) -> list:
+    """Map IR ranges to [0, 1]: 1 at min_range, 0 at max_range; 0 for anything not a valid distance.
+
+    Plain Python over the 18 readings: several times faster than numpy's element-wise
+    passes at this size. NaN and +-inf fail the range test, so they give 0."""
+    span = max_range - min_range
+    return [(max_range - r) / span if min_range <= r <= max_range else 0.0
+            for r in np.asarray(ranges, dtype=float).tolist()]
 
 
 def motion_level(v: float, omega: float) -> float:
@@ -83,22 +85,44 @@ class Hysteresis:
 
 
 class ChangeWindow:
-    """Mean over sensors of (max - min) of their nearness within the last `window` seconds."""
+    """Mean over sensors of (max - min) of their nearness within the last `window` seconds.
+
+    The samples of the window are consecutive rows of one array (appended at the
+    end, dropped from the start, moved to the front when the array is full), so
+    the max and min over the window are two numpy reductions over a view, with no
+    per-tick stacking of the samples."""
 
     def __init__(self, window: float):
         if not window > 0:
             raise ValueError(f'distraction window must be positive, got {window}')
         self.window = window
-        self._samples = deque()     # (stamp, nearness vector), oldest first
+        self._stamps = deque()      # stamps of the samples in the window, oldest first
+        self._rows = None           # samples; those in the window are rows [_start, _start + len(_stamps))
+        self._start = 0
 
-    def update(self, stamp: float, sample: np.ndarray) -> float:
-        if self._samples and stamp < self._samples[-1][0]:
-            self._samples.clear()   # time went back (a restarted source): start afresh
-        self._samples.append((stamp, sample))
-        while self._samples[0][0] <= stamp - self.window + 1e-9:   # keep (t - window, t]; 1 ns for rounding
-            self._samples.popleft()
-        stack = np.array([s for _, s in self._samples])
-        return float(np.mean(stack.max(axis=0) - stack.min(axis=0)))
+    def update(self, stamp: float, sample) -> float:
+        if self._stamps and stamp < self._stamps[-1]:
+            self._stamps.clear()    # time went back (a restarted source): start afresh
+        if self._rows is None or len(sample) != self._rows.shape[1]:
+            self._stamps.clear()
+            self._rows = np.empty((64, len(sample)))
+        if not self._stamps:
+            self._start = 0
+        end = self._start + len(self._stamps)
+        if end == len(self._rows):  # full: move the window to the front, in a larger array if it fills half
+            live = self._rows[self._start:end]
+            if 2 * len(live) > len(self._rows):
+                self._rows = np.empty((2 * len(self._rows), self._rows.shape[1]))
+            self._rows[:len(live)] = live
+            self._start, end = 0, len(live)
+        self._rows[end] = sample
+        self._stamps.append(stamp)
+        while self._stamps[0] <= stamp - self.window + 1e-9:   # keep (t - window, t]; 1 ns for rounding
+            self._stamps.popleft()
+            self._start += 1
+        live = self._rows[self._start:end + 1]
+        change = live.max(axis=0) - live.min(axis=0)
+        return float(change.sum()) / change.size
 
 
 class VirtualSensors:

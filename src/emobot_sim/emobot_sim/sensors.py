@@ -1,10 +1,12 @@
 """Sensor models of the simulator: infrared rangers and the two light sensors.
 
-All ray casts are vectorised with numpy against the wall outlines (WallEdges):
-one tick of the 18 rangers with 3 rays each is a single (rays x edges) solve.
-The profile of the core showed the sensors, not the physics, to be the cost,
-and within them numpy's per-call overhead, not arithmetic: hence matrix forms
-that need few calls, and plain Python for the handful of lights.
+All ray casts are vectorised with numpy against the wall outlines (WallEdges),
+and one tick makes a single cast (Sensors.read): the 18 rangers' 3 rays each and
+the lines of sight of the food lights in front of the right sensor, all rays
+against all edges in one matrix product and a handful of element-wise passes.
+The profile of the core showed the sensors, not the physics, to be the cost: at
+this size (about 36 edges x 56 rays) every numpy pass costs about a microsecond,
+so the cast uses as few passes as it can, and plain Python does the few lights.
 """
 import math
 
@@ -18,6 +20,15 @@ NOISE_CEILING = 2.0          # readings beyond this many max_range are +inf what
 LIGHT_NOISE = 0.01           # relative std of both light sensors
 
 
+RAY_TERMS = 8
+"""Rows of a ray's terms for WallEdges.solve: ox, oy, 1, dy, -dx, -(o x d), dx, dy."""
+
+
+def ray_terms(ox, oy, dx, dy) -> list:
+    """The terms of one ray o + t d (a column of the rays for WallEdges.solve)."""
+    return [ox, oy, 1.0, dy, -dx, dx * oy - dy * ox, dx, dy]
+
+
 class WallEdges:
     """The outlines of the walls as straight edges q + s e (s in [0, 1]), for the ray casts.
 
@@ -27,10 +38,13 @@ class WallEdges:
     tip of a wall standing into the room) adds a cap. Joints between pieces and
     closed polygons need no caps: a ray meets a long side first.
 
-    A ray o + t d meets an edge at t = ((q - o) x e) / (d x e), s = ((q - o) x d) / (d x e).
-    Both numerators and the denominator are bilinear in a ray term and an edge
-    term, so with the edge terms stacked here once (`_t`, `_s`, `_d`) each cast
-    is three small matrix products instead of a dozen element-wise passes.
+    A ray o + t d meets an edge at t = T / D, s = S / D with T = (q - o) x e,
+    S = (q - o) x d and D = d x e, and it hits the edge where t >= 0 and
+    0 <= s <= 1, that is where S (D - S) >= 0 (the sign of s (1 - s), without a
+    division). T, S, D and D - S are bilinear in an edge term and a ray term, so
+    with the edge terms stacked once into one block matrix (rows: T, S, D, D - S
+    of every edge; columns: the RAY_TERMS) a cast of any number of rays is one
+    matrix product, one division and four element-wise passes.
     """
 
     def __init__(self, walls):
@@ -50,45 +64,62 @@ class WallEdges:
                 if not wall.closed and k == len(segments) - 1:
                     edges.append((b + n, b - n))
         edges = np.array(edges, dtype=float).reshape(-1, 2, 2)
+        self.edges = edges
+        """(E, 2, 2): the start and end point of every edge."""
         q, e = edges[:, 0], edges[:, 1] - edges[:, 0]
         qx, qy, ex, ey = q[:, 0], q[:, 1], e[:, 0], e[:, 1]
-        # Edge terms as (E, k) rows, ray terms as (k, R) columns: the products are (edges x rays),
-        # and numpy reduces over the first axis several times faster than over the last.
-        self._t = np.column_stack([-ey, ex, qx * ey - qy * ex])   # . [ox, oy, 1] = (q - o) x e
-        self._s = np.column_stack([qx, qy, np.ones_like(qx)])     # . [dy, -dx, -(o x d)] = (q - o) x d
-        self._d = np.column_stack([ey, -ex])                      # . [dx, dy] = d x e
+        self.count = len(edges)
+        terms = np.zeros((4, self.count, RAY_TERMS))
+        terms[0, :, 0:3] = np.column_stack([-ey, ex, qx * ey - qy * ex])   # . [ox, oy, 1] = T
+        terms[1, :, 3:6] = np.column_stack([qx, qy, np.ones_like(qx)])     # . [dy, -dx, -(o x d)] = S
+        terms[2, :, 6:8] = np.column_stack([ey, -ex])                      # . [dx, dy] = D
+        terms[3] = terms[2] - terms[1]                                     # D - S
+        self._terms = terms.reshape(4 * self.count, RAY_TERMS)
 
-    def solve(self, ray_t, ray_s, ray_d) -> np.ndarray:
-        """First-hit distance per ray (inf if none) from the ray terms as columns:
-        [ox, oy, 1], [dy, -dx, -(o x d)] and [dx, dy]."""
-        denom = self._d @ ray_d
+    def solve(self, rays) -> np.ndarray:
+        """First-hit distance of each ray (inf if none); the rays are the columns of
+        their RAY_TERMS (see ray_terms)."""
+        if self.count == 0:
+            return np.full(rays.shape[1], np.inf)
+        t_num, s_num, denom, rest = (self._terms @ rays).reshape(4, self.count, rays.shape[1])
         with np.errstate(divide='ignore', invalid='ignore'):
-            t = (self._t @ ray_t) / denom
-            s = (self._s @ ray_s) / denom
-        np.putmask(t, (s < 0.0) | (s > 1.0) | ~(t >= 0.0), np.inf)
-        return np.minimum.reduce(t, axis=0, initial=np.inf)
+            t = t_num / denom
+        # both conditions in one comparison; a NaN t (0 / 0: a ray along the edge's line) compares false,
+        # and D = 0 (parallel) passes S (D - S) >= 0 only with S = 0, where t is +-inf or NaN: no finite hit
+        hit = np.minimum(s_num * rest, t) >= 0.0
+        return np.where(hit, t, np.inf).min(axis=0)
 
 
 class RayFan:
     """Rays fixed in base_link (the infrared beams), cast from any robot pose.
 
-    The ray terms in the world frame are linear in the base_link ones, so moving
-    the fan to a pose is three 3x3 (or 2x2) matrix products, not a transform of
-    every origin and direction."""
+    The world-frame terms of a ray are linear in (cos yaw, sin yaw, x, y, 1,
+    y cos - x sin, -x cos - y sin) for a pose (x, y, yaw), so the fan keeps the
+    matrix of that map for all its rays (found by evaluating the transform at
+    the unit vectors) and moving it to a pose is one small matrix-vector product.
+    """
 
     def __init__(self, origins, directions):
-        ox, oy, dx, dy = origins[:, 0], origins[:, 1], directions[:, 0], directions[:, 1]
-        self._t = np.array([ox, oy, np.ones_like(ox)])
-        self._s = np.array([dx, dy, ox * dy - oy * dx])
-        self._d = np.array([dx, dy])
+        self.size = len(origins)
+        basis = np.eye(7)
+        columns = [self._transform(origins, directions, *unit) for unit in basis]
+        self._map = np.stack(columns, axis=-1).reshape(RAY_TERMS * self.size, 7)
 
-    def cast(self, edges: WallEdges, x, y, yaw) -> np.ndarray:
+    @staticmethod
+    def _transform(origins, directions, c, s, x, y, one, cross_x, cross_y):
+        """The ray terms at the pose whose coefficients are (c, s, x, y, one, cross_x, cross_y);
+        linear in them, so valid for unit vectors too."""
+        ox, oy, dx, dy = origins[:, 0], origins[:, 1], directions[:, 0], directions[:, 1]
+        wdx, wdy = c * dx - s * dy, s * dx + c * dy
+        # -(o' x d') = -(o x d) + (y cos - x sin) dx + (-x cos - y sin) dy: rotation keeps o x d
+        return np.array([c * ox - s * oy + x, s * ox + c * oy + y, np.full_like(ox, one), wdy, -wdx,
+                         -(ox * dy - oy * dx) * one + cross_x * dx + cross_y * dy, wdx, wdy])
+
+    def rays(self, x, y, yaw) -> np.ndarray:
+        """The fan's ray terms (RAY_TERMS x rays) at pose (x, y, yaw)."""
         c, s = math.cos(yaw), math.sin(yaw)
-        ray_t = np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]]) @ self._t
-        # [dy', -dx', -(o' x d')] with d' = R d and o' x d' = o x d + (x, y) x d'
-        ray_s = np.array([[s, c, 0.0], [-c, s, 0.0], [y * c - x * s, -x * c - y * s, -1.0]]) @ self._s
-        ray_d = np.array([[c, -s], [s, c]]) @ self._d
-        return edges.solve(ray_t, ray_s, ray_d)
+        pose = np.array([c, s, x, y, 1.0, y * c - x * s, -x * c - y * s])
+        return np.dot(self._map, pose).reshape(RAY_TERMS, self.size)   # np.dot: less overhead than @ here
 
 
 def fold_back(distance, min_range):
@@ -99,10 +130,11 @@ def fold_back(distance, min_range):
     20 cm: below min_range the reported distance is min_range^2 / d, which goes
     beyond max_range (+inf, nothing seen) for very near objects. The simulator
     reports this, not a clamp and not -inf: a real ranger cannot know it is too close.
+    (max(d, min_range^2 / d) is exactly that: the second term is the larger one below min_range.)
     """
     distance = np.asarray(distance, dtype=float)
     with np.errstate(divide='ignore'):
-        return np.where(distance < min_range, min_range * min_range / distance, distance)
+        return np.maximum(distance, (min_range * min_range) / distance)
 
 
 class IrModel:
@@ -123,18 +155,23 @@ class IrModel:
         self.rays_per_beam = len(spread)
         self.fan = RayFan(np.array(origins), np.array(directions))
 
-    def true_distances(self, edges, x, y, yaw) -> np.ndarray:
-        """Noise-free distance of each beam to the nearest wall (m, inf if none)."""
-        return np.minimum.reduce(self.fan.cast(edges, x, y, yaw).reshape(self.rays_per_beam, NUM_IR), axis=0)
+    def rays(self, x, y, yaw) -> np.ndarray:
+        """The terms of all rays (rays_per_beam x NUM_IR of them, ray-major) at pose (x, y, yaw)."""
+        return self.fan.rays(x, y, yaw)
 
-    def read(self, edges, x, y, yaw, noise=None) -> np.ndarray:
-        """Readings in m: fold-back below min_range, Gaussian noise growing with the
-        square of the reading, +inf beyond max_range; noise is standard normal draws."""
-        reading = fold_back(self.true_distances(edges, x, y, yaw), self.min_range)
+    def true_distances(self, hits) -> np.ndarray:
+        """Noise-free distance of each beam to the nearest wall (m, inf if none), from the rays' hits."""
+        return hits.reshape(self.rays_per_beam, NUM_IR).min(axis=0)
+
+    def readings(self, hits, noise=None) -> np.ndarray:
+        """Readings in m from the rays' hits: fold-back below min_range, Gaussian noise
+        growing with the square of the reading, +inf beyond max_range; noise is
+        standard normal draws (None: exact readings)."""
+        reading = fold_back(self.true_distances(hits), self.min_range)
         if noise is not None:
             reading = np.minimum(reading, NOISE_CEILING * self.max_range)   # keeps inf out of the arithmetic
             reading += (self.noise_std / NOISE_REFERENCE_RANGE ** 2) * np.square(reading) * noise
-            reading = np.maximum(reading, self.min_range)   # the peak of the curve: nothing reads nearer
+            np.maximum(reading, self.min_range, out=reading)   # the peak of the curve: nothing reads nearer
         reading[reading > self.max_range] = np.inf
         return reading
 
@@ -163,14 +200,15 @@ class LightModel:
         offset = max(w.thickness for w in world.walls) / 2.0 + 0.002
         self.position = [(l.x + fx * offset, l.y + fy * offset) for l, (fx, fy) in zip(lights, self.facing)]
 
-    def _contributions(self, edges, x, y, yaw) -> list:
-        """Lux each food light adds at the right sensor. Plain Python for the few
-        lights (numpy's per-call cost would dominate), then one cast for the line
-        of sight of those in front of the sensor."""
+    def sight_lines(self, x, y, yaw):
+        """Lux each food light would add at the right sensor if nothing stood between
+        (plain Python for the few lights: numpy's per-call cost would dominate), and
+        the lines of sight to check: [(light index, distance)] and their ray terms
+        as columns (None when no light is in front of the sensor)."""
         c, s = math.cos(yaw), math.sin(yaw)
         sx, sy = x + c * self.right.x - s * self.right.y, y + s * self.right.x + c * self.right.y
         ax, ay = math.cos(yaw + self.right.heading), math.sin(yaw + self.right.heading)
-        lux, lit, rays = [], [], ([], [], [])
+        lux, lit, rays = [], [], []
         for i, ((lx, ly), (fx, fy), intensity) in enumerate(zip(self.position, self.facing, self.intensity)):
             wx, wy = lx - sx, ly - sy
             dist = max(math.hypot(wx, wy), 0.02)
@@ -178,32 +216,55 @@ class LightModel:
             if cos_in > 0.0 and cos_out > 0.0:
                 lux.append(intensity * cos_out * cos_in ** LIGHT_ACCEPTANCE_POWER / (dist * dist))
                 lit.append((i, dist))
-                dx, dy = wx / dist, wy / dist
-                rays[0].append((sx, sy, 1.0))
-                rays[1].append((dy, -dx, dx * sy - dy * sx))
-                rays[2].append((dx, dy))       # one column per ray, transposed below
+                rays.append(ray_terms(sx, sy, wx / dist, wy / dist))
             else:
                 lux.append(0.0)
-        if lit:
-            hits = edges.solve(*(np.array(r).T for r in rays))
-            for (i, dist), hit in zip(lit, hits):
-                if hit < dist:
-                    lux[i] = 0.0
+        return lux, lit, (np.array(rays).T if rays else None)
+
+    @staticmethod
+    def shaded(lux, lit, hits) -> list:
+        """The lux of sight_lines with the lights whose line of sight hits a wall first set to 0."""
+        lux = list(lux)
+        for (i, dist), hit in zip(lit, hits):
+            if hit < dist:
+                lux[i] = 0.0
         return lux
 
     def ceiling_position(self, x, y, yaw):
         c, s = math.cos(yaw), math.sin(yaw)
         return x + c * self.ceiling.x - s * self.ceiling.y, y + s * self.ceiling.x + c * self.ceiling.y
 
-    def read(self, edges, x, y, yaw) -> tuple:
-        """(right lux, ceiling lux), noise-free."""
-        right = self.world.ambient_lux + sum(self._contributions(edges, x, y, yaw))
+    def ceiling_lux(self, x, y, yaw) -> float:
+        """The ceiling sensor's lux, noise-free."""
         home = self.world.home
         outside = home.normalised_radius(*self.ceiling_position(x, y, yaw)) - 1.0
         fade = 1.0 if outside <= 0.0 else math.exp(-(outside * math.sqrt(home.rx * home.ry) / home.falloff) ** 2)
-        return right, self.world.ambient_lux + home.lux * fade
+        return self.world.ambient_lux + home.lux * fade
 
     def in_view(self, edges, x, y, yaw, min_lux=None) -> tuple:
+        """Ids of the lights adding at least min_lux (default in_view_lux) at the right sensor."""
         threshold = self.in_view_lux if min_lux is None else min_lux
-        lux = self._contributions(edges, x, y, yaw)
+        lux, lit, rays = self.sight_lines(x, y, yaw)
+        if rays is not None:
+            lux = self.shaded(lux, lit, edges.solve(rays))
         return tuple(i for i, value in zip(self.ids, lux) if value >= threshold)
+
+
+class Sensors:
+    """The rangers and the light sensors of one robot in one world, read with one cast per tick."""
+
+    def __init__(self, robot, world):
+        self.ir = IrModel(robot)
+        self.light = LightModel(robot, world)
+
+    def read(self, edges, x, y, yaw, ir_noise=None) -> tuple:
+        """(ranges, right lux, ceiling lux) at pose (x, y, yaw): the IR rays and the
+        lines of sight to the lights cast together; lux noise-free, ir_noise as IrModel.readings."""
+        rays = self.ir.rays(x, y, yaw)
+        lux, lit, sight = self.light.sight_lines(x, y, yaw)
+        if sight is not None:
+            rays = np.concatenate((rays, sight), axis=1)
+        hits = edges.solve(rays)
+        n = self.ir.fan.size
+        right = self.light.world.ambient_lux + sum(self.light.shaded(lux, lit, hits[n:]))
+        return self.ir.readings(hits[:n], ir_noise), right, self.light.ceiling_lux(x, y, yaw)

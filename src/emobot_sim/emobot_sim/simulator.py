@@ -21,7 +21,7 @@ from emobot_common.drive import track_speeds
 from emobot_common.robot_model import load_robot
 from emobot_common.sensor_frame import SensorFrame
 
-from emobot_sim.sensors import IrModel, LightModel, WallEdges
+from emobot_sim.sensors import Sensors, WallEdges
 
 GRAVITY = 9.81
 ROBOT_TYPE, WALL_TYPE = 1, 2
@@ -79,8 +79,8 @@ class Simulator:
         self._touching = 0
         self.space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._on_begin, separate=self._on_separate)
 
-        self._ir = IrModel(self.robot)
-        self._light = LightModel(self.robot, world)
+        self._sensors = Sensors(self.robot, world)
+        self._light = self._sensors.light
         self._edges = WallEdges(self._current_walls())
         # Tracks: speeds now (after the acceleration limit) and distance since the last tick.
         self._track = [0.0, 0.0]
@@ -188,14 +188,18 @@ class Simulator:
             self._targets_for = (v, omega)
         limit = self.robot.max_track_accel * self.dt
         track = self._track
+        turning_changed = False
         for i in (0, 1):
             change = self._targets[i] - track[i]
-            track[i] += limit if change > limit else (-limit if change < -limit else change)
+            if change:
+                track[i] += limit if change > limit else (-limit if change < -limit else change)
+                turning_changed = True
             self._travelled[i] += track[i] * self.dt
         speed = (track[0] + track[1]) / 2.0
         angle = self.body.angle
-        self.control.velocity = (speed * math.cos(angle), speed * math.sin(angle))
-        self.control.angular_velocity = (track[1] - track[0]) / self.robot.track_width
+        self.control.velocity = (speed * math.cos(angle), speed * math.sin(angle))   # follows the heading
+        if turning_changed:     # the kinematic body keeps its angular velocity until set again
+            self.control.angular_velocity = (track[1] - track[0]) / self.robot.track_width
         self.space.step(self.dt)
         self._steps += 1
 
@@ -216,12 +220,12 @@ class Simulator:
     def _sense(self) -> SensorFrame:
         x, y, yaw = self.pose
         noise = self._rng.standard_normal(NUM_IR + 4) if self.noise else None
-        ranges = self._ir.read(self._edges, x, y, yaw, None if noise is None else noise[:NUM_IR])
-        right, ceiling = self._light.read(self._edges, x, y, yaw)
-        odom = self._odometry(None if noise is None else noise[NUM_IR:NUM_IR + 2])
-        if noise is not None:
-            right *= 1.0 + self._light.noise * noise[NUM_IR + 2]
-            ceiling *= 1.0 + self._light.noise * noise[NUM_IR + 3]
+        ranges, right, ceiling = self._sensors.read(self._edges, x, y, yaw, None if noise is None else noise[:NUM_IR])
+        scalars = None if noise is None else noise[NUM_IR:].tolist()    # Python floats: cheaper than numpy scalars
+        odom = self._odometry(None if scalars is None else scalars[:2])
+        if scalars is not None:
+            right *= 1.0 + self._light.noise * scalars[2]
+            ceiling *= 1.0 + self._light.noise * scalars[3]
         return SensorFrame(stamp=self.time, ranges=ranges, light_right=max(0.0, float(right)),
                            light_ceiling=max(0.0, float(ceiling)), x=odom[0], y=odom[1], yaw=odom[2],
                            v=odom[3], omega=odom[4])
