@@ -20,7 +20,7 @@ from sensor_msgs.msg import Illuminance, JointState, Range
 from std_msgs.msg import Bool, Float32, Float32MultiArray, MultiArrayDimension, String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
+from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import scenario  # noqa: E402
@@ -69,10 +69,10 @@ def main():
     ivs = pub('ivs/state', JointState, PIPELINE)
     hunger = pub('ivs/hunger', Float32, PIPELINE)
     selection = pub('selection', JointState, PIPELINE)
-    behaviour = pub('behaviour', String, LATCHED)
+    behaviour = pub('behaviour', String, LATCHED_PUB)
     matrix = pub('selector/matrix', Float32MultiArray, PIPELINE)
-    matrix_info = pub('selector/matrix_info', String, LATCHED)
-    markers = pub('arena/markers', MarkerArray, LATCHED)
+    matrix_info = pub('selector/matrix_info', String, LATCHED_PUB)
+    markers = pub('arena/markers', MarkerArray, LATCHED_PUB)
 
     while any(p.get_subscription_count() < required.get(p.topic_name, 1) for p in pubs.values()):
         rclpy.spin_once(node, timeout_sec=0.05)

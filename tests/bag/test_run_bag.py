@@ -45,9 +45,11 @@ def test_the_run_bag_is_complete_for_both_readers_and_the_counts_agree(run):
     tally = harness.read_tally(bag)
     assert tally['closed']
     assert tally['totals']['received'] == tally['totals']['written'] == meta['message_count']
-    # The latched publishers (LATCHED: transient local, keep last 1) cannot repair a sample the
-    # transport lost on a loaded machine once the next one is published; every other publisher
-    # keeps 10, enough to repair, so loses none. (The graph reports no depth of remote endpoints.)
+    # Every publisher keeps samples until its reliable readers have them (WRITER_DEPTH = 100,
+    # LATCHED_WRITER_DEPTH = 10 for the transient-local ones, qos.py), so nothing should be lost;
+    # a latched topic is still let off, because its writer holds only 10 changes and cannot repair
+    # an 11th on a machine loaded enough to starve the recorder. (The graph reports no depth of
+    # remote endpoints.)
     latched = {t['topic_metadata']['name'] for t in meta['topics_with_message_count']
                if any(q['durability'] == 'transient_local' for q in t['topic_metadata']['offered_qos_profiles'])}
     dropped = {topic: t['dropped'] for topic, t in tally['topics'].items() if t['dropped']}

@@ -1,8 +1,8 @@
 """behaviour_node as a real process, fed ticks and selections by an in-test rclpy node.
 
 The test plays the sensor source and the selector of the tick protocol: per tick
-it publishes /clock, 18 Range, 2 Illuminance, odom and a `selection`, all with
-one stamp, and waits for the TwistStamped `cmd_vel` of that stamp (re-sending the
+it publishes /clock, the sensors (one `sensors/frame`, or with sensor_input:=topics
+18 Range, 2 Illuminance and odom) and a `selection`, all with one stamp, and waits for the TwistStamped `cmd_vel` of that stamp (re-sending the
 tick when none comes, as the simulator does). It checks one answer per tick and
 the right command for a one-hot selection, a mix, an unknown id (stop and a
 warning), a re-sent tick (the cached answer) and sensor silence (stop).
@@ -12,6 +12,7 @@ import os
 import signal
 import subprocess
 
+import numpy as np
 import pytest
 
 from support.probe import TopicProbe
@@ -26,9 +27,10 @@ from std_msgs.msg import String  # noqa: E402
 from emobot_common.contract import (NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, NUM_IR, TOPIC_BEHAVIOUR,  # noqa: E402
                                     TOPIC_BEHAVIOUR_STATUS,
                                     TOPIC_CMD_VEL, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
-                                    TOPIC_SELECTION, ir_topic)
-from emobot_common.ros.convert import named_values_msg, sec_to_stamp, stamp_to_sec  # noqa: E402
+                                    TOPIC_SELECTION, TOPIC_SENSOR_FRAME, ir_topic)
+from emobot_common.ros.convert import named_values_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec  # noqa: E402
 from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB  # noqa: E402
+from emobot_common.sensor_frame import SensorFrame  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, 'install', 'emobot_behaviours', 'lib', 'emobot_behaviours', 'behaviour_node')
@@ -44,14 +46,23 @@ REPEATED = 2
 
 
 class Source:
-    """The simulator's and the selector's side of the tick protocol."""
+    """The simulator's and the selector's side of the tick protocol.
 
-    def __init__(self, node):
+    bundle: the sensors as one `sensors/frame` a tick (the node's default
+    sensor_input); otherwise as the 21 standard topics (sensor_input:=topics).
+    """
+
+    def __init__(self, node, bundle=True):
+        self.bundle = bundle
         self.clock = node.create_publisher(Clock, '/clock', SENSOR_PUB)
+        self.selection = node.create_publisher(JointState, TOPIC_SELECTION, PIPELINE)
+        if bundle:
+            self.frame = node.create_publisher(JointState, TOPIC_SENSOR_FRAME, SENSOR_PUB)
+            self.all = [self.frame, self.selection]
+            return
         self.ranges = [node.create_publisher(Range, ir_topic(i), SENSOR_PUB) for i in range(NUM_IR)]
         self.lights = [node.create_publisher(Illuminance, t, SENSOR_PUB) for t in (TOPIC_LIGHT_RIGHT, TOPIC_LIGHT_CEILING)]
         self.odom = node.create_publisher(Odometry, TOPIC_ODOM, SENSOR_PUB)
-        self.selection = node.create_publisher(JointState, TOPIC_SELECTION, PIPELINE)
         self.all = [*self.ranges, *self.lights, self.odom, self.selection]
 
     def connected(self):
@@ -62,6 +73,18 @@ class Source:
         t = T0 + k * DT
         stamp = sec_to_stamp(t)
         self.clock.publish(Clock(clock=stamp))
+        if self.bundle:
+            ranges = np.full(NUM_IR, math.inf)
+            ranges[9] = math.nan
+            self.frame.publish(sensor_frame_msg(SensorFrame(stamp=t, ranges=ranges, light_right=20.0,
+                                                            light_ceiling=20.0), stamp))
+        else:
+            self._standard_topics(stamp)
+        if weights is not None:
+            self.selection.publish(named_values_msg(t, weights.keys(), weights.values()))
+        return stamp_to_sec(stamp)
+
+    def _standard_topics(self, stamp):
         for i, pub in enumerate(self.ranges):
             msg = Range(radiation_type=Range.INFRARED, field_of_view=0.1, min_range=0.1, max_range=0.8,
                         range=math.inf if i != 9 else math.nan)      # nothing seen; one invalid rear ranger
@@ -75,9 +98,6 @@ class Source:
         odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, 'odom', 'base_link'
         odom.pose.pose.orientation.w = 1.0
         self.odom.publish(odom)
-        if weights is not None:
-            self.selection.publish(named_values_msg(t, weights.keys(), weights.values()))
-        return stamp_to_sec(stamp)
 
 
 def start(env, *params):
@@ -152,10 +172,10 @@ def test_behaviour_node_follows_a_behaviour_chosen_by_hand(ros_env):
     """No selector: a `behaviour` message selects; without lockstep every frame is answered (plain Twist);
     the primitives' gains are node parameters."""
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {TOPIC_CMD_VEL: (Twist, False)}, keep=[TOPIC_CMD_VEL])
-    node = start(ros_env, 'speed:=0.15')                          # a primitive gain, as a parameter
+    node = start(ros_env, 'speed:=0.15', 'sensor_input:=topics')  # a primitive gain, as a parameter
     cmds = probe.messages[TOPIC_CMD_VEL]
     try:
-        source = Source(probe.node)
+        source = Source(probe.node, bundle=False)
         by_hand = probe.node.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED)
         assert probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in source.all[:-1] + [by_hand])
                                 and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions), timeout=60), node.poll()

@@ -3,6 +3,7 @@ import math
 import random
 import time
 
+import numpy as np
 import pytest
 
 from emobot_common.contract import NUM_IR, ir_frame
@@ -190,3 +191,20 @@ def test_bad_configuration_stops_with_one_line(start_driver, tmp_path, params, m
     assert driver.proc.wait(timeout=30) == 1
     lines = [line for line in driver.log().splitlines() if 'error' in line]
     assert len(lines) == 1 and message in lines[0], driver.log()
+
+
+def test_the_bundle_and_the_standard_topics_agree(board, start_driver, probe):
+    """sensors/frame (the probe's default reader) and the 21 standard topics give one SensorFrame a tick."""
+    from emobot_common.ros.sensors import SensorSubscriber
+    by_topics = {}
+    SensorSubscriber(probe.node, lambda f: by_topics.__setitem__(f.stamp, f), source='topics')
+    start_driver(board.path)
+    common = lambda: sorted(set(f.stamp for f in probe.frames) & set(by_topics))     # noqa: E731
+    probe.spin_until(lambda: len(common()) >= 10, 'ten ticks read both ways', every=lambda: probe.send(0.1, 0.3))
+    bundled = {f.stamp: f for f in probe.frames}
+    for stamp in common():
+        a, b = bundled[stamp], by_topics[stamp]
+        assert np.array_equal(a.ranges, b.ranges, equal_nan=True), stamp
+        assert (a.light_right, a.light_ceiling, a.x, a.y, a.v, a.omega) == \
+            (b.light_right, b.light_ceiling, b.x, b.y, b.v, b.omega), stamp
+        assert math.isclose(a.yaw, b.yaw, abs_tol=1e-12), stamp       # the topics carry a quaternion

@@ -2,6 +2,7 @@
 import pytest
 
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
+from emobot_common.contract import RECORDER_MAX_LAG
 
 
 def by_name(nodes):
@@ -11,7 +12,8 @@ def by_name(nodes):
 def test_a_simulated_run_starts_the_contract_nodes_recorder_first_and_source_last():
     nodes = build_graph(RunOptions(bag='/tmp/b'))
     assert [n.name for n in nodes] == ['recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim']
-    assert all(n.params['use_sim_time'] is True for n in nodes if n.name != 'sim')
+    # Simulated time only for the nodes that read their clock; the others take the stamps of their inputs.
+    assert {n.name for n in nodes if n.params.get('use_sim_time')} == {'recorder', 'behaviours'}
     assert 'use_sim_time' not in nodes[-1].params   # the simulator is the clock
 
 
@@ -22,6 +24,12 @@ def test_max_speed_means_lockstep_for_the_simulator_and_the_stepped_nodes():
     assert nodes['sim'].params['end_time'] == 30.0
     assert nodes['sim'].params['wait_for_nodes'] == 'recorder,behaviours,selector,ivs,virtual_sensors'
     assert {nodes[n].params['seed'] for n in ('sim', 'behaviours', 'selector')} == {7}
+
+
+def test_a_recorded_lockstep_run_paces_the_simulator_by_the_recorder_and_no_other_run_does():
+    assert by_name(build_graph(RunOptions(speed='max')))['sim'].params['max_recorder_lag'] == RECORDER_MAX_LAG > 0
+    for options in (RunOptions(speed='max', record=False), RunOptions(speed='1'), RunOptions(speed='8')):
+        assert 'max_recorder_lag' not in by_name(build_graph(options))['sim'].params, options
 
 
 def test_a_factor_is_passed_as_the_simulator_speed():
@@ -40,7 +48,8 @@ def test_the_hardware_driver_replaces_the_simulator_and_there_is_no_sim_time():
     nodes = by_name(build_graph(RunOptions(driver='hardware', port='/dev/ttyACM3', speed='max')))
     assert 'sim' not in nodes
     assert nodes['driver'].params['port'] == '/dev/ttyACM3'
-    assert all(n.params['use_sim_time'] is False for n in nodes.values())
+    assert not any(n.params.get('use_sim_time', False) for n in nodes.values())
+    assert nodes['driver'].params['use_sim_time'] is False   # the driver refuses sim time explicitly
     assert nodes['behaviours'].params['lockstep'] is False
 
 

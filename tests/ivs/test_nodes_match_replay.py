@@ -1,7 +1,8 @@
 """virtual_sensors_node and ivs_node as real processes, fed ticks by the test, checked against ivs_replay.
 
-The test plays the sensor source of the tick protocol: per tick it publishes /clock,
-18 Range, 2 Illuminance and odom with one stamp, and waits for the `ivs/state` of
+The test plays the sensor source of the tick protocol as a third-party driver would
+(virtual_sensors with sensor_input:=topics): per tick it publishes /clock, 18 Range,
+2 Illuminance and odom with one stamp, and waits for the `ivs/state` of
 that stamp before the next tick (re-sending the tick if none comes, as the simulator
 does). It then replays the recorded `virtual/state` inputs through ivs_replay with
 the node's parameter overrides and requires the same values.
@@ -30,7 +31,7 @@ SENSORS_EXE = os.path.join(ROOT, 'install', 'emobot_sensors', 'lib', 'emobot_sen
 IVS_EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs', 'ivs_node')
 REPLAY_EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs', 'ivs_replay')
 
-SENSOR_PARAMS = ['food_on_lux:=50.0', 'food_off_lux:=30.0', 'home_lux:=100.0', 'distraction_threshold:=0.05',
+SENSOR_PARAMS = ['sensor_input:=topics', 'food_on_lux:=50.0', 'food_off_lux:=30.0', 'home_lux:=100.0', 'distraction_threshold:=0.05',
                  'distraction_window:=0.5']
 IVS_PARAMS = {'fear_decay': '0.02', 'hunger_initial': '0.9', 'curiosity_rise_time': '10.0'}
 TICKS = 140

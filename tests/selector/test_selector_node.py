@@ -14,8 +14,9 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Illuminance, Range
 
 from emobot_common.contract import (INTERNAL_VALUES, NUM_IR, TOPIC_CONTACTS, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT,
-                                    TOPIC_ODOM, ir_frame, ir_topic)
-from emobot_common.ros.convert import named_values_msg, sec_to_stamp, stamp_to_sec
+                                    TOPIC_ODOM, TOPIC_SENSOR_FRAME, ir_frame, ir_topic)
+from emobot_common.ros.convert import named_values_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec
+from emobot_common.sensor_frame import SensorFrame
 from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
 from emobot_selector.reinforcement import Observation, ReinforcementConfig
 from emobot_selector.selector import Selector, SelectorConfig
@@ -253,8 +254,13 @@ def test_bad_matrix_file_stops_the_node_naming_the_entry(ros_env, tmp_path):
     assert 'Traceback' not in text
 
 
-def sensor_messages(stamp, ranges, v, omega):
-    """(topic, message) of one tick of the raw sensors, all stamped `stamp`."""
+def sensor_messages(stamp, ranges, v, omega, source='topics'):
+    """(topic, message) of one tick of the raw sensors, all stamped `stamp`: the 21 standard
+    messages, or with source 'frame' the one `sensors/frame` bundle of the same values."""
+    if source == 'frame':
+        frame = SensorFrame(stamp=stamp, ranges=np.array(ranges, dtype=float), light_right=100.0,
+                            light_ceiling=100.0, v=v, omega=omega)
+        return [(TOPIC_SENSOR_FRAME, sensor_frame_msg(frame))]
     out = []
     for i in range(NUM_IR):
         msg = Range(radiation_type=Range.INFRARED, min_range=0.10, max_range=0.80, range=float(ranges[i]))
@@ -272,17 +278,19 @@ def sensor_messages(stamp, ranges, v, omega):
     return out
 
 
-def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_path):
+@pytest.mark.parametrize('sensor_input', ['frame', 'topics'])
+def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_path, sensor_input):
     """All learning inputs (virtual/state, contacts, the SensorFrame) paired by stamp; the objective
-    function and the contact event change the priorities exactly as the core computes."""
+    function and the contact event change the priorities exactly as the core computes, whether the
+    sensors come as the bundle or as the standard topics."""
     process = start_selector(ros_env, tmp_path / 'selector.log', lockstep='true', min_dwell=0.0, credit_delay=0.0,
-                             weight_objective=1.0, weight_events=1.0, weight_human=0.0)
+                             weight_objective=1.0, weight_events=1.0, weight_human=0.0, sensor_input=sensor_input)
     reference = Selector(SelectorConfig(min_dwell=0.0, credit_delay=0.0,
                                         weights={'objective': 1.0, 'events': 1.0, 'human': 0.0}), seed=0)
     try:
         d = Driver(probe, process)
         publishers = {topic: probe.publisher(type(msg), topic, SENSOR_PUB)
-                      for topic, msg in sensor_messages(0.0, [1.0] * NUM_IR, 0.0, 0.0)}
+                      for topic, msg in sensor_messages(0.0, [1.0] * NUM_IR, 0.0, 0.0, sensor_input)}
         publishers[TOPIC_CONTACTS] = probe.publisher(JointState, TOPIC_CONTACTS, SENSOR_PUB)
         probe.spin_until(lambda: all(p.get_subscription_count() for p in publishers.values()),
                          'the sensor subscriptions', process)
@@ -296,13 +304,13 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
             stamp = 2.0 + k * DT
 
             def sensors():
-                for topic, msg in sensor_messages(stamp, ranges, v, omega):
+                for topic, msg in sensor_messages(stamp, ranges, v, omega, sensor_input):
                     publishers[topic].publish(msg)
                 publishers[TOPIC_CONTACTS].publish(named_values_msg(stamp, ['count', 'in_contact'], [count, touching]))
             got = d.tick(stamp, CALM, food=False, extra=sensors)
             expected = reference.step(stamp, CALM, Observation(
                 food=False, home=False, contact_count=count, in_contact=touching > 0.5,
-                ranges=np.array(ranges, dtype=np.float32).astype(float),   # Range.range is float32
+                ranges=np.array(ranges, dtype=np.float32).astype(float),   # float32, as Range and the bundle carry them
                 v=v, omega=omega))
             assert got == expected
             assert np.allclose(d.stamped('selector/priorities', stamp)[-1].position, reference.decision.priorities,

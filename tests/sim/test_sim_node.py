@@ -24,6 +24,19 @@ def start_sim(env, **params):
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def run_to_end(controller, env, **params):
+    """Start the sim with `params`, let `controller` answer it until the sim ends by itself
+    (end_time), close the controller and return the sim's log; the sim must exit 0."""
+    sim = start_sim(env, **params)
+    try:
+        controller.spin_until(lambda: sim.poll() is not None, TIMEOUT)
+        code, log = finish(sim)
+    finally:
+        controller.close()
+    assert code == 0, log
+    return log
+
+
 def finish(proc, timeout=TIMEOUT):
     try:
         out, err = proc.communicate(timeout=timeout)
@@ -187,13 +200,7 @@ def test_real_time_mode_runs_on_without_answers_and_stops_a_silent_controller(ro
         answered.append(frame.stamp)
         return (0.2, 0.0)
     controller = Controller(int(ros_env['ROS_DOMAIN_ID']), policy)
-    sim = start_sim(ros_env, speed=2.0, end_time=8.0)
-    try:
-        controller.spin_until(lambda: sim.poll() is not None, TIMEOUT)
-        code, log = finish(sim)
-    finally:
-        controller.close()
-    assert code == 0, log
+    run_to_end(controller, ros_env, speed=2.0, end_time=8.0)
     assert len(answered) == 10
     speeds = [controller.truth[t][3] for t in sorted(controller.truth)]
     assert max(speeds) > 0.05

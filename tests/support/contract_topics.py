@@ -15,6 +15,7 @@ def run_topics(driver: str = 'sim') -> dict:
     topics.update({
         c.TOPIC_LIGHT_RIGHT: (Illuminance, False), c.TOPIC_LIGHT_CEILING: (Illuminance, False),
         c.TOPIC_ODOM: (Odometry, False), c.TOPIC_CMD_VEL: (Twist, False),
+        c.TOPIC_SENSOR_FRAME: (JointState, False),
         c.TOPIC_VIRTUAL_STATE: (JointState, False), c.TOPIC_IVS_STATE: (JointState, False),
         c.TOPIC_SELECTION: (JointState, False), c.TOPIC_BEHAVIOUR: (String, True),
         c.TOPIC_BEHAVIOUR_STATUS: (String, False), c.TOPIC_SELECTOR_BOX: (String, False),

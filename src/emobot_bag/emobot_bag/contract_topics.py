@@ -9,6 +9,10 @@ corrects type or QoS where a publisher differs (e.g. cmd_vel as TwistStamped).
 from emobot_common import contract as c
 
 LATCHED = frozenset((c.TOPIC_BEHAVIOUR, c.TOPIC_SELECTOR_MATRIX_INFO, c.TOPIC_MARKERS))
+PER_NODE = frozenset(('/parameter_events', '/rosout'))
+"""Topics every node publishes on: a message can come from a node the recorder has not
+discovered yet, so a gap in their sequence numbers says nothing (tally.py counts gaps only
+on single-publisher topics; seen: 8 false drops on /parameter_events in a 10-minute run)."""
 
 
 def run_topics() -> dict:
@@ -16,6 +20,7 @@ def run_topics() -> dict:
     topics = {c.ir_topic(i): 'sensor_msgs/msg/Range' for i in range(c.NUM_IR)}
     topics.update({
         c.TOPIC_CLOCK: 'rosgraph_msgs/msg/Clock',
+        c.TOPIC_SENSOR_FRAME: 'sensor_msgs/msg/JointState',
         c.TOPIC_LIGHT_RIGHT: 'sensor_msgs/msg/Illuminance',
         c.TOPIC_LIGHT_CEILING: 'sensor_msgs/msg/Illuminance',
         c.TOPIC_ODOM: 'nav_msgs/msg/Odometry',

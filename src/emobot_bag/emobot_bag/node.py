@@ -10,12 +10,18 @@ type hash of its publishers as the graph reports them. Each message goes to the
 bag (bag.BagWriter) with log time = receive time on the node's clock: under
 ``use_sim_time`` that is simulated time, as with rosbag2, so a ``--speed max``
 run has a bag on the run's own timeline.
-SIGINT/SIGTERM close the bag completely; the tally of received/written/dropped
-messages is logged at the end and saved in the bag directory
-(``recorder_tally.json``, also refreshed every discovery period while recording).
+It reports the stamp of each /clock message it has written on ``recorder/progress``
+(rosgraph_msgs/Clock, at most one per ``progress_period``), which a lockstep
+simulator with ``max_recorder_lag`` waits for (pacing.py). SIGINT/SIGTERM first
+take what is still queued in the readers (until they are idle for ``drain_idle``,
+at most ``drain_timeout``), then close the bag completely; a second signal closes
+at once. The tally of received/written/dropped messages is logged at the end and
+saved in the bag directory (``recorder_tally.json``, also refreshed every
+discovery period while recording).
 """
 import importlib
 import os
+import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -24,18 +30,26 @@ from functools import partial
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rclpy.signals import uninstall_signal_handlers
+from rosgraph_msgs.msg import Clock as ClockMsg
 
 from emobot_bag import contract_topics
 from emobot_bag import qos as qos_core
 from emobot_bag.bag import BagError, BagWriter
 from emobot_bag.msgdefs import DefinitionError
+from emobot_bag.pacing import Drain, Progress
 from emobot_bag.tally import Tally
+from emobot_common import contract
 from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.spin import StartupError, main_for
 
 QUEUE_DEPTH = 1000
 """Reader history per topic: room for 1000 ticks, so a recorder that falls behind a
 --speed max run for a while loses nothing (every publisher of the run is reliable)."""
+DRAIN_CHECK = 0.05
+"""Wall seconds between looks at the drain."""
 
 PARAMS = (
     ParamSpec('bag', '', 'bag directory to create (must not exist or be empty); '
@@ -51,6 +65,12 @@ PARAMS = (
               'so that nothing published before discovery sees a publisher is lost'),
     ParamSpec('discovery_period', 0.5, 'seconds (wall clock) between looks for new topics',
               min=0.01, max=60.0),
+    ParamSpec('progress_period', 0.5, 'simulated seconds between reports on recorder/progress of the last '
+              '/clock written (0 = every /clock message)', min=0.0, max=3600.0),
+    ParamSpec('drain_idle', 0.25, 'after SIGINT/SIGTERM: wall seconds without a message after which what was '
+              'queued counts as taken and the bag is closed', min=0.01, max=60.0),
+    ParamSpec('drain_timeout', 5.0, "after SIGINT/SIGTERM: wall seconds the drain takes at most (the runner's "
+              'grace before SIGKILL is 10 s)', min=0.01, max=3600.0),
 )
 
 
@@ -95,6 +115,13 @@ class RecorderNode(Node):
         self._recording = {}            # absolute topic name -> _Recording
         self._refused = set()           # topics not recordable (several types, no definition)
         self._closed = False
+        self._clock_topic = self.resolve_topic_name(contract.TOPIC_CLOCK)
+        self._progress_topic = self.resolve_topic_name(contract.TOPIC_RECORDER_PROGRESS)
+        self._progress = Progress(int(round(p['progress_period'] * 1e9)))
+        self._progress_pub = self.create_publisher(ClockMsg, contract.TOPIC_RECORDER_PROGRESS, PIPELINE)
+        self._drain = None
+        self._drain_idle, self._drain_timeout = p['drain_idle'], max(p['drain_idle'], p['drain_timeout'])
+        self._install_stop_handlers()
         self.get_logger().info(f'recording into {os.path.abspath(bag_dir)}')
         if p['contract_topics']:
             for name, type_name in contract_topics.run_topics().items():
@@ -107,9 +134,50 @@ class RecorderNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _is_wanted(self, name):
-        return name not in self._refused and (not self._wanted or name in self._wanted)
+        """Wanted and not our own progress topic: the bag holds the run, not the recorder's bookkeeping."""
+        return (name not in self._refused and name != self._progress_topic
+                and (not self._wanted or name in self._wanted))
+
+    # --- stopping: take what is queued, then close -------------------------------------------
+    def _install_stop_handlers(self):
+        """SIGINT/SIGTERM start the drain instead of shutting the context down at once.
+
+        rclpy's own handlers shut every context down inside the signal, after which
+        nothing queued in the readers can be taken. Ours only note the request and wake
+        the executor through a guard condition, whose callback starts the drain from
+        inside the executor. (Python runs a handler when the main thread is back in
+        Python code: at once while messages come, at the latest at the next discovery
+        timer when the recorder is idle.)
+        """
+        uninstall_signal_handlers()
+        self._stop_guard = self.create_guard_condition(self._start_drain)
+        self._stop_signal = None
+        signal.signal(signal.SIGINT, self._on_signal)
+        signal.signal(signal.SIGTERM, self._on_signal)
+
+    def _on_signal(self, signum, _frame):
+        if self._stop_signal is not None:       # a second signal: close now
+            self.context.try_shutdown()
+            return
+        self._stop_signal = signal.Signals(signum).name
+        self._stop_guard.trigger()
+
+    def _start_drain(self):
+        if self._drain is not None:
+            return
+        self._drain = Drain(time.monotonic(), self._drain_idle, self._drain_timeout)
+        self.get_logger().info(f'{self._stop_signal}: taking what is queued before closing the bag')
+        self.create_timer(DRAIN_CHECK, self._check_drain, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _check_drain(self):
+        now = time.monotonic()
+        if self._drain.over(now):
+            self.get_logger().info(self._drain.summary(now))
+            self.context.try_shutdown()
 
     def _on_timer(self):
+        if self._drain is not None:
+            return
         self._discover()
         self._tally.save(self._bag_dir, closed=False)
 
@@ -127,7 +195,7 @@ class RecorderNode(Node):
                 self._refuse(name, f'has several types {types}')
                 continue
             chosen = qos_core.recording_qos(_offered(e) for e in endpoints)
-            self._subscribe(name, types[0], chosen, len(endpoints) == 1)
+            self._subscribe(name, types[0], chosen, len(endpoints) == 1 and name not in contract_topics.PER_NODE)
 
     def _subscribe(self, name, type_name, chosen, single_publisher):
         current = self._recording.get(name)
@@ -187,6 +255,15 @@ class RecorderNode(Node):
         self._writer.write(topic, data, log_time, publish_time=info.get('source_timestamp'),
                            sequence=sequence or 0)
         self._tally.written(topic)
+        if self._drain is not None:
+            self._drain.message(time.monotonic())
+        if topic == self._clock_topic:
+            self._report_progress(data)
+
+    def _report_progress(self, data):
+        stamp = deserialize_message(data, ClockMsg).clock
+        if self._progress.due(stamp.sec * 1_000_000_000 + stamp.nanosec):
+            self._progress_pub.publish(ClockMsg(clock=stamp))
 
     def close(self):
         """Called once by main_for after the spin ends (SIGINT, SIGTERM, shutdown)."""

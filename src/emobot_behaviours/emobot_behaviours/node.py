@@ -1,9 +1,10 @@
 """behaviour_node: the bank of behaviour primitives in the ROS graph (docs/behaviours.md).
 
-Per tick (docs/interfaces.md, the tick protocol): one SensorFrame (all 21 sensor
-messages of a stamp) and the weights of the selector's `selection` of the same
-stamp go through BehaviourBank.step; exactly one `cmd_vel` and one
-`behaviour/status` go out. With lockstep:=true the node waits for both halves of
+Per tick (docs/interfaces.md, the tick protocol): one SensorFrame (the
+`sensors/frame` bundle, or the 21 standard sensor messages of a stamp with
+sensor_input:=topics) and the weights of the selector's `selection` of the same
+stamp go through BehaviourBank.step; exactly one `cmd_vel` goes out (and one
+`behaviour/status` while someone subscribes to it). With lockstep:=true the node waits for both halves of
 a stamp; otherwise each frame uses the latest selection. A tick seen again (the
 simulator re-publishes a tick whose answer it missed) gets the cached command
 again, without stepping the primitives twice. A `behaviour` message (String)
@@ -16,9 +17,10 @@ from std_msgs.msg import String
 
 from emobot_common.contract import FRAME_BASE, TOPIC_BEHAVIOUR, TOPIC_BEHAVIOUR_STATUS, TOPIC_CMD_VEL, TOPIC_SELECTION
 from emobot_common.ros.convert import named_values, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED, PIPELINE
-from emobot_common.ros.sensors import SensorSubscriber
+from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import StartupError, main_for
 
 from emobot_behaviours.bank import CONTROLLERS, BehaviourBank
@@ -32,12 +34,13 @@ PARAMS = [
     ParamSpec('stamped', False, 'publish cmd_vel as TwistStamped (stamp = t_k) instead of Twist', read_only=True),
     ParamSpec('sensor_timeout', 0.5, 'no sensor frame for this long (s, node clock) commands zero velocity',
               min=0.05, max=10.0, read_only=True),
+    SENSOR_INPUT_PARAM,
 ] + list(GAINS)
 
 CACHE = 16   # ticks whose commands (and pending halves) are kept, for re-published ticks
 
 
-class BehaviourNode(Node):
+class BehaviourNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('behaviours')
         p = declare_parameters(self, PARAMS)
@@ -53,7 +56,7 @@ class BehaviourNode(Node):
         self.silence_reported = False
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
         self.status_pub = self.create_publisher(String, TOPIC_BEHAVIOUR_STATUS, PIPELINE)
-        self.sensors = SensorSubscriber(self, self.on_frame)
+        self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'])
         self.create_subscription(JointState, TOPIC_SELECTION, self.on_selection, PIPELINE)
         self.create_subscription(String, TOPIC_BEHAVIOUR, self.on_behaviour, LATCHED)
         self.create_timer(0.1, self.on_watchdog)
@@ -128,7 +131,8 @@ class BehaviourNode(Node):
             self.cmd_pub.publish(msg)
         else:
             self.cmd_pub.publish(twist)
-        self.status_pub.publish(String(data=cmd.status))
+        if self.status_pub.get_subscription_count():
+            self.status_pub.publish(String(data=cmd.status))
 
     def on_watchdog(self):
         """No frame for sensor_timeout (after at least one came): command zero, once per silence."""

@@ -7,6 +7,8 @@ to expect. One NodeSpec per process; every node is an installed executable that
 from dataclasses import dataclass, field
 from typing import Optional
 
+from emobot_common import contract
+
 
 @dataclass
 class NodeSpec:
@@ -49,17 +51,20 @@ def build_graph(options: RunOptions) -> list:
     sim = options.driver == 'sim'
     if options.driver not in ('sim', 'hardware'):
         raise ValueError(f"--driver must be 'sim' or 'hardware', not {options.driver!r}")
-    common = {'use_sim_time': sim}
-    seeded = dict(common, seed=options.seed)
-    stepped = dict(seeded, lockstep=options.lockstep and sim)
+    # Simulated time only where a node reads its clock: the recorder (log time) and the
+    # behaviour node (its sensor watchdog). virtual_sensors, ivs and the selector take every
+    # time from their inputs' stamps; a /clock reader costs each about 0.5 ms of CPU a tick.
+    clocked = {'use_sim_time': sim}
+    stepped = dict(seed=options.seed, lockstep=options.lockstep and sim)
     nodes = []
     if options.record:
-        nodes.append(NodeSpec('recorder', 'emobot_bag', 'recorder_node', dict(common, bag=options.bag)))
+        nodes.append(NodeSpec('recorder', 'emobot_bag', 'recorder_node', dict(clocked, bag=options.bag)))
     nodes += [
-        NodeSpec('behaviours', 'emobot_behaviours', 'behaviour_node', dict(stepped, stamped=options.stamped)),
+        NodeSpec('behaviours', 'emobot_behaviours', 'behaviour_node',
+                 dict(clocked, **stepped, stamped=options.stamped)),
         NodeSpec('selector', 'emobot_selector', 'selector_node', dict(stepped)),
-        NodeSpec('ivs', 'emobot_ivs', 'ivs_node', dict(common)),
-        NodeSpec('virtual_sensors', 'emobot_sensors', 'virtual_sensors_node', dict(common)),
+        NodeSpec('ivs', 'emobot_ivs', 'ivs_node', {}),
+        NodeSpec('virtual_sensors', 'emobot_sensors', 'virtual_sensors_node', {}),
     ]
     if sim:
         # The simulator keeps its own clock (it is the source of /clock), so no use_sim_time for it.
@@ -69,10 +74,13 @@ def build_graph(options: RunOptions) -> list:
             sim_params['end_time'] = float(options.duration)
         if options.lockstep:
             sim_params['wait_for_nodes'] = ','.join(node.name for node in nodes)
+            if options.record:
+                # A lockstep run has no deadline: the simulator waits for the recorder as for cmd_vel.
+                sim_params['max_recorder_lag'] = contract.RECORDER_MAX_LAG
         nodes.append(NodeSpec('sim', 'emobot_sim', 'sim_node', sim_params))
     else:
         nodes.append(NodeSpec('driver', 'emobot_driver', 'driver_node',
-                              dict(common, port=options.port, stamped=options.stamped)))
+                              dict(clocked, port=options.port, stamped=options.stamped)))
     return nodes
 
 

@@ -33,10 +33,31 @@ TOPIC_CONTACTS = 'contacts'  # JointState snapshot: count (cumulative), in_conta
 TOPIC_LIGHT_RIGHT = 'light/right'
 TOPIC_LIGHT_CEILING = 'light/ceiling'
 TOPIC_MARKERS = 'arena/markers'
+TOPIC_RECORDER_PROGRESS = 'recorder/progress'
+"""rosgraph_msgs/Clock: the stamp of the last /clock message the recorder has written, at most
+once per tick. A lockstep simulator with max_recorder_lag > 0 does not step more than that many
+ticks past it (docs/interfaces.md, 'Pacing by the recorder')."""
+RECORDER_MAX_LAG = 100
+"""Ticks a lockstep simulator may run ahead of its recorder when the runner records: 5 s of
+simulated time at 20 Hz, a tenth of the recorder's reader history (emobot_bag QUEUE_DEPTH)."""
+RECORDER_TIMEOUT = 10.0
+"""Wall seconds a paced simulator waits for news from its recorder before it gives up pacing."""
 
 
 def ir_topic(index: int) -> str:
     return f'ir/range_{index:02d}'
+
+
+TOPIC_SENSOR_FRAME = 'sensors/frame'
+"""All raw sensors of one tick in one sensor_msgs/JointState (name = SENSOR_FRAME_NAMES,
+position = the values, REP 117 +-inf and nan kept), stamped t_k like the standard topics
+above, which stay for RViz, bags and third-party tools. The controller nodes take this one
+message a tick instead of 21 (docs/interfaces.md, 'The sensor frame')."""
+SENSOR_FRAME_ODOM = ('odom_x', 'odom_y', 'odom_yaw', 'odom_v', 'odom_omega')
+SENSOR_FRAME_NAMES = (tuple(f'ir_{i:02d}' for i in range(NUM_IR)) + ('light_right', 'light_ceiling')
+                      + SENSOR_FRAME_ODOM)
+SENSOR_INPUTS = ('frame', 'topics')
+"""Values of a controller node's `sensor_input` parameter: the bundle, or the 21 standard topics."""
 
 
 VIRTUAL_SENSORS = ('active', 'food', 'home', 'distraction')

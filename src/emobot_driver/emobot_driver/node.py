@@ -1,8 +1,8 @@
 """driver_node: the robot's board over a serial line, in place of the simulator.
 
-Publishes the simulator's sensor topics (minus /clock and the sim-only ones),
-one tick per sensor frame from the board, every message of a tick stamped with
-the node clock at the frame's receipt; turns cmd_vel into track speeds; keeps
+Publishes the simulator's sensor topics (minus /clock and the sim-only ones) and
+the `sensors/frame` bundle, one tick per sensor frame from the board, every
+message of a tick stamped with the node clock at the frame's receipt; turns cmd_vel into track speeds; keeps
 the link up (docs/driver.md). The protocol, calibration, kinematics and link
 logic are pure modules beside this one; this class only does I/O and wiring.
 """
@@ -14,18 +14,21 @@ from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.time import Time
-from sensor_msgs.msg import Illuminance, Range
+import numpy as np
+from sensor_msgs.msg import Illuminance, JointState, Range
 import serial
 
 from emobot_common.contract import (FRAME_BASE, FRAME_LIGHT_CEILING, FRAME_LIGHT_RIGHT, FRAME_ODOM, NUM_IR,
-                                    TOPIC_CMD_VEL, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM, ir_frame,
-                                    ir_topic)
+                                    TOPIC_CMD_VEL, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
+                                    TOPIC_SENSOR_FRAME, ir_frame, ir_topic)
 from emobot_common.drive import CommandGate, track_speeds
 from emobot_common.robot_model import load_robot
-from emobot_common.ros.convert import quaternion_from_yaw
+from emobot_common.ros.convert import quaternion_from_yaw, sensor_frame_msg
+from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import PIPELINE, SENSOR_PUB
 from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.sensor_frame import SensorFrame
 from emobot_driver import protocol
 from emobot_driver.calibration import load_calibration
 from emobot_driver.kinematics import EncoderOdometry, wrap_delta
@@ -53,7 +56,7 @@ PARAMS = (
 HEARTBEAT_PERIOD = 1.0      # s, host heartbeat (docs/driver-protocol.md)
 
 
-class DriverNode(Node):
+class DriverNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('driver_node')
         p = declare_parameters(self, PARAMS)
@@ -88,6 +91,7 @@ class DriverNode(Node):
         self._light_pubs = {'right': self.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, SENSOR_PUB),
                             'ceiling': self.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, SENSOR_PUB)}
         self._odom_pub = self.create_publisher(Odometry, TOPIC_ODOM, SENSOR_PUB)
+        self._frame_pub = self.create_publisher(JointState, TOPIC_SENSOR_FRAME, SENSOR_PUB)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         if p['stamped']:
             self.create_subscription(TwistStamped, TOPIC_CMD_VEL, lambda m: self._on_cmd(m.twist), PIPELINE)
@@ -209,30 +213,42 @@ class DriverNode(Node):
         stamp_ns = max(self.get_clock().now().nanoseconds, self._last_stamp_ns + 1000)
         self._last_stamp_ns = stamp_ns
         stamp = Time(nanoseconds=stamp_ns).to_msg()
-        for i, value in enumerate(self._cal.ir_ranges(pkt.ir_raw)):
-            msg = Range()
-            msg.header.stamp, msg.header.frame_id = stamp, ir_frame(i)
-            msg.radiation_type = Range.INFRARED
-            msg.field_of_view = self._fov
-            msg.min_range, msg.max_range = self._min_range, self._max_range
-            msg.range = float(value)
-            self._range_pubs[i].publish(msg)
-        for which, frame_id, gain, raw in (
-                ('right', FRAME_LIGHT_RIGHT, self._cal.light_right, pkt.light_right_raw),
-                ('ceiling', FRAME_LIGHT_CEILING, self._cal.light_ceiling, pkt.light_ceiling_raw)):
-            msg = Illuminance()
-            msg.header.stamp, msg.header.frame_id = stamp, frame_id
-            msg.illuminance = gain.lux(raw)
-            self._light_pubs[which].publish(msg)
+        ranges = self._cal.ir_ranges(pkt.ir_raw)
+        lux = {'right': self._cal.light_right.lux(pkt.light_right_raw),
+               'ceiling': self._cal.light_ceiling.lux(pkt.light_ceiling_raw)}
         state = self._odom.update(pkt.enc_left, pkt.enc_right, pkt.time_ms, received)
-        odom = Odometry()
-        odom.header.stamp, odom.header.frame_id = stamp, FRAME_ODOM
-        odom.child_frame_id = FRAME_BASE
-        odom.pose.pose.position.x, odom.pose.pose.position.y = state.x, state.y
-        q = odom.pose.pose.orientation
-        q.x, q.y, q.z, q.w = quaternion_from_yaw(state.yaw)
-        odom.twist.twist.linear.x, odom.twist.twist.angular.z = state.v, state.omega
-        self._odom_pub.publish(odom)
+        frame = SensorFrame(stamp=stamp_ns * 1e-9, ranges=np.asarray(ranges, dtype=float),
+                            light_right=lux['right'], light_ceiling=lux['ceiling'],
+                            x=state.x, y=state.y, yaw=state.yaw, v=state.v, omega=state.omega)
+        self._frame_pub.publish(sensor_frame_msg(frame, stamp))
+        # The standard topics go to those that read them (RViz, the recorder, a
+        # controller with sensor_input:=topics); unread, they are not built.
+        for i, value in enumerate(frame.ranges):
+            pub = self._range_pubs[i]
+            if pub.get_subscription_count():
+                msg = Range()
+                msg.header.stamp, msg.header.frame_id = stamp, ir_frame(i)
+                msg.radiation_type = Range.INFRARED
+                msg.field_of_view = self._fov
+                msg.min_range, msg.max_range = self._min_range, self._max_range
+                msg.range = float(value)
+                pub.publish(msg)
+        for which, frame_id in (('right', FRAME_LIGHT_RIGHT), ('ceiling', FRAME_LIGHT_CEILING)):
+            pub = self._light_pubs[which]
+            if pub.get_subscription_count():
+                msg = Illuminance()
+                msg.header.stamp, msg.header.frame_id = stamp, frame_id
+                msg.illuminance = float(lux[which])
+                pub.publish(msg)
+        if self._odom_pub.get_subscription_count():
+            odom = Odometry()
+            odom.header.stamp, odom.header.frame_id = stamp, FRAME_ODOM
+            odom.child_frame_id = FRAME_BASE
+            odom.pose.pose.position.x, odom.pose.pose.position.y = state.x, state.y
+            q = odom.pose.pose.orientation
+            q.x, q.y, q.z, q.w = quaternion_from_yaw(state.yaw)
+            odom.twist.twist.linear.x, odom.twist.twist.angular.z = state.v, state.omega
+            self._odom_pub.publish(odom)
 
     # --- diagnostics ----------------------------------------------------------------
     def _publish_diagnostics(self):

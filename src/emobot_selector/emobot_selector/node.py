@@ -5,7 +5,10 @@ pairs each `ivs/state` with the learning inputs of the same stamp (StampSync),
 calls Selector.step and publishes the decision and the introspection topics.
 docs/selector.md lists every topic and parameter.
 """
+from array import array
 import json
+
+import numpy as np
 
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
@@ -18,9 +21,10 @@ from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAV
                                     TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO, TOPIC_SELECTOR_PRIORITIES,
                                     TOPIC_VIRTUAL_STATE)
 from emobot_common.ros.convert import named_values, named_values_msg, stamp_to_sec
+from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
-from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_SUB
-from emobot_common.ros.sensors import SensorSubscriber
+from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_SUB
+from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.stamp_sync import StampSync
 
@@ -103,6 +107,7 @@ PARAMS = [
               read_only=True),
     ParamSpec('checkpoint_interval', _C.checkpoint_interval, 's of stamp time between checkpoints', min=1e-3,
               read_only=True),
+    SENSOR_INPUT_PARAM,
     ParamSpec('matrix_period', 1.0, 's of stamp time between selector/matrix snapshots', min=1e-3,
               read_only=True),
 ]
@@ -134,7 +139,7 @@ def config_from(p: dict) -> SelectorConfig:
         checkpoint_path=p['checkpoint_path'], checkpoint_interval=p['checkpoint_interval'])
 
 
-class SelectorNode(Node):
+class SelectorNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('selector')
         p = declare_parameters(self, PARAMS)
@@ -143,8 +148,8 @@ class SelectorNode(Node):
             if name not in LEARNING_INPUTS:
                 raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
         if p['weight_objective'] == 0.0:
-            # The sensor frame feeds only the objective function: with its weight 0 the 21 sensor
-            # subscriptions would cost a callback each per tick for nothing.
+            # The sensor frame feeds only the objective function: with its weight 0 its
+            # subscription would cost a callback per tick for nothing.
             inputs = tuple(name for name in inputs if name != 'frame')
         try:
             self.selector = Selector(config_from(p), p['seed'])
@@ -157,11 +162,11 @@ class SelectorNode(Node):
         self.sync = StampSync(('ivs',) + inputs, trigger='ivs', lockstep=p['lockstep'])
 
         self.pub_selection = self.create_publisher(JointState, TOPIC_SELECTION, PIPELINE)
-        self.pub_behaviour = self.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED)
+        self.pub_behaviour = self.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED_PUB)
         self.pub_box = self.create_publisher(String, TOPIC_SELECTOR_BOX, PIPELINE)
         self.pub_priorities = self.create_publisher(JointState, TOPIC_SELECTOR_PRIORITIES, PIPELINE)
         self.pub_matrix = self.create_publisher(Float32MultiArray, TOPIC_SELECTOR_MATRIX, PIPELINE)
-        self.pub_info = self.create_publisher(String, TOPIC_SELECTOR_MATRIX_INFO, LATCHED)
+        self.pub_info = self.create_publisher(String, TOPIC_SELECTOR_MATRIX_INFO, LATCHED_PUB)
 
         self.create_subscription(JointState, TOPIC_IVS_STATE, self._on_ivs, PIPELINE)
         if 'virtual' in inputs:
@@ -169,7 +174,8 @@ class SelectorNode(Node):
         if 'contacts' in inputs:
             self.create_subscription(JointState, TOPIC_CONTACTS, self._on_contacts, SENSOR_SUB)
         if 'frame' in inputs:
-            self.sensors = SensorSubscriber(self, lambda frame: self._add('frame', frame.stamp, frame))
+            self.sensors = SensorSubscriber(self, lambda frame: self._add('frame', frame.stamp, frame),
+                                            source=p['sensor_input'])
         self.create_subscription(Float32, TOPIC_REWARD, self._on_reward, PIPELINE)
         self.create_service(Trigger, '~/save', self._on_save)
         self.create_service(Trigger, '~/reset', self._on_reset)
@@ -237,8 +243,11 @@ class SelectorNode(Node):
         if decision.behaviour != self._latched:           # also the first after a restart from a checkpoint
             self._latched = decision.behaviour
             self.pub_behaviour.publish(String(data=decision.behaviour))
-        self.pub_box.publish(String(data=decision.box_label))
-        self.pub_priorities.publish(named_values_msg(stamp, self.layout.behaviours, decision.priorities))
+        # Introspection for plots and bags: built only when someone listens.
+        if self.pub_box.get_subscription_count():
+            self.pub_box.publish(String(data=decision.box_label))
+        if self.pub_priorities.get_subscription_count():
+            self.pub_priorities.publish(named_values_msg(stamp, self.layout.behaviours, decision.priorities))
         if self._matrix_at is None or stamp - self._matrix_at >= self.matrix_period - 1e-9:
             self._matrix_at = stamp
             self._publish_matrix()
@@ -249,12 +258,16 @@ class SelectorNode(Node):
                                                     self.layout.behaviours, weights))
 
     def _publish_matrix(self):
+        """The whole matrix, to those who listen (a plot, the recorder); nobody else reads it."""
+        if not self.pub_matrix.get_subscription_count():
+            return
         matrix = self.selector.matrix()
         msg = Float32MultiArray()
         boxes, behaviours = matrix.shape
         msg.layout.dim = [MultiArrayDimension(label='box', size=boxes, stride=boxes * behaviours),
                           MultiArrayDimension(label='behaviour', size=behaviours, stride=behaviours)]
-        msg.data = [float(v) for v in matrix.ravel()]
+        # array('f') goes into the message as it is; a list is checked element by element.
+        msg.data = array('f', np.asarray(matrix, dtype=np.float32).tobytes())
         self.pub_matrix.publish(msg)
 
     # --- services and shutdown -------------------------------------------------------

@@ -4,7 +4,8 @@ The node declares its parameters, loads the world, and steps the one core
 (emobot_sim.simulator.Simulator) either on a wall-clock timer (real time, or a
 factor of it) or in lockstep with the controller: publish tick k, wait for the
 cmd_vel that answers it, step, publish tick k+1 (docs/interfaces.md, the tick
-protocol). It is the source of /clock, so its own timers run on the steady
+protocol), and with max_recorder_lag never more than that many ticks ahead of
+the last tick the recorder reports written. It is the source of /clock, so its own timers run on the steady
 wall clock, never on simulated time.
 """
 import math
@@ -20,9 +21,11 @@ from sensor_msgs.msg import Illuminance, JointState, Range
 from visualization_msgs.msg import MarkerArray
 
 from emobot_common import contract
-from emobot_common.ros.convert import named_values_msg, quaternion_from_yaw, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.convert import (named_values_msg, quaternion_from_yaw, sec_to_stamp, sensor_frame_msg,
+                                       stamp_to_sec)
+from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
-from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
+from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.drive import CommandGate
 from emobot_sim.markers import scene
@@ -45,8 +48,9 @@ PARAMS = (
               min=0.01, max=3600.0, read_only=True),
     ParamSpec('start_delay', 3.0, 'lockstep: wall seconds the graph must be still (no new publisher or subscriber) '
               'before the first tick', min=0.0, max=60.0, read_only=True),
-    ParamSpec('wait_for_nodes', '', 'lockstep: comma-separated names of nodes that must subscribe to /clock before '
-              'the first tick (the runner lists the rest of its graph, recorder included)', read_only=True),
+    ParamSpec('wait_for_nodes', '', 'lockstep: comma-separated names of nodes that must subscribe to one of the '
+              "tick's topics (/clock, sensors/frame, ir/range_00, virtual/state, ivs/state) before the first tick "
+              '(the runner lists the rest of its graph, recorder included)', read_only=True),
     ParamSpec('settle_time', 0.1, 'wall seconds to drop duplicate answers after a repeated tick (unstamped lockstep)',
               min=0.0, max=10.0, read_only=True),
     ParamSpec('end_time', 0.0, 'simulated seconds after which the node shuts down cleanly (0 = run forever)',
@@ -55,14 +59,27 @@ PARAMS = (
               min=0.001, max=3600.0, read_only=True),
     ParamSpec('stamped', False, 'subscribe cmd_vel as TwistStamped (its stamp names the tick it answers)',
               read_only=True),
+    ParamSpec('max_recorder_lag', 0, 'lockstep: ticks the simulator may run ahead of the last /clock the recorder '
+              'reports written on recorder/progress (0 = no pacing; the runner sets it when it records)',
+              min=0, max=1_000_000, read_only=True),
+    ParamSpec('recorder_timeout', contract.RECORDER_TIMEOUT, 'lockstep pacing: wall seconds without news from the '
+              'recorder after which the simulator goes on without pacing (warns once)',
+              min=0.01, max=3600.0, read_only=True),
     ParamSpec('marker_rate', 5.0, 'arena/markers per simulated second (0 = only at start and when a wall moves)',
               min=0.0, max=100.0, read_only=True),
 )
 WAITING_LOG_PERIOD = 5.0        # wall s between "waiting for a controller" messages
-STARTUP_TOPICS = (contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0), contract.TOPIC_ODOM, contract.TOPIC_CLOCK)
+STARTUP_TOPICS = (contract.TOPIC_SENSOR_FRAME, contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0), contract.TOPIC_ODOM,
+                  contract.TOPIC_CLOCK)
+TICK_TOPICS = (contract.TOPIC_CLOCK, contract.TOPIC_SENSOR_FRAME, contract.ir_topic(0), contract.TOPIC_VIRTUAL_STATE,
+               contract.TOPIC_IVS_STATE)
+"""A node of wait_for_nodes is up once it reads one of these: the /clock of a node on
+simulated time, or the input that starts its part of a tick (sensors/frame, or the standard
+topics with sensor_input:=topics, for virtual_sensors; virtual/state for ivs; ivs/state for
+the selector), since only the nodes that read their clock get use_sim_time."""
 
 
-class SimNode(Node):
+class SimNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('sim')
         p = declare_parameters(self, PARAMS)
@@ -82,8 +99,15 @@ class SimNode(Node):
         self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
         self.ticks = 0
         self.finished = False
+        # Pacing (lockstep only): the tick index the recorder reported last, and when.
+        self.max_recorder_lag = p['max_recorder_lag'] if self.lockstep else 0
+        self.recorder_timeout = p['recorder_timeout']
+        self.recorded_tick = -1
+        self.recorder_heard = 0.0
+        self.held_since = None
 
         self.clock_pub = self.create_publisher(ClockMsg, contract.TOPIC_CLOCK, SENSOR_PUB)
+        self.frame_pub = self.create_publisher(JointState, contract.TOPIC_SENSOR_FRAME, SENSOR_PUB)
         self.range_pubs = [self.create_publisher(Range, contract.ir_topic(i), SENSOR_PUB)
                            for i in range(contract.NUM_IR)]
         self.right_pub = self.create_publisher(Illuminance, contract.TOPIC_LIGHT_RIGHT, SENSOR_PUB)
@@ -91,10 +115,12 @@ class SimNode(Node):
         self.odom_pub = self.create_publisher(Odometry, contract.TOPIC_ODOM, SENSOR_PUB)
         self.truth_pub = self.create_publisher(Odometry, contract.TOPIC_GROUND_TRUTH, SENSOR_PUB)
         self.contacts_pub = self.create_publisher(JointState, contract.TOPIC_CONTACTS, SENSOR_PUB)
-        self.marker_pub = self.create_publisher(MarkerArray, contract.TOPIC_MARKERS, LATCHED)
+        self.marker_pub = self.create_publisher(MarkerArray, contract.TOPIC_MARKERS, LATCHED_PUB)
         self.ranges = [self._range_template(i) for i in range(contract.NUM_IR)]
         self.create_subscription(TwistStamped if self.stamped else Twist, contract.TOPIC_CMD_VEL,
                                  self.on_cmd_vel, PIPELINE)
+        if self.max_recorder_lag:
+            self.create_subscription(ClockMsg, contract.TOPIC_RECORDER_PROGRESS, self.on_recorder_progress, PIPELINE)
         self._declare_wall_parameters(world)
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -111,6 +137,8 @@ class SimNode(Node):
             self.publish_tick()
             self.create_timer(self.sim.period / p['speed'], self.on_timer, clock=steady)
         mode = 'lockstep' if self.lockstep else f'speed x{p["speed"]:g}'
+        if self.max_recorder_lag:
+            mode += f' at most {self.max_recorder_lag} ticks ahead of the recorder'
         self.get_logger().info(f'world {world.name!r} ({world.source}), {mode}, seed {p["seed"]}, '
                                f'physics {p["physics_rate"]:g} Hz, sensors {p["sensor_rate"]:g} Hz'
                                + (f', until t={self.end_time:g} s' if self.end_time > 0 else ''))
@@ -123,26 +151,39 @@ class SimNode(Node):
         self.publish_tick()
 
     def publish_tick(self):
+        """/clock, the sensors/frame bundle, then each standard topic that has a subscriber.
+
+        A message nobody reads is neither built nor sent: publishing costs a
+        serialisation and a DDS write even with no reader. The recorder and
+        RViz subscribe to the standard topics, so they get them.
+        """
         frame = self.sim.observe()
         self.ticks += 1
         stamp = sec_to_stamp(frame.stamp)
         self.clock_pub.publish(ClockMsg(clock=stamp))
+        self.frame_pub.publish(sensor_frame_msg(frame, stamp))
         for msg, pub, value in zip(self.ranges, self.range_pubs, frame.ranges):
-            msg.header.stamp = stamp
-            msg.range = float(value)
-            pub.publish(msg)
+            if pub.get_subscription_count():
+                msg.header.stamp = stamp
+                msg.range = float(value)
+                pub.publish(msg)
         for pub, frame_id, lux in ((self.right_pub, contract.FRAME_LIGHT_RIGHT, frame.light_right),
                                    (self.ceiling_pub, contract.FRAME_LIGHT_CEILING, frame.light_ceiling)):
-            msg = Illuminance(illuminance=float(lux), variance=0.0)
-            msg.header.stamp, msg.header.frame_id = stamp, frame_id
-            pub.publish(msg)
-        self.odom_pub.publish(self._odometry(stamp, contract.FRAME_ODOM, (frame.x, frame.y, frame.yaw),
-                                             (frame.v, 0.0, frame.omega)))
-        self.truth_pub.publish(self._odometry(stamp, contract.FRAME_WORLD, self.sim.pose, self.sim.twist))
-        self.contacts_pub.publish(named_values_msg(frame.stamp, ('count', 'in_contact'),
-                                                   (self.sim.contacts, 1.0 if self.sim.in_contact else 0.0)))
+            if pub.get_subscription_count():
+                msg = Illuminance(illuminance=float(lux), variance=0.0)
+                msg.header.stamp, msg.header.frame_id = stamp, frame_id
+                pub.publish(msg)
+        if self.odom_pub.get_subscription_count():
+            self.odom_pub.publish(self._odometry(stamp, contract.FRAME_ODOM, (frame.x, frame.y, frame.yaw),
+                                                 (frame.v, 0.0, frame.omega)))
+        if self.truth_pub.get_subscription_count():
+            self.truth_pub.publish(self._odometry(stamp, contract.FRAME_WORLD, self.sim.pose, self.sim.twist))
+        if self.contacts_pub.get_subscription_count():
+            self.contacts_pub.publish(named_values_msg(frame.stamp, ('count', 'in_contact'),
+                                                       (self.sim.contacts, 1.0 if self.sim.in_contact else 0.0)))
         tick = round(frame.stamp * self.sim.sensor_rate)
-        if self.ticks == 1 or (self.marker_every and tick % self.marker_every == 0):
+        if self.ticks == 1 or (self.marker_every and tick % self.marker_every == 0
+                               and self.marker_pub.get_subscription_count()):
             self.publish_markers(stamp, frame)
         if self.lockstep:
             self.awaiting = True
@@ -180,7 +221,16 @@ class SimNode(Node):
         if self.settle_until is not None:
             if now >= self.settle_until:
                 self.settle_until = None
-                self.advance()
+                self.step_paced()
+            return
+        if self.held_since is not None:
+            if now - max(self.held_since, self.recorder_heard) >= self.recorder_timeout:
+                self.get_logger().warning(
+                    f'lockstep: no word on {contract.TOPIC_RECORDER_PROGRESS} for {self.recorder_timeout:g} s '
+                    f'(recorder at t={self.recorded_tick * self.sim.period:.2f} s, simulator at '
+                    f't={self.sim.time:.2f} s): going on without pacing; the bag may miss ticks')
+                self.max_recorder_lag = 0
+                self.step_paced()
             return
         if self.awaiting and now >= self.deadline:
             self.repeats += 1
@@ -195,7 +245,7 @@ class SimNode(Node):
 
     def ready_to_start(self, now) -> bool:
         """Lockstep starts once a controller publishes cmd_vel, every node of
-        wait_for_nodes reads /clock, and the graph has been still for start_delay:
+        wait_for_nodes reads a topic of TICK_TOPICS, and the graph has been still for start_delay:
         no new publisher or subscriber of our topics. Late
         discovery (a recorder, a test probe) would otherwise miss the first ticks,
         and in lockstep waiting a moment costs nothing of the run."""
@@ -203,8 +253,8 @@ class SimNode(Node):
                  *(self.count_subscribers(topic) for topic in STARTUP_TOPICS))
         if graph != self.graph_seen:
             self.graph_seen, self.graph_still_since = graph, now
-        clock_readers = {info.node_name for info in self.get_subscriptions_info_by_topic(contract.TOPIC_CLOCK)}
-        missing = self.wait_for_nodes - clock_readers
+        readers = {info.node_name for topic in TICK_TOPICS for info in self.get_subscriptions_info_by_topic(topic)}
+        missing = self.wait_for_nodes - readers
         if graph[0] > 0 and not missing and now - self.graph_still_since >= self.start_delay:
             self.get_logger().info(f'lockstep: starting; subscribers of {", ".join(STARTUP_TOPICS)}: '
                                    f'{", ".join(map(str, graph[1:]))}')
@@ -229,7 +279,25 @@ class SimNode(Node):
             self.repeats = 0
             return
         self.repeats = 0
+        self.step_paced()
+
+    def step_paced(self):
+        """Step, unless the next tick would be more than max_recorder_lag ahead of the recorder:
+        then hold until recorder/progress lets it (on_recorder_progress) or the recorder
+        has been silent for recorder_timeout (on_lockstep_watchdog)."""
+        next_tick = round(self.sim.time * self.sim.sensor_rate) + 1
+        if self.max_recorder_lag and next_tick > self.recorded_tick + self.max_recorder_lag:
+            if self.held_since is None:
+                self.held_since = time.monotonic()
+            return
+        self.held_since = None
         self.advance()
+
+    def on_recorder_progress(self, msg):
+        self.recorded_tick = max(self.recorded_tick, round(stamp_to_sec(msg.clock) * self.sim.sensor_rate))
+        self.recorder_heard = time.monotonic()
+        if self.held_since is not None and not self.finished:
+            self.step_paced()
 
     # --- inputs ------------------------------------------------------------------
     def on_cmd_vel(self, msg):

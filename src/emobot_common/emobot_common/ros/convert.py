@@ -1,8 +1,13 @@
 """Conversions between ROS messages and the plain types of the cores."""
+from array import array
 import math
 
 from builtin_interfaces.msg import Time
+import numpy as np
 from sensor_msgs.msg import JointState
+
+from emobot_common.contract import FRAME_BASE, NUM_IR, SENSOR_FRAME_NAMES
+from emobot_common.sensor_frame import SensorFrame
 
 
 def stamp_to_sec(stamp) -> float:
@@ -38,3 +43,46 @@ def named_values_msg(stamp: float, names, values, frame_id: str = '') -> JointSt
 
 def named_values(msg: JointState) -> dict:
     return dict(zip(msg.name, msg.position))
+
+
+_FRAME_NAMES = list(SENSOR_FRAME_NAMES)
+
+
+def sensor_frame_msg(frame: SensorFrame, stamp: Time = None) -> JointState:
+    """The `sensors/frame` bundle of one tick (contract.TOPIC_SENSOR_FRAME).
+
+    `stamp` lets a publisher give the bundle the very Time it gives the standard
+    topics of the tick; by default it is made from frame.stamp. The ranges are
+    rounded to float32, as sensor_msgs/Range carries them, so that a node reading
+    the bundle and one reading the 21 topics see the same numbers; +-inf and nan
+    pass through unchanged (REP 117). The values go in as an array('d'), which
+    rclpy takes without checking element by element.
+    """
+    msg = JointState()
+    msg.header.stamp = sec_to_stamp(frame.stamp) if stamp is None else stamp
+    msg.header.frame_id = FRAME_BASE
+    msg.name = _FRAME_NAMES
+    values = array('d', np.asarray(frame.ranges, dtype=np.float32).astype(float).tobytes())
+    values.extend((frame.light_right, frame.light_ceiling, frame.x, frame.y, frame.yaw, frame.v, frame.omega))
+    msg.position = values
+    return msg
+
+
+def sensor_frame_from_msg(msg: JointState) -> SensorFrame:
+    """The SensorFrame of a `sensors/frame` bundle; ValueError naming what is wrong.
+
+    The publishers send the names in contract order, which is checked in one
+    comparison; a bundle with the same names in another order is read by name.
+    """
+    names, values = msg.name, msg.position
+    if len(values) != len(names):
+        raise ValueError(f'sensors/frame has {len(names)} names but {len(values)} values')
+    if names != _FRAME_NAMES:
+        index = {name: i for i, name in enumerate(names)}
+        missing = [name for name in SENSOR_FRAME_NAMES if name not in index]
+        if missing:
+            raise ValueError(f'sensors/frame lacks {missing}')
+        values = [values[index[name]] for name in SENSOR_FRAME_NAMES]
+    light_right, light_ceiling, x, y, yaw, v, omega = values[NUM_IR:]
+    return SensorFrame(stamp=stamp_to_sec(msg.header.stamp), ranges=np.array(values[:NUM_IR], dtype=float),
+                       light_right=light_right, light_ceiling=light_ceiling, x=x, y=y, yaw=yaw, v=v, omega=omega)

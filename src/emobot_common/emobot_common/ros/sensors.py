@@ -1,26 +1,58 @@
-"""Subscribe to the raw sensor topics of the contract and hand over whole ticks."""
+"""Subscribe to the raw sensors of the contract and hand over whole ticks.
+
+Two sources give the same SensorFrame (docs/interfaces.md, 'The sensor frame'):
+`frame`, the `sensors/frame` bundle the simulator and the EMOBOT driver publish,
+one message a tick; or `topics`, the 21 standard messages (18 Range, 2
+Illuminance, Odometry) collected by stamp, for a robot driver that publishes
+only those. The bundle is the default because every message costs a callback,
+a take and a deserialisation in each node that reads it.
+"""
 from functools import partial
 
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Illuminance, Range
+from sensor_msgs.msg import Illuminance, JointState, Range
 
-from emobot_common.contract import NUM_IR, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM, ir_topic
-from emobot_common.ros.convert import stamp_to_sec, yaw_from_quaternion
+from emobot_common.contract import (NUM_IR, SENSOR_INPUTS, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
+                                    TOPIC_SENSOR_FRAME, ir_topic)
+from emobot_common.param_spec import ParamSpec
+from emobot_common.ros.convert import sensor_frame_from_msg, stamp_to_sec, yaw_from_quaternion
 from emobot_common.ros.qos import SENSOR_SUB
 from emobot_common.sensor_frame import FrameAssembler
 
+SENSOR_INPUT_PARAM = ParamSpec(
+    'sensor_input', SENSOR_INPUTS[0],
+    f'where sensor ticks come from: frame ({TOPIC_SENSOR_FRAME}, one message a tick) or topics (the 21 '
+    'standard Range/Illuminance/Odometry topics, e.g. from a third-party driver)',
+    choices=SENSOR_INPUTS, read_only=True)
+"""Declared by every node that takes sensor frames; its value goes to SensorSubscriber."""
+
 
 class SensorSubscriber:
-    """Creates the 21 sensor subscriptions on `node`; calls on_frame(SensorFrame) per complete tick."""
+    """Subscribes `node` to one sensor source; calls on_frame(SensorFrame) per complete tick."""
 
-    def __init__(self, node, on_frame, qos=SENSOR_SUB):
-        self._assembler = FrameAssembler()
+    def __init__(self, node, on_frame, qos=SENSOR_SUB, source: str = SENSOR_INPUTS[0]):
+        if source not in SENSOR_INPUTS:
+            raise ValueError(f'sensor_input {source!r}: must be one of {list(SENSOR_INPUTS)}')
+        self._node = node
         self._on_frame = on_frame
+        self.source = source
+        if source == 'frame':
+            self.subscriptions = [node.create_subscription(JointState, TOPIC_SENSOR_FRAME, self._bundle, qos)]
+            return
+        self._assembler = FrameAssembler()
         self.subscriptions = [
             node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos) for i in range(NUM_IR)]
         self.subscriptions.append(node.create_subscription(Illuminance, TOPIC_LIGHT_RIGHT, partial(self._light, 'right'), qos))
         self.subscriptions.append(node.create_subscription(Illuminance, TOPIC_LIGHT_CEILING, partial(self._light, 'ceiling'), qos))
         self.subscriptions.append(node.create_subscription(Odometry, TOPIC_ODOM, self._odom, qos))
+
+    def _bundle(self, msg):
+        try:
+            frame = sensor_frame_from_msg(msg)
+        except ValueError as exc:
+            self._node.get_logger().error(f'{exc}: tick ignored', throttle_duration_sec=5.0)
+            return
+        self._on_frame(frame)
 
     def _deliver(self, frame):
         if frame is not None:
