@@ -28,6 +28,12 @@ def test_hunger_learning_reduced(tmp_path):
         assert set(seed['winners'].values()) <= {'braitenberg_3b', 'wall_follow_right'}
         assert seed['success'] == (list(seed['winners'].values()) == list(doc['expected_winners'].values()))
     assert doc['per_seed'][0]['final_priorities'] != doc['per_seed'][1]['final_priorities']
+    assert sum(doc['time_share_by_box'].values()) == pytest.approx(1.0, abs=1e-3)
+    # the overall rate is the rate of all four boxes being right together, so it cannot exceed any box's
+    assert doc['success_rate'] <= min(doc['box_success_rate'].values())
+    assert set(doc['winner_kept_from_initial_by_box']) == set(doc['expected_winners'])
+    assert sorted(os.path.basename(f) for f in doc['figures']) == [
+        'hunger_learning_paths.png', 'hunger_learning_priorities.png']
 
 
 def test_human_training_reduced(tmp_path):
@@ -43,6 +49,11 @@ def test_human_training_reduced(tmp_path):
 def test_human_training_rejects_an_unknown_target(tmp_path, capsys):
     assert experiment_main(['human_training', '--out', str(tmp_path), '--set', 'target=dance']) == 1
     assert "target 'dance'" in capsys.readouterr().err
+
+
+def test_human_training_refuses_a_matrix_where_fig10_does_not_win(tmp_path, capsys):
+    assert experiment_main(['human_training', '--out', str(tmp_path), '--set', 'unassigned_priority=100']) == 1
+    assert 'assigned_priority must exceed unassigned_priority' in capsys.readouterr().err
 
 
 def test_emotion_learning_reduced(tmp_path):

@@ -14,8 +14,10 @@
   arrival of a tick's sensor message to the arrival of the cmd_vel stamped with it
   (latency_probe_node.py).
 - recorder_msgs_per_s, recorder_dropped: a lockstep run with the recorder on; its
-  tally (recorder_tally.json) says what it wrote and what it missed. The rate is per
-  wall second of the whole run, start-up included (a lower bound).
+  tally (recorder_tally.json) says what it wrote and what it missed. The simulator
+  waits for the recorder in such a run (max_recorder_lag), so the rate is the
+  recorder's own throughput, per wall second of the whole run, start-up included
+  (a lower bound).
 A part that cannot run (no graph, a node failing) is reported under `errors` with
 its reason and the others still run; the exit code is then 1.
 """

@@ -32,20 +32,25 @@ PARAMS = {
     'hold': 300.0,                  # s the behaviour must stay unselected to count as avoided
     'press_interval': 2.0,          # s between the trainer's key presses while it is active
     'punishment': -1.0,             # the value the trainer sends (the selector scales it by punish_step)
+    'assigned_priority': 100.0,     # Fig. 10: priority of a box's designed behaviour (the selector's default)
+    'unassigned_priority': 10.0,    # Fig. 10: priority of the others (the selector's default)
     'world': 'default',
     'first_seed': 1,
 }
 
 
-def selector_config() -> SelectorConfig:
-    return SelectorConfig(rule='wta', weights={'objective': 0.0, 'human': 1.0, 'events': 0.0,
-                                               'emotion': 0.0, 'periodic': 0.0})
+def selector_config(params) -> SelectorConfig:
+    return SelectorConfig(rule='wta', assigned_priority=params['assigned_priority'],
+                          unassigned_priority=params['unassigned_priority'],
+                          weights={'objective': 0.0, 'human': 1.0, 'events': 0.0, 'emotion': 0.0, 'periodic': 0.0})
 
 
 def tasks(params, seeds):
-    if params['target'] not in selector_config().behaviours:
-        raise ExperimentError(f"target {params['target']!r} is not in the selector's bank "
-                              f"{list(selector_config().behaviours)}")
+    bank = selector_config(params).behaviours
+    if params['target'] not in bank:
+        raise ExperimentError(f"target {params['target']!r} is not in the selector's bank {list(bank)}")
+    if not params['assigned_priority'] > params['unassigned_priority']:
+        raise ExperimentError('assigned_priority must exceed unassigned_priority, or Fig. 10 is not what wins')
     if not (params['duration'] > params['hold'] > 0.0 and params['press_interval'] > 0.0):
         raise ExperimentError('need duration > hold > 0 and press_interval > 0')
     if not params['punishment'] < 0.0:
@@ -54,7 +59,7 @@ def tasks(params, seeds):
 
 
 def run_task(task):
-    selector = Selector(selector_config(), seed=task['seed'])
+    selector = Selector(selector_config(task), seed=task['seed'])
     loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
     target = task['target']
     state = {'next_press': 0.0, 'last_seen': None, 'presses': 0, 'share': []}

@@ -19,6 +19,7 @@ import numpy as np
 from emobot_common.contract import LEVELS
 from emobot_selector.reinforcement import ReinforcementConfig
 from emobot_selector.selector import Selector, SelectorConfig
+from emobot_sim.world import load_world
 
 from emobot_experiments.closed_loop import ClosedLoop
 from emobot_experiments.framework import ExperimentError, save_figure
@@ -40,6 +41,7 @@ PARAMS = {
     'init_low': 95.0,
     'init_high': 100.0,
     'trace_interval': 5.0,         # s between samples of the priorities for the figure
+    'path_interval': 1.0,          # s between samples of the ground-truth path for the figure
     'first_seed': 1,
 }
 
@@ -56,8 +58,8 @@ def selector_config(params) -> SelectorConfig:
 
 
 def tasks(params, seeds):
-    if not params['duration'] > 0.0 or not params['trace_interval'] > 0.0:
-        raise ExperimentError('duration and trace_interval must be > 0')
+    if not (params['duration'] > 0.0 and params['trace_interval'] > 0.0 and params['path_interval'] > 0.0):
+        raise ExperimentError('duration, trace_interval and path_interval must be > 0')
     try:
         selector_config(params).validate()
     except ValueError as error:
@@ -71,7 +73,8 @@ def run_task(task):
     loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
     initial = selector.matrix().tolist()
     trace_t, trace_p = [0.0], [initial]
-    state = {'next': task['trace_interval'], 'food': None}
+    state = {'next': task['trace_interval'], 'next_path': 0.0, 'food': None}
+    path = []   # ground truth x, y and the behaviour's index, every path_interval
     # Diagnostics: seconds each behaviour was active in each box, and the Food
     # discoveries that followed it within credit_delay (what the reward credits).
     period = loop.sim.period
@@ -86,6 +89,10 @@ def run_task(task):
         if tick.food and state['food'] is False:
             found[recent[0]] += 1
         state['food'] = tick.food
+        if tick.stamp >= state['next_path'] - 1e-9:
+            x, y, _ = loop.sim.pose
+            path.append([round(x, 3), round(y, 3), pair[1]])
+            state['next_path'] += task['path_interval']
         if tick.stamp >= state['next'] - 1e-9:
             trace_t.append(tick.stamp)
             trace_p.append(selector.matrix().tolist())
@@ -96,7 +103,7 @@ def run_task(task):
     return {'seed': task['seed'], 'winners': winners, 'success': tuple(winners) == EXPECTED,
             'initial': initial, 'final': selector.matrix().tolist(), 'food_events': int(found.sum()),
             'updates': selector.updates, 'active_seconds': active.tolist(), 'food_credited': found.tolist(),
-            'trace_t': trace_t, 'trace': trace_p,
+            'trace_t': trace_t, 'trace': trace_p, 'path': path,
             'wall_seconds': time.monotonic() - start}
 
 
@@ -106,9 +113,17 @@ def summarise(params, seeds, results):
     found = np.sum([r['food_credited'] for r in results], axis=0)
     with np.errstate(invalid='ignore', divide='ignore'):
         rate = np.where(active > 0, found / active, np.nan)
+    initial_winners = [[BEHAVIOURS[int(np.argmax(row))] for row in r['initial']] for r in results]
     return {
         'runs': len(results),
         'success_rate': sum(successes) / len(results),
+        'box_success_rate': {level: float(np.mean([r['winners'][i] == EXPECTED[i] for r in results]))
+                             for i, level in enumerate(LEVELS)},
+        'time_share_by_box': {level: round(float(active[i].sum() / active.sum()), 4)
+                              for i, level in enumerate(LEVELS)},
+        'winner_kept_from_initial_by_box': {
+            level: float(np.mean([r['winners'][i] == first[i] for r, first in zip(results, initial_winners)]))
+            for i, level in enumerate(LEVELS)},
         'mean_wall_seconds_per_run': round(float(np.mean([r['wall_seconds'] for r in results])), 3),
         'expected_winners': dict(zip(LEVELS, EXPECTED)),
         'per_seed': [{'seed': r['seed'], 'success': r['success'],
@@ -149,4 +164,32 @@ def figures(params, summary, results, out_dir):
     axes[0].legend(fontsize=8)
     fig.suptitle(f'Priorities while learning (cf. Fig. 11): seed {results[0]["seed"]} bold, '
                  f'{len(results) - 1} more seeds faint; success rate {summary["success_rate"]:.2f}')
-    return [save_figure(fig, os.path.join(out_dir, 'hunger_learning_priorities.png'))]
+    written = [save_figure(fig, os.path.join(out_dir, 'hunger_learning_priorities.png'))]
+    written.append(_paths_figure(plt, params, results[:3], out_dir))
+    return written
+
+
+def _paths_figure(plt, params, results, out_dir):
+    """Where the robot went in the first seeds, coloured by the behaviour in charge: the
+    foraging of each behaviour is a matter of where it takes the robot past the lights."""
+    world = load_world(params['world'])
+    fig, axes = plt.subplots(1, len(results), figsize=(5.2 * len(results), 4.2), squeeze=False)
+    colours = ('tab:orange', 'tab:blue')
+    for ax, result in zip(axes[0], results):
+        path = np.array(result['path'])
+        for j, name in enumerate(BEHAVIOURS):
+            mine = path[path[:, 2] == j]
+            ax.scatter(mine[:, 0], mine[:, 1], s=2, color=colours[j], label=name)
+        for x0, y0, x1, y1 in np.vstack([wall.segments() for wall in world.walls]):
+            ax.plot([x0, x1], [y0, y1], color='k', lw=1.5)
+        ax.scatter([l.x for l in world.lights], [l.y for l in world.lights], marker='*', s=160,
+                   color='gold', edgecolor='k', zorder=3, label='food light')
+        ax.set_aspect('equal')
+        ax.set_title(f"seed {result['seed']}: winners {'/'.join(w[:4] for w in result['winners'])}", fontsize=9)
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], ls='', marker='o', color=c, label=n) for c, n in zip(colours, BEHAVIOURS)]
+    handles.append(Line2D([], [], ls='', marker='*', ms=10, color='gold', mec='k', label='food light'))
+    axes[0][0].legend(handles=handles, fontsize=7, loc='lower right')
+    fig.suptitle(f'Ground-truth path every {params["path_interval"]:g} s over {params["duration"] / 60:g} min '
+                 '(vL, L, H, vH winners in the titles)')
+    return save_figure(fig, os.path.join(out_dir, 'hunger_learning_paths.png'))

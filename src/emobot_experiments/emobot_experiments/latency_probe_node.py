@@ -2,8 +2,9 @@
 
 Run beside a real-time graph started with `--stamped` (cmd_vel as TwistStamped,
 stamp = the sensor stamp t_k it answers). For each stamp the probe notes the wall
-time `ir/range_00` of t_k arrived and the wall time the cmd_vel stamped t_k
-arrived, both in this process, so no clocks need to agree. After `duration` wall
+time the `sensors/frame` bundle of t_k arrived (the first sensor message of a
+tick, and the one the controller nodes read) and the wall time the cmd_vel
+stamped t_k arrived, both in this process, so no clocks need to agree. After `duration` wall
 seconds it prints one JSON line {"latency_ms": [...], "unanswered": n} and ends.
 """
 import json
@@ -12,9 +13,9 @@ import time
 from geometry_msgs.msg import TwistStamped
 import rclpy
 from rclpy.node import Node
-from sensor_msgs.msg import Range
+from sensor_msgs.msg import JointState
 
-from emobot_common.contract import TOPIC_CMD_VEL, ir_topic
+from emobot_common.contract import TOPIC_CMD_VEL, TOPIC_SENSOR_FRAME
 from emobot_common.ros.convert import stamp_to_sec
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import PIPELINE, SENSOR_SUB
@@ -30,11 +31,11 @@ class LatencyProbeNode(Node):
         super().__init__('bench_latency_probe')
         p = declare_parameters(self, PARAMS)
         self.sensed, self.latencies, self.unmatched = {}, [], 0
-        self.create_subscription(Range, ir_topic(0), self.on_range, SENSOR_SUB)
+        self.create_subscription(JointState, TOPIC_SENSOR_FRAME, self.on_frame, SENSOR_SUB)
         self.create_subscription(TwistStamped, TOPIC_CMD_VEL, self.on_cmd, PIPELINE)
         self.timer = self.create_timer(p['duration'], self.finish)
 
-    def on_range(self, msg):
+    def on_frame(self, msg):
         self.sensed[stamp_to_sec(msg.header.stamp)] = time.perf_counter()
 
     def on_cmd(self, msg):
