@@ -9,8 +9,6 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>emobot_common</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-serial</exec_depend>

@@ -6,27 +6,22 @@ message of a tick stamped with the node clock at the frame's receipt; turns cmd_
 the link up (docs/driver.md). The protocol, calibration, kinematics and link
 logic are pure modules beside this one; this class only does I/O and wiring.
 """
-import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist, TwistStamped
-from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.time import Time
 import numpy as np
-from sensor_msgs.msg import Illuminance, JointState, Range
 import serial
 
-from emobot_common.contract import (FRAME_BASE, FRAME_LIGHT_CEILING, FRAME_LIGHT_RIGHT, FRAME_ODOM, NUM_IR,
-                                    TOPIC_CMD_VEL, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
-                                    TOPIC_SENSOR_FRAME, ir_frame, ir_topic)
+from emobot_common.contract import TOPIC_CMD_VEL
 from emobot_common.drive import CommandGate, track_speeds
 from emobot_common.robot_model import load_robot
-from emobot_common.ros.convert import quaternion_from_yaw, sensor_frame_msg
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
-from emobot_common.ros.qos import PIPELINE, SENSOR_PUB
+from emobot_common.ros.qos import PIPELINE
+from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.sensor_frame import SensorFrame
 from emobot_driver import protocol
@@ -67,8 +62,6 @@ class DriverNode(LeanEntities, Node):
         self._cal = load_calibration(p['calibration_file'] or None, robot.ir_min_range, robot.ir_max_range)
         self._track_width = robot.track_width * self._cal.track_width_factor
         self._limits = (robot.max_track_speed, robot.max_speed, robot.max_turn_rate)
-        self._fov = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
-        self._min_range, self._max_range = robot.ir_min_range, robot.ir_max_range
 
         self._link = LinkMonitor(p['link_timeout'], p['reconnect_backoff_min'], p['reconnect_backoff_max'])
         self._gate = CommandGate(robot.max_speed, robot.max_turn_rate, p['cmd_timeout'])
@@ -87,11 +80,7 @@ class DriverNode(LeanEntities, Node):
         self._board_status = 0
         self._reported_state = None
 
-        self._range_pubs = [self.create_publisher(Range, ir_topic(i), SENSOR_PUB) for i in range(NUM_IR)]
-        self._light_pubs = {'right': self.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, SENSOR_PUB),
-                            'ceiling': self.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, SENSOR_PUB)}
-        self._odom_pub = self.create_publisher(Odometry, TOPIC_ODOM, SENSOR_PUB)
-        self._frame_pub = self.create_publisher(JointState, TOPIC_SENSOR_FRAME, SENSOR_PUB)
+        self._sensor_pub = SensorPublisher(self, robot)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         if p['stamped']:
             self.create_subscription(TwistStamped, TOPIC_CMD_VEL, lambda m: self._on_cmd(m.twist), PIPELINE)
@@ -214,41 +203,12 @@ class DriverNode(LeanEntities, Node):
         self._last_stamp_ns = stamp_ns
         stamp = Time(nanoseconds=stamp_ns).to_msg()
         ranges = self._cal.ir_ranges(pkt.ir_raw)
-        lux = {'right': self._cal.light_right.lux(pkt.light_right_raw),
-               'ceiling': self._cal.light_ceiling.lux(pkt.light_ceiling_raw)}
         state = self._odom.update(pkt.enc_left, pkt.enc_right, pkt.time_ms, received)
         frame = SensorFrame(stamp=stamp_ns * 1e-9, ranges=np.asarray(ranges, dtype=float),
-                            light_right=lux['right'], light_ceiling=lux['ceiling'],
+                            light_right=self._cal.light_right.lux(pkt.light_right_raw),
+                            light_ceiling=self._cal.light_ceiling.lux(pkt.light_ceiling_raw),
                             x=state.x, y=state.y, yaw=state.yaw, v=state.v, omega=state.omega)
-        self._frame_pub.publish(sensor_frame_msg(frame, stamp))
-        # The standard topics go to those that read them (RViz, the recorder, a
-        # controller with sensor_input:=topics); unread, they are not built.
-        for i, value in enumerate(frame.ranges):
-            pub = self._range_pubs[i]
-            if pub.get_subscription_count():
-                msg = Range()
-                msg.header.stamp, msg.header.frame_id = stamp, ir_frame(i)
-                msg.radiation_type = Range.INFRARED
-                msg.field_of_view = self._fov
-                msg.min_range, msg.max_range = self._min_range, self._max_range
-                msg.range = float(value)
-                pub.publish(msg)
-        for which, frame_id in (('right', FRAME_LIGHT_RIGHT), ('ceiling', FRAME_LIGHT_CEILING)):
-            pub = self._light_pubs[which]
-            if pub.get_subscription_count():
-                msg = Illuminance()
-                msg.header.stamp, msg.header.frame_id = stamp, frame_id
-                msg.illuminance = float(lux[which])
-                pub.publish(msg)
-        if self._odom_pub.get_subscription_count():
-            odom = Odometry()
-            odom.header.stamp, odom.header.frame_id = stamp, FRAME_ODOM
-            odom.child_frame_id = FRAME_BASE
-            odom.pose.pose.position.x, odom.pose.pose.position.y = state.x, state.y
-            q = odom.pose.pose.orientation
-            q.x, q.y, q.z, q.w = quaternion_from_yaw(state.yaw)
-            odom.twist.twist.linear.x, odom.twist.twist.angular.z = state.v, state.omega
-            self._odom_pub.publish(odom)
+        self._sensor_pub.publish(frame, stamp)
 
     # --- diagnostics ----------------------------------------------------------------
     def _publish_diagnostics(self):

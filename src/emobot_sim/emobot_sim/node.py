@@ -17,14 +17,14 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import Illuminance, JointState, Range
+from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
 from emobot_common import contract
-from emobot_common.ros.convert import (named_values_msg, quaternion_from_yaw, sec_to_stamp, sensor_frame_msg,
-                                       stamp_to_sec)
+from emobot_common.ros.convert import named_values_msg, odometry_msg, sec_to_stamp, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.drive import CommandGate
@@ -107,16 +107,10 @@ class SimNode(LeanEntities, Node):
         self.held_since = None
 
         self.clock_pub = self.create_publisher(ClockMsg, contract.TOPIC_CLOCK, SENSOR_PUB)
-        self.frame_pub = self.create_publisher(JointState, contract.TOPIC_SENSOR_FRAME, SENSOR_PUB)
-        self.range_pubs = [self.create_publisher(Range, contract.ir_topic(i), SENSOR_PUB)
-                           for i in range(contract.NUM_IR)]
-        self.right_pub = self.create_publisher(Illuminance, contract.TOPIC_LIGHT_RIGHT, SENSOR_PUB)
-        self.ceiling_pub = self.create_publisher(Illuminance, contract.TOPIC_LIGHT_CEILING, SENSOR_PUB)
-        self.odom_pub = self.create_publisher(Odometry, contract.TOPIC_ODOM, SENSOR_PUB)
+        self.sensor_pub = SensorPublisher(self, robot)
         self.truth_pub = self.create_publisher(Odometry, contract.TOPIC_GROUND_TRUTH, SENSOR_PUB)
         self.contacts_pub = self.create_publisher(JointState, contract.TOPIC_CONTACTS, SENSOR_PUB)
         self.marker_pub = self.create_publisher(MarkerArray, contract.TOPIC_MARKERS, LATCHED_PUB)
-        self.ranges = [self._range_template(i) for i in range(contract.NUM_IR)]
         self.create_subscription(TwistStamped if self.stamped else Twist, contract.TOPIC_CMD_VEL,
                                  self.on_cmd_vel, PIPELINE)
         if self.max_recorder_lag:
@@ -151,33 +145,16 @@ class SimNode(LeanEntities, Node):
         self.publish_tick()
 
     def publish_tick(self):
-        """/clock, the sensors/frame bundle, then each standard topic that has a subscriber.
-
-        A message nobody reads is neither built nor sent: publishing costs a
-        serialisation and a DDS write even with no reader. The recorder and
-        RViz subscribe to the standard topics, so they get them.
-        """
+        """/clock, the robot's sensors (SensorPublisher: the bundle, then each standard topic
+        that has a reader), then ground truth and contacts if someone reads them."""
         frame = self.sim.observe()
         self.ticks += 1
         stamp = sec_to_stamp(frame.stamp)
         self.clock_pub.publish(ClockMsg(clock=stamp))
-        self.frame_pub.publish(sensor_frame_msg(frame, stamp))
-        for msg, pub, value in zip(self.ranges, self.range_pubs, frame.ranges):
-            if pub.get_subscription_count():
-                msg.header.stamp = stamp
-                msg.range = float(value)
-                pub.publish(msg)
-        for pub, frame_id, lux in ((self.right_pub, contract.FRAME_LIGHT_RIGHT, frame.light_right),
-                                   (self.ceiling_pub, contract.FRAME_LIGHT_CEILING, frame.light_ceiling)):
-            if pub.get_subscription_count():
-                msg = Illuminance(illuminance=float(lux), variance=0.0)
-                msg.header.stamp, msg.header.frame_id = stamp, frame_id
-                pub.publish(msg)
-        if self.odom_pub.get_subscription_count():
-            self.odom_pub.publish(self._odometry(stamp, contract.FRAME_ODOM, (frame.x, frame.y, frame.yaw),
-                                                 (frame.v, 0.0, frame.omega)))
+        self.sensor_pub.publish(frame, stamp)
         if self.truth_pub.get_subscription_count():
-            self.truth_pub.publish(self._odometry(stamp, contract.FRAME_WORLD, self.sim.pose, self.sim.twist))
+            (x, y, yaw), (v, vy, omega) = self.sim.pose, self.sim.twist
+            self.truth_pub.publish(odometry_msg(stamp, contract.FRAME_WORLD, x, y, yaw, v, omega, vy=vy))
         if self.contacts_pub.get_subscription_count():
             self.contacts_pub.publish(named_values_msg(frame.stamp, ('count', 'in_contact'),
                                                        (self.sim.contacts, 1.0 if self.sim.in_contact else 0.0)))
@@ -358,28 +335,6 @@ class SimNode(LeanEntities, Node):
             self.get_logger().info(f'wall {wall_id!r} ' + (f'moved by {offset}' if present else 'removed'))
             self.publish_markers()
         return SetParametersResult(successful=True)
-
-    # --- message helpers ---------------------------------------------------------------
-    def _range_template(self, index):
-        robot = self.sim.robot
-        msg = Range()
-        msg.header.frame_id = contract.ir_frame(index)
-        msg.radiation_type = Range.INFRARED
-        msg.field_of_view = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
-        msg.min_range, msg.max_range = robot.ir_min_range, robot.ir_max_range
-        return msg
-
-    @staticmethod
-    def _odometry(stamp, frame_id, pose, twist):
-        msg = Odometry()
-        msg.header.stamp, msg.header.frame_id = stamp, frame_id
-        msg.child_frame_id = contract.FRAME_BASE
-        msg.pose.pose.position.x, msg.pose.pose.position.y = float(pose[0]), float(pose[1])
-        q = msg.pose.pose.orientation
-        q.x, q.y, q.z, q.w = quaternion_from_yaw(pose[2])
-        msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(twist[0]), float(twist[1])
-        msg.twist.twist.angular.z = float(twist[2])
-        return msg
 
 
 main = main_for(SimNode)

@@ -3,6 +3,7 @@ from array import array
 import math
 
 from builtin_interfaces.msg import Time
+from nav_msgs.msg import Odometry
 import numpy as np
 from sensor_msgs.msg import JointState
 
@@ -29,6 +30,20 @@ def yaw_from_quaternion(q) -> float:
 def quaternion_from_yaw(yaw: float):
     """(x, y, z, w) of a rotation about z."""
     return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+def odometry_msg(stamp: Time, frame_id: str, x: float, y: float, yaw: float, v: float, omega: float,
+                 vy: float = 0.0) -> Odometry:
+    """nav_msgs/Odometry of base_link in `frame_id` (REP 105): the pose, and the twist in base_link."""
+    msg = Odometry()
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    msg.child_frame_id = FRAME_BASE
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(x), float(y)
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(yaw)
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(v), float(vy)
+    msg.twist.twist.angular.z = float(omega)
+    return msg
 
 
 def named_values_msg(stamp: float, names, values, frame_id: str = '') -> JointState:

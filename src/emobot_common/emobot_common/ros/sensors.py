@@ -1,4 +1,4 @@
-"""Subscribe to the raw sensors of the contract and hand over whole ticks.
+"""Publish and subscribe to the raw sensors of the contract, a whole tick at a time.
 
 Two sources give the same SensorFrame (docs/interfaces.md, 'The sensor frame'):
 `frame`, the `sensors/frame` bundle the simulator and the EMOBOT driver publish,
@@ -8,15 +8,18 @@ only those. The bundle is the default because every message costs a callback,
 a take and a deserialisation in each node that reads it.
 """
 from functools import partial
+import math
 
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Illuminance, JointState, Range
 
-from emobot_common.contract import (NUM_IR, SENSOR_INPUTS, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
-                                    TOPIC_SENSOR_FRAME, ir_topic)
+from emobot_common.contract import (FRAME_LIGHT_CEILING, FRAME_LIGHT_RIGHT, FRAME_ODOM, NUM_IR, SENSOR_INPUTS,
+                                    TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM, TOPIC_SENSOR_FRAME, ir_frame,
+                                    ir_topic)
 from emobot_common.param_spec import ParamSpec
-from emobot_common.ros.convert import sensor_frame_from_msg, stamp_to_sec, yaw_from_quaternion
-from emobot_common.ros.qos import SENSOR_SUB
+from emobot_common.ros.convert import (odometry_msg, sensor_frame_from_msg, sensor_frame_msg, stamp_to_sec,
+                                       yaw_from_quaternion)
+from emobot_common.ros.qos import SENSOR_PUB, SENSOR_SUB
 from emobot_common.sensor_frame import FrameAssembler
 
 SENSOR_INPUT_PARAM = ParamSpec(
@@ -25,6 +28,42 @@ SENSOR_INPUT_PARAM = ParamSpec(
     'standard Range/Illuminance/Odometry topics, e.g. from a third-party driver)',
     choices=SENSOR_INPUTS, read_only=True)
 """Declared by every node that takes sensor frames; its value goes to SensorSubscriber."""
+
+
+class SensorPublisher:
+    """The sensor side of a robot (the simulator, the hardware driver): one SensorFrame a tick
+    goes out as the `sensors/frame` bundle, then on each standard topic (18 Range, 2
+    Illuminance, Odometry) that has a reader. A message nobody reads is neither built nor
+    sent: publishing costs a serialisation and a DDS write even with no reader; the recorder,
+    RViz and a controller with sensor_input:=topics subscribe, so they get them."""
+
+    def __init__(self, node, robot, qos=SENSOR_PUB):
+        self.frame_pub = node.create_publisher(JointState, TOPIC_SENSOR_FRAME, qos)
+        self.range_pubs = [node.create_publisher(Range, ir_topic(i), qos) for i in range(NUM_IR)]
+        self.light_pubs = ((node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, qos), FRAME_LIGHT_RIGHT),
+                           (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, qos), FRAME_LIGHT_CEILING))
+        self.odom_pub = node.create_publisher(Odometry, TOPIC_ODOM, qos)
+        fov = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
+        self._ranges = [Range(radiation_type=Range.INFRARED, field_of_view=fov, min_range=robot.ir_min_range,
+                              max_range=robot.ir_max_range) for _ in range(NUM_IR)]
+        for i, msg in enumerate(self._ranges):
+            msg.header.frame_id = ir_frame(i)
+
+    def publish(self, frame, stamp):
+        """All of one tick, each message stamped `stamp` (builtin_interfaces/Time of frame.stamp)."""
+        self.frame_pub.publish(sensor_frame_msg(frame, stamp))
+        for msg, pub, value in zip(self._ranges, self.range_pubs, frame.ranges):
+            if pub.get_subscription_count():
+                msg.header.stamp = stamp
+                msg.range = float(value)
+                pub.publish(msg)
+        for (pub, frame_id), lux in zip(self.light_pubs, (frame.light_right, frame.light_ceiling)):
+            if pub.get_subscription_count():
+                msg = Illuminance(illuminance=float(lux), variance=0.0)
+                msg.header.stamp, msg.header.frame_id = stamp, frame_id
+                pub.publish(msg)
+        if self.odom_pub.get_subscription_count():
+            self.odom_pub.publish(odometry_msg(stamp, FRAME_ODOM, frame.x, frame.y, frame.yaw, frame.v, frame.omega))
 
 
 class SensorSubscriber:
