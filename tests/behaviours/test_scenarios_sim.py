@@ -78,15 +78,18 @@ def test_escape_turns_about_180_degrees_then_moves_away(start):
     r = run(world(start=start, walls=[]), 'escape', 12.0)
     assert r.contacts == 0
     phases = [s.split(':')[1].split('[')[0].strip() for s in r.statuses]
-    assert 'running' in phases and phases[-1] == 'done'
+    assert 'running' in phases and phases[-1] == 'running'           # it runs on while it stays selected
     end_turn = phases.index('running')
     yaw = unwrapped_yaw(r)
     assert abs(math.degrees(yaw[end_turn] - yaw[0])) == pytest.approx(180.0, abs=30.0)
     start_xy = r.poses[0, :2]
     assert np.hypot(*(r.poses[end_turn, :2] - start_xy)) < 0.1    # the turn is on the spot
-    assert np.hypot(*(r.poses[-1, :2] - start_xy)) > 0.5           # then away
+    run_path = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(r.poses[end_turn:, :2], axis=0).T))])
+    away = end_turn + int(np.argmax(run_path >= 0.8))             # after the first 0.8 m of the run
+    assert run_path[-1] >= 0.8
+    assert np.hypot(*(r.poses[away, :2] - start_xy)) > 0.5        # then away
     room = clearances(r)
-    assert room[-1] > room[0] + 0.3                                # away from the wall it faced
+    assert room[away] > room[0] + 0.3                              # away from the wall it faced
 
 
 # --- orbit ----------------------------------------------------------------------------------

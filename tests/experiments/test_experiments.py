@@ -69,3 +69,31 @@ def test_emotion_learning_reduced(tmp_path):
     assert set(doc['policies']['fig10']['behaviour_fraction']) <= {
         'braitenberg_3b', 'wall_follow_left', 'wall_follow_right', 'position_at_object', 'random_move',
         'escape', 'sit_and_rest'}                         # the 7 primitives Fig. 10 uses
+
+
+def test_homeostasis_reduced(tmp_path):
+    doc = _run(tmp_path, 'homeostasis', '--seeds', '2', '--set', 'duration=30', '--jobs', '2')
+    keys = ('mean_abs_drive', 'balanced_fraction', 'saturated_fraction', 'good_emotion_fraction',
+            'home_visits_per_hour', 'food_per_hour', 'rest_fraction', 'switches_per_minute', 'contacts_per_hour')
+    assert len(doc['per_seed']) == 2 and doc['per_seed'][0]['seed'] != doc['per_seed'][1]['seed']
+    for key in keys:
+        assert key in doc and all(key in seed for seed in doc['per_seed'])
+    assert set(doc['balanced_fraction']) == {'fatigue', 'hunger', 'homesickness', 'curiosity'}
+    assert set(doc['saturated_fraction']) == {'fear', 'anger', 'boredom', 'happiness'}
+    for seeds_mean, values in ((doc['mean_abs_drive'], [s['mean_abs_drive'] for s in doc['per_seed']]),
+                               (doc['balanced_fraction']['hunger'],
+                                [s['balanced_fraction']['hunger'] for s in doc['per_seed']])):
+        assert seeds_mean == pytest.approx(sum(values) / 2, abs=1e-3)    # the top level is the mean over seeds
+    assert 0.0 <= doc['mean_abs_drive'] <= 1.0 and 0.0 <= doc['rest_fraction'] <= 1.0
+    assert set(doc['goals']) >= {'mean_abs_drive', 'home_visits_per_hour', 'switches_per_minute'}
+    assert all(isinstance(goal['met'], bool) for goal in doc['goals'].values())
+    assert sorted(os.path.basename(f) for f in doc['figures']) == ['homeostasis_distributions.png',
+                                                                    'homeostasis_trace.png']
+
+
+def test_homeostasis_runs_in_a_world_given_by_path(tmp_path):
+    import emobot_sim
+    path = os.path.join(os.path.dirname(emobot_sim.__file__), 'worlds', 'open_room.yaml')
+    doc = _run(tmp_path, 'homeostasis', '--seeds', '1', '--set', 'duration=10', '--set', f'world={path}')
+    assert doc['world'] == 'open_room'
+    assert experiment_main(['homeostasis', '--out', str(tmp_path / 'bad'), '--set', 'world=nowhere']) == 1

@@ -1,18 +1,20 @@
-"""The virtual sensors core: thresholds, hysteresis, the IR change window and bad readings."""
+"""The virtual sensors core: thresholds, hysteresis, the sensory memory, habituation and bad readings."""
 import math
 
 import numpy as np
 import pytest
 
-from emobot_common.contract import NUM_IR
+from emobot_common.contract import IR_MAX_RANGE, IR_MIN_RANGE, NUM_IR
 from emobot_common.sensor_frame import SensorFrame
 from emobot_sensors.parameters import DEFAULTS, PARAMETERS
 from emobot_common.tick_cache import TickCache
-from emobot_sensors.virtual_sensors import (SNAPSHOT_NAMES, ChangeWindow, Hysteresis, VirtualSensors, motion_level,
-                                            nearness)
+from emobot_sensors.virtual_sensors import (SNAPSHOT_NAMES, Habituation, Hysteresis, SensoryMemory, VirtualSensors,
+                                            motion_level, nearness)
 
-PARAMS = {**DEFAULTS, 'active_speed_threshold': 0.02, 'active_turn_threshold': 0.1, 'food_on_lux': 50.0,
-          'food_off_lux': 30.0, 'home_lux': 100.0, 'distraction_window': 0.5, 'distraction_threshold': 0.05}
+PARAMS = {**DEFAULTS, 'active_on_level': 0.1, 'active_off_level': 0.05, 'food_on_lux': 50.0, 'food_off_lux': 30.0,
+          'home_on_lux': 100.0, 'home_off_lux': 60.0, 'distraction_light_weight': 0.0,
+          'distraction_memory': 0.5, 'distraction_interval': 0.1, 'distraction_floor': 0.05,
+          'distraction_share': 0.02, 'distraction_habituation': 1e4}
 
 
 def frame(stamp, **fields):
@@ -24,12 +26,26 @@ def test_nearness_maps_the_reliable_range_to_one_through_zero_and_everything_els
     assert nearness(ranges) == pytest.approx([1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
 
-def test_active_from_speed_or_turn_rate_above_its_threshold():
+def test_nearness_matches_the_array_formula():
+    rng = np.random.default_rng(3)
+    r = rng.uniform(-0.2, 1.2, 5000)
+    r[rng.random(r.size) < 0.05] = math.nan
+    r[rng.random(r.size) < 0.05] = math.inf
+    r[rng.random(r.size) < 0.05] = -math.inf
+    with np.errstate(invalid='ignore'):
+        valid = np.isfinite(r) & (r >= IR_MIN_RANGE) & (r <= IR_MAX_RANGE)
+    expected = np.where(valid, (IR_MAX_RANGE - np.where(valid, r, IR_MAX_RANGE)) / (IR_MAX_RANGE - IR_MIN_RANGE), 0.0)
+    assert nearness(r) == expected.tolist()
+
+
+def test_active_from_the_motion_level_with_hysteresis():
     core = VirtualSensors(PARAMS)
-    assert not core.update(frame(0.0, v=0.02, omega=-0.1)).active        # at the thresholds: not yet
+    assert not core.update(frame(0.0, v=0.019, omega=-0.1)).active       # below 10 % of nominal: not yet
     assert core.update(frame(0.1, v=-0.03)).active                       # reversing counts
-    assert core.update(frame(0.2, omega=-0.2)).active                    # turning on the spot counts
-    assert not core.update(frame(0.3, v=math.nan, omega=math.inf)).active
+    assert core.update(frame(0.2, v=0.012)).active                       # slowing down to 6 %: still on
+    assert not core.update(frame(0.3, v=0.009)).active                   # below 5 %: off
+    assert core.update(frame(0.4, omega=-0.2)).active                    # turning on the spot counts
+    assert not core.update(frame(0.5, v=math.nan, omega=math.inf)).active
     assert motion_level(0.1, 0.0) == pytest.approx(0.5)                  # half the nominal 0.2 m/s
     assert motion_level(0.0, -math.radians(48)) == pytest.approx(0.5)    # half the nominal 96 deg/s
     assert motion_level(math.nan, math.nan) == 0.0
@@ -44,26 +60,72 @@ def test_food_switches_with_hysteresis_and_holds_through_a_bad_reading():
     assert reading.food and math.isnan(reading.food_level)
 
 
-def test_home_from_the_ceiling_light():
+def test_home_from_the_ceiling_light_with_hysteresis():
     core = VirtualSensors(PARAMS)
-    assert [core.update(frame(0.1 * k, light_ceiling=v)).home for k, v in enumerate([99.0, 100.0, 150.0, 20.0])] \
-        == [False, True, True, False]
+    lux = [99.0, 100.0, 70.0, 95.0, 61.0, 59.0, 99.0, 150.0, 20.0]
+    assert [core.update(frame(0.1 * k, light_ceiling=v)).home for k, v in enumerate(lux)] \
+        == [False, True, True, True, True, False, False, True, False]
     assert core.update(frame(1.0, light_ceiling=120.0)).home_level == 120.0
 
 
-def test_distraction_is_the_mean_change_of_the_ir_nearness_over_the_window():
+def test_distraction_is_a_pattern_not_seen_within_the_memory():
     core = VirtualSensors(PARAMS)
     quiet = np.full(NUM_IR, math.inf)
-    assert core.update(frame(0.0, ranges=quiet.copy())).distraction_level == 0.0
+    assert core.update(frame(0.0, ranges=quiet.copy())).distraction_level == 0.0   # nothing remembered yet
     moved = quiet.copy()
     moved[:3] = 0.45                                  # three sensors see something at nearness 0.5
     reading = core.update(frame(0.1, ranges=moved))
-    assert reading.distraction_level == pytest.approx(3 * 0.5 / NUM_IR)
-    assert reading.distraction                        # 0.0833 > 0.05
-    held = [core.update(frame(0.1 * k, ranges=moved.copy())) for k in range(2, 8)]
-    assert held[2].distraction                        # t = 0.4: the empty reading of t = 0 is still in the window
-    assert held[-1].distraction_level == 0.0          # t = 0.7: only unchanged readings left
+    assert reading.distraction_level == pytest.approx(3 * 0.5 / NUM_IR / 0.05)    # in units of the floor
+    assert reading.distraction                        # novelty 0.083 above the threshold 0.05
+    held = [core.update(frame(0.1 * k, ranges=moved.copy())) for k in range(2, 5)]
+    assert all(r.distraction_level == 0.0 for r in held)                # remembered since t = 0.1
     assert not held[-1].distraction
+    later = [core.update(frame(0.3 + 0.1 * k, ranges=quiet.copy())) for k in range(1, 8)]
+    assert later[0].distraction_level == 0.0          # the quiet pattern of t = 0 is still remembered ...
+    core = VirtualSensors(PARAMS)
+    core.update(frame(0.0, ranges=quiet.copy()))
+    for k in range(1, 8):
+        core.update(frame(0.1 * k, ranges=moved.copy()))
+    assert core.update(frame(0.8, ranges=quiet.copy())).distraction   # ... but forgotten 0.5 s later
+
+
+def test_the_light_sensors_are_part_of_the_pattern():
+    core = VirtualSensors({**PARAMS, 'distraction_light_weight': 0.25})
+    core.update(frame(0.0, light_right=20.0))
+    reading = core.update(frame(0.1, light_right=50.0))      # a food light in view: 0.4 -> 1.0 of food_on_lux
+    assert reading.distraction_level == pytest.approx(0.25 * 0.6 / 0.05)
+
+
+def test_sensory_memory_forgets_and_starts_afresh_when_time_goes_back():
+    memory = SensoryMemory(span=1.0, interval=0.5)
+    assert memory.update(5.0, np.zeros(2)) == 0.0
+    assert memory.update(5.5, np.ones(2)) == 1.0
+    assert memory.update(5.6, np.ones(2)) == 0.0          # stored at 5.5
+    assert memory.update(6.2, np.zeros(2)) == 1.0         # the zeros of 5.0 are forgotten at 6.0
+    assert memory.update(0.0, np.ones(2)) == 0.0          # time went back: nothing remembered
+    with pytest.raises(ValueError):
+        SensoryMemory(span=0.5, interval=1.0)
+
+
+def test_habituation_holds_the_share_of_distracting_ticks_in_any_world():
+    """Whatever the scale of the novelty (a bare room, a cluttered one), about `share` of the ticks distract."""
+    for scale in (0.03, 0.3):
+        rng = np.random.default_rng(1)
+        habit, on = Habituation(share=0.02, time_constant=60.0, floor=0.01), False
+        states = []
+        for k in range(200000):
+            level = habit.update(0.05 * k, scale * rng.exponential(), on)
+            on = level >= 1.0
+            states.append(on)
+        assert np.mean(states[50000:]) == pytest.approx(0.02, rel=0.15), scale
+        assert habit.threshold > scale                         # it adapted to the scale
+
+
+def test_habituation_never_goes_below_the_floor():
+    habit = Habituation(share=0.02, time_constant=10.0, floor=0.05)
+    for k in range(10000):
+        level = habit.update(0.05 * k, 0.01, False)            # noise only, never distracting
+    assert habit.threshold == 0.05 and level == pytest.approx(0.2)
 
 
 def test_readings_outside_the_reliable_range_count_as_nothing_seen_not_as_distances():
@@ -74,18 +136,13 @@ def test_readings_outside_the_reliable_range_count_as_nothing_seen_not_as_distan
     assert core.update(frame(0.1, ranges=bad)).distraction_level == 0.0
 
 
-def test_change_window_restarts_when_time_goes_back():
-    window = ChangeWindow(1.0)
-    window.update(5.0, np.zeros(2))
-    assert window.update(5.5, np.ones(2)) == 1.0
-    assert window.update(0.0, np.ones(2)) == 0.0
-
-
 def test_hysteresis_refuses_an_off_threshold_above_the_on_threshold():
     with pytest.raises(ValueError):
         Hysteresis(on=10.0, off=20.0)
-    with pytest.raises(ValueError, match='food_off_lux'):
-        VirtualSensors({**PARAMS, 'food_off_lux': 80.0})
+    for name, value in (('food_off_lux', 80.0), ('home_off_lux', 200.0), ('active_off_level', 0.5),
+                        ('distraction_off_level', 2.0)):
+        with pytest.raises(ValueError, match=name):
+            VirtualSensors({**PARAMS, name: value})
 
 
 def test_snapshot_order_is_the_sensors_then_their_levels():
@@ -98,7 +155,8 @@ def test_snapshot_order_is_the_sensors_then_their_levels():
 def test_the_parameter_table_is_complete_and_consistent():
     for entry in PARAMETERS:
         assert entry['min'] <= entry['default'] <= entry['max'] and entry['description']
-    assert DEFAULTS['food_off_lux'] <= DEFAULTS['food_on_lux']
+    for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction', 'level')):
+        assert DEFAULTS[f'{name}_off_{unit}'] <= DEFAULTS[f'{name}_on_{unit}']
     VirtualSensors(DEFAULTS)
 
 
@@ -109,14 +167,3 @@ def test_tick_cache_keeps_the_last_outputs_only():
     assert cache.get(1.0) == 'a'
     cache.put(3.0, 'c')
     assert cache.get(1.0) is None and cache.get(2.0) == 'b' and cache.get(3.0) == 'c'
-
-
-def test_a_change_stays_in_the_window_for_one_window_length_at_any_rate():
-    for rate in (10, 20, 50):
-        window = ChangeWindow(1.0)
-        levels = [window.update(k / rate, np.array([float(k >= rate)])) for k in range(3 * rate)]
-        seen = [k / rate for k, level in enumerate(levels) if level == 1.0]
-        # the reading changed between t = 1 - 1/rate and t = 1; the frame before the change leaves
-        # the window (t - 1 s, t] at t = 2 - 1/rate
-        assert seen[0] == pytest.approx(1.0) and seen[-1] == pytest.approx(2.0 - 2.0 / rate)
-        assert len(seen) == rate - 1

@@ -59,3 +59,32 @@ def test_food_follows_the_lights_in_view_with_one_edge_per_light():
     assert edges(truth) >= 5                                       # the wander did pass lights
     assert edges(food) == edges(truth)
     assert sum(f == t for f, t in zip(food, truth)) / len(food) > 0.97
+
+
+def _parked_at_the_rim(params, seconds=20.0):
+    """Home rising edges of a robot standing where the ceiling sensor reads home_on_lux (noise-free)."""
+    world = load_world('default')
+    home = world.home
+    sim = Simulator(world, seed=3)
+    lo, hi = 0.0, 3.0 * max(home.rx, home.ry)        # bisect the distance east of the centre
+    for _ in range(60):
+        mid = (lo + hi) / 2.0
+        x = home.x + mid
+        lux = sim._light.ceiling_lux(x - sim.robot.light_ceiling.x, home.y, 0.0)
+        lo, hi = (mid, hi) if lux >= params['home_on_lux'] else (lo, mid)
+    doc = {'x': home.x + lo - sim.robot.light_ceiling.x, 'y': home.y, 'yaw': 0.0}
+    sim = Simulator(World.from_dict({**_world_doc(), 'start': doc}), seed=3)
+    core = VirtualSensors(params)
+    states = [core.update(sim.step(0.0, 0.0)).home for _ in range(int(seconds * sim.sensor_rate))]
+    return sum(b and not a for a, b in zip([False] + states, states))
+
+
+def _world_doc():
+    with open(DEFAULT_WORLD) as stream:
+        return yaml.safe_load(stream)
+
+
+def test_a_robot_parked_at_the_edge_of_the_home_spot_gives_one_home_edge():
+    assert _parked_at_the_rim(DEFAULTS) == 1
+    # the same robot with a single threshold (no hysteresis) flickers: the test can fail
+    assert _parked_at_the_rim({**DEFAULTS, 'home_off_lux': DEFAULTS['home_on_lux']}) > 5

@@ -62,12 +62,14 @@ def build_primitives(ctx: Context) -> dict:
         'braitenberg_3b': Braitenberg3b(ctx),
         'position_at_object': PositionAtObject(ctx),
         'random_move': RandomMove(ctx, Braitenberg3b(ctx)),
-        'escape': Sequence([Turn(ctx, math.pi, away=True), Run(ctx, Braitenberg3b(ctx), 'escape_run')],
-                           ['turning', 'running']),
+        # escape (mid-level 2): turn 180° away and run, then leave the place by the right-hand rule of
+        # escaping from a labyrinth (paper §2.3), following walls on the right until deselected
+        'escape': Sequence([Turn(ctx, math.pi, away=True), Run(ctx, Braitenberg3b(ctx), 'escape_run'),
+                            Run(ctx, WallFollow(ctx, -1))], ['turning', 'running', 'following']),
         'search_passage': SearchPassage(ctx, +1),
         'round_trip': Sequence([Run(ctx, Braitenberg3b(ctx), 'round_trip_distance'), GoBack(ctx)],
                                ['outward', 'returning']),
-        'orbit': WallFollow(ctx, +1, 'orbit_distance'),
+        'orbit': WallFollow(ctx, +1, 'orbit_distance', leave_islands=False),
         # §6.2: 20° turns, forward 4 body lengths, step back 3, side step right
         # (90° right, 2 forward, 90° left), search exit (turn right until free
         # ahead), search object (forward until something ahead, at most 10

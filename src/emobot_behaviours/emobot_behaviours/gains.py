@@ -30,7 +30,7 @@ GAINS = (
     _gain('braitenberg_range', 0.55, 0.15, 0.8, 'braitenberg_3b: rangers start to inhibit below this distance, m'),
     _gain('reflex_distance', 0.22, 0.12, 0.6, 'braitenberg_3b: an obstacle ahead closer than this makes it turn on the spot, m'),
     _gain('random_segment', 2.0, 0.2, 20.0, 'random_move: mean duration of one random (v, omega) segment, s'),
-    _gain('escape_run', 0.8, 0.0, 5.0, 'escape: distance run after the 180 deg turn, m'),
+    _gain('escape_run', 0.8, 0.0, 5.0, 'escape: distance run after the 180 deg turn, before the walls are followed, m'),
     _gain('round_trip_distance', 1.5, 0.2, 10.0, 'round_trip: length of the outward leg before heading back, m'),
     _gain('passage_width', 0.60, 0.36, 2.0, 'search_passage: narrowest gap the robot goes through, m'),
     _gain('stop_distance', 0.13, 0.10, 0.5,

@@ -127,91 +127,138 @@ class Braitenberg3b(Primitive):
 
 
 class WallFollow(Primitive):
-    """Keep a wall (or an object's side) at a set clearance on one side.
+    """Keep a wall (or an object's side) at a set clearance on one side, round its corners and ends.
 
-    side = +1 follows a wall on the left, -1 on the right. A proportional law on
-    the side clearance plus the angle to the wall (from the front and rear side
-    rangers); an obstacle ahead (an inner corner) turns the robot away from the
-    wall; when the wall is lost (an outer corner, the end of a wall, the far side
-    of an object) it drives on until the last point it saw of the wall (kept in
-    odometry) is beside it, so that the front corner clears a thin wall end in
-    the rangers' blind gap between 50° and 90°, then curves towards the wall's
-    side for up to 270°, and after that drives straight on until it finds a wall
-    again. `orbit` is this controller round a free-standing object, with its own
-    clearance.
+    side = +1 follows a wall on the left, -1 on the right. Three cases, by what the
+    rangers on the wall's side (90°, and the 50° and 130° diagonals) and in front see:
+    - *following*: the front and rear 90° rangers both see the wall: a proportional
+      law on the clearance (the nearest side reading, corrected by the angle, or the
+      50° ranger where the wall converges ahead) plus the angle to the wall;
+    - *inner corner*: something ahead on the wall's side or straight ahead, closer
+      than front_distance (closer than stop_distance + 0.12 m while rounding an end,
+      so that the robot squeezes through a gap past a wall end): slow down and turn
+      away from the wall; an obstacle only ahead on the far side steers the robot a
+      little towards its wall instead;
+    - *outer corner*: the wall ends (an outer corner, the 2 cm end of a wall, the
+      far side of an object): the robot circles the last wall point it saw, kept in
+      odometry, at the clearance (the body's centre at clearance + half the width
+      from it), so that it comes round the end onto the wall's other face; after
+      270° without seeing a wall again it gives the point up and drives straight on
+      ('searching') until it finds one.
+
+    Following the inside of a room turns the robot away from its wall side overall;
+    going round a free-standing object turns it towards that side, a full turn per
+    lap. With `leave_islands` (wall following) the robot leaves an object once it has
+    wound a full turn round it: it turns a quarter turn away and drives straight on
+    for `leave_distance` before it follows whatever wall it meets ('leaving'), so
+    that a pillar does not hold it for ever. Without it (orbit) it circles the object.
     """
 
-    def __init__(self, ctx: Context, side: int, distance_gain: str = 'wall_distance'):
-        self.ctx, self.side = ctx, side
-        self.distance_gain = distance_gain
+    def __init__(self, ctx: Context, side: int, distance_gain: str = 'wall_distance',
+                 leave_islands: bool = True, leave_distance: float = 0.6):
+        self.ctx, self.side, self.distance_gain = ctx, side, distance_gain
+        self.leave_islands, self.leave_distance = leave_islands, leave_distance
         s = ctx.sectors
-        side_idx = sorted(s.side(side), key=lambda i: -s.x[i])
-        self.side_idx = tuple(side_idx)
-        self.side_front, self.side_rear = side_idx[0], side_idx[-1]
+        self.side_idx = tuple(sorted(s.side(side), key=lambda i: -s.x[i]))      # the 90° rangers, front first
+        self.side_front, self.side_rear = self.side_idx[0], self.side_idx[-1]
         self.base = float(s.x[self.side_front] - s.x[self.side_rear])
         self.diag = tuple(i for i in s.front_side(side) if abs(math.degrees(s.heading[i])) > 40.0)
-        self.lost_yaw = None
-        self.lost_turned = math.inf      # no wall yet: search straight ahead
-        self.anchor = None               # odometry position of the last wall point seen
+        self.rear_diag = tuple(i for i, h in enumerate(s.heading) if 110.0 <= side * math.degrees(h) <= 150.0)
+        self.wall_idx = self.diag + self.side_idx + self.rear_diag
+        self.centre = tuple(i for i in s.front if abs(s.heading[i]) < 0.01)
+        self.front_own = tuple(i for i in s.front if side * s.heading[i] > 0.01)
+        self.front_far = tuple(i for i in s.front if side * s.heading[i] < -0.01)
+        self.ranger_x, self.ranger_y = s.x.tolist(), s.y.tolist()
+        self.ranger_cos, self.ranger_sin = np.cos(s.heading).tolist(), np.sin(s.heading).tolist()
+        self.reset(None)
 
     def reset(self, obs):
-        self.lost_yaw = None
-        self.lost_turned = math.inf
-        self.anchor = None
+        self.anchor = None           # odometry position of the nearest wall point last seen
+        self.turned = 0.0            # yaw turned round the anchor since the wall was last seen
+        self.last_yaw = None         # for `turned` and `wound`
+        self.wound = 0.0             # net turn towards the wall side (never below 0)
+        self.leaving = None          # while leaving an object: (turned so far, odometry x, y where it went straight)
 
-    def remember(self, obs, lost):
-        """Keep the nearest point of the wall that the side rangers see, in the odometry frame."""
-        d, nearest, k = obs.dl, lost, None
-        for i in self.side_idx + self.diag:
-            if d[i] < nearest:
-                nearest, k = d[i], i
-        if k is None:
-            return
-        s = self.ctx.sectors
-        px, py = s.x[k] + nearest * math.cos(s.heading[k]), s.y[k] + nearest * math.sin(s.heading[k])
-        c, sn = math.cos(obs.yaw), math.sin(obs.yaw)
-        self.anchor = (obs.x + c * px - sn * py, obs.y + sn * px + c * py)
+    def _remember(self, obs, reach):
+        """Keep the nearest wall-side point the rangers see (if any) as the anchor, in odometry."""
+        d, best, point = obs.dl, math.inf, None
+        for i in self.wall_idx:
+            if d[i] < reach:
+                px = self.ranger_x[i] + d[i] * self.ranger_cos[i]
+                py = self.ranger_y[i] + d[i] * self.ranger_sin[i]
+                r = px * px + py * py
+                if r < best:
+                    best, point = r, (px, py)
+        if point is not None:
+            c, s = math.cos(obs.yaw), math.sin(obs.yaw)
+            self.anchor = (obs.x + c * point[0] - s * point[1], obs.y + s * point[0] + c * point[1])
+            self.turned = 0.0
+        return point is not None
+
+    def _leave(self, obs, dyaw):
+        """A quarter turn away from the object, then straight on for leave_distance; None when done."""
+        g = self.ctx.gains
+        turned, x0, y0 = self.leaving
+        if turned < math.pi / 2.0:
+            self.leaving = (turned + abs(dyaw), obs.x, obs.y)
+            return 0.0, -self.side * g['turn_rate'], 'leaving'
+        if math.hypot(obs.x - x0, obs.y - y0) < self.leave_distance and obs.nearest(self.ctx.sectors.front) > \
+                g['front_distance']:
+            return g['speed'], 0.0, 'leaving'
+        self.leaving, self.anchor, self.wound = None, None, 0.0
+        return None
 
     def step(self, obs):
-        g, ctx, side = self.ctx.gains, self.ctx, self.side
+        g, ctx, side, d = self.ctx.gains, self.ctx, self.side, obs.dl
+        dyaw = 0.0 if self.last_yaw is None else wrap(obs.yaw - self.last_yaw)
+        self.last_yaw = obs.yaw
+        if self.leaving is not None:
+            command = self._leave(obs, dyaw)
+            if command is not None:
+                return command
         target = g[self.distance_gain]
-        lost = min(ctx.max_range, target + 0.35)
-        front = obs.nearest(ctx.sectors.front)
-        near_side = obs.nearest(self.side_idx + self.diag)
-        stop = g['stop_distance']
-        if front < g['front_distance']:
-            self.lost_yaw, self.lost_turned = None, 0.0
-            self.remember(obs, lost)
-            closeness = (g['front_distance'] - front) / (g['front_distance'] - stop)
-            v = g['speed'] * 0.5 * clip(1.0 - closeness, 0.0, 1.0)
-            return v, -side * g['turn_rate'] * clip(closeness, 0.4, 1.0), 'inner corner'
-        if near_side < lost:
-            self.lost_yaw, self.lost_turned = None, 0.0
-            self.remember(obs, lost)
-            d = obs.capped(self.side_idx, lost)
-            angle = math.atan2(d[0] - d[-1], self.base)         # > 0: heading away from the wall
-            clearance = min(d) * math.cos(angle)
-            diag = obs.nearest(self.diag)
-            if math.isfinite(diag):
-                # the 50° ranger sees the wall converging ahead before the side ones do
-                heading = abs(float(ctx.sectors.heading[self.diag[0]]))
-                clearance = min(clearance, diag * math.sin(heading) - 0.01)
-            omega = side * (g['wall_gain'] * (clearance - target) + g['wall_angle_gain'] * angle)
-            omega = clip(omega, -g['turn_rate'], g['turn_rate'])
-            v = g['speed'] * (1.0 - 0.5 * abs(omega) / g['turn_rate'])
-            return v, omega, 'following'
-        if self.lost_yaw is not None:
-            self.lost_turned += abs(wrap(obs.yaw - self.lost_yaw))
-        self.lost_yaw = obs.yaw
-        v = g['speed'] * 0.6
+        reach = min(ctx.max_range, target + 0.35)
+        stop, front_distance = g['stop_distance'], g['front_distance']
+        seen = self._remember(obs, reach)
         if self.anchor is not None:
+            self.wound = max(0.0, self.wound + side * dyaw)
+            if self.leave_islands and self.wound > 2.0 * math.pi:
+                self.leaving = (0.0, obs.x, obs.y)
+                return self._leave(obs, 0.0)
+        following = d[self.side_front] < reach and d[self.side_rear] < reach
+        anchor = None
+        if self.anchor is not None:
+            c, s = math.cos(obs.yaw), math.sin(obs.yaw)
             dx, dy = self.anchor[0] - obs.x, self.anchor[1] - obs.y
-            if math.cos(obs.yaw) * dx + math.sin(obs.yaw) * dy > 0.0:
-                return v, 0.0, 'outer corner'           # the wall's end is still ahead of the centre
-            self.anchor = None
-        if self.lost_turned < 1.5 * math.pi:
-            return v, side * v / (target + ctx.half_width), 'outer corner'
-        return g['speed'], 0.0, 'searching'
+            anchor = (c * dx + s * dy, -s * dx + c * dy)               # the anchor in base_link
+        rounding = not following and anchor is not None and anchor[0] <= 0.05   # abeam or behind: an end
+        ahead = min(obs.nearest(self.centre), obs.nearest(self.front_own))
+        if ahead < (stop + 0.12 if rounding else front_distance):
+            closeness = clip((front_distance - ahead) / (front_distance - stop), 0.0, 1.0)
+            v = g['speed'] * 0.5 * (1.0 - closeness)
+            return v, -side * g['turn_rate'] * clip(closeness, 0.4, 1.0), 'inner corner'
+        far = obs.nearest(self.front_far)
+        squeeze = side * 0.5 * g['turn_rate'] * clip((front_distance - far) / (front_distance - stop), 0.0, 1.0)
+        if following:
+            angle = math.atan2(d[self.side_front] - d[self.side_rear], self.base)   # > 0: heading away
+            clearance = obs.nearest(self.side_idx) * math.cos(angle)
+            diag = obs.nearest(self.diag)
+            if diag < reach:       # the 50° ranger sees the wall converging ahead before the side ones do
+                clearance = min(clearance, diag * abs(self.ranger_sin[self.diag[0]]) - 0.01)
+            omega = side * (g['wall_gain'] * (clearance - target) + g['wall_angle_gain'] * angle) + squeeze
+            omega = clip(omega, -g['turn_rate'], g['turn_rate'])
+            return g['speed'] * (1.0 - 0.5 * abs(omega) / g['turn_rate']), omega, 'following'
+        if anchor is not None and not seen:
+            self.turned += abs(dyaw)
+        if anchor is None or self.turned > 1.5 * math.pi:
+            self.anchor, self.wound = None, 0.0
+            return g['speed'], squeeze, 'searching'
+        radius = target + ctx.half_width
+        bearing = math.atan2(side * anchor[1], anchor[0])          # mirrored: +90° is abeam on the wall's side
+        v = g['speed']
+        omega = side * (v / radius + 2.0 * (math.hypot(*anchor) - radius) + 1.5 * (bearing - math.pi / 2.0))
+        omega = clip(omega + squeeze, -g['turn_rate'], g['turn_rate'])
+        return v * (1.0 - 0.5 * abs(omega) / g['turn_rate']), omega, 'outer corner'
 
 
 class PositionAtObject(Primitive):
@@ -353,9 +400,10 @@ class TurnUntil:
 
 
 class Run:
-    """Run a reactive primitive until the odometry path length reaches `distance` (a gain name)."""
+    """Run a reactive primitive until the odometry path length reaches `distance_gain` (a gain's name),
+    or for as long as the sequence stays selected when it is None."""
 
-    def __init__(self, ctx: Context, primitive: Primitive, distance_gain: str):
+    def __init__(self, ctx: Context, primitive: Primitive, distance_gain: str = None):
         self.ctx, self.primitive, self.distance_gain = ctx, primitive, distance_gain
 
     def start(self, obs, origin):
@@ -365,7 +413,7 @@ class Run:
     def update(self, obs):
         self.path += math.hypot(obs.x - self.last[0], obs.y - self.last[1])
         self.last = (obs.x, obs.y)
-        if self.path >= self.ctx.gains[self.distance_gain]:
+        if self.distance_gain is not None and self.path >= self.ctx.gains[self.distance_gain]:
             return 0.0, 0.0, True
         v, omega, _ = self.primitive.step(obs)
         return v, omega, False
@@ -472,7 +520,7 @@ class SearchPassage(Primitive):
         if self.state == 'following':
             v, omega, phase = self.follow.step(obs)
             wall = self._wall(obs)
-            if phase == 'following' and self.wall_seen and not wall and not math.isnan(obs.d[self.sensor]):
+            if phase != 'inner corner' and self.wall_seen and not wall and not math.isnan(obs.d[self.sensor]):
                 self.state, self.gap_start = 'measuring', (obs.x, obs.y)
                 return self.step(obs)
             self.wall_seen = wall and phase == 'following'

@@ -15,7 +15,7 @@ controller the node graph runs. `Metrics` collects what the experiments report.
 from dataclasses import dataclass
 import math
 
-from emobot_common.contract import DRIVES, INTERNAL_VALUES
+from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.value_sets import Inputs
 from emobot_selector.reinforcement import UNWANTED_EMOTIONS, ReinforcementConfig, observation_from
@@ -36,6 +36,8 @@ class Tick:
     contacts: int           # cumulative contact count of the simulator
     v: float                # the command sent
     omega: float
+    active: bool = True     # the virtual sensors of the tick
+    distraction: bool = False
 
 
 class ClosedLoop:
@@ -67,7 +69,7 @@ class ClosedLoop:
         self.frame = self.sim.step(command.v, command.omega)
         self.ticks += 1
         return Tick(frame.stamp, named, behaviour, reading.food, reading.home, self.sim.contacts,
-                    command.v, command.omega)
+                    command.v, command.omega, reading.active, reading.distraction)
 
     def run(self, duration: float, on_tick=None):
         """Tick until `duration` simulated seconds have passed; on_tick(tick) after each."""
@@ -80,43 +82,76 @@ class ClosedLoop:
                 on_tick(tick)
 
 
+BALANCED = 0.5
+"""A drive is balanced on a tick when |drive| < BALANCED: outside the very-low and very-high boxes."""
+SATURATED = 0.95
+"""An emotion is saturated on a tick when |emotion| >= SATURATED: at (or next to) its clamp."""
+
+
 class Metrics:
-    """Running sums over ticks for the comparison of policies (emotion_learning)."""
+    """Running sums over ticks: how well the loop regulates itself (homeostasis) and how it behaves.
+
+    `summary(period)` gives, over the ticks added:
+    - mean_abs_drive: the mean over ticks of the mean |drive| of the four drives, and
+      mean_abs_by_drive: the mean |drive| of each;
+    - balanced_fraction: per drive, the fraction of ticks with |drive| < BALANCED;
+    - saturated_fraction: per emotion, the fraction of ticks with |emotion| >= SATURATED;
+    - good_emotion_fraction: ticks in the selector's good emotional state (fear, anger and boredom
+      below good_max, happiness at least good_happiness_min: emobot_selector.reinforcement);
+    - food_per_hour, home_visits_per_hour: rising edges of the Food and Home virtual sensors;
+    - rest_fraction: ticks on which the robot was not Active (Fatigue falls, eq. 1);
+    - switches_per_minute: changes of the selected behaviour;
+    - contacts_per_hour: contact events of the simulator;
+    - behaviour_fraction: the share of ticks of each behaviour.
+    """
 
     def __init__(self, good: ReinforcementConfig = None):
         good = good or ReinforcementConfig()
         self.good_max, self.good_happiness_min = good.good_max, good.good_happiness_min
         self.ticks = 0
-        self.abs_drive = 0.0
+        self.abs_by_drive = dict.fromkeys(DRIVES, 0.0)
+        self.balanced = dict.fromkeys(DRIVES, 0)
+        self.saturated = dict.fromkeys(EMOTIONS, 0)
         self.good = 0
-        self.food = 0
-        self._food = None
+        self.food = self.home = self.rest = self.switches = 0
+        self._last = None
         self._contacts0 = None
         self.contacts = 0
-        self.start = self.end = None
         self.behaviours = {}
 
     def add(self, tick: Tick):
-        if self.start is None:
-            self.start, self._contacts0 = tick.stamp, tick.contacts
-        self.end = tick.stamp
+        values, last = tick.values, self._last
+        if last is None:
+            self._contacts0 = tick.contacts
         self.ticks += 1
-        self.abs_drive += sum(abs(tick.values[name]) for name in DRIVES) / len(DRIVES)
-        # the selector's "good emotional state" (emobot_selector.reinforcement, source 'emotion')
-        self.good += (all(tick.values[name] < self.good_max for name in UNWANTED_EMOTIONS)
-                      and tick.values['happiness'] >= self.good_happiness_min)
-        if tick.food and self._food is False:
-            self.food += 1
-        self._food = tick.food
+        for name in DRIVES:
+            self.abs_by_drive[name] += abs(values[name])
+            self.balanced[name] += abs(values[name]) < BALANCED
+        for name in EMOTIONS:
+            self.saturated[name] += abs(values[name]) >= SATURATED
+        self.good += (all(values[name] < self.good_max for name in UNWANTED_EMOTIONS)
+                      and values['happiness'] >= self.good_happiness_min)
+        if last is not None:
+            self.food += tick.food and not last.food
+            self.home += tick.home and not last.home
+            self.switches += tick.behaviour != last.behaviour
+        self.rest += not tick.active
         self.contacts = tick.contacts - self._contacts0
         self.behaviours[tick.behaviour] = self.behaviours.get(tick.behaviour, 0) + 1
+        self._last = tick
 
     def summary(self, period: float) -> dict:
-        hours = self.ticks * period / 3600.0
         if self.ticks == 0:
             raise ValueError('no ticks recorded')
-        return {'mean_abs_drive': self.abs_drive / self.ticks,
+        n, hours = self.ticks, self.ticks * period / 3600.0
+        return {'mean_abs_drive': sum(self.abs_by_drive.values()) / len(DRIVES) / n,
+                'mean_abs_by_drive': {k: total / n for k, total in self.abs_by_drive.items()},
+                'balanced_fraction': {k: c / n for k, c in self.balanced.items()},
+                'saturated_fraction': {k: c / n for k, c in self.saturated.items()},
+                'good_emotion_fraction': self.good / n,
                 'food_per_hour': self.food / hours,
+                'home_visits_per_hour': self.home / hours,
+                'rest_fraction': self.rest / n,
+                'switches_per_minute': self.switches / (hours * 60.0),
                 'contacts_per_hour': self.contacts / hours,
-                'good_emotion_fraction': self.good / self.ticks,
-                'behaviour_fraction': {k: n / self.ticks for k, n in sorted(self.behaviours.items())}}
+                'behaviour_fraction': {k: c / n for k, c in sorted(self.behaviours.items())}}

@@ -16,6 +16,7 @@ EXPERIMENTS = {
     'hunger_learning': 'emobot_experiments.hunger_learning',
     'human_training': 'emobot_experiments.human_training',
     'emotion_learning': 'emobot_experiments.emotion_learning',
+    'homeostasis': 'emobot_experiments.homeostasis',
 }
 """Imported lazily: an experiment's module imports the cores it needs, and only those."""
 

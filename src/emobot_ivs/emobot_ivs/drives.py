@@ -21,14 +21,17 @@ def fatigue(fa: float, dt: float, active: bool, rise_time: float = 120.0, fall_t
 
 
 def hunger(hu: float, dt: float, food: bool, food_edge: bool, rise_time: float = 60.0,
-           food_reduction: float = 2.0 / 3.0) -> float:
-    """(2) Hu += Δt/60 s·(1 − Food) − 2/3·[Food rising edge].
+           food_reduction: float = 2.0 / 3.0, satiety: float = -1.0) -> float:
+    """(2) Hu += Δt/60 s·(1 − Food) − 2/3·[a meal].
 
     Printed with +2/3·Food, which would feed hunger and add it on every tick the light
     is seen; the prose says Food *reduces* hunger by a fixed amount, so it counts once
-    per discovery. While the light is seen hunger holds still.
+    per discovery (a rising edge of Food), and only while hunger is above `satiety`:
+    a sated robot passing a light does not eat (the default, -1, lets every
+    discovery count). While the light is seen hunger holds still.
     """
-    return clamp(hu + (0.0 if food else dt / rise_time) - (food_reduction if food_edge else 0.0))
+    meal = food_edge and hu > satiety
+    return clamp(hu + (0.0 if food else dt / rise_time) - (food_reduction if meal else 0.0))
 
 
 def homesickness(ho: float, dt: float, home: bool, rise_time: float = 240.0, fall_time: float = 20.0) -> float:

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from emobot_common.contract import (IR_MAX_RANGE, IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG,
+from emobot_common.contract import (IR_MAX_RANGE, IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, NUM_IR,
                                     VIRTUAL_SENSORS)
 from emobot_common.sensor_frame import SensorFrame
 
@@ -84,72 +84,120 @@ class Hysteresis:
         return self.state
 
 
-class ChangeWindow:
-    """Mean over sensors of (max - min) of their nearness within the last `window` seconds.
+class SensoryMemory:
+    """How new the current pattern of IR nearness is, against the patterns of the last `span` seconds.
 
-    The samples of the window are consecutive rows of one array (appended at the
-    end, dropped from the start, moved to the front when the array is full), so
-    the max and min over the window are two numpy reductions over a view, with no
-    per-tick stacking of the samples."""
+    A pattern is stored every `interval` seconds and forgotten `span` seconds later.
+    The novelty of a pattern is its distance to the nearest stored one, the mean over
+    the sensors of |n_i - m_i|, so it lies in [0, 1]: 0 for a scene the robot has seen
+    within the span (standing still, a straight wall sliding past), large for a
+    corner, a wall end, an opening or a new room. The stored patterns are rows of a
+    ring buffer, so a tick is one numpy reduction over at most span / interval rows.
+    """
 
-    def __init__(self, window: float):
-        if not window > 0:
-            raise ValueError(f'distraction window must be positive, got {window}')
-        self.window = window
-        self._stamps = deque()      # stamps of the samples in the window, oldest first
-        self._rows = None           # samples; those in the window are rows [_start, _start + len(_stamps))
-        self._start = 0
+    def __init__(self, span: float, interval: float, weights=None):
+        if not (span > 0 and interval > 0 and interval <= span):
+            raise ValueError(f'distraction memory: need 0 < interval ({interval}) <= span ({span})')
+        self.span, self.interval = float(span), float(interval)
+        self._capacity = int(math.ceil(span / interval)) + 1
+        self._rows = None
+        self._stamps = np.full(self._capacity, -math.inf)
+        self._next = 0               # ring index the next stored pattern goes to
+        self._last_stored = -math.inf
+        self._weights = None if weights is None else np.asarray(weights, dtype=float) / float(np.sum(weights))
 
-    def update(self, stamp: float, sample) -> float:
-        if self._stamps and stamp < self._stamps[-1]:
-            self._stamps.clear()    # time went back (a restarted source): start afresh
-        if self._rows is None or len(sample) != self._rows.shape[1]:
-            self._stamps.clear()
-            self._rows = np.empty((64, len(sample)))
-        if not self._stamps:
-            self._start = 0
-        end = self._start + len(self._stamps)
-        if end == len(self._rows):  # full: move the window to the front, in a larger array if it fills half
-            live = self._rows[self._start:end]
-            if 2 * len(live) > len(self._rows):
-                self._rows = np.empty((2 * len(self._rows), self._rows.shape[1]))
-            self._rows[:len(live)] = live
-            self._start, end = 0, len(live)
-        self._rows[end] = sample
-        self._stamps.append(stamp)
-        while self._stamps[0] <= stamp - self.window + 1e-9:   # keep (t - window, t]; 1 ns for rounding
-            self._stamps.popleft()
-            self._start += 1
-        live = self._rows[self._start:end + 1]
-        change = live.max(axis=0) - live.min(axis=0)
-        return float(change.sum()) / change.size
+    def clear(self):
+        self._stamps[:] = -math.inf
+        self._last_stored = -math.inf
+
+    def update(self, stamp: float, pattern) -> float:
+        """The novelty of `pattern` at `stamp` (0 when nothing is remembered yet); stores it when due."""
+        pattern = np.asarray(pattern, dtype=float)
+        if self._rows is None or self._rows.shape[1] != pattern.size:
+            self._rows = np.zeros((self._capacity, pattern.size))
+            self.clear()
+        if stamp < self._last_stored:
+            self.clear()            # time went back (a restarted source): start afresh
+        live = self._stamps > stamp - self.span
+        if not live.any():
+            novelty = 0.0
+        elif self._weights is None:
+            novelty = float(np.abs(self._rows[live] - pattern).mean(axis=1).min())
+        else:
+            novelty = float((np.abs(self._rows[live] - pattern) @ self._weights).min())
+        if stamp - self._last_stored >= self.interval - 1e-9:
+            self._rows[self._next] = pattern
+            self._stamps[self._next] = stamp
+            self._next = (self._next + 1) % self._capacity
+            self._last_stored = stamp
+        return novelty
+
+
+class Habituation:
+    """The novelty a tick needs to distract, adapting so that about `share` of the ticks distract.
+
+    A novelty detector habituates: what is news in a bare room is ordinary in a
+    cluttered one. The threshold rises (multiplicatively) on a tick that distracts
+    and falls on one that does not, at rates whose ratio holds the share of
+    distracting ticks at `share`; `time_constant` sets how fast it follows a new
+    world. It never falls below `floor`, the novelty of sensor noise, so a robot
+    at rest is not distracted by noise. The level of a tick is novelty / threshold:
+    it distracts at a level of 1 and above.
+    """
+
+    def __init__(self, share: float, time_constant: float, floor: float):
+        if not (0.0 < share < 1.0 and time_constant > 0 and floor > 0):
+            raise ValueError(f'habituation: need 0 < share ({share}) < 1, time constant ({time_constant}) > 0 '
+                             f'and floor ({floor}) > 0')
+        self.share, self.time_constant, self.floor = float(share), float(time_constant), float(floor)
+        self.threshold = float(floor)
+        self._stamp = None
+
+    def update(self, stamp: float, novelty: float, distracted: bool) -> float:
+        """The level of this tick's novelty; `distracted` is whether the previous tick distracted."""
+        dt = 0.0 if self._stamp is None or stamp < self._stamp else stamp - self._stamp
+        self._stamp = stamp
+        rate = ((1.0 - self.share) if distracted else -self.share) / (self.share * self.time_constant)
+        self.threshold = max(self.floor, self.threshold * math.exp(rate * dt))
+        return novelty / self.threshold
 
 
 class VirtualSensors:
     """One update per SensorFrame; `params` holds the entries of parameters.PARAMETERS by name."""
 
     def __init__(self, params: dict, min_range: float = IR_MIN_RANGE, max_range: float = IR_MAX_RANGE):
-        if params['food_off_lux'] > params['food_on_lux']:
-            raise ValueError(f"food_off_lux ({params['food_off_lux']}) must not exceed "
-                             f"food_on_lux ({params['food_on_lux']})")
+        switches = {}
+        for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction', 'level')):
+            on, off = f'{name}_on_{unit}', f'{name}_off_{unit}'
+            if params[off] > params[on]:
+                raise ValueError(f'{off} ({params[off]}) must not exceed {on} ({params[on]})')
+            switches[name] = Hysteresis(params[on], params[off])
         self.params = dict(params)
         self.min_range, self.max_range = min_range, max_range
-        self._food = Hysteresis(params['food_on_lux'], params['food_off_lux'])
-        self._home = Hysteresis(params['home_lux'], params['home_lux'])
-        self._change = ChangeWindow(params['distraction_window'])
+        self._active, self._food, self._home, self._distraction = (switches[name] for name in VIRTUAL_SENSORS)
+        light = params['distraction_light_weight']
+        self._memory = SensoryMemory(params['distraction_memory'], params['distraction_interval'],
+                                     [(1.0 - 2.0 * light) / NUM_IR] * NUM_IR + [light, light])
+        self._habit = Habituation(params['distraction_share'], params['distraction_habituation'],
+                                  params['distraction_floor'])
 
     def update(self, frame: SensorFrame) -> VirtualReading:
-        p = self.params
-        active = ((math.isfinite(frame.v) and abs(frame.v) > p['active_speed_threshold'])
-                  or (math.isfinite(frame.omega) and abs(frame.omega) > p['active_turn_threshold']))
-        food = self._food.update(frame.light_right)
-        home = self._home.update(frame.light_ceiling)
-        change = self._change.update(frame.stamp, nearness(frame.ranges, self.min_range, self.max_range))
+        motion = motion_level(frame.v, frame.omega)
+        active = self._active.update(motion)
+        lights = [_fraction(frame.light_right, self.params['food_on_lux']),
+                  _fraction(frame.light_ceiling, self.params['home_on_lux'])]
+        novelty = self._memory.update(frame.stamp, nearness(frame.ranges, self.min_range, self.max_range) + lights)
+        level = self._habit.update(frame.stamp, novelty, self._distraction.state)
         return VirtualReading(
-            active=bool(active), food=food, home=home, distraction=change > p['distraction_threshold'],
-            active_level=motion_level(frame.v, frame.omega),
-            food_level=_level(frame.light_right), home_level=_level(frame.light_ceiling),
-            distraction_level=change)
+            active=active, food=self._food.update(frame.light_right),
+            home=self._home.update(frame.light_ceiling), distraction=self._distraction.update(level),
+            active_level=motion, food_level=_level(frame.light_right), home_level=_level(frame.light_ceiling),
+            distraction_level=level)
+
+
+def _fraction(lux: float, full: float) -> float:
+    """A light reading as a fraction of the reading that switches its sensor on, in [0, 1]; 0 if not finite."""
+    return min(1.0, max(0.0, lux / full)) if math.isfinite(lux) and full > 0.0 else 0.0
 
 
 def _level(value: float) -> float:

@@ -28,5 +28,5 @@ lights:
   - {id: food_west, x: 0.0, y: 2.4, facing: 0, intensity: 10.0}
   - {id: food_north, x: 2.8, y: 3.0, facing: -90, intensity: 10.0}
   - {id: food_east, x: 4.0, y: 0.6, facing: 180, intensity: 10.0}
-home: {x: 1.0, y: 2.25, rx: 0.35, ry: 0.25, angle: 0, lux: 400.0, falloff: 0.15}
+home: {x: 0.55, y: 2.45, rx: 0.35, ry: 0.25, angle: 0, lux: 400.0, falloff: 0.15}
 start: {x: 0.6, y: 0.75, yaw: 0}
