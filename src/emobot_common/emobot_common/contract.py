@@ -37,6 +37,8 @@ TOPIC_RECORDER_PROGRESS = 'recorder/progress'
 """rosgraph_msgs/Clock: the stamp of the last /clock message the recorder has written, at most
 once per tick. A lockstep simulator with max_recorder_lag > 0 does not step more than that many
 ticks past it (docs/interfaces.md, 'Pacing by the recorder')."""
+SEED_MAX = 2**31 - 1
+"""The largest seed every node that draws random numbers takes (the runner's --seed is given to all)."""
 RECORDER_MAX_LAG = 100
 """Ticks a lockstep simulator may run ahead of its recorder when the runner records: 5 s of
 simulated time at 20 Hz, a tenth of the recorder's reader history (emobot_bag QUEUE_DEPTH)."""

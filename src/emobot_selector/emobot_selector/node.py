@@ -16,6 +16,7 @@ from std_srvs.srv import Trigger
 
 from rclpy.node import Node
 
+from emobot_common import contract
 from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAVIOUR, TOPIC_CONTACTS,
                                     TOPIC_IVS_STATE, TOPIC_REWARD, TOPIC_SELECTION, TOPIC_SELECTOR_BOX,
                                     TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO, TOPIC_SELECTOR_PRIORITIES,
@@ -38,7 +39,8 @@ _R = ReinforcementConfig()
 _C = SelectorConfig()
 
 PARAMS = [
-    ParamSpec('seed', 0, 'seed of the selection and initialisation random generators', min=0, read_only=True),
+    ParamSpec('seed', 0, 'seed of the selection and initialisation random generators', min=0,
+              max=contract.SEED_MAX, read_only=True),
     ParamSpec('lockstep', False, 'wait for every learning input of a stamp before deciding (tick protocol)',
               read_only=True),
     ParamSpec('learning_inputs', list(LEARNING_INPUTS),

@@ -23,51 +23,16 @@ from visualization_msgs.msg import MarkerArray
 from emobot_common import contract
 from emobot_common.ros.convert import named_values_msg, odometry_msg, sec_to_stamp, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
-from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.params import declare_parameters
 from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.drive import CommandGate
 from emobot_sim.markers import scene
+from emobot_sim.parameters import PARAMS
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 
-PARAMS = (
-    ParamSpec('world', 'default', "world: a shipped name ('default', 'open_room') or a path to a YAML file",
-              read_only=True),
-    ParamSpec('seed', 0, 'seed of every noise generator: the same seed gives the same run', min=0, read_only=True),
-    ParamSpec('physics_rate', 100.0, 'physics steps per simulated second (a multiple of sensor_rate)',
-              min=1.0, max=10000.0, read_only=True),
-    ParamSpec('sensor_rate', 20.0, 'control ticks per simulated second: sensors, /clock, one cmd_vel each',
-              min=0.1, max=1000.0, read_only=True),
-    ParamSpec('speed', 1.0, 'real-time factor when not in lockstep (1.0 = real time)', min=0.001, max=100000.0,
-              read_only=True),
-    ParamSpec('lockstep', False, 'advance one tick only after the cmd_vel answering the last one (--speed max)',
-              read_only=True),
-    ParamSpec('lockstep_timeout', 1.0, 'wall seconds to wait for an answer before publishing the tick again',
-              min=0.01, max=3600.0, read_only=True),
-    ParamSpec('start_delay', 3.0, 'lockstep: wall seconds the graph must be still (no new publisher or subscriber) '
-              'before the first tick', min=0.0, max=60.0, read_only=True),
-    ParamSpec('wait_for_nodes', '', 'lockstep: comma-separated names of nodes that must subscribe to one of the '
-              "tick's topics (/clock, sensors/frame, ir/range_00, virtual/state, ivs/state) before the first tick "
-              '(the runner lists the rest of its graph, recorder included)', read_only=True),
-    ParamSpec('settle_time', 0.1, 'wall seconds to drop duplicate answers after a repeated tick (unstamped lockstep)',
-              min=0.0, max=10.0, read_only=True),
-    ParamSpec('end_time', 0.0, 'simulated seconds after which the node shuts down cleanly (0 = run forever)',
-              min=0.0, read_only=True),
-    ParamSpec('cmd_timeout', 0.5, 'simulated seconds without a valid cmd_vel before the robot stops',
-              min=0.001, max=3600.0, read_only=True),
-    ParamSpec('stamped', False, 'subscribe cmd_vel as TwistStamped (its stamp names the tick it answers)',
-              read_only=True),
-    ParamSpec('max_recorder_lag', 0, 'lockstep: ticks the simulator may run ahead of the last /clock the recorder '
-              'reports written on recorder/progress (0 = no pacing; the runner sets it when it records)',
-              min=0, max=1_000_000, read_only=True),
-    ParamSpec('recorder_timeout', contract.RECORDER_TIMEOUT, 'lockstep pacing: wall seconds without news from the '
-              'recorder after which the simulator goes on without pacing (warns once)',
-              min=0.01, max=3600.0, read_only=True),
-    ParamSpec('marker_rate', 5.0, 'arena/markers per simulated second (0 = only at start and when a wall moves)',
-              min=0.0, max=100.0, read_only=True),
-)
 WAITING_LOG_PERIOD = 5.0        # wall s between "waiting for a controller" messages
 STARTUP_TOPICS = (contract.TOPIC_SENSOR_FRAME, contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0), contract.TOPIC_ODOM,
                   contract.TOPIC_CLOCK)
@@ -77,6 +42,8 @@ TICK_TOPICS = (contract.TOPIC_CLOCK, contract.TOPIC_SENSOR_FRAME, contract.ir_to
 simulated time, or the input that starts its part of a tick (sensors/frame, or the standard
 topics with sensor_input:=topics, for virtual_sensors; virtual/state for ivs; ivs/state for
 the selector), since only the nodes that read their clock get use_sim_time."""
+STAGE_TOPICS = (contract.TOPIC_VIRTUAL_STATE, contract.TOPIC_IVS_STATE, contract.TOPIC_SELECTION)
+"""The outputs of the stages between a tick and its cmd_vel, in pipeline order."""
 
 
 class SimNode(LeanEntities, Node):
@@ -125,11 +92,16 @@ class SimNode(LeanEntities, Node):
         self.repeats = 0
         self.settle_until = None
         self.last_waiting_log = -math.inf
+        self.stage_stamps = None     # lockstep stall diagnosis: the last stamp seen on each stage's output
+        self.real_time_period = self.sim.period / p['speed']
         if self.lockstep:
             self.create_timer(min(0.02, self.lockstep_timeout / 4), self.on_lockstep_watchdog, clock=steady)
+        elif self.wait_for_nodes:
+            # The runner's graph: the first tick waits for it as in lockstep, so that the recorder and
+            # the controller have the run from its first tick; then the clock runs.
+            self.start_timer = self.create_timer(0.02, self.on_real_time_start, clock=steady)
         else:
-            self.publish_tick()
-            self.create_timer(self.sim.period / p['speed'], self.on_timer, clock=steady)
+            self.start_real_time()
         mode = 'lockstep' if self.lockstep else f'speed x{p["speed"]:g}'
         if self.max_recorder_lag:
             mode += f' at most {self.max_recorder_lag} ticks ahead of the recorder'
@@ -182,6 +154,15 @@ class SimNode(LeanEntities, Node):
         self.create_timer(0.2, lambda: self.context.try_shutdown(), clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- real time ---------------------------------------------------------------
+    def start_real_time(self):
+        self.publish_tick()
+        self.create_timer(self.real_time_period, self.on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def on_real_time_start(self):
+        if self.ready_to_start(time.monotonic()):
+            self.destroy_timer(self.start_timer)
+            self.start_real_time()
+
     def on_timer(self):
         if not self.finished:
             self.advance()
@@ -216,9 +197,43 @@ class SimNode(LeanEntities, Node):
             if self.ticks == 1:     # the first tick: the rest of the graph is still starting up
                 self.get_logger().info(text + ' (the graph is starting)', throttle_duration_sec=5.0)
             else:
-                self.get_logger().warning(text, throttle_duration_sec=5.0)
+                self.get_logger().warning(f'{text}; {self.stall_diagnosis()}', throttle_duration_sec=5.0)
             self.ticks -= 1
             self.publish_tick()
+
+    def stall_diagnosis(self) -> str:
+        """Which node of the pipeline has not answered the tick (docs/interfaces.md, the tick protocol).
+
+        Nodes of wait_for_nodes gone from the graph are named at once. The stages' outputs are
+        read only from the first stall on (a reader costs every tick), so the first warning of a
+        stall may not know the stage yet.
+        """
+        gone = sorted(self.wait_for_nodes - set(self.get_node_names()))
+        parts = [f'gone from the graph: {", ".join(gone)}'] if gone else []
+        if self.stage_stamps is None:
+            self.stage_stamps = {}
+            for topic in STAGE_TOPICS:
+                self.create_subscription(JointState, topic, self.stage_reader(topic), PIPELINE)
+            parts.append('now watching the pipeline to name the node that stops answering')
+            return '; '.join(parts)
+        now = self.sim.time
+        for topic in STAGE_TOPICS + (contract.TOPIC_CMD_VEL,):
+            stamp = self.stage_stamps.get(topic)
+            if topic == contract.TOPIC_CMD_VEL or stamp is None or stamp < now - 0.5e-3:
+                nodes = sorted({info.node_name for info in self.get_publishers_info_by_topic(
+                    self.resolve_topic_name(topic))}) or ['no publisher']
+                seen = 'nothing yet' if stamp is None else f't={stamp:.3f} s'
+                if topic != contract.TOPIC_CMD_VEL:
+                    parts.append(f'{", ".join(nodes)} has not answered ({topic}: {seen})')
+                else:
+                    parts.append(f'{", ".join(nodes)} has not answered (every stage before it has)')
+                break
+        return '; '.join(parts)
+
+    def stage_reader(self, topic):
+        def on_stage(msg):
+            self.stage_stamps[topic] = stamp_to_sec(msg.header.stamp)
+        return on_stage
 
     def ready_to_start(self, now) -> bool:
         """Lockstep starts once a controller publishes cmd_vel, every node of

@@ -77,6 +77,7 @@ class Simulator:
         self.contacts = 0
         """Cumulative number of contact events: times the body went from touching no wall to touching one."""
         self._touching = 0
+        self._check_start_clear()
         self.space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._on_begin, separate=self._on_separate)
 
         self._sensors = Sensors(self.robot, world)
@@ -113,6 +114,21 @@ class Simulator:
         gear.max_bias = 0.0
         gear.max_force = traction * r.track_width / 2.0   # the tracks' friction on their lever arm
         self.space.add(self.body, shape, self.control, pivot, gear)
+
+    def _check_start_clear(self):
+        """A start pose with the footprint inside a wall would leave the robot stuck (or shot out by
+        the contact solver): refuse it, naming the world file and the wall."""
+        shape = next(iter(self.body.shapes))
+        for hit in self.space.shape_query(shape):
+            if hit.shape.collision_type != WALL_TYPE:
+                continue
+            depth = max((abs(p.distance) for p in hit.contact_point_set.points), default=0.0)   # penetration
+            if depth > COLLISION_SLOP:
+                wall = next(w for w, shapes in self._wall_shapes.items() if hit.shape in shapes)
+                x, y, yaw = self.world.start
+                raise ValueError(f'{self.world.source}: start: the robot ({self.robot.length} x {self.robot.width} m) '
+                                 f'at ({x:g}, {y:g}, {math.degrees(yaw):g} deg) overlaps wall {wall!r} by '
+                                 f'{depth * 100:.1f} cm: move the start pose clear of the walls')
 
     def _current_walls(self):
         out = []
