@@ -22,11 +22,12 @@ PUBLISHER = Path(__file__).with_name('scenario_publisher.py')
 TIMEOUT = 60.0
 
 
-def start_recorder(env, bag, **params):
+def start_recorder(env, bag, preexec_fn=None, **params):
     args = [str(RECORDER), '--ros-args', '-p', f'bag:={bag}', '-p', 'discovery_period:=0.1']
     for name, value in params.items():
         args += ['-p', f'{name}:={value}']
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            preexec_fn=preexec_fn)
 
 
 def start_publisher(env, ticks, require=(), stamped=False):
@@ -51,13 +52,13 @@ def read_tally(bag):
         return None
 
 
-def wait_for_tally(bag, expected, recorder):
-    """Poll the recorder's periodic tally until every expected topic has its count."""
+def wait_for_tally(bag, expected, recorder, key='received'):
+    """Poll the recorder's periodic tally until every expected topic has its count of `key`."""
     deadline = time.monotonic() + TIMEOUT
     while time.monotonic() < deadline:
         assert recorder.poll() is None, recorder.stdout.read()
         tally = read_tally(bag)
-        if tally and all(tally['topics'].get(t, {}).get('received', 0) >= n for t, n in expected.items()):
+        if tally and all(tally['topics'].get(t, {}).get(key, 0) >= n for t, n in expected.items()):
             return tally
         time.sleep(0.1)
     raise AssertionError(f'recorder did not receive {expected} in {TIMEOUT} s; tally: {read_tally(bag)}')

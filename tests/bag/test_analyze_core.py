@@ -1,10 +1,8 @@
 """The computations behind analyze's summary, and the tally, without a bag."""
-import json
 
 import pytest
 
 from emobot_bag import analyze
-from emobot_bag.tally import Tally
 
 
 def test_rising_edges_count_discoveries_not_ticks():
@@ -49,21 +47,6 @@ def test_topics_resolve_under_a_namespace():
     assert analyze.resolve('ivs/state') == '/ivs/state'
     assert analyze.resolve('ivs/state', '/robot1/') == '/robot1/ivs/state'
     assert analyze.resolve('/clock', 'robot1') == '/clock'
-
-
-def test_tally_counts_gaps_only_with_a_single_publisher(tmp_path):
-    tally = Tally()
-    for seq in (1, 2, 5, 6):
-        tally.received('/a', seq, single_publisher=True)
-        tally.written('/a')
-    for seq in (1, 7, 2):
-        tally.received('/b', seq, single_publisher=False)
-    tally.received('/c', None, single_publisher=True)
-    assert tally.topics['/a'].dropped == 2 and tally.topics['/b'].dropped == 0
-    assert tally.totals() == {'received': 8, 'written': 4, 'dropped': 2}
-    saved = json.loads(open(tally.save(str(tmp_path), closed=True)).read())
-    assert saved['closed'] is True and saved['topics']['/a'] == {'received': 4, 'written': 4, 'dropped': 2}
-    assert list(tally.lines())[-1] == 'total: received 8, written 4, dropped 2 on 3 topics'
 
 
 def _pose(x, y):

@@ -176,6 +176,9 @@ def test_sigkill_leaves_complete_chunks_that_bag_recover_makes_a_complete_bag(ro
             summary = None
     assert summary is None, 'a killed writer cannot have written the summary'
     in_chunks = complete_chunk_messages(broken)
+    # The tally on disk never claims more than the complete chunks hold (it was wrong by a whole
+    # chunk and more, counting what was still in memory).
+    assert harness.read_tally(bag)['totals']['written'] <= in_chunks
     # At most the chunk being built is lost; no message of the run is smaller than 30 bytes as a
     # record. (The tally is from before the kill: more may have come and been written since.)
     assert in_chunks >= tally['totals']['received'] - chunk_size // 30
@@ -189,6 +192,10 @@ def test_sigkill_leaves_complete_chunks_that_bag_recover_makes_a_complete_bag(ro
     by_mcap, summary_counts, _, _ = harness.read_with_mcap(bag)
     meta = harness.metadata(bag)
     assert meta['message_count'] == in_chunks == sum(counts.values()) == sum(summary_counts.values())
+    # The tally the killed recorder left, corrected by bag_recover, says exactly what the bag holds.
+    after = harness.read_tally(bag)
+    assert after['recovered'] is True and after['totals']['written'] == in_chunks
+    assert {t: e['written'] for t, e in after['topics'].items() if e['written']} == counts
     assert sum(len(m) for m in by_rosbags.values()) == sum(len(m) for m in by_mcap.values()) == in_chunks
     kept = [m.range for m in by_mcap['/ir/range_00']]
     assert kept == [float(k) for k in range(len(kept))] and len(kept) > ticks // 2

@@ -12,7 +12,11 @@ YAML) and the summary with statistics.
 Every record group mcap's Writer emits (a finished chunk and its message index,
 the header) goes straight to the operating system, never into a user-space
 buffer: a process killed at any moment leaves a file whose complete chunks are all
-on disk, which bag_recover turns back into a complete file.
+on disk, which bag_recover turns back into a complete file. flush() ends the
+chunk being built early (the recorder does so every `chunk_period`), so that a
+killed recorder loses at most that much; durable_counts() says how many
+messages of each topic are in complete chunks, i.e. what survives a SIGKILL.
+A failed write (a full disk) raises BagError naming the file.
 """
 import os
 from dataclasses import dataclass, field
@@ -36,7 +40,7 @@ METADATA_FILE = 'metadata.yaml'
 COMPRESSIONS = {'zstd': CompressionType.ZSTD, 'none': CompressionType.NONE}
 
 
-class BagError(Exception):
+class BagError(OSError):
     """A bag that cannot be written or read; the message names the file."""
 
 
@@ -172,9 +176,18 @@ class McapFile:
             metadata={'offered_qos_profiles': qos_yaml.to_yaml(topic.offered_qos),
                       'topic_type_hash': topic.type_hash})
 
-    def write(self, topic: str, data: bytes, log_time: int, publish_time: int, sequence: int):
+    def write(self, topic: str, data: bytes, log_time: int, publish_time: int, sequence: int) -> bool:
+        """Add a message; True when a chunk (holding this message and all before) went to disk."""
+        before = self._sink.tell()
         self._writer.add_message(channel_id=self.channels[topic], log_time=log_time, data=data,
                                  publish_time=publish_time, sequence=sequence & 0xFFFFFFFF)
+        return self._sink.tell() != before
+
+    def flush(self) -> bool:
+        """End the chunk being built and write it out; True when there was one."""
+        before = self._sink.tell()
+        self._writer.flush()
+        return self._sink.tell() != before
 
     def abort(self):
         """Stop without the summary (the file is then incomplete, as after a crash)."""
@@ -185,6 +198,12 @@ class McapFile:
             metadata, sort_keys=False, default_flow_style=False)})
         self._writer.finish()
         self._sink.close()
+
+
+def check_new_bag_dir(bag_dir: str) -> None:
+    """A bag is written into a new or empty directory only: a recording is never overwritten."""
+    if os.path.exists(bag_dir) and (not os.path.isdir(bag_dir) or os.listdir(bag_dir)):
+        raise BagError(f'{bag_dir}: exists and is not an empty directory; refusing to overwrite a recording')
 
 
 class BagWriter:
@@ -199,10 +218,11 @@ class BagWriter:
                  split_duration: int = 0, compression: str = 'zstd'):
         if chunk_size <= 0 or split_size < 0 or split_duration < 0:
             raise BagError(f'{bag_dir}: chunk_size must be > 0, split_size and split_duration >= 0')
-        if os.path.exists(bag_dir) and (not os.path.isdir(bag_dir) or os.listdir(bag_dir)):
-            raise BagError(f'{bag_dir}: exists and is not an empty directory; '
-                           'refusing to overwrite a recording')
-        os.makedirs(bag_dir, exist_ok=True)
+        check_new_bag_dir(bag_dir)
+        try:
+            os.makedirs(bag_dir, exist_ok=True)
+        except OSError as exc:
+            raise BagError(f'{bag_dir}: cannot create the bag directory ({exc.strerror})') from None
         self.bag_dir = bag_dir
         self._base = os.path.basename(os.path.normpath(bag_dir)) or 'bag'
         self._chunk_size = chunk_size
@@ -213,7 +233,9 @@ class BagWriter:
         self.files: List[FileInfo] = []
         self._current: Optional[McapFile] = None   # opened at the first message after a split
         self._closed = False
-        self._open_next()
+        self._durable: Dict[str, int] = {}          # messages per topic in complete chunks
+        self._pending: Dict[str, int] = {}          # in the chunk being built
+        self._guard(self._open_next)
 
     def _open_next(self):
         name = f'{self._base}_{len(self.files)}.mcap'
@@ -222,9 +244,29 @@ class BagWriter:
         for topic in self.topics.values():
             self._current.add_topic(topic)
 
+    def _guard(self, action, *args):
+        """Run a writing step; an OSError (a full disk, a vanished directory) becomes a BagError
+        that names the file."""
+        try:
+            return action(*args)
+        except OSError as exc:
+            path = self._current.path if self._current is not None else self.bag_dir
+            raise BagError(f'{path}: cannot write ({exc.strerror or exc}); the chunks written before are '
+                           'intact (bag_recover makes them a complete bag, --out elsewhere)') from None
+
+    def _made_durable(self):
+        for topic, count in self._pending.items():
+            self._durable[topic] = self._durable.get(topic, 0) + count
+        self._pending = {}
+
+    def durable_counts(self) -> Dict[str, int]:
+        """Messages per topic in complete chunks on disk: what a SIGKILL cannot take away."""
+        return dict(self._durable)
+
     def _close_current(self):
         self._current.close(bag_metadata(self.topics.values(), self.files))
         self._current = None
+        self._made_durable()
 
     def add_topic(self, name: str, type_name: str, offered_qos=(), type_hash: str = '') -> Topic:
         """Register a topic (idempotent); the definition and, if not given, the hash are
@@ -240,11 +282,16 @@ class BagWriter:
         return topic
 
     def write(self, topic: str, data: bytes, log_time: int, publish_time: Optional[int] = None,
-              sequence: int = 0):
+              sequence: int = 0) -> bool:
         if topic not in self.topics:
             raise BagError(f'{self.bag_dir}: topic {topic!r} was not added')
         if self._closed:
             raise BagError(f'{self.bag_dir}: write after close')
+        """Add a message; True when a chunk (or a whole file) went to disk with it."""
+        return self._guard(self._write, topic, data, log_time, publish_time, sequence)
+
+    def _write(self, topic, data, log_time, publish_time, sequence):
+        durable = False
         info = self.files[-1]
         if (self._current is not None and self._split_duration and info.message_count
                 and max(info.end, log_time) - min(info.start, log_time) > self._split_duration):
@@ -252,17 +299,30 @@ class BagWriter:
         if self._current is None:
             self._open_next()
             info = self.files[-1]
-        self._current.write(topic, data, log_time, log_time if publish_time is None else publish_time,
-                            sequence)
+        self._pending[topic] = self._pending.get(topic, 0) + 1
+        if self._current.write(topic, data, log_time, log_time if publish_time is None else publish_time,
+                               sequence):
+            self._made_durable()
+            durable = True
         info.add(topic, log_time)
         if self._split_size and self._current.size >= self._split_size:
             self._close_current()
+            durable = True
+        return durable
+
+    def flush(self) -> bool:
+        """Write out the chunk being built (if any) now; True when something went to disk."""
+        if self._closed or self._current is None:
+            return False
+        wrote = self._guard(self._current.flush)
+        self._made_durable()
+        return wrote
 
     def close(self) -> dict:
         """Finish the open file and write metadata.yaml; returns its mapping."""
         if not self._closed:
             self._closed = True
             if self._current is not None:
-                self._close_current()
-            write_metadata_yaml(self.bag_dir, self.topics.values(), self.files)
+                self._guard(self._close_current)
+            self._guard(write_metadata_yaml, self.bag_dir, self.topics.values(), self.files)
         return bag_metadata(self.topics.values(), self.files)

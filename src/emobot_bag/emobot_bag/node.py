@@ -15,9 +15,12 @@ It reports the stamp of each /clock message it has written on ``recorder/progres
 simulator with ``max_recorder_lag`` waits for (pacing.py). SIGINT/SIGTERM first
 take what is still queued in the readers (until they are idle for ``drain_idle``,
 at most ``drain_timeout``), then close the bag completely; a second signal closes
-at once. The tally of received/written/dropped messages is logged at the end and
-saved in the bag directory (``recorder_tally.json``, also refreshed every
-discovery period while recording).
+at once. Every ``chunk_period`` (wall clock) the chunk being built goes to disk,
+so a killed recorder loses at most that much. The tally of received, written,
+dropped and missed messages (tally.py) is logged at the end and saved in the bag
+directory (``recorder_tally.json``, also refreshed while recording, where
+``written`` counts what is in complete chunks on disk). A write that fails (a
+full disk) stops the recorder with an error naming the file.
 """
 import importlib
 import os
@@ -61,6 +64,9 @@ PARAMS = (
               '(0 = never)', min=0.0, max=1e9),
     ParamSpec('chunk_size', 1024 * 1024, 'bytes of messages per zstd chunk: at most this much '
               'is lost when the recorder is killed', min=1024, max=2**30),
+    ParamSpec('chunk_period', 1.0, 'wall seconds after which the chunk being built goes to disk even when it is '
+              'smaller than chunk_size: at most this long is lost when the recorder is killed (0 = by size only)',
+              min=0.0, max=3600.0),
     ParamSpec('contract_topics', True, "subscribe at start to the run's topics (contract_topics.py), "
               'so that nothing published before discovery sees a publisher is lost'),
     ParamSpec('discovery_period', 0.5, 'seconds (wall clock) between looks for new topics',
@@ -96,7 +102,6 @@ class _Recording:
     subscription: object
     type_name: str
     qos: dict                   # {'reliability', 'durability'} subscribed with
-    single_publisher: bool
 
 
 class RecorderNode(Node):
@@ -121,17 +126,20 @@ class RecorderNode(Node):
         self._progress_pub = self.create_publisher(ClockMsg, contract.TOPIC_RECORDER_PROGRESS, PIPELINE)
         self._drain = None
         self._drain_idle, self._drain_timeout = p['drain_idle'], max(p['drain_idle'], p['drain_timeout'])
+        self._failure = None            # why writing failed (a full disk): the recorder stops
         self._install_stop_handlers()
         self.get_logger().info(f'recording into {os.path.abspath(bag_dir)}')
         if p['contract_topics']:
             for name, type_name in contract_topics.run_topics().items():
                 resolved = self.resolve_topic_name(name)
                 if self._is_wanted(resolved):
-                    self._subscribe(resolved, type_name, contract_topics.initial_qos(name), True)
+                    self._subscribe(resolved, type_name, contract_topics.initial_qos(name))
         self._discover()
         # Discovery runs on the wall clock: under use_sim_time a ROS-time timer would wait for /clock.
-        self.create_timer(p['discovery_period'], self._on_timer,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(p['discovery_period'], self._on_timer, clock=steady)
+        if p['chunk_period'] > 0:
+            self.create_timer(p['chunk_period'], self._flush_chunk, clock=steady)
 
     def _is_wanted(self, name):
         """Wanted and not our own progress topic: the bag holds the run, not the recorder's bookkeeping."""
@@ -176,10 +184,37 @@ class RecorderNode(Node):
             self.context.try_shutdown()
 
     def _on_timer(self):
-        if self._drain is not None:
+        if self._drain is not None or self._closed:
             return
         self._discover()
-        self._tally.save(self._bag_dir, closed=False)
+        self._save_tally()
+
+    def _flush_chunk(self):
+        """The chunk being built goes to disk: a killed recorder loses at most chunk_period."""
+        if self._closed:
+            return
+        try:
+            if self._writer.flush():
+                self._save_tally()
+        except BagError as exc:
+            self._fail(exc)
+
+    def _save_tally(self, closed=False):
+        try:
+            return self._tally.save(self._bag_dir, closed, self._writer.durable_counts())
+        except OSError as exc:
+            if closed:
+                raise
+            self.get_logger().warning(f'cannot refresh the tally in {self._bag_dir}: {exc.strerror}',
+                                      throttle_duration_sec=10.0)
+            return None
+
+    def _fail(self, exc):
+        """Writing failed (a full disk): stop recording; the node ends with an error."""
+        if self._failure is None:
+            self._failure = str(exc)
+            self.get_logger().error(f'{exc}: the recorder stops')
+        self.context.try_shutdown()
 
     def _discover(self):
         """Subscribe to new topics; re-subscribe where the publishers need another type or QoS."""
@@ -195,12 +230,12 @@ class RecorderNode(Node):
                 self._refuse(name, f'has several types {types}')
                 continue
             chosen = qos_core.recording_qos(_offered(e) for e in endpoints)
-            self._subscribe(name, types[0], chosen, len(endpoints) == 1 and name not in contract_topics.PER_NODE)
+            self._tally.publishers_seen(name, len(endpoints))
+            self._subscribe(name, types[0], chosen)
 
-    def _subscribe(self, name, type_name, chosen, single_publisher):
+    def _subscribe(self, name, type_name, chosen):
         current = self._recording.get(name)
         if current is not None:
-            current.single_publisher = single_publisher
             if (current.type_name, current.qos) == (type_name, chosen):
                 return
             if name in self._writer.topics and self._writer.topics[name].type != type_name:
@@ -218,7 +253,7 @@ class RecorderNode(Node):
                              durability=DurabilityPolicy[chosen['durability'].upper()])
         subscription = self.create_subscription(msg_class, name, partial(self._on_message, name),
                                                 profile, raw=True)
-        self._recording[name] = _Recording(subscription, type_name, chosen, single_publisher)
+        self._recording[name] = _Recording(subscription, type_name, chosen)
         self.get_logger().info(f'recording {name} [{type_name}] '
                                f'({chosen["reliability"]}, {chosen["durability"]})')
 
@@ -243,8 +278,9 @@ class RecorderNode(Node):
         if recording is None:           # refused while the message was on its way
             return
         sequence = info.get('publication_sequence_number')
-        self._tally.received(topic, sequence, recording.single_publisher)
-        if self._closed:
+        self._tally.received(topic, sequence, topic not in contract_topics.PER_NODE,
+                             lambda: self.count_publishers(topic))
+        if self._closed or self._failure is not None:
             return
         if topic not in self._writer.topics:
             try:
@@ -252,9 +288,13 @@ class RecorderNode(Node):
             except (DefinitionError, ValueError) as exc:
                 self._refuse(topic, str(exc))
                 return
-        self._writer.write(topic, data, log_time, publish_time=info.get('source_timestamp'),
-                           sequence=sequence or 0)
-        self._tally.written(topic)
+        try:
+            if self._writer.write(topic, data, log_time, publish_time=info.get('source_timestamp'),
+                                  sequence=sequence or 0):
+                self._save_tally()          # a chunk went to disk: the tally says what is there
+        except BagError as exc:
+            self._fail(exc)
+            return
         if self._drain is not None:
             self._drain.message(time.monotonic())
         if topic == self._clock_topic:
@@ -270,13 +310,25 @@ class RecorderNode(Node):
         if self._closed:
             return
         self._closed = True
-        metadata = self._writer.close()
-        path = self._tally.save(self._bag_dir, closed=True)
+        lines = []
+        try:
+            metadata = self._writer.close()
+        except BagError as exc:
+            self._failure = self._failure or str(exc)
+            metadata = None
+        try:
+            path = self._save_tally(closed=metadata is not None)
+        except OSError as exc:
+            path = f'not saved ({exc.strerror})'
+        lines += list(self._tally.lines(self._writer.durable_counts()))
+        if metadata is not None:
+            lines.append(f'bag closed: {metadata["message_count"]} messages in {len(metadata["files"])} '
+                         f'file(s); tally in {path}')
         # The context is already shut down here, so rclpy's logger could not reach /rosout.
-        for line in list(self._tally.lines()) + [
-                f'bag closed: {metadata["message_count"]} messages in {len(metadata["files"])} '
-                f'file(s); tally in {path}']:
+        for line in lines:
             print(f'[{self.get_name()}] {line}', file=sys.stderr, flush=True)
+        if self._failure is not None:
+            raise BagError(self._failure)
 
 
 main = main_for(RecorderNode)

@@ -9,11 +9,17 @@ written into a new file in the bag's own form, which then replaces the broken on
 (the broken one is kept beside it as ``<name>.mcap.broken``); files that are
 already complete are left alone. Then metadata.yaml is written for all files.
 
-Usage: bag_recover DIR  (exit 0: the bag is complete; 1: DIR is not a bag)
+With ``--out OUT`` nothing in DIR is changed: the complete bag is written into
+the new directory OUT instead (for a bag on a full or read-only disk).
+
+Usage: bag_recover DIR [--out OUT]  (exit 0: the bag is complete; 1: DIR is not a bag, or OUT cannot be
+written)
 """
 import argparse
+import json
 import os
 import re
+import shutil
 import sys
 
 import yaml
@@ -22,8 +28,10 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
 
-from emobot_bag.bag import (BagError, FileInfo, McapFile, Topic, bag_metadata,
+from emobot_bag.bag import (BagError, FileInfo, McapFile, Topic, bag_metadata, check_new_bag_dir,
                             write_metadata_yaml)
+from emobot_bag.tally import TALLY_FILE
+from emobot_common.files import write_json_atomic
 
 MAGIC = b'\x89MCAP0\r\n'
 _INDEX = re.compile(r'_(\d+)\.mcap$')
@@ -99,9 +107,9 @@ def _readable_records(path: str):
             return
 
 
-def recover_file(name: str, path: str, chunk_size: int, topics: dict, files_so_far) -> FileInfo:
-    """Rewrite one broken file; returns what it now holds."""
-    tmp = path + '.recovering'
+def recover_file(name: str, path: str, chunk_size: int, topics: dict, files_so_far, out_path=None) -> FileInfo:
+    """Rewrite one broken file (into `out_path`, else in place); returns what it now holds."""
+    tmp = (out_path or path) + '.recovering'
     if os.path.exists(tmp):
         os.remove(tmp)
     out = McapFile(tmp, chunk_size=chunk_size, compression='zstd')
@@ -124,40 +132,81 @@ def recover_file(name: str, path: str, chunk_size: int, topics: dict, files_so_f
         out.abort()
         os.remove(tmp)
         raise
-    os.replace(path, path + '.broken')
-    os.replace(tmp, path)
+    if out_path is None:
+        os.replace(path, path + '.broken')
+        os.replace(tmp, path)
+    else:
+        os.replace(tmp, out_path)
     return info
 
 
-def recover(bag_dir: str, chunk_size: int = 1024 * 1024):
-    """Make every file of the bag complete and write metadata.yaml.
+def _correct_tally(bag_dir: str, out_dir: str, files) -> None:
+    """The recorder's last tally, with `written` set to what the bag now holds: a killed recorder
+    saved it up to one chunk before its end."""
+    path = os.path.join(bag_dir, TALLY_FILE)
+    try:
+        with open(path) as stream:
+            tally = json.load(stream)
+        topics = tally['topics']
+    except (OSError, ValueError, KeyError, TypeError):
+        return                      # no tally (or not ours): nothing to correct
+    held = {}
+    for info in files:
+        for topic, count in info.topic_counts.items():
+            held[topic] = held.get(topic, 0) + count
+    for name in set(topics) | set(held):
+        entry = topics.setdefault(name, {'received': held.get(name, 0)})
+        entry['written'] = held.get(name, 0)
+    tally.setdefault('totals', {})['written'] = sum(held.values())
+    tally['recovered'] = True
+    write_json_atomic(os.path.join(out_dir, TALLY_FILE), tally, indent=1)
+
+
+def recover(bag_dir: str, chunk_size: int = 1024 * 1024, out_dir: str = None):
+    """Make every file of the bag complete and write metadata.yaml (all into `out_dir` if given,
+    a new or empty directory; then `bag_dir` is only read).
 
     Returns (metadata mapping, names of the files that were rewritten).
     """
+    names = bag_files(bag_dir)
+    if out_dir is not None:
+        check_new_bag_dir(out_dir)
+        os.makedirs(out_dir, exist_ok=True)
     topics, files, rewritten = {}, [], []
-    for name in bag_files(bag_dir):
+    for name in names:
         path = os.path.join(bag_dir, name)
+        target = None if out_dir is None else os.path.join(out_dir, name)
         if is_complete(path):
             files.append(_summary_info(name, path, topics))
+            if target is not None:
+                shutil.copyfile(path, target)
         else:
-            files.append(recover_file(name, path, chunk_size, topics, files))
+            files.append(recover_file(name, path, chunk_size, topics, files, target))
             rewritten.append(name)
-    write_metadata_yaml(bag_dir, topics.values(), files)
+    write_metadata_yaml(out_dir or bag_dir, topics.values(), files)
+    _correct_tally(bag_dir, out_dir or bag_dir, files)
     return bag_metadata(topics.values(), files), rewritten
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(prog='bag_recover', description=__doc__.split('\n\n')[0])
     parser.add_argument('bag', help='bag directory (holds <name>_N.mcap)')
+    parser.add_argument('--out', default=None,
+                        help='write the complete bag into this new directory and leave BAG as it is')
     args = parser.parse_args(argv)
     try:
-        metadata, rewritten = recover(args.bag)
-    except (BagError, OSError) as exc:
+        metadata, rewritten = recover(args.bag, out_dir=args.out)
+    except BagError as exc:
         print(f'bag_recover: {exc}', file=sys.stderr)
         return 1
+    except OSError as exc:
+        where = exc.filename or args.out or args.bag
+        print(f'bag_recover: {where}: {exc.strerror or exc}', file=sys.stderr)
+        return 1
     for name in rewritten:
-        print(f'bag_recover: rewrote {name} (the damaged original is {name}.broken)')
-    print(f'bag_recover: {args.bag} is complete: {metadata["message_count"]} messages in '
+        print(f'bag_recover: rewrote {name}' + (f' into {args.out}' if args.out else
+                                                f' (the damaged original is {name}.broken)'))
+    print(f'bag_recover: {args.out or args.bag} is complete: {metadata["message_count"]} messages in '
           f'{len(metadata["files"])} file(s), {len(metadata["topics_with_message_count"])} topics')
     return 0
 
