@@ -5,9 +5,11 @@ to expect. One NodeSpec per process; every node is an installed executable that
 `ros2 run <package> <executable>` would start.
 """
 from dataclasses import dataclass, field
+import math
 from typing import Optional
 
 from emobot_common import contract
+from emobot_sim.parameters import spec as sim_parameter
 
 
 @dataclass
@@ -35,14 +37,17 @@ class RunOptions:
         return self.speed == 'max'
 
     def speed_factor(self) -> float:
+        """The simulator's `speed`; ValueError for a value outside its range (sim parameters.py)."""
         if self.lockstep:
             return 1.0
+        speed = sim_parameter('speed')
         try:
             factor = float(self.speed)
         except ValueError:
-            raise ValueError(f"--speed must be a positive number or 'max', not {self.speed!r}") from None
-        if not factor > 0.0:
-            raise ValueError(f"--speed must be a positive number or 'max', not {self.speed!r}")
+            factor = math.nan
+        if not (math.isfinite(factor) and speed.min <= factor <= speed.max):
+            raise ValueError(f"--speed must be 'max' or a real-time factor in {speed.min:g}..{speed.max:g}, "
+                             f'not {self.speed!r}')
         return factor
 
 
@@ -72,8 +77,10 @@ def build_graph(options: RunOptions) -> list:
                           speed=options.speed_factor(), stamped=options.stamped)
         if options.duration is not None:
             sim_params['end_time'] = float(options.duration)
+        # At every speed the first tick waits for the rest of the graph, the recorder included,
+        # so that the bag and the controller have the run from its first tick.
+        sim_params['wait_for_nodes'] = ','.join(node.name for node in nodes)
         if options.lockstep:
-            sim_params['wait_for_nodes'] = ','.join(node.name for node in nodes)
             if options.record:
                 # A lockstep run has no deadline: the simulator waits for the recorder as for cmd_vel.
                 sim_params['max_recorder_lag'] = contract.RECORDER_MAX_LAG

@@ -2,22 +2,24 @@
 
 The run ends when the simulated duration is over (the simulator shuts itself
 down at `end_time`), when the wall-clock duration is over (hardware driver),
-or on Ctrl-C / SIGTERM. Then every node gets SIGINT, SIGKILL after a grace
-period. The exit code is 0 for a clean run and 1 when a node died or had to be
-killed; each node's output is in <run dir>/logs/<node>.log.
+or on Ctrl-C / SIGTERM / SIGHUP (a closed terminal). Then every node gets
+SIGINT, SIGKILL after a grace period. The exit code is 0 for a clean run, 1 when
+a node died or had to be killed, and 2 for bad options, which are all checked
+before any node starts; each node's output is in <run dir>/logs/<node>.log.
 """
 import argparse
-import contextlib
 import datetime
 import json
+import math
 import os
 import signal
 import sys
 import time
 
-from emobot_bringup.domains import DomainLease
+from emobot_bringup.domains import SAFE_MAX, DomainBusy, DomainLease
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
 from emobot_bringup.supervisor import Supervisor, command_for
+from emobot_common import contract, lifeline, param_files
 
 SOURCE_NODES = ('sim', 'driver')
 STOP_ORDER = ('sim', 'driver', 'virtual_sensors', 'ivs', 'selector', 'behaviours', 'recorder')
@@ -37,19 +39,60 @@ def parse_args(argv):
     parser.add_argument('--stamped', action='store_true', help='cmd_vel as geometry_msgs/TwistStamped')
     parser.add_argument('--params-file', default=None, help='a ROS 2 parameter file passed to every node')
     parser.add_argument('--domain-id', type=int, default=None,
-                        help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear each other)')
+                        help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear each other); '
+                             'refused while another run is on it')
     parser.add_argument('--discovery', choices=('localhost', 'subnet'), default='localhost',
                         help="DDS discovery range; 'subnet' opts in to a graph across machines (use with --domain-id)")
     parser.add_argument('--run-dir', default=None, help='where logs (and the default bag) go (default runs/<time>)')
     parser.add_argument('--grace', type=float, default=10.0, help='seconds a node gets to stop after SIGINT')
     args = parser.parse_args(argv)
-    if args.discovery == 'subnet' and args.domain_id is None:
-        parser.error('--discovery subnet needs an explicit --domain-id')
-    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
-        parser.error('--domain-id must be in 0..232')
-    if args.duration is not None and not args.duration > 0:
-        parser.error('--duration must be positive')
+    args.run_dir = os.path.abspath(args.run_dir or default_run_dir())
+    if not args.no_record:
+        args.bag = os.path.abspath(args.bag or os.path.join(args.run_dir, 'bag'))
+    try:
+        check_options(args)
+    except ValueError as exc:
+        parser.error(str(exc))
     return args
+
+
+def _positive_finite(name, value):
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f'{name} must be a finite number > 0, not {value:g}')
+
+
+def check_options(args) -> None:
+    """Every option, before any node starts: ValueError naming the option (exit code 2)."""
+    if args.discovery == 'subnet' and args.domain_id is None:
+        raise ValueError('--discovery subnet needs an explicit --domain-id')
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise ValueError('--domain-id must be in 0..232')
+    if args.duration is not None:
+        _positive_finite('--duration', args.duration)
+    _positive_finite('--grace', args.grace)
+    if not 0 <= args.seed <= contract.SEED_MAX:
+        raise ValueError(f'--seed must be in 0..{contract.SEED_MAX}, not {args.seed}')
+    RunOptions(speed=args.speed).speed_factor()
+    if args.driver == 'sim':
+        # The simulator's own loading: a missing or malformed world, or a start pose in a wall.
+        from emobot_sim.simulator import Simulator
+        from emobot_sim.world import load_world
+        try:
+            Simulator(load_world(args.world))
+        except ValueError as exc:
+            raise ValueError(f'--world: {exc}') from None
+    if args.params_file is not None:
+        nodes = [spec.name for spec in build_graph(RunOptions(driver=args.driver, record=not args.no_record))]
+        try:
+            param_files.check_file(args.params_file, nodes)
+        except ValueError as exc:
+            raise ValueError(f'--params-file: {exc}') from None
+    if not args.no_record:
+        from emobot_bag.bag import BagError, check_new_bag_dir
+        try:
+            check_new_bag_dir(args.bag)
+        except BagError as exc:
+            raise ValueError(f'--bag: {exc}') from None
 
 
 def default_run_dir() -> str:
@@ -58,7 +101,10 @@ def default_run_dir() -> str:
 
 
 def report(text: str) -> None:
-    print(f'emobot run: {text}', file=sys.stderr, flush=True)
+    try:
+        print(f'emobot run: {text}', file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass            # the terminal is gone (SIGHUP): run.json and the logs still tell
 
 
 class _StopRequest:
@@ -69,11 +115,11 @@ class _StopRequest:
         self.signal = signum
 
 
-def supervise(args, domain_id: int) -> int:
-    run_dir = os.path.abspath(args.run_dir or default_run_dir())
+def supervise(args, domain_id: int, lease: DomainLease) -> int:
+    run_dir = args.run_dir
     log_dir = os.path.join(run_dir, 'logs')
     os.makedirs(log_dir, exist_ok=True)
-    bag = None if args.no_record else os.path.abspath(args.bag or os.path.join(run_dir, 'bag'))
+    bag = None if args.no_record else args.bag
     options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
                          stamped=args.stamped)
@@ -90,12 +136,17 @@ def supervise(args, domain_id: int) -> int:
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = args.discovery.upper()
     env['ROS_LOG_DIR'] = os.path.join(run_dir, 'ros_log')
     env['PYTHONUNBUFFERED'] = '1'
+    # Every node stops by itself if this process dies (emobot_common.lifeline).
+    env[lifeline.RUNNER_PID_ENV] = str(os.getpid())
+    env[lifeline.RUNNER_GRACE_ENV] = f'{args.grace:g}'
     report(f'run directory {run_dir}; ROS_DOMAIN_ID={domain_id} ({args.discovery} discovery)')
 
     stop = _StopRequest()
     signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)
-    supervisor = Supervisor(env, log_dir, report)
+    signal.signal(signal.SIGHUP, stop)
+    # The nodes hold the domain's lock too, so it stays claimed until the last of them is gone.
+    supervisor = Supervisor(env, log_dir, report, pass_fds=(lease.fileno(),))
     started = time.monotonic()
     died = []
     ended_by = None
@@ -146,12 +197,19 @@ def supervise(args, domain_id: int) -> int:
 
 def main(argv=None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    if args.domain_id is not None:
-        lease = contextlib.nullcontext(args.domain_id)
-    else:
-        lease = DomainLease()
-    with lease as domain_id:
-        return supervise(args, domain_id)
+    if args.domain_id is not None and args.domain_id > SAFE_MAX:
+        report(f'warning: ROS 2 documents domain ids 0..{SAFE_MAX} as safe on Linux; the DDS ports of '
+               f'{args.domain_id} can collide with the ephemeral ports of other programs')
+    lease = DomainLease(args.domain_id)
+    try:
+        domain_id = lease.__enter__()
+    except DomainBusy as exc:
+        report(f'error: {exc}')
+        return 2
+    try:
+        return supervise(args, domain_id, lease)
+    finally:
+        lease.__exit__(None, None, None)
 
 
 if __name__ == '__main__':

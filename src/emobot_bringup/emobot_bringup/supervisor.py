@@ -31,13 +31,13 @@ def command_for(package: str, executable: str, args: list) -> list:
 
 
 class Process:
-    def __init__(self, name: str, argv: list, log_path: str, env: dict):
+    def __init__(self, name: str, argv: list, log_path: str, env: dict, pass_fds=()):
         self.name = name
         self.argv = argv
         self.log_path = log_path
         self._log = open(log_path, 'wb')
         self.popen = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                      env=env, start_new_session=True)
+                                      env=env, start_new_session=True, pass_fds=tuple(pass_fds))
         self.killed = False
 
     @property
@@ -65,14 +65,15 @@ class Process:
 
 
 class Supervisor:
-    def __init__(self, env: dict, log_dir: str, report):
+    def __init__(self, env: dict, log_dir: str, report, pass_fds=()):
         self.env = env
         self.log_dir = log_dir
         self.report = report
+        self.pass_fds = tuple(pass_fds)
         self.processes = []
 
     def start(self, name: str, argv: list) -> Process:
-        process = Process(name, argv, os.path.join(self.log_dir, f'{name}.log'), self.env)
+        process = Process(name, argv, os.path.join(self.log_dir, f'{name}.log'), self.env, self.pass_fds)
         self.processes.append(process)
         self.report(f'started {name} (pid {process.popen.pid}): {" ".join(argv)}')
         return process

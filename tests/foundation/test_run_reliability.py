@@ -1,0 +1,189 @@
+"""`scripts/emobot run` under faults (issue 16): a killed runner, a closed terminal, a taken domain,
+bad options and misspelled parameters, against the real node graph over real DDS."""
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from emobot_bringup.domains import DomainLease
+from support.contract_topics import run_topics
+from support.probe import TopicProbe
+from support.processes import processes_with_env
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
+ORPHAN_WAIT = 60.0
+"""Wall seconds the nodes of a killed runner get to end by themselves (a bound, not a speed)."""
+
+
+def start_run(env, run_dir, *args, domain=True):
+    argv = [EMOBOT, 'run', '--run-dir', str(run_dir), *args]
+    if domain:
+        argv += ['--domain-id', env['ROS_DOMAIN_ID']]
+    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def leftovers(run_dir):
+    return processes_with_env('ROS_LOG_DIR', os.path.join(str(run_dir), 'ros_log'))
+
+
+def wait_until_gone(run_dir, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not leftovers(run_dir):
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def wait_for_cmd_vel(env, run, count=10):
+    probe = TopicProbe(int(env['ROS_DOMAIN_ID']), {'cmd_vel': run_topics('sim')['cmd_vel']})
+    try:
+        ran = probe.spin_until(lambda: probe.counts['cmd_vel'] > count or run.poll() is not None, timeout=120)
+    finally:
+        probe.close()
+    assert ran and run.poll() is None, 'the graph never ran'
+
+
+def test_the_nodes_of_a_killed_runner_stop_by_themselves_and_the_bag_is_closed(ros_env, tmp_path):
+    run_dir, bag = tmp_path / 'run', tmp_path / 'bag'
+    run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(bag))
+    try:
+        wait_for_cmd_vel(ros_env, run)
+        assert len(leftovers(run_dir)) >= 6
+        run.kill()                                  # SIGKILL: no handler, no clean-up of its own
+        run.communicate(timeout=30)
+        killed_at = time.monotonic()
+        assert wait_until_gone(run_dir, ORPHAN_WAIT), f'still running: {leftovers(run_dir)}'
+        print(f'nodes gone {time.monotonic() - killed_at:.1f} s after the runner was killed')
+    finally:
+        for pid in leftovers(run_dir):
+            os.kill(pid, signal.SIGKILL)
+    # Each node stopped as on Ctrl-C: the recorder closed its bag completely.
+    assert (bag / 'metadata.yaml').is_file()
+    tally = json.loads((bag / 'recorder_tally.json').read_text())
+    assert tally['closed'] is True and tally['totals']['written'] > 0
+    for name in ('recorder', 'sim', 'behaviours'):
+        assert 'the runner (pid' in (run_dir / 'logs' / f'{name}.log').read_text()
+
+
+def test_a_closed_terminal_stops_the_run_in_order(ros_env, tmp_path):
+    run_dir = tmp_path / 'run'
+    run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(tmp_path / 'bag'))
+    wait_for_cmd_vel(ros_env, run)
+    run.send_signal(signal.SIGHUP)
+    out, err = run.communicate(timeout=120)
+    assert run.returncode == 0, err
+    summary = json.loads((run_dir / 'run.json').read_text())
+    assert summary['ended_by'] == 'SIGHUP'
+    assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values()), summary
+    assert (tmp_path / 'bag' / 'metadata.yaml').is_file()
+    assert leftovers(run_dir) == []
+
+
+def test_a_second_run_on_the_domain_of_a_running_one_is_refused(ros_env, tmp_path):
+    with DomainLease() as domain_id:
+        pass                        # a free domain, claimed next by the first run itself
+    env = dict(ros_env, ROS_DOMAIN_ID=str(domain_id))
+    first = start_run(env, tmp_path / 'first', '--speed', '1', '--no-record')
+    try:
+        wait_for_cmd_vel(env, first, count=1)
+        second = start_run(env, tmp_path / 'second', '--speed', '1', '--no-record')
+        out, err = second.communicate(timeout=60)
+        assert second.returncode == 2, err
+        assert f'ROS_DOMAIN_ID {domain_id} is in use by another run' in err
+        assert f'pid {first.pid}' in err
+        assert not (tmp_path / 'second' / 'logs').exists()      # no node was started
+        assert first.poll() is None
+    finally:
+        first.send_signal(signal.SIGINT)
+        out, err = first.communicate(timeout=120)
+    assert first.returncode == 0, err
+
+
+def test_a_run_inside_a_lease_of_its_caller_is_accepted_once(ros_env, tmp_path):
+    """A test or a benchmark leases a domain and starts a run on it: the run goes ahead, a second
+    one on the same lease is refused."""
+    first = start_run(ros_env, tmp_path / 'first', '--speed', '1', '--no-record')
+    try:
+        wait_for_cmd_vel(ros_env, first, count=1)
+        second = start_run(ros_env, tmp_path / 'second', '--speed', '1', '--no-record')
+        out, err = second.communicate(timeout=60)
+        assert second.returncode == 2, err
+        assert 'already has a run' in err
+    finally:
+        first.send_signal(signal.SIGINT)
+        out, err = first.communicate(timeout=120)
+    assert first.returncode == 0, err
+
+
+BAD_OPTIONS = [
+    (['--speed', 'inf'], '--speed'),
+    (['--speed', '1e-9'], '--speed'),
+    (['--speed', 'fast'], '--speed'),
+    (['--duration', 'inf'], '--duration'),
+    (['--duration', '-3'], '--duration'),
+    (['--seed', '-1'], '--seed'),
+    (['--grace', '-1'], '--grace'),
+    (['--world', 'no_such_world'], 'no_such_world'),
+    (['--world', '/nonexistent/world.yaml'], '/nonexistent/world.yaml'),
+    (['--params-file', '/nonexistent/params.yaml'], '/nonexistent/params.yaml'),
+]
+
+
+@pytest.mark.parametrize('options, named', BAD_OPTIONS, ids=[' '.join(o) for o, _ in BAD_OPTIONS])
+def test_a_bad_option_is_refused_before_any_node_starts(ros_env, tmp_path, options, named):
+    run = start_run(ros_env, tmp_path / 'run', *options)
+    out, err = run.communicate(timeout=60)
+    assert run.returncode == 2, err
+    assert named in err and 'Traceback' not in err
+    assert not (tmp_path / 'run' / 'logs').exists()
+
+
+@pytest.mark.parametrize('content, named', [
+    ('', 'is empty'),
+    ('selector:\n  ros__parameters:\n    seed: 1\n  seed: 2\n', "'ros__parameters'"),
+    ('selector:\n  ros__parameters:\n    seed: 1\n    seed: 2\n', "key 'seed' given twice"),
+    ('selectr:\n  ros__parameters:\n    seed: 1\n', "'selectr' names no node of this run"),
+    ('/**:\n  ros__parameters:\n    weights: [1, two]\n', 'weights'),
+], ids=['empty', 'stray key', 'duplicate', 'misspelled node', 'mixed list'])
+def test_a_malformed_parameter_file_is_refused_before_any_node_starts(ros_env, tmp_path, content, named):
+    params = tmp_path / 'params.yaml'
+    params.write_text(content)
+    run = start_run(ros_env, tmp_path / 'run', '--params-file', str(params))
+    out, err = run.communicate(timeout=60)
+    assert run.returncode == 2, err
+    assert str(params) in err and named in err and 'Traceback' not in err
+    assert not (tmp_path / 'run' / 'logs').exists()
+
+
+def test_a_start_pose_inside_a_wall_is_refused(ros_env, tmp_path):
+    world = tmp_path / 'walled_in.yaml'
+    default = open(os.path.join(ROOT, 'src', 'emobot_sim', 'emobot_sim', 'worlds', 'default.yaml')).read()
+    world.write_text(default.replace('start: {x: 0.6, y: 0.75', 'start: {x: 0.05, y: 0.05'))
+    assert 'x: 0.05' in world.read_text()
+    run = start_run(ros_env, tmp_path / 'run', '--world', str(world))
+    out, err = run.communicate(timeout=60)
+    assert run.returncode == 2, err
+    assert f'{world}: start:' in err and 'overlaps wall' in err
+
+
+def test_a_misspelled_parameter_stops_the_run_naming_the_key_and_the_node(ros_env, tmp_path):
+    params = tmp_path / 'params.yaml'
+    params.write_text('selector:\n  ros__parameters:\n    checkpoint_pth: /tmp/matrix.json\n'
+                      '/**:\n  ros__parameters:\n    sensor_input: frame\n')
+    run = start_run(ros_env, tmp_path / 'run', '--params-file', str(params), '--no-record', '--speed', 'max',
+                    '--duration', '5')
+    out, err = run.communicate(timeout=180)
+    assert run.returncode == 1, err
+    assert 'node selector died' in err
+    log = (tmp_path / 'run' / 'logs' / 'selector.log').read_text()
+    assert "node 'selector' has no parameter 'checkpoint_pth'" in log and str(params) in log
+    assert 'checkpoint_path' in log                         # the parameters it has are listed
+    # The /** key is the other nodes' business: declared by some, noted by the rest.
+    assert 'Traceback' not in log
+    assert "'sensor_input'" in (tmp_path / 'run' / 'logs' / 'ivs.log').read_text()
+    assert leftovers(tmp_path / 'run') == []
