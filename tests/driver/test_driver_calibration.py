@@ -90,3 +90,17 @@ def test_unreadable_and_non_yaml_files_are_refused(tmp_path):
     bad.write_text('infrared: [unclosed')
     with pytest.raises(ValueError, match='not valid YAML'):
         load_calibration(str(bad))
+
+
+def test_the_documented_curve_is_the_shipped_one():
+    """docs/driver.md once listed 5 of calibration.yaml's 10 points."""
+    import os
+    import yaml
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    with open(os.path.join(root, 'src', 'emobot_driver', 'emobot_driver', 'calibration.yaml')) as stream:
+        curve = yaml.safe_load(stream)['infrared']['curve']
+    with open(os.path.join(root, 'docs', 'driver.md')) as stream:
+        doc = ' '.join(stream.read().split())
+    assert f'{len(curve)} points' in doc or 'ten points' in doc and len(curve) == 10
+    for point in curve:
+        assert f'{point["volts"]:.2f} V at {round(point["distance"] * 100)} cm' in doc, point

@@ -53,3 +53,22 @@ def test_bad_back_off_bounds_are_refused():
     with pytest.raises(ValueError, match='back-off'):
         LinkMonitor(0.5, 2.0, 1.0)
 
+
+
+def test_the_default_timeout_keeps_a_link_of_late_or_lost_board_heartbeats():
+    """A board that only heartbeats (every 0.5 s): late by 1 %, once a heartbeat lost, the link holds.
+    With link_timeout 0.5 s a heartbeat 1 % late dropped it."""
+    from emobot_driver.link import DEFAULT_LINK_TIMEOUT
+    from emobot_driver.protocol import BOARD_HEARTBEAT_PERIOD
+    link = LinkMonitor(DEFAULT_LINK_TIMEOUT, 0.25, 2.0)
+    link.opened(0.0)
+    beats = [0.1 + i * BOARD_HEARTBEAT_PERIOD * 1.01 for i in range(20)]
+    del beats[7]                                        # one lost on the way
+    now = 0.0
+    for beat in beats:
+        while now < beat:
+            assert not link.timed_out(now), f'link dropped at {now:.2f} s'
+            now = round(now + 0.01, 6)
+        link.received(beat)
+    assert link.state == LinkState.CONNECTED and link.losses == 0
+    assert link.timed_out(beats[-1] + DEFAULT_LINK_TIMEOUT + 0.01)  # a silent board is still noticed

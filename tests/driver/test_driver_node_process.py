@@ -20,6 +20,7 @@ def test_one_tick_per_frame_on_the_contract_topics(board, start_driver, probe):
     driver = start_driver(board.path, **FAST_DIAG)
     probe.spin_until(lambda: len(probe.frames) >= 10 and probe.diag().get('state') == 'connected',
                      'ten complete sensor ticks')
+    assert 'driver' in probe.node.get_node_names()             # the name docs/interfaces.md gives it
     stamps = [f.stamp for f in probe.frames]
     assert stamps == sorted(set(stamps))                        # one tick per stamp, in order
     frame = probe.frames[-1]

@@ -87,7 +87,8 @@ def build_graph(options: RunOptions) -> list:
         nodes.append(NodeSpec('sim', 'emobot_sim', 'sim_node', sim_params))
     else:
         nodes.append(NodeSpec('driver', 'emobot_driver', 'driver_node',
-                              dict(clocked, port=options.port, stamped=options.stamped)))
+                              dict(clocked, port=options.port, stamped=options.stamped,
+                                   wait_for_nodes=','.join(node.name for node in nodes))))
     return nodes
 
 

@@ -13,12 +13,15 @@ file and a key given twice in one mapping, and reads numbers as YAML 1.2 does
 (`2e1` is the number 20, not the string "2e1" of YAML 1.1).
 """
 import contextlib
+import io
 import json
 import os
 import re
 import tempfile
 
 import yaml
+
+from emobot_common import pids
 
 
 @contextlib.contextmanager
@@ -48,16 +51,6 @@ def replacing(path: str):
             os.unlink(tmp)
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def remove_stale_temporaries(directory: str, prefix: str, suffix: str) -> list:
     """Remove the temporary files of `replacing` whose writer process is gone (killed mid-write)."""
     pattern = re.compile(re.escape(prefix) + r'(\d+)\.[^/]*' + re.escape(suffix) + '$')
@@ -68,7 +61,7 @@ def remove_stale_temporaries(directory: str, prefix: str, suffix: str) -> list:
         return removed
     for name in names:
         match = pattern.match(name)
-        if match and not _pid_alive(int(match.group(1))):
+        if match and not pids.alive(int(match.group(1))):
             try:
                 os.unlink(os.path.join(directory, name))
                 removed.append(name)
@@ -118,8 +111,10 @@ _StrictLoader.add_implicit_resolver(
 
 def parse_yaml(text: str, source: str = '<string>', what: str = 'file'):
     """Parse YAML text as read_yaml does (errors name `source`)."""
+    stream = io.StringIO(text)
+    stream.name = source            # PyYAML names the stream in its error marks
     try:
-        doc = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+        doc = yaml.load(stream, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         raise ValueError(f'{source}: not valid YAML ({exc})') from None
     if doc is None:

@@ -23,6 +23,8 @@ import sys
 import threading
 import time
 
+from emobot_common import pids
+
 RUNNER_PID_ENV = 'EMOBOT_RUNNER_PID'
 RUNNER_GRACE_ENV = 'EMOBOT_RUNNER_GRACE'
 DEFAULT_GRACE = 10.0
@@ -30,19 +32,9 @@ POLL_PERIOD = 0.2
 """Seconds between looks at the runner's pid where no pidfd can be had."""
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 def _wait_for_exit(pid: int, pidfd) -> None:
     if pidfd is None:
-        while _alive(pid):
+        while pids.alive(pid):
             time.sleep(POLL_PERIOD)
         return
     poller = select.poll()

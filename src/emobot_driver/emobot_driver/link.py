@@ -13,6 +13,13 @@ that opens but never speaks is not hammered at the shortest interval.
 """
 import enum
 
+from emobot_driver.protocol import BOARD_HEARTBEAT_PERIOD
+
+DEFAULT_LINK_TIMEOUT = 3 * BOARD_HEARTBEAT_PERIOD
+"""Silence that means the link is lost: three board heartbeats, so that one lost or late heartbeat
+(seen: 1 % late, and once exactly 0.5 s apart under load, against a timeout of 0.5 s) does not drop
+a working link."""
+
 
 class LinkState(str, enum.Enum):
     CONNECTED = 'connected'

@@ -23,11 +23,12 @@ from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.ros.start_gate import StartGate, node_names
 from emobot_common.sensor_frame import SensorFrame
 from emobot_driver import protocol
 from emobot_driver.calibration import load_calibration
 from emobot_driver.kinematics import EncoderOdometry, wrap_delta
-from emobot_driver.link import LinkMonitor, LinkState
+from emobot_driver.link import DEFAULT_LINK_TIMEOUT, LinkMonitor, LinkState
 from emobot_driver.serial_link import SerialLink
 
 PARAMS = (
@@ -35,7 +36,8 @@ PARAMS = (
     ParamSpec('baud', protocol.BAUD, 'serial line speed, bit/s (8N1)', min=1200, max=4000000),
     ParamSpec('cmd_timeout', 0.5, 'no valid cmd_vel for this long (s) -> motors commanded to zero',
               min=0.01, max=10.0),
-    ParamSpec('link_timeout', 0.5, 'no valid frame from the board for this long (s) -> link lost',
+    ParamSpec('link_timeout', DEFAULT_LINK_TIMEOUT, 'no valid frame from the board for this long (s) -> link lost '
+              f'(the board heartbeats every {protocol.BOARD_HEARTBEAT_PERIOD:g} s even when not streaming)',
               min=0.05, max=10.0),
     ParamSpec('calibration_file', '', 'sensor/encoder calibration YAML; empty = the package default'),
     ParamSpec('robot_file', '', 'robot description YAML; empty = emobot_common robot.yaml'),
@@ -46,17 +48,21 @@ PARAMS = (
               min=5.0, max=200.0),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics reports (also sent on a state change)',
               min=0.1, max=60.0),
+    ParamSpec('wait_for_nodes', '', 'comma-separated names of nodes that must read the sensor topics before the '
+              'first tick is published (the runner lists the rest of its graph, recorder included); '
+              "'' = publish from the first frame", read_only=True),
+    ParamSpec('start_delay', 3.0, 'with wait_for_nodes: wall seconds the graph must be still before the first '
+              'tick', min=0.0, max=60.0, read_only=True),
 )
 
-HEARTBEAT_PERIOD = 1.0      # s, host heartbeat (docs/driver-protocol.md)
 
 
 class DriverNode(LeanEntities, Node):
     def __init__(self):
-        super().__init__('driver_node')
+        super().__init__('driver')
         p = declare_parameters(self, PARAMS)
         if self.get_parameter('use_sim_time').value:
-            raise StartupError('driver_node stamps with the wall clock of the robot: use_sim_time must be false')
+            raise StartupError('the driver stamps with the wall clock of the robot: use_sim_time must be false')
         self._port, self._baud = p['port'], p['baud']
         robot = load_robot(p['robot_file'] or None)
         self._cal = load_calibration(p['calibration_file'] or None, robot.ir_min_range, robot.ir_max_range)
@@ -79,6 +85,7 @@ class DriverNode(LeanEntities, Node):
         self._sent = (0, 0)
         self._board_status = 0
         self._reported_state = None
+        self._start_gate = StartGate(self, node_names(p['wait_for_nodes']), p['start_delay'])
 
         self._sensor_pub = SensorPublisher(self, robot)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -139,7 +146,7 @@ class DriverNode(LeanEntities, Node):
             return
         if now - self._last_motor >= 0.5 * self._command_period:   # not just sent for a cmd_vel
             self._send_motor(now)
-        if self._serial is not None and now - self._last_heartbeat >= HEARTBEAT_PERIOD:
+        if self._serial is not None and now - self._last_heartbeat >= protocol.HOST_HEARTBEAT_PERIOD:
             uptime_ms = int((now - self._start) * 1000.0)
             self._write(protocol.encode_heartbeat(protocol.Heartbeat(uptime_ms, 0, from_board=False)), now)
             self._last_heartbeat = now
@@ -190,6 +197,8 @@ class DriverNode(LeanEntities, Node):
             self.get_logger().warning(self._link.last_error)
 
     def _publish_tick(self, pkt, received):
+        if self._start_gate.wait_for_nodes and not self._start_gate.ready(received):
+            return              # no reader matched yet: the tick would reach only some of them
         if self._last_seq is not None:
             gap = wrap_delta(pkt.seq, self._last_seq, 1 << 16) - 1
             if gap > 0:

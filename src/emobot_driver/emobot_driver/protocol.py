@@ -17,6 +17,8 @@ from emobot_common.contract import NUM_IR
 
 SYNC = b'\xaa\x55'
 BAUD = 115200
+HOST_HEARTBEAT_PERIOD = 1.0     # s (docs/driver-protocol.md)
+BOARD_HEARTBEAT_PERIOD = 0.5    # s; the board sends it even when it is not streaming sensors
 HEADER_SIZE = 4          # sync (2) + type + len
 CRC_SIZE = 2
 

@@ -27,21 +27,13 @@ from emobot_common.ros.params import declare_parameters
 from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
 from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.ros.start_gate import StartGate, node_names
 from emobot_common.drive import CommandGate
 from emobot_sim.markers import scene
 from emobot_sim.parameters import PARAMS
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 
-WAITING_LOG_PERIOD = 5.0        # wall s between "waiting for a controller" messages
-STARTUP_TOPICS = (contract.TOPIC_SENSOR_FRAME, contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0), contract.TOPIC_ODOM,
-                  contract.TOPIC_CLOCK)
-TICK_TOPICS = (contract.TOPIC_CLOCK, contract.TOPIC_SENSOR_FRAME, contract.ir_topic(0), contract.TOPIC_VIRTUAL_STATE,
-               contract.TOPIC_IVS_STATE)
-"""A node of wait_for_nodes is up once it reads one of these: the /clock of a node on
-simulated time, or the input that starts its part of a tick (sensors/frame, or the standard
-topics with sensor_input:=topics, for virtual_sensors; virtual/state for ivs; ivs/state for
-the selector), since only the nodes that read their clock get use_sim_time."""
 STAGE_TOPICS = (contract.TOPIC_VIRTUAL_STATE, contract.TOPIC_IVS_STATE, contract.TOPIC_SELECTION)
 """The outputs of the stages between a tick and its cmd_vel, in pipeline order."""
 
@@ -59,9 +51,8 @@ class SimNode(LeanEntities, Node):
         self.gate = CommandGate(robot.max_speed, robot.max_turn_rate, p['cmd_timeout'])
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
         self.lockstep_timeout, self.settle_time = p['lockstep_timeout'], p['settle_time']
-        self.start_delay = p['start_delay']
-        self.wait_for_nodes = {name.strip() for name in p['wait_for_nodes'].split(',') if name.strip()}
-        self.graph_seen, self.graph_still_since = None, 0.0
+        self.wait_for_nodes = node_names(p['wait_for_nodes'])
+        self.start_gate = StartGate(self, self.wait_for_nodes, p['start_delay'], 'lockstep' if p['lockstep'] else 'start')
         self.end_time = p['end_time']
         self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
         self.ticks = 0
@@ -91,7 +82,6 @@ class SimNode(LeanEntities, Node):
         self.deadline = 0.0
         self.repeats = 0
         self.settle_until = None
-        self.last_waiting_log = -math.inf
         self.stage_stamps = None     # lockstep stall diagnosis: the last stamp seen on each stage's output
         self.real_time_period = self.sim.period / p['speed']
         if self.lockstep:
@@ -159,7 +149,7 @@ class SimNode(LeanEntities, Node):
         self.create_timer(self.real_time_period, self.on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def on_real_time_start(self):
-        if self.ready_to_start(time.monotonic()):
+        if self.start_gate.ready(time.monotonic()):
             self.destroy_timer(self.start_timer)
             self.start_real_time()
 
@@ -173,7 +163,7 @@ class SimNode(LeanEntities, Node):
             return
         now = time.monotonic()
         if self.ticks == 0:
-            if self.ready_to_start(now):
+            if self.start_gate.ready(now):
                 self.publish_tick()
             return
         if self.settle_until is not None:
@@ -234,29 +224,6 @@ class SimNode(LeanEntities, Node):
         def on_stage(msg):
             self.stage_stamps[topic] = stamp_to_sec(msg.header.stamp)
         return on_stage
-
-    def ready_to_start(self, now) -> bool:
-        """Lockstep starts once a controller publishes cmd_vel, every node of
-        wait_for_nodes reads a topic of TICK_TOPICS, and the graph has been still for start_delay:
-        no new publisher or subscriber of our topics. Late
-        discovery (a recorder, a test probe) would otherwise miss the first ticks,
-        and in lockstep waiting a moment costs nothing of the run."""
-        graph = (self.count_publishers(contract.TOPIC_CMD_VEL),
-                 *(self.count_subscribers(topic) for topic in STARTUP_TOPICS))
-        if graph != self.graph_seen:
-            self.graph_seen, self.graph_still_since = graph, now
-        readers = {info.node_name for topic in TICK_TOPICS for info in self.get_subscriptions_info_by_topic(topic)}
-        missing = self.wait_for_nodes - readers
-        if graph[0] > 0 and not missing and now - self.graph_still_since >= self.start_delay:
-            self.get_logger().info(f'lockstep: starting; subscribers of {", ".join(STARTUP_TOPICS)}: '
-                                   f'{", ".join(map(str, graph[1:]))}')
-            return True
-        if now - self.last_waiting_log >= WAITING_LOG_PERIOD:
-            self.last_waiting_log = now
-            self.get_logger().info('lockstep: waiting for a cmd_vel publisher' if graph[0] == 0 else
-                                   f'lockstep: waiting for {", ".join(sorted(missing))}' if missing else
-                                   'lockstep: waiting for the graph to settle')
-        return False
 
     def on_answer(self, stamp):
         """A cmd_vel came in lockstep: step if it answers the tick we wait for."""
