@@ -3,6 +3,7 @@ import glob
 import os
 import shutil
 import subprocess
+import sys
 
 import pytest
 
@@ -65,3 +66,23 @@ def test_a_machine_other_than_x86_64_is_refused(tmp_path):
                             text=True, timeout=60)
     assert result.returncode == 2
     assert 'x86-64' in result.stderr and 'aarch64' in result.stderr
+
+
+@pytest.mark.skipif(os.path.isdir('/opt/ros/jazzy'), reason='a system ROS 2 is used instead of the wheels')
+def test_a_deleted_venv_gets_its_requirements_again(tmp_path):
+    """The record of the installed requirements goes with the venv: deleting .venv alone used to leave
+    a new, empty venv behind a record that said everything was installed."""
+    python = os.path.realpath(sys.executable)         # the interpreter of this venv: 3.10-3.12
+    checkout, env = bare_checkout(tmp_path, python_target=python)
+    (checkout / 'requirements.txt').write_text('# nothing to install in this test\n')
+    env['PIP_NO_INDEX'] = '1'           # the (empty) install needs no network
+
+    def setup():
+        return subprocess.run([str(checkout / 'scripts' / 'emobot'), 'setup'], env=env, capture_output=True,
+                              text=True, timeout=300)
+    first = setup()
+    assert 'installing the pinned requirements' in first.stderr, first.stderr
+    assert (checkout / '.venv' / '.emobot-requirements.sha1').is_file()
+    shutil.rmtree(checkout / '.venv')
+    second = setup()                    # (both stop later, at colcon, which this venv lacks)
+    assert 'installing the pinned requirements' in second.stderr, second.stderr

@@ -135,6 +135,7 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
 
         # the human reward: NaN dropped, 100 clipped to the bound 10; applied at a following tick
         d.reward.publish(Float32(data=math.nan))
+        d.reward.publish(Float32(data=math.inf))
         d.reward.publish(Float32(data=100.0))
         stamp = 1.10
 
@@ -168,7 +169,8 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
     finally:
         stop(process)
     text = log.read_text()
-    assert 'dropped a non-finite reward' in text
+    assert 'dropped a non-finite reward (nan)' in text
+    assert 'dropped a non-finite reward (inf)' in text       # each bad reward, not one per 5 s
     assert 'clipped to 10.0' in text
     assert "'hunger' is nan" in text
 

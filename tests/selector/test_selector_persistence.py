@@ -77,6 +77,15 @@ def test_non_finite_priority_is_refused(tmp_path):
         PriorityMatrix.load(path, HUNGER)
 
 
+def test_a_priority_beyond_float32_is_refused(tmp_path):
+    """selector/matrix is float32: 1e308 was accepted and then published as an infinity."""
+    path = saved(tmp_path)
+    text = open(path).read().replace('[6.0,7.0]', '[1e308,7.0]')
+    open(path, 'w').write(text)
+    with pytest.raises(StateFileError, match=r'row 3 \(hunger=vH\) entry 0 is 1e\+308, out of range'):
+        PriorityMatrix.load(path, HUNGER)
+
+
 def test_not_json_and_missing_file(tmp_path):
     path = tmp_path / 'broken.json'
     path.write_text('{"format": "emobot_selector.priorities", "axes": [')

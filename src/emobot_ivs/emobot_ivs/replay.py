@@ -16,6 +16,7 @@ import csv
 import math
 import sys
 
+from emobot_common.cli import writing_to_stdout
 from emobot_common.contract import VIRTUAL_SENSORS
 from emobot_ivs.ivs import InternalValueSystem
 from emobot_ivs.value_sets import Inputs
@@ -84,6 +85,10 @@ def parse_sets(items) -> dict:
 
 
 def main(argv=None) -> int:
+    return writing_to_stdout(lambda: _main(argv))
+
+
+def _main(argv) -> int:
     parser = argparse.ArgumentParser(prog='ivs_replay', description=__doc__.split('\n\n')[0])
     parser.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
                         help="override an IVS parameter by its ivs_node name (repeatable)")

@@ -14,6 +14,7 @@ import csv
 import json
 import sys
 
+from emobot_common.cli import writing_to_stdout
 from emobot_common.contract import LEVELS
 
 from emobot_selector.layout import MatrixLayout
@@ -53,6 +54,10 @@ def _json_format(path: str):
 
 
 def main(argv=None):
+    return writing_to_stdout(lambda: _main(argv))
+
+
+def _main(argv):
     parser = argparse.ArgumentParser(prog='matrix_dump', description=__doc__.split('\n\n')[0])
     parser.add_argument('--matrix', default=FIG10_FILE,
                         help=f'assignment CSV, or a state file saved by the selector ({PRIORITY_FORMAT} or '

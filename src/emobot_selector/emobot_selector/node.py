@@ -7,6 +7,7 @@ docs/selector.md lists every topic and parameter.
 """
 from array import array
 import json
+import time
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from std_srvs.srv import Trigger
 from rclpy.node import Node
 
 from emobot_common import contract
+from emobot_common.log_budget import LogBudget
 from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAVIOUR, TOPIC_CONTACTS,
                                     TOPIC_IVS_STATE, TOPIC_REWARD, TOPIC_SELECTION, TOPIC_SELECTOR_BOX,
                                     TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO, TOPIC_SELECTOR_PRIORITIES,
@@ -178,6 +180,7 @@ class SelectorNode(LeanEntities, Node):
         if 'frame' in inputs:
             self.sensors = SensorSubscriber(self, lambda frame: self._add('frame', frame.stamp, frame),
                                             source=p['sensor_input'])
+        self._reward_log = LogBudget()      # every bad reward is shown, up to 5 per 5 s
         self.create_subscription(Float32, TOPIC_REWARD, self._on_reward, PIPELINE)
         self.create_service(Trigger, '~/save', self._on_save)
         self.create_service(Trigger, '~/reset', self._on_reset)
@@ -214,10 +217,13 @@ class SelectorNode(LeanEntities, Node):
     def _on_reward(self, msg):
         last = self.selector.decision
         used = self.selector.reward(last.stamp if last else 0.0, msg.data)
-        if used is None:
-            self.get_logger().warning(f'dropped a non-finite reward ({msg.data})', throttle_duration_sec=5.0)
-        elif used != msg.data:
-            self.get_logger().warning(f'reward {msg.data} clipped to {used}', throttle_duration_sec=5.0)
+        if used is not None and used == msg.data:
+            return
+        held = self._reward_log.take(time.monotonic())
+        if held is None:
+            return
+        text = f'dropped a non-finite reward ({msg.data})' if used is None else f'reward {msg.data} clipped to {used}'
+        self.get_logger().warning(text + LogBudget.suffix(held))
 
     # --- the tick --------------------------------------------------------------------
     def _tick(self, stamp, inputs):

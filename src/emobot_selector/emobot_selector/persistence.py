@@ -7,7 +7,6 @@ the old checkpoint or the new one.
 """
 import json
 import math
-import os
 
 from emobot_common import files
 
@@ -63,8 +62,13 @@ def learner_of(content: dict, path: str) -> dict:
     return learner
 
 
+FLOAT32_MAX = 3.4028234663852886e38
+"""The largest magnitude a float32 holds: priorities and weights go out as float32 (selector/matrix),
+so a larger entry would be published as an infinity."""
+
+
 def finite_rows(rows, n_rows: int, n_cols: int, path: str, name: str, row_label=str):
-    """Check a list of lists of finite numbers of the given shape; return it as floats."""
+    """Check a list of lists of finite numbers (within float32) of the given shape; return it as floats."""
     if not isinstance(rows, list) or len(rows) != n_rows:
         got = len(rows) if isinstance(rows, list) else type(rows).__name__
         raise StateFileError(f'{path}: field {name!r} has {got} rows, expected {n_rows}')
@@ -77,5 +81,8 @@ def finite_rows(rows, n_rows: int, n_cols: int, path: str, name: str, row_label=
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise StateFileError(f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, '
                                      'expected a finite number')
+            if abs(value) > FLOAT32_MAX:
+                raise StateFileError(f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, out of '
+                                     f'range (at most {FLOAT32_MAX:.4g} in magnitude, a float32)')
         out.append([float(v) for v in row])
     return out
