@@ -1,7 +1,6 @@
 """The recorder under faults (issue 16): killed at real time, a full disk."""
 import os
 import resource
-import signal
 import subprocess
 import sys
 

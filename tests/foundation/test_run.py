@@ -6,7 +6,7 @@ import subprocess
 
 from support.contract_topics import run_topics
 from support.probe import TopicProbe
-from support.processes import processes_with_env
+from support.processes import leftovers, pid_of
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
@@ -15,10 +15,6 @@ EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
 def start_run(env, run_dir, *args):
     argv = [EMOBOT, 'run', '--run-dir', str(run_dir), '--domain-id', env['ROS_DOMAIN_ID'], *args]
     return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def leftovers(run_dir):
-    return processes_with_env('ROS_LOG_DIR', os.path.join(str(run_dir), 'ros_log'))
 
 
 def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env, tmp_path):
@@ -48,7 +44,7 @@ def test_a_node_that_dies_is_named_and_the_others_are_stopped(ros_env, tmp_path)
     try:
         run = start_run(ros_env, run_dir, '--speed', '1', '--no-record')
         assert probe.spin_until(lambda: probe.counts['ivs/state'] > 5, timeout=120), 'the graph never ran'
-        os.kill(_pid_of(run_dir, 'ivs_node'), signal.SIGKILL)
+        os.kill(pid_of(run_dir, 'ivs_node'), signal.SIGKILL)
         out, err = run.communicate(timeout=120)
     finally:
         probe.close()
@@ -58,19 +54,6 @@ def test_a_node_that_dies_is_named_and_the_others_are_stopped(ros_env, tmp_path)
     assert summary['failed'] == ['ivs']
     assert all(n['exit_code'] == 0 for name, n in summary['nodes'].items() if name != 'ivs'), summary
     assert leftovers(run_dir) == []
-
-
-def _pid_of(run_dir, executable):
-    """The pid of the process running one installed executable of this run."""
-    for pid in leftovers(run_dir):
-        try:
-            with open(f'/proc/{pid}/cmdline', 'rb') as stream:
-                argv = stream.read().split(b'\0')
-        except OSError:
-            continue
-        if any(arg.endswith(b'/' + executable.encode()) for arg in argv[:2]):
-            return pid
-    raise AssertionError(f'no process runs {executable}')
 
 
 def test_ctrl_c_stops_every_node_cleanly(ros_env, tmp_path):

@@ -11,7 +11,7 @@ import pytest
 from emobot_bringup.domains import DomainLease
 from support.contract_topics import run_topics
 from support.probe import TopicProbe
-from support.processes import processes_with_env
+from support.processes import leftovers, pid_of
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
@@ -24,10 +24,6 @@ def start_run(env, run_dir, *args, domain=True):
     if domain:
         argv += ['--domain-id', env['ROS_DOMAIN_ID']]
     return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def leftovers(run_dir):
-    return processes_with_env('ROS_LOG_DIR', os.path.join(str(run_dir), 'ros_log'))
 
 
 def wait_until_gone(run_dir, timeout):
@@ -70,9 +66,9 @@ def test_the_nodes_of_a_killed_runner_stop_by_themselves_and_the_bag_is_closed(r
         assert 'the runner (pid' in (run_dir / 'logs' / f'{name}.log').read_text()
 
 
-def test_a_closed_terminal_stops_the_run_in_order(ros_env, tmp_path):
-    run_dir = tmp_path / 'run'
-    run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(tmp_path / 'bag'))
+def test_a_closed_terminal_stops_the_run_in_order_and_a_real_time_bag_has_its_first_tick(ros_env, tmp_path):
+    run_dir, bag = tmp_path / 'run', tmp_path / 'bag'
+    run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(bag))
     wait_for_cmd_vel(ros_env, run)
     run.send_signal(signal.SIGHUP)
     out, err = run.communicate(timeout=120)
@@ -80,8 +76,49 @@ def test_a_closed_terminal_stops_the_run_in_order(ros_env, tmp_path):
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'SIGHUP'
     assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values()), summary
-    assert (tmp_path / 'bag' / 'metadata.yaml').is_file()
     assert leftovers(run_dir) == []
+    # Real time too: the recorder was subscribed before the first tick (it lost 0.1-3.2 s in half the runs).
+    assert (bag / 'metadata.yaml').is_file()
+    tally = json.loads((bag / 'recorder_tally.json').read_text())
+    for topic in ('/clock', '/sensors/frame', '/ground_truth/odom', '/cmd_vel', '/ivs/state'):
+        assert tally['topics'][topic]['missed_at_start'] == 0, (topic, tally['topics'][topic])
+    first = first_stamps(bag, ('/clock', '/sensors/frame'))
+    assert first == {'/clock': 0.0, '/sensors/frame': 0.0}, first
+
+
+def first_stamps(bag, topics):
+    """The stamp of the first message of each topic in the bag (mcap's reader, log-time order)."""
+    import glob
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    found = {}
+    for path in sorted(glob.glob(str(bag / '*.mcap'))):
+        with open(path, 'rb') as handle:
+            reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+            for _, channel, _, msg in reader.iter_decoded_messages(topics=list(topics)):
+                if channel.topic not in found:
+                    stamp = msg.clock if channel.topic == '/clock' else msg.header.stamp
+                    found[channel.topic] = stamp.sec + stamp.nanosec * 1e-9
+    return found
+
+
+def test_a_stalled_lockstep_names_the_node_that_stopped_answering(ros_env, tmp_path):
+    run_dir = tmp_path / 'run'
+    run = start_run(ros_env, run_dir, '--speed', 'max', '--no-record')
+    try:
+        wait_for_cmd_vel(ros_env, run, count=20)
+        ivs = pid_of(run_dir, 'ivs_node')
+        os.kill(ivs, signal.SIGSTOP)            # alive, in the graph, but answering nothing
+        log = run_dir / 'logs' / 'sim.log'
+        deadline = time.monotonic() + 60
+        while 'ivs has not answered' not in log.read_text() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        os.kill(ivs, signal.SIGCONT)
+        assert 'ivs has not answered (ivs/state: ' in log.read_text(), log.read_text()[-2000:]
+    finally:
+        run.send_signal(signal.SIGINT)
+        out, err = run.communicate(timeout=120)
+    assert run.returncode == 0, err
 
 
 def test_a_second_run_on_the_domain_of_a_running_one_is_refused(ros_env, tmp_path):

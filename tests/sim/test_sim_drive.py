@@ -129,8 +129,17 @@ def _doc_of(world):
 
 
 def test_the_overlap_measure_sees_an_overlap():
-    sim = Simulator(room(start=(0.2, 3.0, 0.0)))         # the body's back 3.5 cm into the west wall
+    sim = Simulator(room(start=(1.0, 3.0, 0.0)))
+    sim.body.position = (0.2, 3.0)                       # the body's back 3.5 cm into the west wall
+    sim.space.reindex_shapes_for_body(sim.body)
     assert _penetration(sim) == pytest.approx(0.225 + 0.01 - 0.2, abs=1e-6)
+
+
+def test_a_start_pose_inside_a_wall_is_refused_naming_the_wall():
+    with pytest.raises(ValueError, match=r"<dict>: start: the robot .* at \(0.2, 3, 0 deg\) overlaps wall "
+                                         r"'\w+' by 3.5 cm"):
+        Simulator(room(start=(0.2, 3.0, 0.0)))
+    Simulator(room(start=(0.236, 3.0, 0.0)))             # 1 mm clear of it: fine
 
 
 def test_contact_events_are_counted_once_per_touch():
