@@ -168,6 +168,7 @@ BAD_OPTIONS = [
     (['--world', 'no_such_world'], 'no_such_world'),
     (['--world', '/nonexistent/world.yaml'], '/nonexistent/world.yaml'),
     (['--params-file', '/nonexistent/params.yaml'], '/nonexistent/params.yaml'),
+    (['--bag', '/'], '--bag: /: exists and is not an empty directory'),
 ]
 
 
@@ -195,6 +196,13 @@ def test_a_malformed_parameter_file_is_refused_before_any_node_starts(ros_env, t
     assert run.returncode == 2, err
     assert str(params) in err and named in err and 'Traceback' not in err
     assert not (tmp_path / 'run' / 'logs').exists()
+
+
+def test_a_run_directory_that_cannot_be_made_is_refused(ros_env, tmp_path):
+    (tmp_path / 'file').write_text('not a directory')
+    run = start_run(ros_env, tmp_path / 'file' / 'run')
+    out, err = run.communicate(timeout=60)
+    assert run.returncode == 2 and f'--run-dir: {tmp_path / "file" / "run"}: cannot create' in err, err
 
 
 def test_a_start_pose_inside_a_wall_is_refused(ros_env, tmp_path):

@@ -16,7 +16,7 @@ import signal
 import sys
 import time
 
-from emobot_bringup.domains import SAFE_MAX, DomainBusy, DomainLease
+from emobot_bringup.domains import MAX_ID, SAFE_MAX, DomainBusy, DomainLease
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
 from emobot_bringup.supervisor import Supervisor, command_for
 from emobot_common import contract, lifeline, param_files
@@ -61,12 +61,24 @@ def _positive_finite(name, value):
         raise ValueError(f'{name} must be a finite number > 0, not {value:g}')
 
 
+def _check_creatable(option, path):
+    """A directory that exists and is writable, or that can be made (nothing is made here)."""
+    existing = path
+    while not os.path.lexists(existing):
+        existing = os.path.dirname(existing)
+    if not os.path.isdir(existing):
+        raise ValueError(f'{option}: {path}: cannot create ({existing} is not a directory)')
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f'{option}: {path}: cannot create ({existing} is not writable)')
+
+
 def check_options(args) -> None:
     """Every option, before any node starts: ValueError naming the option (exit code 2)."""
+    _check_creatable('--run-dir', args.run_dir)
     if args.discovery == 'subnet' and args.domain_id is None:
         raise ValueError('--discovery subnet needs an explicit --domain-id')
-    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
-        raise ValueError('--domain-id must be in 0..232')
+    if args.domain_id is not None and not 0 <= args.domain_id <= MAX_ID:
+        raise ValueError(f'--domain-id must be in 0..{MAX_ID}')
     if args.duration is not None:
         _positive_finite('--duration', args.duration)
     _positive_finite('--grace', args.grace)

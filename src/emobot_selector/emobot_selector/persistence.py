@@ -7,6 +7,7 @@ the old checkpoint or the new one.
 """
 import json
 import math
+import os
 
 from emobot_common import files
 
