@@ -121,40 +121,36 @@ def test_a_stalled_lockstep_names_the_node_that_stopped_answering(ros_env, tmp_p
     assert run.returncode == 0, err
 
 
-def test_a_second_run_on_the_domain_of_a_running_one_is_refused(ros_env, tmp_path):
-    with DomainLease() as domain_id:
-        pass                        # a free domain, claimed next by the first run itself
-    env = dict(ros_env, ROS_DOMAIN_ID=str(domain_id))
+def second_run_beside_a_running_one(env, tmp_path):
+    """Start a run, then a second one on its domain; the second must be refused before it starts a
+    node, the first must go on and stop cleanly. Returns (the second's stderr, the first's pid)."""
     first = start_run(env, tmp_path / 'first', '--speed', '1', '--no-record')
     try:
         wait_for_cmd_vel(env, first, count=1)
         second = start_run(env, tmp_path / 'second', '--speed', '1', '--no-record')
-        out, err = second.communicate(timeout=60)
-        assert second.returncode == 2, err
-        assert f'ROS_DOMAIN_ID {domain_id} is in use by another run' in err
-        assert f'pid {first.pid}' in err
+        _, refusal = second.communicate(timeout=60)
+        assert second.returncode == 2, refusal
         assert not (tmp_path / 'second' / 'logs').exists()      # no node was started
         assert first.poll() is None
     finally:
         first.send_signal(signal.SIGINT)
-        out, err = first.communicate(timeout=120)
+        _, err = first.communicate(timeout=120)
     assert first.returncode == 0, err
+    return refusal, first.pid
+
+
+def test_a_second_run_on_the_domain_of_a_running_one_is_refused(ros_env, tmp_path):
+    with DomainLease() as domain_id:
+        pass                        # a free domain, claimed next by the first run itself
+    refusal, first = second_run_beside_a_running_one(dict(ros_env, ROS_DOMAIN_ID=str(domain_id)), tmp_path)
+    assert f'ROS_DOMAIN_ID {domain_id} is in use by another run on this machine (pid {first} ' in refusal
 
 
 def test_a_run_inside_a_lease_of_its_caller_is_accepted_once(ros_env, tmp_path):
     """A test or a benchmark leases a domain and starts a run on it: the run goes ahead, a second
     one on the same lease is refused."""
-    first = start_run(ros_env, tmp_path / 'first', '--speed', '1', '--no-record')
-    try:
-        wait_for_cmd_vel(ros_env, first, count=1)
-        second = start_run(ros_env, tmp_path / 'second', '--speed', '1', '--no-record')
-        out, err = second.communicate(timeout=60)
-        assert second.returncode == 2, err
-        assert 'already has a run' in err
-    finally:
-        first.send_signal(signal.SIGINT)
-        out, err = first.communicate(timeout=120)
-    assert first.returncode == 0, err
+    refusal, first = second_run_beside_a_running_one(ros_env, tmp_path)
+    assert f'already has a run (pid {first} ' in refusal
 
 
 BAD_OPTIONS = [
