@@ -50,6 +50,12 @@ def test_progress_reports_the_written_clock_once_per_period_and_is_not_recorded(
                        keep=[TOPIC_RECORDER_PROGRESS])
     try:
         recorder = harness.start_recorder(ros_env, bag, progress_period=0.5)
+        # The first reports go out as soon as the scenario starts: the probe must be matched before.
+        # (Its reader seen by the recorder is what counts; the probe seeing the recorder's writer comes
+        # with the same discovery exchange, and a moment more lets both sides finish it.)
+        assert probe.spin_until(lambda: probe.node.count_publishers(TOPIC_RECORDER_PROGRESS) > 0,
+                                harness.TIMEOUT), 'the probe never saw the recorder'
+        probe.spin_until(lambda: False, 1.0)
         publisher = harness.start_publisher(ros_env, ticks)
         harness.wait_done(publisher)
         harness.wait_for_tally(bag, {'/clock': ticks}, recorder)
