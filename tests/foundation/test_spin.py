@@ -111,7 +111,7 @@ def test_a_node_that_ignores_sigint_is_killed_after_the_grace(tmp_path):
     code = ('import signal, sys, time; sys.path.insert(0, sys.argv[1])\n'
             'from emobot_common import lifeline\n'
             'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
-            'lifeline.watch_runner("deaf"); print("watching", flush=True); time.sleep(120)\n')
+            'lifeline.watch_runner("deaf").arm(); print("watching", flush=True); time.sleep(120)\n')
     runner = subprocess.Popen(['sleep', '600'])
     env = dict(os.environ, EMOBOT_RUNNER_PID=str(runner.pid), EMOBOT_RUNNER_GRACE='0.5')
     src = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),

@@ -7,9 +7,10 @@ and with the hardware driver the robot would go on being commanded. So the
 runner puts its pid into each node's environment (RUNNER_PID_ENV), and the
 shared node main (emobot_common.ros.spin.run_node) calls watch_runner(): a
 daemon thread that waits on a pidfd of the runner and, when the runner is gone,
-sends this process SIGINT, so that the node stops exactly as on Ctrl-C (the
-recorder takes what is queued and closes its bag; the driver commands zero
-speeds). A node still alive `grace` seconds later is killed.
+sends this process SIGINT once the node spins (run_node arms it then), so that
+the node stops exactly as on Ctrl-C (the recorder takes what is queued and
+closes its bag; the driver commands zero speeds). A process still alive `grace`
+seconds after the runner's end is killed.
 
 A pidfd (Linux >= 5.3) names one process, not a pid number that could be
 reused; where it is missing the thread polls the pid instead. The watch works
@@ -43,17 +44,22 @@ def _wait_for_exit(pid: int, pidfd) -> None:
         pass
 
 
-def _stop_self(pid: int, grace: float, name: str) -> None:
+def _say(name: str, text: str) -> None:
     try:
-        print(f'[{name}] the runner (pid {pid}) is gone: stopping as on SIGINT', file=sys.stderr, flush=True)
+        print(f'[{name}] {text}', file=sys.stderr, flush=True)
     except (OSError, ValueError):
         pass
-    os.kill(os.getpid(), signal.SIGINT)
-    time.sleep(grace)
-    try:
-        print(f'[{name}] still running {grace:g} s after the runner died: SIGKILL', file=sys.stderr, flush=True)
-    except (OSError, ValueError):
-        pass
+
+
+def _stop_self(pid: int, grace: float, name: str, armed: threading.Event) -> None:
+    """SIGINT once the node spins (a signal while it is still being built would break that),
+    SIGKILL `grace` seconds after the runner's end if the process is still there."""
+    gone_at = time.monotonic()
+    if armed.wait(grace):
+        _say(name, f'the runner (pid {pid}) is gone: stopping as on SIGINT')
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(max(0.0, grace - (time.monotonic() - gone_at)))
+    _say(name, f'still running {grace:g} s after the runner (pid {pid}) ended: SIGKILL')
     os.kill(os.getpid(), signal.SIGKILL)
 
 
@@ -72,23 +78,37 @@ def runner_of(environ) -> tuple:
     return pid, grace
 
 
-def watch_runner(name: str, environ=None):
-    """Start the watch if this process was started by a runner; returns the thread (or None).
+class Lifeline:
+    """The watch of one process: arm() once the node spins, so that its SIGINT meets the node's
+    handlers (a runner already gone at start is handled then)."""
 
-    A runner that is already gone stops the process at once (through the same SIGINT).
+    def __init__(self, pid: int, grace: float, name: str):
+        self.pid, self.grace = pid, grace
+        self._armed = threading.Event()
+        pidfd = None
+        if hasattr(os, 'pidfd_open'):
+            try:
+                pidfd = os.pidfd_open(pid)
+            except OSError:         # gone already (then the wait returns at once), or no pidfd: poll
+                pidfd = None
+        self.thread = threading.Thread(target=self._watch, args=(pidfd, name), name='emobot-lifeline',
+                                       daemon=True)
+        self.thread.start()
+
+    def _watch(self, pidfd, name):
+        _wait_for_exit(self.pid, pidfd)
+        _stop_self(self.pid, self.grace, name, self._armed)
+
+    def arm(self):
+        self._armed.set()
+
+
+def watch_runner(name: str, environ=None):
+    """Start the watch if this process was started by a runner: a Lifeline (or None without a runner).
+
+    A runner that is already gone stops the process as soon as it is armed.
     """
     pid, grace = runner_of(os.environ if environ is None else environ)
     if pid is None:
         return None
-    pidfd = None
-    if hasattr(os, 'pidfd_open'):
-        try:
-            pidfd = os.pidfd_open(pid)
-        except ProcessLookupError:
-            pidfd = None            # gone already: _wait_for_exit returns at once
-        except OSError:
-            pidfd = None            # no pidfd support: poll
-    thread = threading.Thread(target=lambda: (_wait_for_exit(pid, pidfd), _stop_self(pid, grace, name)),
-                              name='emobot-lifeline', daemon=True)
-    thread.start()
-    return thread
+    return Lifeline(pid, grace, name)

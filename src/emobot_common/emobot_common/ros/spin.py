@@ -95,7 +95,7 @@ def run_node(node_class, args=None) -> int:
 
     node = None
     try:
-        lifeline.watch_runner(name)
+        watch = lifeline.watch_runner(name)
     except ValueError as exc:
         say(f'error: {exc}')
         return 1
@@ -109,6 +109,8 @@ def run_node(node_class, args=None) -> int:
             say(f'error: {exc}')
             code = 1
         else:
+            if watch is not None:
+                watch.arm()
             _spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
