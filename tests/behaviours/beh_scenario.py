@@ -1,8 +1,8 @@
 """Closed-loop runs of the behaviour bank on the simulator's headless core, and ground-truth measures.
 
-The primitives see only the simulated sensors (SensorFrame); the measures here
-use the simulator's ground truth (pose, contacts, walls), which the primitives
-never get.
+The primitives see only the simulated sensors (SensorFrame); the measures
+(emobot_sim.clearance) use the simulator's ground truth (pose, contacts, walls),
+which the primitives never get.
 """
 from dataclasses import dataclass, field, replace
 import math
@@ -60,34 +60,3 @@ def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, 
         if until is not None and until(sim, cmd.status):
             break
     return Run(np.array(poses), statuses, np.array(commands), sim.contacts, sim)
-
-
-def footprint(pose, robot, samples=16):
-    """Points on the outline of the body at a ground-truth pose."""
-    x, y, yaw = pose
-    hl, hw = robot.length / 2.0, robot.width / 2.0
-    t = np.linspace(-1.0, 1.0, samples, endpoint=False)
-    local = np.vstack([np.column_stack([np.full_like(t, hl), t * hw]), np.column_stack([-t * hl, np.full_like(t, hw)]),
-                       np.column_stack([np.full_like(t, -hl), -t * hw]), np.column_stack([t * hl, np.full_like(t, -hw)])])
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.column_stack([x + c * local[:, 0] - s * local[:, 1], y + s * local[:, 0] + c * local[:, 1]])
-
-
-def segments_of(walls):
-    """(M, 5): x0, y0, x1, y1, half thickness of every wall piece."""
-    return np.vstack([np.column_stack([w.segments(), np.full(len(w.segments()), w.thickness / 2.0)]) for w in walls])
-
-
-def point_segment_distance(points, segs):
-    """(P, M) distance from each point to each segment's surface."""
-    a, b = segs[:, :2], segs[:, 2:4]
-    d = b - a
-    rel = points[:, None, :] - a[None, :, :]
-    t = np.clip((rel * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
-    closest = a[None] + t[..., None] * d[None]
-    return np.hypot(*(points[:, None, :] - closest).transpose(2, 0, 1)) - segs[None, :, 4]
-
-
-def clearance(pose, robot, segs) -> np.ndarray:
-    """Distance from the body's outline to each segment (M,)."""
-    return point_segment_distance(footprint(pose, robot), segs).min(axis=0)

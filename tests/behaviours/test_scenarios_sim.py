@@ -8,12 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from beh_scenario import clearance, run, segments_of, world
+from beh_scenario import run, world
 from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.perception import Observation
 from emobot_common.robot_model import load_robot
 from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 from emobot_sensors.virtual_sensors import VirtualSensors
+from emobot_sim.clearance import clearance
 from emobot_sim.simulator import Simulator
 
 ROBOT = load_robot()
@@ -24,8 +25,7 @@ FREE_WALL = [{'id': 'free_wall', 'points': [[1.0, 1.5], [3.0, 1.5]]}]          #
 
 
 def clearances(r, walls=None):
-    segs = segments_of(walls if walls is not None else r.sim.walls())
-    return np.array([clearance(p, ROBOT, segs).min() for p in r.poses])
+    return clearance(r.poses, ROBOT, walls if walls is not None else r.sim.walls())
 
 
 def unwrapped_yaw(r):
