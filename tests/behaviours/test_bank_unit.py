@@ -272,6 +272,31 @@ def test_wander_drives_and_turns_right_before_bumping():
     assert bank.step(frame(stamp=0.1), {'wander': 1.0}).v > 0.0        # free again: drives on
 
 
+@pytest.mark.parametrize('name, phase', [('forward_4', 'driving'), ('turn_left_20', 'turning')])
+def test_a_step_that_makes_no_progress_ends(name, phase):
+    """Odometry that does not move while the step commands motion (the safety layer holds it back, a
+    wheel against a wall): the step gives up after a second instead of holding the robot there."""
+    bank = BehaviourBank()
+    statuses = [bank.step(frame(stamp=0.05 * k), {name: 1.0}).status for k in range(40)]
+    assert statuses[0] == f'{name}: {phase}' and statuses[-1] == f'{name}: done'
+    assert statuses.index(f'{name}: done') > 20                      # after a second, not at once
+
+
+def test_wander_turns_right_at_least_30_degrees_when_its_drive_is_held_back():
+    bank = BehaviourBank()
+    k, cmd = 0, None
+    while cmd is None or cmd.status != 'wander: turning':          # the front is free, the robot does not move
+        cmd = bank.step(frame(stamp=0.05 * k), {'wander': 1.0})
+        k += 1
+    assert 20 < k < 30
+    yaw = 0.0
+    while cmd.status == 'wander: turning':                           # now it turns as commanded
+        yaw += cmd.omega * 0.05
+        k += 1
+        cmd = bank.step(SensorFrame(stamp=0.05 * k, ranges=np.full(NUM_IR, math.inf), yaw=yaw), {'wander': 1.0})
+    assert math.degrees(yaw) <= -30.0 and cmd.status == 'wander: driving' and cmd.v > 0.0
+
+
 def test_a_primitive_starts_afresh_when_selected_again():
     bank = BehaviourBank()
     _, statuses = drive(bank, {'turn_left_20': 1.0}, 2.0)

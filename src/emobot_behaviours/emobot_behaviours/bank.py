@@ -49,6 +49,10 @@ def build_primitives(ctx: Context) -> dict:
     def front_farther(distance):
         return lambda obs: obs.nearest(front) > distance
 
+    # wander drives until something is near ahead, or until the safety layer holds it back (an
+    # obstacle beside a front corner, which the front rangers do not see): then it turns right, by
+    # at least 30° in the second case
+    wander = Drive(ctx, math.inf, until=front_nearer(g['reflex_distance'] + 0.05))
     bank = {
         'forward': Constant(speed, 0.0),
         'backward': Constant(-speed, 0.0),
@@ -82,8 +86,8 @@ def build_primitives(ctx: Context) -> dict:
                                     ['turning right', 'stepping', 'turning left']),
         'search_exit': Sequence([TurnUntil(ctx, -1.0, front_farther(0.75 * ctx.max_range))], ['searching']),
         'search_object': Sequence([Drive(ctx, 10.0 * length, until=front_nearer(ctx.max_range))], ['searching']),
-        'wander': Sequence([Drive(ctx, math.inf, until=front_nearer(g['reflex_distance'] + 0.05)),
-                            TurnUntil(ctx, -1.0, front_farther(g['front_distance']))],
+        'wander': Sequence([wander, TurnUntil(ctx, -1.0, front_farther(g['front_distance']),
+                                              at_least=lambda: math.radians(30.0) if wander.blocked else 0.0)],
                            ['driving', 'turning'], repeat=True),
     }
     assert tuple(bank)[:len(CANONICAL_BEHAVIOURS)] == CANONICAL_BEHAVIOURS

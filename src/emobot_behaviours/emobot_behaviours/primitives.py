@@ -340,9 +340,28 @@ class RandomMove(Primitive):
 
 # --- sequences of steps ----------------------------------------------------------
 
+class Stall:
+    """Whether a step has made no progress (STALL_DISTANCE or STALL_ANGLE on odometry) for STALL_TIME:
+    the safety layer holds its motion back (an obstacle the step itself does not look for, a turn that
+    would sweep a corner into a wall). The step then ends instead of holding the robot there for ever."""
+
+    def start(self, obs):
+        self.stamp, self.x, self.y, self.yaw = obs.stamp, obs.x, obs.y, obs.yaw
+
+    def stalled(self, obs) -> bool:
+        if (math.hypot(obs.x - self.x, obs.y - self.y) >= STALL_DISTANCE
+                or abs(wrap(obs.yaw - self.yaw)) >= STALL_ANGLE):
+            self.start(obs)
+            return False
+        return obs.stamp - self.stamp > STALL_TIME
+
+
+STALL_TIME, STALL_DISTANCE, STALL_ANGLE = 1.0, 0.01, math.radians(2.0)
+
+
 class Turn:
     """Turn on the spot by `angle` (rad, + left), measured on odometry. away=True: the sign is
-    chosen at the start, towards the side with more free space."""
+    chosen at the start, towards the side with more free space. Ends early when it stalls."""
 
     def __init__(self, ctx: Context, angle: float, away: bool = False):
         self.ctx, self.angle, self.away = ctx, angle, away
@@ -355,46 +374,60 @@ class Turn:
             right = obs.nearest(s.right + s.front_right)
             self.sign = 1.0 if left >= right else -1.0
         self.last, self.turned = obs.yaw, 0.0
+        self.stall = Stall()
+        self.stall.start(obs)
 
     def update(self, obs):
         self.turned += wrap(obs.yaw - self.last) * self.sign
         self.last = obs.yaw
         remaining = abs(self.angle) - self.turned
-        if remaining <= math.radians(2.0):
+        if remaining <= math.radians(2.0) or self.stall.stalled(obs):
             return 0.0, 0.0, True
         rate = self.ctx.gains['turn_rate'] * clip(remaining / 0.5, 0.25, 1.0)
         return 0.0, self.sign * rate, False
 
 
 class Drive:
-    """Drive straight (forward for distance > 0, back for < 0) on odometry, or until `until(obs)`."""
+    """Drive straight (forward for distance > 0, back for < 0) on odometry, or until `until(obs)`;
+    ends early when it stalls."""
 
     def __init__(self, ctx: Context, distance: float, until=None):
         self.ctx, self.distance, self.until = ctx, distance, until
 
     def start(self, obs, origin):
         self.x0, self.y0 = obs.x, obs.y
+        self.stall = Stall()
+        self.stall.start(obs)
+        self.blocked = False             # it ended because it stalled
 
     def update(self, obs):
         travelled = math.hypot(obs.x - self.x0, obs.y - self.y0)
         remaining = abs(self.distance) - travelled
         if remaining <= 0.01 or (self.until is not None and self.until(obs)):
             return 0.0, 0.0, True
+        if self.stall.stalled(obs):
+            self.blocked = True
+            return 0.0, 0.0, True
         speed = self.ctx.gains['speed'] * clip(remaining / 0.15, 0.3, 1.0)
         return math.copysign(speed, self.distance), 0.0, False
 
 
 class TurnUntil:
-    """Turn on the spot (sign +1 left, -1 right) until `until(obs)`."""
+    """Turn on the spot (sign +1 left, -1 right) until `until(obs)`, by at least `at_least()` (rad,
+    asked at the start); ends early when it stalls."""
 
-    def __init__(self, ctx: Context, sign: float, until):
-        self.ctx, self.sign, self.until = ctx, sign, until
+    def __init__(self, ctx: Context, sign: float, until, at_least=lambda: 0.0):
+        self.ctx, self.sign, self.until, self.minimum = ctx, sign, until, at_least
 
     def start(self, obs, origin):
-        pass
+        self.last, self.turned, self.at_least = obs.yaw, 0.0, self.minimum()
+        self.stall = Stall()
+        self.stall.start(obs)
 
     def update(self, obs):
-        if self.until(obs):
+        self.turned += abs(wrap(obs.yaw - self.last))
+        self.last = obs.yaw
+        if (self.turned >= self.at_least and self.until(obs)) or self.stall.stalled(obs):
             return 0.0, 0.0, True
         return 0.0, self.sign * self.ctx.gains['turn_rate'], False
 
