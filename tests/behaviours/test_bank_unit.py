@@ -123,25 +123,55 @@ def test_rep117_ranges_become_distances():
 
 @pytest.mark.parametrize('controller', CONTROLLERS)
 def test_forward_motion_is_limited_by_the_front_rangers(controller):
-    bank = BehaviourBank(controller=controller)
+    def step(f, name):                   # each situation on a bank of its own: the bank remembers what it saw
+        return BehaviourBank(controller=controller).step(f, {name: 1.0})
     stop, slow = DEFAULTS['stop_distance'], DEFAULTS['slow_distance']
-    assert bank.step(front_wall(0.12), {'forward': 1.0}).v == 0.0
-    half = bank.step(front_wall((stop + slow) / 2.0), {'forward': 1.0})
+    assert step(front_wall(0.12), 'forward').v == 0.0
+    half = step(front_wall((stop + slow) / 2.0), 'forward')
     assert half.v == pytest.approx(ROBOT.max_speed / 2.0) and 'front limit' in half.status
-    assert bank.step(front_wall(0.79), {'forward': 1.0}).v == pytest.approx(NOMINAL_SPEED)
-    assert bank.step(frame(r0=-math.inf), {'forward': 1.0}).v == 0.0          # too close to measure
-    assert bank.step(frame(r0=-math.inf), {'backward': 1.0}).v == pytest.approx(-NOMINAL_SPEED)
+    assert step(front_wall(0.79), 'forward').v == pytest.approx(NOMINAL_SPEED)
+    assert step(frame(r0=-math.inf), 'forward').v == 0.0          # too close to measure
+    assert step(frame(r0=-math.inf), 'backward').v == pytest.approx(-NOMINAL_SPEED)
 
 
 def test_backward_motion_is_limited_by_the_rear_rangers():
-    bank = BehaviourBank()
-    assert bank.step(frame(r8=0.11, r9=0.11, r10=0.11), {'backward': 1.0}).v == 0.0
-    assert bank.step(front_wall(0.11), {'backward': 1.0}).v == pytest.approx(-NOMINAL_SPEED)
+    assert BehaviourBank().step(frame(r8=0.11, r9=0.11, r10=0.11), {'backward': 1.0}).v == 0.0
+    assert BehaviourBank().step(front_wall(0.11), {'backward': 1.0}).v == pytest.approx(-NOMINAL_SPEED)
 
 
-def test_turning_on_the_spot_is_never_limited():
-    cmd = BehaviourBank().step(front_wall(0.11), {'turn_left': 1.0})
-    assert (cmd.v, cmd.omega) == (0.0, pytest.approx(TURN))
+def corners_advance(cmd):
+    """Whether the command moves a front corner forward: the x velocity of (L/2, -+W/2) is v +- W/2 omega."""
+    return cmd.v + ROBOT.width / 2.0 * abs(cmd.omega) > 1e-9
+
+
+def test_a_turn_on_the_spot_is_free_with_room_for_its_corners():
+    cmd = BehaviourBank().step(front_wall(0.30), {'turn_left': 1.0})      # the corners swing out to 0.24 m
+    assert (cmd.v, cmd.omega) == (0.0, pytest.approx(TURN)) and 'safety' not in cmd.status
+
+
+@pytest.mark.parametrize('name, sign', [('turn_left', 1), ('turn_right', -1)])
+def test_a_turn_that_would_sweep_a_front_corner_into_a_wall_is_made_while_backing(name, sign):
+    # On the spot a front corner would swing 6 cm forward, to 5 cm from the wall.
+    cmd = BehaviourBank().step(front_wall(0.11), {name: 1.0})
+    assert cmd.omega * sign > 0.5 and cmd.v < 0.0 and 'turn backing' in cmd.status
+    assert not corners_advance(cmd)
+
+
+def test_a_turn_blocked_both_ways_is_refused_not_reversed():
+    walls = {f'r{i}': 0.11 / math.cos(ROBOT.ir[i].heading) for i in FRONT}      # a wall ahead, one behind
+    walls.update(r8=0.11, r9=0.11, r10=0.11)
+    for name in ('turn_left', 'turn_right'):
+        cmd = BehaviourBank().step(frame(**walls), {name: 1.0})
+        assert (cmd.v, cmd.omega) == (0.0, 0.0) and 'stopped' in cmd.status
+
+
+def test_only_the_turn_that_sweeps_into_an_obstacle_is_limited():
+    # Something just ahead of the front-left corner (the 30° ranger): a right turn swings that corner into it.
+    left = BehaviourBank().step(frame(r2=0.12), {'turn_left': 1.0})
+    right = BehaviourBank().step(frame(r2=0.12), {'turn_right': 1.0})
+    assert (left.v, left.omega) == (0.0, pytest.approx(TURN))
+    assert right.omega < 0.0 and 'safety' in right.status
+    assert (right.v, right.omega) != (0.0, pytest.approx(-TURN))
 
 
 def test_blind_rangers_limit_the_speed():
@@ -205,8 +235,10 @@ def test_braitenberg_turns_away_from_obstacles_and_runs_free():
     left = bank.step(frame(r2=0.35), {'braitenberg_3b': 1.0})
     right = bank.step(frame(r16=0.35), {'braitenberg_3b': 1.0})
     assert left.omega < -0.1 and right.omega > 0.1 and left.v < NOMINAL_SPEED
-    head_on = BehaviourBank().step(front_wall(0.15), {'braitenberg_3b': 1.0})
-    assert head_on.v == 0.0 and abs(head_on.omega) == pytest.approx(TURN) and 'turning away' in head_on.status
+    head_on_bank = BehaviourBank()
+    head_on_bank.step(front_wall(0.15), {'braitenberg_3b': 1.0})
+    v, omega, phase = head_on_bank.last_outputs['braitenberg_3b']           # the control law, before safety
+    assert v == 0.0 and abs(omega) == pytest.approx(TURN) and phase == 'turning away'
 
 
 @pytest.mark.parametrize('side, name', [(1, 'wall_follow_left'), (-1, 'wall_follow_right')])

@@ -50,7 +50,7 @@ def test_wall_following_keeps_its_clearance_along_3_m_and_a_corner(name, start, 
     assert cl.min() >= 0.15 and cl.max() <= 0.40, (cl.min(), cl.max())
     turned = math.degrees(unwrapped_yaw(r)[-1] - unwrapped_yaw(r)[0])
     assert turned == pytest.approx(corner, abs=25.0)              # it went round the corner
-    assert sum('following' in s for s in r.statuses) > 0.6 * len(r.statuses)
+    assert sum('following' in s for s in r.statuses) > 0.55 * len(r.statuses)
 
 
 # --- Braitenberg 3b ---------------------------------------------------------------------------

@@ -145,6 +145,7 @@ class BehaviourBank:
         except ValueError as exc:
             return self.stop(f'refused frame: {exc}', f'refused frame: {exc}')
         self.last_stamp = obs.stamp
+        self.safety.observe(obs)
         positive = {k: float(w) for k, w in weights.items() if w > 0.0}
         if not positive:
             return self.stop('no behaviour selected')

@@ -37,6 +37,12 @@ GAINS = (
          'safety: forward (backward) motion stops when a front (rear) ranger reads less, m (paper §6.2: keep > 0.10 m)'),
     _gain('slow_distance', 0.40, 0.15, 0.8, 'safety: forward (backward) speed is limited linearly below this range, m'),
     _gain('blind_speed', 0.05, 0.0, 0.3, 'safety: speed limit while every ranger of the direction of motion is invalid, m/s'),
+    _gain('safety_horizon', 0.25, 0.1, 2.0,
+          'safety: the body is swept along the command for this long; the command is scaled so that the sweep '
+          'keeps stop_distance from every remembered obstacle point, s'),
+    _gain('memory_reach', 0.8, 0.15, 0.8, 'safety: readings up to this distance are remembered as obstacle points, m'),
+    _gain('memory_distance', 1.0, 0.1, 5.0,
+          'safety: a remembered point is forgotten after this much travel (path + turn x corner radius), m'),
 )
 
 DEFAULTS = {g.name: g.default for g in GAINS}

@@ -2,28 +2,89 @@
 
 The infrared rangers are blind below 0.10 m (paper §6.2), so the controller must
 keep the body farther than that from obstacles. Whatever the bank computes goes
-through `Safety.apply` last:
+through `Safety.apply` last, on what the robot senses (rangers and odometry,
+never ground truth), so it works unchanged on the real robot:
 
 1. a non-finite command becomes zero;
-2. forward speed is limited linearly from `slow_distance` down to zero at
-   `stop_distance`, by the nearest front ranger (backward speed likewise by the
-   rear rangers); a ranger reading "too close" (-inf) stops that direction; while
-   every ranger of that direction is invalid (nan) the speed is limited to
-   `blind_speed`;
-3. (v, omega) are clamped to the robot's nominal limits and then scaled together
-   so that neither track exceeds its speed limit (which keeps the curvature).
+2. (v, omega) are clamped to the robot's nominal limits; forward speed is limited
+   linearly from `slow_distance` down to zero at `stop_distance` by the nearest
+   front ranger (backward speed likewise by the rear rangers); a ranger reading
+   "too close" (-inf) stops that direction; while every ranger of that direction
+   is invalid (nan) the speed is limited to `blind_speed`; then both are scaled
+   together so that neither track exceeds its speed limit (the curvature is kept);
+3. the swept body: the obstacle points of the short-term memory (obstacles.py:
+   where the beams saw something during the last metre of travel, in odometry,
+   so that a wall end that has slipped between two beams is still known) are
+   checked against the body's rectangle moved along the command's arc for
+   `safety_horizon` seconds (SAMPLES poses). The command is scaled down to the
+   largest fraction whose sweep keeps the clearance to every point (the distance
+   from the rectangle) at least min(`stop_distance`, its clearance now): motion
+   that would bring the body nearer than `stop_distance` to anything it has seen
+   is slowed to a stop, and what is already nearer (an overshoot, a wall that
+   moved in) may not come nearer still. This limits turning as well: turning on
+   the spot swings the corners out to 0.285 m from the centre, 6 cm beyond the
+   front and rear faces and 11 cm beyond the sides. Scaling with the free time
+   ahead makes the approach to `stop_distance` exponential, with the time
+   constant `safety_horizon`, within the robot's acceleration (0.25 s asks at
+   most 0.8 m/s^2 of a track, which manages 1.5).
 
-Turning on the spot is never limited: it is how the robot gets away from a wall.
-The silence watchdog (no sensor frame for `sensor_timeout`) lives in the bank.
+   Before a command is held back, the memory forgets the points that a beam of
+   this tick sees through (a wall taken away, the phantom edge of a wall's end:
+   ObstacleMemory.clear_seen_through). When a command with a turn still cannot
+   be carried out in full, a few other commands are tried the same way — its
+   turn alone, its straight motion alone, its straight motion steering the other
+   way at half the rate, its turn about the middle of a side (backing, so that
+   the front corners do not advance, or driving on, so that the rear ones do not)
+   — and the admissible one nearest to the command (speeds normalised by their
+   limits) is sent. So a turn that would sweep a front corner into a wall is made
+   while backing away from it, and a curve into a wall end steers past it. A turn
+   on the spot is never reversed (turning the other way is farther from the
+   command than stopping); when the turn is blocked both ways the robot backs off
+   straight away from the nearest point, or stops if that is blocked too, so
+   that a primitive insisting on a blocked turn gets room instead of freezing. A
+   blocked straight command is slowed, then stopped (`forward` means forward).
+
+The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
+`straight only`, `steering away`, `turn backing`, `turn forward`, `backing off`,
+`stopped`. The silence watchdog (no sensor frame for `sensor_timeout`) lives in
+the bank.
 """
 import math
 
+import numpy as np
+
+from emobot_behaviours.obstacles import ObstacleMemory
 from emobot_behaviours.primitives import clip
+
+SAMPLES = 8
+"""Poses along the horizon at which the swept body is checked (a corner moves at most 2 cm between two)."""
+INSIDE = 0.02
+"""m: a remembered point this far inside the body cannot be there (drift, a moved wall): it is ignored."""
+TOLERANCE = 1e-4
+"""m: how much a clearance may shrink through rounding before it counts as shrinking."""
+
+
+def body_clearance(points, half_length, half_width):
+    """Signed distance from points (x + iy, in the body's frame) to the body's rectangle: < 0 inside."""
+    ax = np.abs(points.real) - half_length
+    ay = np.abs(points.imag) - half_width
+    return np.hypot(np.maximum(ax, 0.0), np.maximum(ay, 0.0)) + np.minimum(np.maximum(ax, ay), 0.0)
 
 
 class Safety:
     def __init__(self, robot, sectors, gains):
         self.robot, self.sectors, self.gains = robot, sectors, gains
+        self.memory = ObstacleMemory(robot, sectors, gains)
+        self.half_length, self.half_width = robot.length / 2.0, robot.width / 2.0
+        self.corner = math.hypot(self.half_length, self.half_width)
+        self.horizon = gains['safety_horizon']
+        self.times = self.horizon * np.arange(SAMPLES + 1) / SAMPLES
+        self.reach = (robot.max_speed + robot.max_turn_rate * self.corner) * self.horizon
+
+    def observe(self, obs):
+        """Take in the tick's readings; called every tick, before any command (and also when stopped)."""
+        self.memory.update(obs)
+        self.distances = obs.d
 
     def _limit(self, obs, indices) -> float:
         g = self.gains
@@ -33,6 +94,22 @@ class Safety:
         scale = clip((nearest - g['stop_distance']) / (g['slow_distance'] - g['stop_distance']), 0.0, 1.0)
         return self.robot.max_speed * scale
 
+    def _track_limited(self, v, omega):
+        robot = self.robot
+        track = abs(v) + abs(omega) * robot.track_width / 2.0
+        if track > robot.max_track_speed:
+            scale = robot.max_track_speed / track
+            return v * scale, omega * scale
+        return v, omega
+
+    def _pivot(self, omega, direction, limit):
+        """The turn `omega` about the middle of a side: backing (direction -1) the front corners do not
+        advance, driving (+1) the rear ones do not; within the speed `limit` of that direction."""
+        v = direction * self.half_width * abs(omega)
+        if abs(v) > limit:
+            v, omega = v * limit / abs(v), omega * limit / abs(v)
+        return self._track_limited(v, omega)
+
     def apply(self, v: float, omega: float, obs):
         """Returns (v, omega, note); note names what was limited, or is ''."""
         notes = []
@@ -41,18 +118,84 @@ class Safety:
         robot = self.robot
         v = clip(v, -robot.max_speed, robot.max_speed)
         omega = clip(omega, -robot.max_turn_rate, robot.max_turn_rate)
-        if v > 0.0:
-            limit = self._limit(obs, self.sectors.front)
-            if v > limit:
-                v = limit
-                notes.append('front limit')
-        elif v < 0.0:
-            limit = self._limit(obs, self.sectors.rear)
-            if -v > limit:
-                v = -limit
-                notes.append('rear limit')
-        track = abs(v) + abs(omega) * robot.track_width / 2.0
-        if track > robot.max_track_speed:
-            scale = robot.max_track_speed / track
-            v, omega = v * scale, omega * scale
+        front = self._limit(obs, self.sectors.front)
+        rear = self._limit(obs, self.sectors.rear)
+        if v > front:
+            v = front
+            notes.append('front limit')
+        elif -v > rear:
+            v = -rear
+            notes.append('rear limit')
+        v, omega = self._track_limited(v, omega)
+        if v != 0.0 or omega != 0.0:
+            v, omega, note = self._sweep(v, omega, front, rear)
+            if note:
+                notes.append(note)
         return v, omega, ','.join(notes)
+
+    # --- the swept body ---------------------------------------------------------------
+    def _nearby(self, reach):
+        """The remembered points a sweep of this reach could come near: those whose clearance could be
+        within stop_distance + reach (by a cheap lower bound of it). A point well inside the body cannot
+        be there (drift, a wall moved away) and is left out."""
+        points = self.memory.around(self.corner + self.gains['stop_distance'] + reach)
+        bound = np.maximum(np.abs(points.real) - self.half_length, np.abs(points.imag) - self.half_width)
+        return points[(bound <= self.gains['stop_distance'] + reach) & (bound > -INSIDE)]
+
+    def _sweep(self, v, omega, front, rear):
+        reach = (abs(v) + abs(omega) * self.corner) * self.horizon
+        points = self._nearby(reach)
+        if len(points) == 0:                                    # nothing the sweep could come near
+            return v, omega, ''
+        fraction = self._fractions([(v, omega)], points)[0]
+        if fraction < 1.0 and self.memory.clear_seen_through(self.distances, self.corner + self.gains['stop_distance']
+                                                            + self.reach):
+            points = self._nearby(reach)                        # what held the command back may be gone
+            fraction = self._fractions([(v, omega)], points)[0] if len(points) else 1.0
+        if fraction >= 1.0:
+            return v, omega, ''
+        if omega == 0.0:                                        # a straight move: slowed, or stopped
+            return (v * fraction, 0.0, 'slowed') if fraction > 0.0 else (0.0, 0.0, 'stopped')
+        half = 0.5 * self.robot.max_speed
+        nearest = points[int(np.argmin(body_clearance(points, self.half_length, self.half_width)))]
+        away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
+        options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0)),
+                   ('steering away', (v, -0.5 * omega) if v != 0.0 else (0.0, 0.0)),
+                   ('turn backing', self._pivot(omega, -1.0, rear)), ('turn forward', self._pivot(omega, +1.0, front)),
+                   ('backing off', (away * min(half, rear if away < 0.0 else front), 0.0))]
+        fractions = np.concatenate([[fraction], self._fractions([command for _, command in options[1:]],
+                                                                self._nearby(self.reach))])
+        scaled = np.array([command for _, command in options]) * fractions[:, None]
+        cost = (((scaled[:, 0] - v) / self.robot.max_speed) ** 2
+                + ((scaled[:, 1] - omega) / self.robot.max_turn_rate) ** 2)
+        best = int(np.argmin(cost[:-1]))
+        v_out, omega_out = float(scaled[best, 0]), float(scaled[best, 1])
+        if abs(omega_out) < 0.1 * abs(omega) and abs(v_out) < 0.01:
+            # The turn is blocked (both ways round the corners that would hit): move away from the
+            # nearest point, so that the turn the primitive wants gets room; stop if that is blocked too.
+            v_out, omega_out, best = float(scaled[-1, 0]), 0.0, len(options) - 1
+            if abs(v_out) < 0.005:
+                return 0.0, 0.0, 'stopped'
+        return v_out, omega_out, options[best][0]
+
+    def _fractions(self, commands, points):
+        """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the clearance
+        to each point (base_link, x + iy) at least min(stop_distance, its clearance now)."""
+        if len(points) == 0:
+            return np.ones(len(commands))
+        v = np.array([[c[0]] for c in commands])
+        omega = np.array([[c[1] if abs(c[1]) > 1e-9 else 1e-9] for c in commands])   # straight: a very wide arc
+        turn = np.exp(1j * omega * self.times)                  # (C, K + 1), the first at t = 0
+        pose = (v / omega) * -1j * (turn - 1.0)                 # the body's centre along the arc
+        clear = body_clearance((points - pose[:, :, None]) * turn.conj()[:, :, None],
+                               self.half_length, self.half_width)          # (C, K + 1, N)
+        floor = np.minimum(clear[0, 0], self.gains['stop_distance'])
+        slack = (clear - floor).min(axis=2)                                 # (C, K + 1), slack[:, 0] >= 0
+        bad = slack < -TOLERANCE
+        fractions = np.ones(len(commands))
+        for i in np.flatnonzero(bad.any(axis=1)):
+            k = int(np.argmax(bad[i]))
+            t0, s0 = self.times[k - 1], max(slack[i, k - 1], 0.0)
+            t_free = t0 + (self.times[k] - t0) * s0 / (s0 - slack[i, k])
+            fractions[i] = t_free / self.horizon
+        return fractions

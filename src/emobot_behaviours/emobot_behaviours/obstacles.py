@@ -1,0 +1,206 @@
+"""A short-term memory of the obstacle points the rangers have seen, kept in odometry.
+
+Each valid reading d of ranger i says that something lies at d from the sensor
+somewhere across its beam (7 cm wide, paper §6.2). Where both neighbouring
+beams see points within `surface_gap` of it, the reading lies inside a surface
+(a wall seen by several beams) and the memory keeps the point on the beam's
+axis, which in front of a wall seen at a slant is a phantom up to 3.5 cm x
+sin(slant) short of it (on the safe side). Otherwise the reading is an end: a
+wall's end, a corner, a post, whatever the beams see alone, and the object may
+lie anywhere across the beam: the memory keeps the two points on the beam's
+edges at d (an object hit by the middle lies between them, a few mm nearer at
+most). The 18 beams leave gaps: the 2 cm end of a wall, a table leg or an outer
+corner can sit between two beams while it is close. As the robot moves such an
+object crosses a beam and is seen, and the memory keeps it after it has slipped
+into a gap, in the odometry frame, so that the safety layer still knows it is
+there. A reading of -inf ("closer than min_range", which the perception turns
+into distance 0) gives points on the body's outline beside that sensor: the
+worst case of "something within 0.10 m". Invalid (nan) and free (+inf) readings
+add nothing, and readings beyond `memory_reach` are not kept (the noise grows
+with the square of the distance; a far object is seen again when it matters).
+
+The memory is a ring of `capacity` readings and a grid of squares in odometry,
+CELL on a side for readings up to FAR, FAR_CELL beyond (where the noise is 1-3
+cm): a reading whose beam axis point falls into a square that already holds one
+replaces it, so a robot standing still, a beam resting on one spot of a wall or
+the noise of far readings do not flood the ring, and the newest reading of each
+spot is the one kept.
+
+Odometry drifts, so the memory is short: a reading is forgotten after the robot
+has moved `memory_distance` since it was taken (path length plus the turn times
+the body's corner radius, so that turning on the spot counts too), and when the
+ring is full (the oldest go first). Standing still forgets nothing: the odometry
+does not drift then, and an object in a gap between the beams stays where it
+was (a wall taken away is forgotten once the robot moves on).
+"""
+import math
+
+import numpy as np
+
+EMPTY = complex(1e9, 0.0)
+"""Where an empty slot of the ring sits: farther than any radius asked for."""
+
+
+CELL, FAR, FAR_CELL = 0.015, 0.4, 0.05
+"""The memory's grid: CELL squares (m) for readings nearer than FAR, FAR_CELL beyond."""
+SURFACE_GAP = 0.05
+SURFACE_SPREAD = 1.0
+"""Two neighbouring beams see the same surface when their axis points are less than
+SURFACE_GAP + SURFACE_SPREAD x the longer reading apart (adjacent beams diverge by 15-40°)."""
+GRAZE = 0.34
+"""A beam meets a surface at a graze when the angle from its normal exceeds 70° (cos 70° = 0.34)."""
+FLAT_TOLERANCE = 0.01
+"""m a reading may fall short of its neighbours' line and still count as a flat surface."""
+RAY_TOLERANCE = 0.005
+"""m: a point this near a beam's axis or edge line is on it (a 1 cm object there would be hit)."""
+NOISE_REFERENCE = 0.5
+"""m: the robot model's noise_std holds at this distance and grows with its square (as in the simulator)."""
+
+
+def beam_points(rangers, distances, reach: float) -> dict:
+    """For each ranger reading up to `reach`: two points (base_link, x + iy) where the object it saw may be.
+
+    rangers: (sensor position, beam axis, half beam across) per ranger, as complex numbers. A beam reads
+    the nearest thing across its width, so the object lies at the reading d on one of the lines parallel
+    to the axis within the beam. The neighbouring beams (any valid reading) tell on which: a neighbour
+    whose axis point lies within SURFACE_GAP + SURFACE_SPREAD x the readings of this one sees the same
+    surface, and the line through the points approximates it.
+    - Both neighbours, and the reading is not nearer than the line through their points allows for a
+      flat surface (a surface, flat or hollow here): the beam's edge that meets that line first is
+      where a flat surface is hit: that one point, twice.
+    - One neighbour (where the beams stop seeing a surface): the edge that meets the line through both
+      points first, if it is on the neighbour's side; otherwise both edges.
+    - No neighbour, a reading that sticks out in front of its neighbours' line (an end, a corner, a post
+      alone in a beam), or a surface met at a graze: both edges.
+    """
+    n = len(rangers)
+    axis_points = {}
+    for i, d in enumerate(distances):
+        if d < math.inf:                                          # nan compares false
+            sensor, axis, _ = rangers[i]
+            axis_points[i] = sensor + d * axis
+    out = {}
+    for i, centre in axis_points.items():
+        d = distances[i]
+        if d > reach:
+            continue
+        sensor, axis, across = rangers[i]
+        edges = (centre - across, centre + across)
+        before, after = axis_points.get(i - 1 if i else n - 1), axis_points.get(i + 1 if i + 1 < n else 0)
+        if before is not None and abs(before - centre) > SURFACE_GAP + SURFACE_SPREAD * max(d, distances[i - 1]):
+            before = None
+        if after is not None and abs(after - centre) > SURFACE_GAP + SURFACE_SPREAD * max(d, distances[(i + 1) % n]):
+            after = None
+        if before is None and after is None:
+            out[i] = edges
+            continue
+        if before is not None and after is not None:
+            start, direction = before, after - before
+        else:
+            start, direction = centre, (before if after is None else after) - centre
+        q = axis.conjugate() * direction                          # q.imag: axis x direction, q.real: axis . direction
+        if abs(q.imag) < GRAZE * abs(direction):                  # the beam grazes the surface
+            out[i] = edges
+            continue
+        upper = (across.conjugate() * direction).imag / q.imag > 0.0    # the edge that meets the line first
+        near_edge = edges[1] if upper else edges[0]
+        if start is not centre:                                   # both neighbours
+            expected = ((start - sensor).conjugate() * direction).imag / q.imag   # along the axis to their line
+            flat = d >= expected - abs(across) * abs(q.real / q.imag) - FLAT_TOLERANCE
+            out[i] = (near_edge, near_edge) if flat else edges
+        elif upper == (q.imag > 0.0):                             # on the neighbour's side
+            out[i] = (near_edge, near_edge)
+        else:
+            out[i] = edges
+    return out
+
+
+class ObstacleMemory:
+    def __init__(self, robot, sectors, gains, capacity: int = 256):
+        self.reach = min(gains['memory_reach'], robot.ir_max_range)
+        self.max_travel = gains['memory_distance']
+        self.corner = math.hypot(robot.length / 2.0, robot.width / 2.0)
+        half = robot.ir_beam_width / 2.0
+        self.rangers = [(complex(x, y), complex(math.cos(h), math.sin(h)),
+                         half * complex(-math.sin(h), math.cos(h)))          # sensor, axis, half beam across
+                        for x, y, h in zip(sectors.x, sectors.y, sectors.heading)]
+        self.capacity = int(capacity)
+        self.sensors = np.array([r[0] for r in self.rangers])
+        self.axes_conj = np.array([r[1].conjugate() for r in self.rangers])
+        self.half_beam, self.min_range = half, robot.ir_min_range
+        self.max_range, self.noise_std = robot.ir_max_range, robot.ir_noise_std
+        self.reset()
+
+    def reset(self):
+        self.points = np.full(2 * self.capacity, EMPTY)           # odometry frame, x + iy; two per reading
+        self.travel_at = np.full(2 * self.capacity, -math.inf)  # odometer when each was taken
+        self.keys = [None] * self.capacity                      # the grid cell of each reading
+        self.cells = {}                                          # grid cell -> reading
+        self.head = 0                                            # the next reading to give out
+        self.travel = 0.0                                        # odometer: path + turn x corner radius
+        self.pose = None                                         # odometry (x, y, yaw) of the last update
+        self.stamp = None
+
+    def update(self, obs):
+        """Take in one tick's readings (call once per tick, before the points are used)."""
+        if self.stamp is not None and obs.stamp < self.stamp:
+            self.reset()                                         # time went back: a new run
+        if self.pose is not None:
+            x, y, yaw = self.pose
+            dyaw = math.atan2(math.sin(obs.yaw - yaw), math.cos(obs.yaw - yaw))
+            self.travel += math.hypot(obs.x - x, obs.y - y) + self.corner * abs(dyaw)
+        self.pose, self.stamp = (obs.x, obs.y, obs.yaw), obs.stamp
+        origin, turn = complex(obs.x, obs.y), complex(math.cos(obs.yaw), math.sin(obs.yaw))
+        reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
+        dl = obs.dl
+        seen = beam_points(self.rangers, dl, reach)
+        for i in sorted(seen, key=lambda i: -dl[i]):            # far first: a near reading supersedes them
+            first, second = seen[i]
+            centre = origin + first * turn
+            if dl[i] < FAR:
+                key = (CELL, math.floor(centre.real / CELL), math.floor(centre.imag / CELL))
+                coarse = cells.get((FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL)))
+                if coarse is not None:                          # a far, noisier reading of this spot
+                    points[2 * coarse] = points[2 * coarse + 1] = EMPTY
+            else:
+                key = (FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL))
+            reading = cells.get(key)
+            if reading is None:
+                reading = self.head
+                self.head = (reading + 1) % self.capacity
+                if keys[reading] is not None:
+                    del cells[keys[reading]]                     # the ring's oldest reading makes room
+                keys[reading], cells[key] = key, reading
+            points[2 * reading], points[2 * reading + 1] = centre, origin + second * turn
+            travel_at[2 * reading] = travel_at[2 * reading + 1] = self.travel
+
+    def around(self, radius: float) -> np.ndarray:
+        """The remembered points within `radius` of the body's centre, in base_link, as x + iy."""
+        return self._around(radius)[0]
+
+    def _around(self, radius):
+        if self.pose is None:
+            return np.zeros(0, dtype=complex), np.zeros(0, dtype=int)
+        x, y, yaw = self.pose
+        relative = self.points - complex(x, y)
+        keep = np.flatnonzero((np.abs(relative) <= radius) & (self.travel_at >= self.travel - self.max_travel))
+        return relative[keep] * complex(math.cos(yaw), -math.sin(yaw)), keep
+
+    def clear_seen_through(self, distances, radius: float) -> int:
+        """Forget the remembered points within `radius` that a beam of this tick sees through: a point on one
+        of a beam's lines (its axis or edges, within RAY_TOLERANCE) nearer than its reading, less the noise,
+        and beyond min_range (nearer, a fold-back could hide an object). A wall taken away, a far reading's
+        noise or the phantom edge of an end go; an object in a gap between the lines stays. Returns how
+        many went."""
+        points, slots = self._around(radius)
+        if len(points) == 0:
+            return 0
+        reading = np.where(np.isnan(distances), -math.inf, np.minimum(distances, self.max_range))
+        free = reading - (3.0 * self.noise_std / NOISE_REFERENCE ** 2 * reading ** 2 + RAY_TOLERANCE)
+        local = (points[None, :] - self.sensors[:, None]) * self.axes_conj[:, None]          # (beams, N)
+        along, lateral = local.real, np.abs(local.imag)
+        on_line = (lateral <= RAY_TOLERANCE) | (np.abs(lateral - self.half_beam) <= RAY_TOLERANCE)
+        seen = (on_line & (along >= self.min_range) & (along < free[:, None])).any(axis=0)
+        gone = slots[seen]
+        self.points[gone] = EMPTY
+        return len(gone)

@@ -1,0 +1,140 @@
+"""The obstacle memory and the swept-body rule of the safety layer, on synthetic frames and exact sensing."""
+from dataclasses import replace
+import math
+
+import numpy as np
+import pytest
+
+from beh_scenario import world
+from emobot_behaviours.bank import BehaviourBank
+from emobot_behaviours.obstacles import beam_points
+from emobot_behaviours.perception import Observation
+from emobot_behaviours.safety import body_clearance
+from emobot_common.contract import NUM_IR
+from emobot_common.robot_model import load_robot
+from emobot_common.sensor_frame import SensorFrame
+from emobot_sim.clearance import clearance
+from emobot_sim.generated import free_pose, random_world
+from emobot_sim.simulator import Simulator
+
+ROBOT = load_robot()
+HL, HW = ROBOT.length / 2.0, ROBOT.width / 2.0
+
+
+def frame(stamp=0.0, x=0.0, y=0.0, yaw=0.0, **ranges):
+    r = np.full(NUM_IR, math.inf)
+    for key, value in ranges.items():
+        r[int(key[1:])] = value
+    return SensorFrame(stamp=stamp, ranges=r, x=x, y=y, yaw=yaw)
+
+
+def nearest_remembered(bank):
+    points = bank.safety.memory.around(2.0)
+    return float(body_clearance(points, HL, HW).min()) if len(points) else math.inf
+
+
+def test_beam_points_hold_where_the_beam_hit_in_generated_worlds():
+    """Exact sensing at 300 poses of generated worlds: the points kept for a reading are never farther from
+    the body than what the beam really hit (by more than 2 cm), and on surfaces seen by several beams they
+    are where it hit (not a phantom in front of a wall seen at a slant)."""
+    memory = BehaviourBank().safety.memory
+    late, phantom = [], []
+    for seed in range(12):
+        w = random_world(1000 + seed)
+        rng = np.random.default_rng(seed)
+        for _ in range(25):
+            pose = free_pose(w, rng, 0.12, ROBOT)
+            sim = Simulator(replace(w, start=pose), noise=False)
+            x, y, yaw = pose
+            ir = sim._sensors.ir
+            hits = sim._edges.solve(ir.rays(x, y, yaw))[:ir.fan.size].reshape(ir.rays_per_beam, NUM_IR)
+            d = list(sim.observe().ranges)
+            for i, (a, b) in beam_points(memory.rangers, d, ROBOT.ir_max_range).items():
+                if d[i] < ROBOT.ir_min_range + 0.01:
+                    continue
+                sensor, axis, across = memory.rangers[i]
+                ray = int(np.argmin(hits[:, i]))
+                true = sensor + (ray - 1) * across + hits[ray, i] * axis
+                c_true, c_a, c_b = body_clearance(np.array([true, a, b]), HL, HW)
+                late.append(min(c_a, c_b) - c_true)
+                if a == b:
+                    phantom.append(c_true - c_a)
+    assert max(late) < 0.03 and np.mean(np.array(late) > 0.01) < 0.005
+    assert len(phantom) > 0.7 * len(late) and np.percentile(phantom, 99) < 0.005
+
+
+def history(bank, turn):
+    """A post seen by the 50° ranger 0.215 m off, then passed by 0.16 m: it lies in the gap between the 50°
+    and the 90° beams, 0.15 m from the body, where a left turn would swing the front left corner into it."""
+    bank.step(frame(stamp=0.0, x=-0.158, r3=0.215), {'sit_and_rest': 1.0})
+    for k, x in enumerate(np.linspace(-0.12, 0.0, 4)):
+        bank.step(frame(stamp=0.05 * (k + 1), x=x), {'sit_and_rest': 1.0})
+    return bank.step(frame(stamp=0.25), {turn: 1.0})
+
+
+def test_a_thin_object_is_remembered_after_it_slips_between_the_beams():
+    bank = BehaviourBank()
+    left = history(bank, 'turn_left')
+    assert 0.13 < nearest_remembered(bank) < 0.16                      # it is still known, in the gap
+    assert left.omega < 0.5 * bank.gains['turn_rate'] and 'safety' in left.status
+    right = history(BehaviourBank(), 'turn_right')                      # turning away from it is free
+    assert right.omega == pytest.approx(-bank.gains['turn_rate']) and 'safety' not in right.status
+
+
+def test_the_memory_forgets_after_its_distance_of_travel():
+    bank = BehaviourBank()
+    bank.step(frame(stamp=0.0, r4=0.2), {'sit_and_rest': 1.0})
+    distance = bank.gains['memory_distance']
+    for k, x in enumerate(np.linspace(0.0, distance + 0.1, 40)):
+        bank.step(frame(stamp=0.05 * (k + 1), x=x), {'sit_and_rest': 1.0})
+    assert nearest_remembered(bank) == math.inf
+
+
+def test_standing_still_forgets_nothing():
+    bank = BehaviourBank()
+    bank.step(frame(stamp=0.0, r4=0.2), {'sit_and_rest': 1.0})
+    for k in range(1, 400):
+        bank.step(frame(stamp=0.05 * k), {'sit_and_rest': 1.0})
+    assert nearest_remembered(bank) == pytest.approx(0.2, abs=0.01)
+
+
+def test_too_close_is_an_obstacle_at_the_body():
+    bank = BehaviourBank()
+    cmd = bank.step(frame(r4=-math.inf), {'turn_left': 1.0})         # something within 0.10 m of the left side
+    assert nearest_remembered(bank) == pytest.approx(0.0, abs=1e-9)
+    assert cmd.omega < 0.5 * bank.gains['turn_rate'] or 'safety' in cmd.status
+
+
+def test_what_a_beam_sees_through_is_forgotten_when_it_holds_a_command_back():
+    """A wall close ahead, then taken away: the next frame's beams read free space through it."""
+    bank = BehaviourBank()
+    ahead = {f'r{i}': 0.12 / math.cos(ROBOT.ir[i].heading) for i in ROBOT.sensors_facing(-35, 35)}
+    assert bank.step(frame(stamp=0.0, **ahead), {'forward': 1.0}).v == 0.0
+    assert bank.step(frame(stamp=0.05), {'forward': 1.0}).v == pytest.approx(bank.gains['speed'])
+
+
+@pytest.mark.parametrize('controller', ['switch_before', 'switch_after', 'mix'])
+def test_a_turn_beside_a_wall_does_not_swing_the_rear_corner_into_it(controller):
+    """Beside a wall at 0.15 m a right turn on the spot would swing the rear left corner 11 cm out
+    (whatever the forward speed, a right turn moves that corner left): in the simulator the turn is held
+    back and the body stays at least stop_distance - 1 cm from the wall."""
+    w = world(start=(2.0, 3.0 - 0.01 - HW - 0.15, 0.0), walls=[])
+    sim = Simulator(w, seed=1)
+    bank = BehaviourBank(controller=controller)
+    f, worst, statuses = sim.observe(), math.inf, []
+    for _ in range(100):
+        cmd = bank.step(f, {'turn_right': 1.0})
+        f = sim.step(cmd.v, cmd.omega)
+        statuses.append(cmd.status)
+        worst = min(worst, clearance([sim.pose], ROBOT, sim.walls())[0])
+    assert worst >= bank.gains['stop_distance'] - 0.01 and sim.contacts == 0
+    assert sum('safety' in s for s in statuses) > 50 and abs(math.degrees(sim.pose[2])) < 45.0
+
+
+def test_the_sweep_check_uses_the_observation_it_was_given():
+    """apply() is a pure function of the memory and the command: the same call twice gives the same."""
+    bank = BehaviourBank()
+    f = frame(r2=0.2, r3=0.18)
+    obs = Observation(f, bank.sectors)
+    bank.step(f, {'turn_right': 1.0})
+    assert bank.safety.apply(0.0, -1.5, obs) == bank.safety.apply(0.0, -1.5, obs)
