@@ -94,12 +94,21 @@ def test_escape_turns_about_180_degrees_then_moves_away(start):
 
 # --- orbit ----------------------------------------------------------------------------------
 
+def pillar_of(r):
+    return next(w for w in r.sim.walls() if w.id == 'pillar')
+
+
+def laps(r, centre):
+    """The angle the robot has gone round `centre` since the start, per pose (rad, >= 0)."""
+    angle = np.unwrap(np.arctan2(r.poses[:, 1] - centre[1], r.poses[:, 0] - centre[0]))
+    return np.abs(angle - angle[0])
+
+
 def test_orbit_goes_once_round_a_free_standing_object_at_a_constant_distance():
     r = run(world('open_room', start=(1.7, 0.875, 0.0)), 'orbit', 60.0)
-    pillar = [w for w in r.sim.walls() if w.id == 'pillar'][0]
+    pillar = pillar_of(r)
     cx, cy = pillar.points.mean(axis=0)
-    angle = np.unwrap(np.arctan2(r.poses[:, 1] - cy, r.poses[:, 0] - cx))
-    around = np.abs(angle - angle[0])
+    around = laps(r, (cx, cy))
     assert around.max() >= 2.0 * math.pi
     loop = slice(0, int(np.argmax(around >= 2.0 * math.pi)) + 1)
     radius = np.hypot(r.poses[loop, 0] - cx, r.poses[loop, 1] - cy)
@@ -107,6 +116,30 @@ def test_orbit_goes_once_round_a_free_standing_object_at_a_constant_distance():
     assert spread < 0.30, spread
     assert r.contacts == 0
     assert clearances(r, [pillar])[loop].min() > 0.15
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_orbit_circles_the_pillar_at_its_orbit_distance_and_closes_its_path(seed):
+    """Started beside open_room's pillar at orbit_distance (0.35 m, not wall following's 0.25 m): one lap
+    keeps the body 0.35 +- 0.03 m from the pillar on average (never nearer than 0.25 m), the centre 0.76-0.83 m
+    from the pillar's centre (0.2 m half side + 0.35 + 0.175 half width on the faces, more round the corners),
+    and comes back within 8 cm of where it started."""
+    gains = BehaviourBank().gains
+    distance = gains['orbit_distance']
+    assert distance >= gains['wall_distance'] + 0.08
+    start = (1.7, 1.3 - 0.01 - HALF_W - distance, 0.0)             # the pillar on the left, below its south face
+    r = run(world('open_room', start=start), 'orbit', 45.0, seed=seed)
+    pillar = pillar_of(r)
+    centre = pillar.points.mean(axis=0)
+    around = laps(r, centre)
+    assert around.max() >= 2.0 * math.pi
+    lap = int(np.argmax(around >= 2.0 * math.pi))
+    cl = clearances(r, [pillar])[:lap + 1]
+    assert cl.mean() == pytest.approx(distance, abs=0.03) and cl.min() > distance - 0.10
+    radius = np.hypot(*(r.poses[:lap + 1, :2] - centre).T)
+    assert 0.76 < radius.mean() < 0.83
+    assert np.hypot(*(r.poses[lap, :2] - r.poses[0, :2])) < 0.08  # the path closes
+    assert r.contacts == 0
 
 
 # --- search_passage ---------------------------------------------------------------------------

@@ -24,7 +24,7 @@ GAINS = (
     _gain('wall_gain', 3.0, 0.0, 20.0, 'wall following: turn rate per metre of distance error, rad/s/m'),
     _gain('wall_angle_gain', 1.5, 0.0, 10.0, 'wall following: turn rate per rad of angle to the wall, 1/s'),
     _gain('front_distance', 0.40, 0.15, 0.8, 'wall following: an obstacle ahead closer than this turns away from the wall, m'),
-    _gain('orbit_distance', 0.25, 0.12, 0.6, 'orbit: clearance kept from the object, m'),
+    _gain('orbit_distance', 0.35, 0.12, 0.6, 'orbit: clearance kept from the object it circles, m (wall following keeps wall_distance)'),
     _gain('object_distance', 0.30, 0.12, 0.7, 'position_at_object: distance from the front of the body to the object, m'),
     _gain('braitenberg_gain', 1.5, 0.0, 5.0, 'braitenberg_3b: crossed inhibition of a track by the other side, 1'),
     _gain('braitenberg_range', 0.55, 0.15, 0.8, 'braitenberg_3b: rangers start to inhibit below this distance, m'),
