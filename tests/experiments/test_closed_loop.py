@@ -61,6 +61,18 @@ def _tick(stamp, food=False, contacts=0, **values):
     return Tick(stamp, named, 'forward', food, False, contacts, 0.0, 0.0)
 
 
+def test_a_mixing_loop_blends_the_selectors_shares_and_a_mismatch_is_refused():
+    from emobot_selector.selector import Selector, SelectorConfig
+    loop = ClosedLoop(Selector(SelectorConfig(controller='mix'), seed=1), seed=1, controller='mix')
+    for _ in range(40):
+        loop.tick()
+    assert loop.bank.active == set(loop.selector.layout.behaviours)          # every behaviour has a share
+    with pytest.raises(ValueError, match='mix'):
+        ClosedLoop(Selector(SelectorConfig(), seed=1), controller='mix')
+    with pytest.raises(ValueError, match='mix'):
+        ClosedLoop(Selector(SelectorConfig(controller='mix'), seed=1))
+
+
 def test_metrics_count_rising_edges_and_rates():
     metrics = Metrics()
     metrics.add(_tick(0.0, contacts=2, fatigue=0.4, hunger=-0.4, fear=-0.1, anger=-0.1, boredom=-0.1))

@@ -32,6 +32,14 @@ def test_a_recorded_lockstep_run_paces_the_simulator_by_the_recorder_and_no_othe
         assert 'max_recorder_lag' not in by_name(build_graph(options))['sim'].params, options
 
 
+def test_the_controller_goes_to_the_behaviours_and_the_selector_together():
+    nodes = by_name(build_graph(RunOptions(controller='mix')))
+    assert nodes['behaviours'].params['controller'] == nodes['selector'].params['controller'] == 'mix'
+    assert not any('controller' in n.params for n in build_graph(RunOptions()))   # unset: the nodes' default
+    with pytest.raises(ValueError, match='--controller'):
+        build_graph(RunOptions(controller='blend'))
+
+
 def test_a_factor_is_passed_as_the_simulator_speed():
     nodes = by_name(build_graph(RunOptions(speed='4', record=False)))
     assert 'recorder' not in nodes

@@ -25,6 +25,21 @@ def test_default_is_fig10_winner_takes_all():
     assert sel.decision.priorities.max() == 100.0
 
 
+def test_weights_are_one_hot_when_switching_and_the_boxs_shares_when_mixing():
+    switching = Selector(SelectorConfig(), seed=0)
+    mixing = Selector(SelectorConfig(controller='mix'), seed=0)
+    behaviours = switching.layout.behaviours
+    for sel in (switching, mixing):
+        assert sel.step(0.0, CALM) == 'braitenberg_3b'                 # the decision is the rule's in both
+    one_hot = switching.weights()
+    assert one_hot.sum() == 1.0 and one_hot[behaviours.index('braitenberg_3b')] == 1.0
+    graded = mixing.weights()
+    assert graded.sum() == pytest.approx(1.0) and (graded > 0.0).sum() == len(behaviours)
+    assert graded[behaviours.index('braitenberg_3b')] == pytest.approx(100.0 / (100.0 + 9 * 10.0))
+    with pytest.raises(ValueError, match='controller'):
+        Selector(SelectorConfig(controller='blend'))
+
+
 def test_same_stamp_returns_the_cached_decision_and_does_not_learn():
     sel = Selector(SelectorConfig(weights={'periodic': 1.0}, reinforcement=ReinforcementConfig(periodic_interval=DT)),
                    seed=0)

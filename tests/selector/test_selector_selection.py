@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from emobot_selector.selection import choose, probabilities
+from emobot_selector.selection import choose, probabilities, shares
 
 N_DRAWS = 20000
 
@@ -70,3 +70,11 @@ def test_bad_rule_and_temperature():
         probabilities([1.0], 'greedy')
     with pytest.raises(ValueError, match='temperature'):
         probabilities([1.0], 'softmax', 0.0)
+
+
+def test_shares_for_mixing_are_the_rule_probabilities_and_plain_shares_under_wta():
+    priorities = np.array([100.0, 10.0, 10.0, 30.0])
+    assert np.allclose(shares(priorities, 'wta'), priorities / priorities.sum())
+    assert np.allclose(shares(priorities, 'proportional'), probabilities(priorities, 'proportional'))
+    assert np.allclose(shares(priorities, 'softmax', 20.0), probabilities(priorities, 'softmax', 20.0))
+    assert shares(priorities, 'softmax', 20.0).sum() == pytest.approx(1.0)

@@ -20,7 +20,7 @@ The safety layer (safety.py) applies to the final command in every variant.
 """
 import math
 
-from emobot_common.contract import CANONICAL_BEHAVIOURS
+from emobot_common.contract import CANONICAL_BEHAVIOURS, CONTROLLERS
 from emobot_common.robot_model import load_robot
 
 from emobot_behaviours import gains as gains_module
@@ -28,8 +28,6 @@ from emobot_behaviours.perception import Command, Observation, Sectors
 from emobot_behaviours.primitives import (Braitenberg3b, Constant, Context, Drive, GoBack, PositionAtObject,
                                           RandomMove, Run, SearchPassage, Sequence, Turn, TurnUntil, WallFollow)
 from emobot_behaviours.safety import Safety
-
-CONTROLLERS = ('switch_before', 'switch_after', 'mix')
 
 VARIANTS = ('turn_left_20', 'turn_right_20', 'forward_4', 'step_back', 'side_step_right', 'search_exit',
             'search_object', 'wander')

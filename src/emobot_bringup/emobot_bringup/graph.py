@@ -31,6 +31,7 @@ class RunOptions:
     record: bool = True
     bag: Optional[str] = None
     stamped: bool = False
+    controller: Optional[str] = None   # the behaviours' and the selector's controller (contract.CONTROLLERS)
 
     @property
     def lockstep(self) -> bool:
@@ -61,6 +62,10 @@ def build_graph(options: RunOptions) -> list:
     # time from their inputs' stamps; a /clock reader costs each about 0.5 ms of CPU a tick.
     clocked = {'use_sim_time': sim}
     stepped = dict(seed=options.seed, lockstep=options.lockstep and sim)
+    if options.controller is not None:
+        if options.controller not in contract.CONTROLLERS:
+            raise ValueError(f'--controller must be one of {list(contract.CONTROLLERS)}, not {options.controller!r}')
+        stepped['controller'] = options.controller       # both: with mix the selection carries graded weights
     nodes = []
     if options.record:
         nodes.append(NodeSpec('recorder', 'emobot_bag', 'recorder_node', dict(clocked, bag=options.bag)))

@@ -37,6 +37,9 @@ def parse_args(argv):
     parser.add_argument('--driver', choices=('sim', 'hardware'), default='sim', help='sensor source (default sim)')
     parser.add_argument('--port', default='/dev/ttyUSB0', help='serial port of the robot with --driver hardware')
     parser.add_argument('--stamped', action='store_true', help='cmd_vel as geometry_msgs/TwistStamped')
+    parser.add_argument('--controller', choices=contract.CONTROLLERS, default=None,
+                        help='how the behaviours turn the selection into one command (paper 5.2), given to the '
+                             'behaviours and the selector (default: their own, switch_before)')
     parser.add_argument('--params-file', default=None, help='a ROS 2 parameter file passed to every node')
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear each other); '
@@ -134,7 +137,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     bag = None if args.no_record else args.bag
     options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
-                         stamped=args.stamped)
+                         stamped=args.stamped, controller=args.controller)
     try:
         nodes = build_graph(options)
         commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))

@@ -104,6 +104,9 @@ MID_LEVEL_1 = ('wall_follow_left', 'wall_follow_right', 'braitenberg_3b', 'posit
 MID_LEVEL_2 = ('random_move', 'escape', 'search_passage', 'round_trip', 'orbit')
 CANONICAL_BEHAVIOURS = LOW_LEVEL + MID_LEVEL_1 + MID_LEVEL_2
 """Canonical behaviour ids; the bank may add parameterised variants (its own list)."""
+CONTROLLERS = ('switch_before', 'switch_after', 'mix')
+"""How the bank turns a selection into one command (paper §5.2): the behaviours' and the selector's
+`controller` parameter; with 'mix' the selector's `selection` carries graded weights, not one-hot ones."""
 
 NOMINAL_SPEED = 0.2                 # m/s (paper §6.2)
 NOMINAL_TURN_RATE_DEG = 96.0        # deg/s (paper §6.2)

@@ -7,7 +7,8 @@ Per control tick k (docs/interfaces.md, "The tick protocol"), with no DDS betwee
   4. the selector: internal values + observation (built by emobot_selector.reinforcement
      .observation_from, as the node does) → behaviour (emobot_selector.selector.Selector,
      or anything with the same step(t, values, obs) method, e.g. the Q-learning baseline)
-  5. the behaviour bank: frame + one-hot weights → cmd_vel  (emobot_behaviours.bank.BehaviourBank)
+  5. the behaviour bank: frame + the selection's weights → cmd_vel (emobot_behaviours.bank.BehaviourBank;
+     the selector's `weights()` as the node publishes them, one-hot for a selector without it)
   6. the simulator holds that command for one control period and senses tick k+1.
 Each core is the one its node calls, so an experiment here measures the same
 controller the node graph runs. `Metrics` collects what the experiments report.
@@ -51,6 +52,10 @@ class ClosedLoop:
         if tuple(self.names) != INTERNAL_VALUES:
             raise ValueError(f'the closed loop runs the EMOBOT value set, not {self.names}')
         self.selector = selector
+        mixes = getattr(getattr(selector, 'config', None), 'controller', None)
+        if mixes is not None and (mixes == 'mix') != (controller == 'mix'):
+            raise ValueError(f"the bank's controller is {controller!r} but the selector's is {mixes!r}: "
+                             'graded weights and the mix go together')
         self.bank = BehaviourBank(robot=self.sim.robot, seed=seed, controller=controller, gains=gains)
         self.frame = self.sim.observe()
         self.ticks = 0
@@ -65,7 +70,9 @@ class ClosedLoop:
         obs = observation_from(dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
                                {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)}, frame)
         behaviour = self.selector.step(frame.stamp, named, obs)
-        command = self.bank.step(frame, {behaviour: 1.0})
+        weights = getattr(self.selector, 'weights', None)
+        command = self.bank.step(frame, {behaviour: 1.0} if weights is None else
+                                 dict(zip(self.selector.layout.behaviours, weights().tolist())))
         self.frame = self.sim.step(command.v, command.omega)
         self.ticks += 1
         return Tick(frame.stamp, named, behaviour, reading.food, reading.home, self.sim.contacts,

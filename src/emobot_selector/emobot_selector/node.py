@@ -64,6 +64,9 @@ PARAMS = [
     ParamSpec('init_high', _C.init_high, 'upper end of the random initial priorities (Fig. 11: 100)',
               read_only=True),
     ParamSpec('rule', _C.rule, 'selection rule', choices=RULES, read_only=True),
+    ParamSpec('controller', _C.controller, "the behaviours' controller (paper §5.2): with mix, `selection` carries "
+              "each behaviour's share under the selection rule instead of one-hot weights",
+              choices=contract.CONTROLLERS, read_only=True),
     ParamSpec('temperature', _C.temperature, 'softmax temperature (priority units)', min=1e-6, read_only=True),
     ParamSpec('reward_step', _C.reward_step, 'priority increase per unit of weighted reward', min=0.0,
               read_only=True),
@@ -140,7 +143,8 @@ def config_from(p: dict) -> SelectorConfig:
         min_dwell=p['min_dwell'], hysteresis=p['hysteresis'], reward_bound=p['reward_bound'],
         hidden=p['hidden'],
         learning_rate=p['learning_rate'], discount_tau=p['discount_tau'], discount_window=p['discount_window'],
-        checkpoint_path=p['checkpoint_path'], checkpoint_interval=p['checkpoint_interval'])
+        checkpoint_path=p['checkpoint_path'], checkpoint_interval=p['checkpoint_interval'],
+        controller=p['controller'])
 
 
 class SelectorNode(LeanEntities, Node):
@@ -261,9 +265,8 @@ class SelectorNode(LeanEntities, Node):
             self._publish_matrix()
 
     def _publish_selection(self, decision, stamp=None):
-        weights = [1.0 if i == decision.index else 0.0 for i in range(len(self.layout.behaviours))]
         self.pub_selection.publish(named_values_msg(decision.stamp if stamp is None else stamp,
-                                                    self.layout.behaviours, weights))
+                                                    self.layout.behaviours, self.selector.weights(decision)))
 
     def _publish_matrix(self):
         """The whole matrix, to those who listen (a plot, the recorder); nobody else reads it."""

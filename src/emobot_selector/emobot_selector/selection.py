@@ -6,6 +6,11 @@
   all zero → uniform); the paper's exploration rule.
 - 'softmax': p_i ∝ exp(P_i / T); the temperature T sets how greedy it is, and
   unlike 'proportional' it depends only on differences of priorities.
+
+For the mixing controller (μ, paper §5.2) the selection carries graded weights
+instead of one behaviour: `shares` gives each behaviour its probability under
+the rule. 'wta' is all-or-nothing by definition, so with it the weights are the
+priorities' plain shares, P_i / sum P (what 'proportional' draws from).
 """
 import numpy as np
 
@@ -37,3 +42,9 @@ def choose(priorities, rule: str, temperature: float, rng) -> int:
         return values.index(max(values))                      # the first of equals, as np.argmax
     p = probabilities(priorities, rule, temperature)
     return int(rng.choice(p.size, p=p))
+
+
+def shares(priorities, rule: str, temperature: float = 1.0) -> np.ndarray:
+    """Graded weights over the behaviours for a mixing controller: the rule's probabilities, and for
+    'wta' the priorities' proportional shares (see the module docstring). They sum to 1."""
+    return probabilities(priorities, 'proportional' if rule == 'wta' else rule, temperature)

@@ -30,7 +30,7 @@ from typing import Optional
 
 import numpy as np
 
-from emobot_common.contract import DRIVES, LEVELS
+from emobot_common.contract import CONTROLLERS, DRIVES, LEVELS
 
 from emobot_selector.credit import History
 from emobot_selector.layout import MatrixLayout
@@ -38,7 +38,7 @@ from emobot_selector.matrix import DEFAULT_BEHAVIOURS, FIG10_FILE, PriorityMatri
 from emobot_selector.neural import NeuralPolicy
 from emobot_selector.persistence import StateFileError
 from emobot_selector.reinforcement import SOURCES, Observation, ReinforcementConfig, ReinforcementSources
-from emobot_selector.selection import RULES, choose
+from emobot_selector.selection import RULES, choose, shares
 
 POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
@@ -75,10 +75,11 @@ class SelectorConfig:
     discount_window: float = 1.0
     checkpoint_path: str = ''
     checkpoint_interval: float = 60.0
+    controller: str = 'switch_before'   # the bank's (paper §5.2): 'mix' makes the weights graded
 
     def validate(self):
         for name, value, choices in (('policy', self.policy, POLICIES), ('init', self.init, INITS),
-                                     ('rule', self.rule, RULES)):
+                                     ('rule', self.rule, RULES), ('controller', self.controller, CONTROLLERS)):
             if value not in choices:
                 raise ValueError(f'{name} {value!r} is not one of {list(choices)}')
         for name in list(self.weights) + list(self.current_credit):
@@ -325,6 +326,17 @@ class Selector:
             self.save(c.checkpoint_path)
 
     # --- views -----------------------------------------------------------------------
+    def weights(self, decision: Optional[Decision] = None) -> np.ndarray:
+        """The selection's weights over `behaviours` for a decision (default: the last one): one-hot on the
+        chosen behaviour for the switching controllers; for 'mix' the shares of the box's priorities
+        under the selection rule (selection.shares), so the bank blends the behaviours."""
+        d = decision if decision is not None else self.decision
+        if self.config.controller == 'mix':
+            return shares(d.priorities, self.config.rule, self.config.temperature)
+        out = np.zeros(len(self.layout.behaviours))
+        out[d.index] = 1.0
+        return out
+
     def winners(self) -> list:
         return self.policy.winners()
 
