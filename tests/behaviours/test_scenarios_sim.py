@@ -32,6 +32,75 @@ def unwrapped_yaw(r):
     return np.unwrap(r.poses[:, 2])
 
 
+# --- the low-level primitives and the finite moves of §6.2, in the open ---------------------------
+
+def ramped(rate, track_speed, seconds):
+    """What a constant command achieves in `seconds` from rest: each track reaches its speed at the
+    robot's max_track_accel, so the first track_speed / accel seconds count half."""
+    return rate * (seconds - 0.5 * track_speed / ROBOT.max_track_accel)
+
+
+def along_and_across(r):
+    """Ground-truth displacement in the start's frame (forward, left) and the turn (rad) of a run."""
+    (x0, y0, yaw0), (x1, y1, _) = r.poses[0], r.poses[-1]
+    dx, dy = x1 - x0, y1 - y0
+    c, s = math.cos(yaw0), math.sin(yaw0)
+    return c * dx + s * dy, -s * dx + c * dy, float(unwrapped_yaw(r)[-1] - unwrapped_yaw(r)[0])
+
+
+@pytest.mark.parametrize('name, start, sign', [('forward', (0.8, 0.8, 0.0), 1), ('backward', (3.0, 0.8, 0.0), -1)])
+def test_forward_and_backward_drive_their_distance_straight(name, start, sign):
+    """5 s at 0.2 m/s: 1 m less the acceleration ramp (0.987 m), within 2 %, straight within 1 cm and 1°."""
+    speed = BehaviourBank().gains['speed']
+    r = run(world('open_room', start=start), name, 5.0)
+    along, across, turned = along_and_across(r)
+    assert sign * along == pytest.approx(ramped(speed, speed, 5.0), rel=0.02)
+    assert abs(across) < 0.01 and abs(math.degrees(turned)) < 1.0 and r.contacts == 0
+
+
+@pytest.mark.parametrize('name, sign', [('turn_left', 1), ('turn_right', -1)])
+def test_turns_turn_their_angle_on_the_spot(name, sign):
+    """2 s at 96°/s: 192° less the ramp (184°), within 2 %, the centre moving less than 1 cm."""
+    rate = BehaviourBank().gains['turn_rate']
+    r = run(world('open_room', start=(1.0, 1.0, 0.0)), name, 2.0)
+    along, across, turned = along_and_across(r)
+    assert sign * turned == pytest.approx(ramped(rate, rate * ROBOT.track_width / 2.0, 2.0), rel=0.02)
+    assert math.hypot(along, across) < 0.01 and r.contacts == 0
+
+
+@pytest.mark.parametrize('name, start, sign', [('curve_left', (3.0, 0.6, 0.0), 1), ('curve_right', (3.0, 2.4, 0.0), -1)])
+def test_curves_turn_their_angle_on_their_radius(name, start, sign):
+    """4 s at 0.2 m/s on curve_radius 0.5 m: 0.4 rad/s, 90° less the ramp, within 2 %; the path's radius
+    (path length over the turn, after the ramp) within 5 % of 0.5 m (the simulator's skid steer gives 0.48)."""
+    g = BehaviourBank().gains
+    rate = g['speed'] / g['curve_radius']
+    r = run(world('open_room', start=start), name, 4.0)
+    _, across, turned = along_and_across(r)
+    assert sign * turned == pytest.approx(ramped(rate, g['speed'] + rate * ROBOT.track_width / 2.0, 4.0), rel=0.02)
+    assert sign * across > 0.3                                      # to the side it curves to
+    steps = np.hypot(*np.diff(r.poses[10:, :2], axis=0).T).sum()
+    assert steps / abs(np.diff(unwrapped_yaw(r)[10:]).sum()) == pytest.approx(g['curve_radius'], rel=0.05)
+    assert r.contacts == 0
+
+
+@pytest.mark.parametrize('name, start, expected', [
+    ('forward_4', (0.8, 0.8, 0.0), (4 * ROBOT.length, 0.0, 0.0)),
+    ('step_back', (3.0, 0.8, 0.0), (-3 * ROBOT.length, 0.0, 0.0)),
+    ('turn_left_20', (1.0, 1.0, 0.0), (0.0, 0.0, 20.0)),
+    ('turn_right_20', (1.0, 1.0, 0.0), (0.0, 0.0, -20.0)),
+    ('side_step_right', (1.0, 2.3, 0.0), (0.0, -2 * ROBOT.length, 0.0)),
+])
+def test_the_finite_moves_of_section_6_2_end_where_they_should_in_the_simulator(name, start, expected):
+    """Measured on odometry by the primitive, on ground truth here: within 4 cm and 4° (the odometry's
+    drift and the steps' 1 cm / 2° end tolerance), then done."""
+    for seed in (0, 1):
+        r = run(world('open_room', start=start), name, 15.0, seed=seed)
+        along, across, turned = along_and_across(r)
+        assert r.statuses[-1] == f'{name}: done' and r.contacts == 0
+        assert (along, across) == pytest.approx(expected[:2], abs=0.04)
+        assert math.degrees(turned) == pytest.approx(expected[2], abs=4.0)
+
+
 # --- wall following ---------------------------------------------------------------------
 
 @pytest.mark.parametrize('name, start, walls, corner', [
