@@ -97,3 +97,27 @@ def test_homeostasis_runs_in_a_world_given_by_path(tmp_path):
     doc = _run(tmp_path, 'homeostasis', '--seeds', '1', '--set', 'duration=10', '--set', f'world={path}')
     assert doc['world'] == 'open_room'
     assert experiment_main(['homeostasis', '--out', str(tmp_path / 'bad'), '--set', 'world=nowhere']) == 1
+
+
+def test_clearance_reduced_and_its_goal_can_fail(tmp_path, capsys):
+    worlds = 'default,generated:7'
+    doc = _run(tmp_path / 'ok', 'clearance', '--seeds', '1', '--set', 'duration=5', '--set', f'worlds={worlds}',
+               '--set', 'primitives=forward,turn_left')
+    assert set(doc['worst_by_primitive']) == {'forward', 'turn_left'}
+    assert len(doc['runs']) == 4 and all(run['contacts'] == 0 for run in doc['runs'])
+    for by_world in doc['worst_by_world'].values():
+        assert set(by_world) == set(worlds.split(','))
+    assert doc['worst_shipped']['forward'] == doc['worst_by_world']['forward']['default']
+    assert doc['worst_generated']['forward'] == doc['worst_by_world']['forward']['generated:7']
+    assert doc['goal_met'] is True
+    # in a box 0.66 m x 0.56 m the body (0.45 m x 0.35 m) is nearer than 0.10 m to a wall wherever it is
+    box = tmp_path / 'box.yaml'
+    box.write_text('name: box\nsize: [0.66, 0.56]\nwalls:\n  - {id: outer, closed: true, points: '
+                   '[[0, 0], [0.66, 0], [0.66, 0.56], [0, 0.56]]}\nlights: []\n'
+                   'home: {x: 0.33, y: 0.28, rx: 0.1, ry: 0.1, lux: 400.0}\nstart: {x: 0.33, y: 0.28, yaw: 0}\n')
+    near = _run(tmp_path / 'near', 'clearance', '--seeds', '1', '--set', 'duration=1', '--set', f'worlds={box}',
+                '--set', 'primitives=sit_and_rest', '--set', 'start_clearance=0.03')
+    assert near['worst_by_primitive']['sit_and_rest'] < 0.10 and near['goal_met'] is False
+    for bad, message in (('primitives=dance', "unknown primitives ['dance']"), ('worlds=nowhere', 'nowhere')):
+        assert experiment_main(['clearance', '--out', str(tmp_path / 'bad'), '--set', bad]) == 1
+        assert message in capsys.readouterr().err

@@ -17,6 +17,7 @@ EXPERIMENTS = {
     'human_training': 'emobot_experiments.human_training',
     'emotion_learning': 'emobot_experiments.emotion_learning',
     'homeostasis': 'emobot_experiments.homeostasis',
+    'clearance': 'emobot_experiments.clearance',
 }
 """Imported lazily: an experiment's module imports the cores it needs, and only those."""
 
