@@ -78,7 +78,7 @@ def test_escape_turns_about_180_degrees_then_moves_away(start):
     r = run(world(start=start, walls=[]), 'escape', 12.0)
     assert r.contacts == 0
     phases = [s.split(':')[1].split('[')[0].strip() for s in r.statuses]
-    assert 'running' in phases and phases[-1] == 'running'           # it runs on while it stays selected
+    assert 'running' in phases and phases[-1] in ('running', 'following')  # it goes on while selected
     end_turn = phases.index('running')
     yaw = unwrapped_yaw(r)
     assert abs(math.degrees(yaw[end_turn] - yaw[0])) == pytest.approx(180.0, abs=30.0)

@@ -97,3 +97,14 @@ def test_homeostasis_runs_in_a_world_given_by_path(tmp_path):
     doc = _run(tmp_path, 'homeostasis', '--seeds', '1', '--set', 'duration=10', '--set', f'world={path}')
     assert doc['world'] == 'open_room'
     assert experiment_main(['homeostasis', '--out', str(tmp_path / 'bad'), '--set', 'world=nowhere']) == 1
+
+
+def test_homeostasis_takes_readings_of_the_cores_and_refuses_unknown_ones(tmp_path, capsys):
+    base = _run(tmp_path / 'base', 'homeostasis', '--seeds', '1', '--set', 'duration=20')
+    flat = _run(tmp_path / 'flat', 'homeostasis', '--seeds', '1', '--set', 'duration=20',
+                '--set', 'readings=ivs.fatigue_rise_time=1e6 ivs.fatigue_fall_time=1e6')
+    assert base['mean_abs_by_drive']['fatigue'] > 0.0 and flat['mean_abs_by_drive']['fatigue'] == 0.0
+    for bad, message in (('ivs.nonsense=1', "ivs has no parameter 'nonsense'"), ('brain.x=1', 'PART one of'),
+                         ('sensors.home_on_lux=bright', 'is not a number')):
+        assert experiment_main(['homeostasis', '--out', str(tmp_path / 'bad'), '--set', f'readings={bad}']) == 1
+        assert message in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""Equations (1)-(4) with the errata of READING-NOTES §1, against values computed by hand."""
+"""Equations (1)-(4) with the errata of paper-readings §1, against values computed by hand."""
 import pytest
 
 from emobot_ivs import drives

@@ -7,7 +7,8 @@ from emobot_common.contract import INTERNAL_VALUES
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.value_sets import VALUE_SETS, Inputs
 
-NO_DECAY = {'fear_decay': 0.0, 'anger_decay': 0.0, 'boredom_decay': 0.0, 'happiness_decay': 0.0}
+NO_DECAY = {**{f'{e}_decay': 0.0 for e in ('fear', 'anger', 'boredom', 'happiness')},
+            **{f'{e}_relaxation_time': 1e9 for e in ('fear', 'anger', 'boredom', 'happiness')}}
 IDLE = Inputs(active=False, food=False, home=False, distraction=False)
 MOVING = Inputs(active=True, food=False, home=False, distraction=False)
 FOOD = Inputs(active=True, food=True, home=False, distraction=False)

@@ -31,8 +31,9 @@ SENSORS_EXE = os.path.join(ROOT, 'install', 'emobot_sensors', 'lib', 'emobot_sen
 IVS_EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs', 'ivs_node')
 REPLAY_EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs', 'ivs_replay')
 
-SENSOR_PARAMS = ['sensor_input:=topics', 'food_on_lux:=50.0', 'food_off_lux:=30.0', 'home_lux:=100.0', 'distraction_threshold:=0.05',
-                 'distraction_window:=0.5']
+SENSOR_PARAMS = ['sensor_input:=topics', 'food_on_lux:=50.0', 'food_off_lux:=30.0', 'home_on_lux:=100.0',
+                 'home_off_lux:=60.0', 'distraction_memory:=0.5', 'distraction_interval:=0.1',
+                 'distraction_floor:=0.05', 'distraction_habituation:=10000.0', 'distraction_light_weight:=0.0']
 IVS_PARAMS = {'fear_decay': '0.02', 'hunger_initial': '0.9', 'curiosity_rise_time': '10.0'}
 TICKS = 140
 DT = 0.05

@@ -6,6 +6,8 @@ import subprocess
 
 import pytest
 
+from emobot_ivs.parameters import DEFAULTS
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs')
 OUT_HEADER = ['t', 'fatigue', 'hunger', 'homesickness', 'curiosity', 'fear', 'anger', 'boredom', 'happiness']
@@ -39,12 +41,13 @@ def test_replay_writes_one_row_per_input_with_the_documented_header():
 
 def test_set_overrides_a_parameter_by_its_node_name():
     text = 't,active,food,home,distraction\n0,0,0,0,0\n10,0,0,0,0\n'
-    default = run('ivs_replay', text)
-    result = run('ivs_replay', text, '--set', 'fear_decay=0.05', '--set', 'fear_initial=0.9')
+    integrator = ('--set', 'fear_relaxation_time=1e9')            # no relaxation: a plain integrator
+    default = run('ivs_replay', text, *integrator)
+    result = run('ivs_replay', text, *integrator, '--set', 'fear_decay=0.05', '--set', 'fear_initial=0.9')
     assert result.returncode == 0 and default.returncode == 0, result.stderr
     fear = [float(out.stdout.splitlines()[-1].split(',')[5]) for out in (result, default)]
-    # the drives do not depend on Fear, so only the start and the decay (0.05 instead of 0.01 /s) differ
-    assert fear[0] - fear[1] == pytest.approx(0.9 - 10 * (0.05 - 0.01))
+    # the drives do not depend on Fear, so only the start and the constant decay differ
+    assert fear[0] - fear[1] == pytest.approx(0.9 - 10 * (0.05 - DEFAULTS['fear_decay']), abs=1e-6)
 
 
 def test_an_input_with_a_header_only_gives_a_header_only():

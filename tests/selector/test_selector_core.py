@@ -228,7 +228,7 @@ def test_pure_punishment_teaches_the_robot_to_avoid_an_action():
 
 
 def test_hysteresis_stops_the_rest_move_chatter_at_fatigue_zero():
-    """Fatigue as equation (1) reads it (READING-NOTES §1) under Fig. 10: without hysteresis the robot
+    """Fatigue as equation (1) reads it (paper-readings §1) under Fig. 10: without hysteresis the robot
     alternates between resting and moving every min_dwell; with it, once per excursion."""
     def switches(hysteresis):
         sel = Selector(SelectorConfig(hysteresis=hysteresis, min_dwell=0.5), seed=0)

@@ -3,7 +3,7 @@
 The expected table below is a second, independent transcription of Fig. 10 of
 ../shared/paper/emobot-goerke-2006.txt, in the paper's own grid layout (rows
 Fatigue × Hunger, column groups Homesickness, within a group Curiosity vL L H vH;
-READING-NOTES.md §3), with its own label map. The package's data file is a long
+paper-readings §3), with its own label map. The package's data file is a long
 list of boxes read by a CSV reader; this grid is split on '|' and blanks.
 """
 import csv

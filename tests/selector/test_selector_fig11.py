@@ -1,11 +1,11 @@
-"""The learning set-up of Fig. 11 (READING-NOTES.md §4), closed around a toy world.
+"""The learning set-up of Fig. 11 (paper-readings §4), closed around a toy world.
 
 One axis (Hunger), two actions (Brb, WR), priorities uniformly random in [95, 100],
 winner-takes-all; every 30 s the current action in the current box is punished,
 each Food discovery rewards the action in the box of 1.5 s earlier. The world is
 not the paper's arena: here wall following passes the Food lights three times as
 often as Braitenberg (a Poisson process), and Hunger follows equation (2) as read
-in READING-NOTES §1 (+Δt/60 s, −2/3 per discovery). The selector should learn
+in paper-readings §1 (+Δt/60 s, −2/3 per discovery). The selector should learn
 what this world rewards: WR in every box the robot visits.
 """
 import numpy as np

@@ -1,4 +1,4 @@
-"""Quantisation into vL [-1,-0.5), L [-0.5,0), H [0,0.5), vH [0.5,1] (READING-NOTES.md §3) and box numbering."""
+"""Quantisation into vL [-1,-0.5), L [-0.5,0), H [0,0.5), vH [0.5,1] (paper-readings §3) and box numbering."""
 import math
 
 import pytest

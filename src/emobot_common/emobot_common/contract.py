@@ -96,7 +96,7 @@ TOPIC_SELECTOR_PRIORITIES = 'selector/priorities'  # JointState: priorities of t
 TOPIC_SELECTOR_MATRIX = 'selector/matrix'          # Float32MultiArray [box, behaviour], low rate
 TOPIC_SELECTOR_MATRIX_INFO = 'selector/matrix_info'  # String (JSON: axes, levels, behaviours), latched
 LEVELS = ('vL', 'L', 'H', 'vH')
-"""Quantisation levels of an internal value (READING-NOTES.md §3)."""
+"""Quantisation levels of an internal value (paper-readings §3)."""
 
 # --- the bank of behaviour primitives (paper §6.2) ------------------------------
 LOW_LEVEL = ('forward', 'backward', 'turn_left', 'turn_right', 'curve_left', 'curve_right', 'sit_and_rest')

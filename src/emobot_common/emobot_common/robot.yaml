@@ -1,4 +1,4 @@
-# The EMOBOT robot (paper §6.2, Fig. 8; READING-NOTES.md §5).
+# The EMOBOT robot (paper §6.2, Fig. 8; paper-readings §5).
 # Coordinates in base_link (REP 103: x forward, y left, z up), metres and degrees;
 # base_link is the centre of the footprint on the floor.
 body:

@@ -7,13 +7,22 @@ the fraction of ticks each drive is balanced and each emotion saturated, the
 good emotional state, home visits, meals, rest, behaviour switches and contacts.
 `goals` compares the means with the targets the project sets for a controller
 that regulates itself (docs/regulation.md).
+
+`--set readings="PART.NAME=VALUE ..."` changes parameters of the cores for one
+run, space-separated: PART is `sensors` (the virtual sensors' parameters), `ivs`,
+`gains` (the behaviour bank) or `selector` (`hysteresis`, `min_dwell`), NAME the
+parameter's name as the node declares it. docs/regulation.md measures each
+reading against its alternative this way.
 """
 import os
 
 import numpy as np
 
+from emobot_behaviours.gains import DEFAULTS as GAIN_DEFAULTS
 from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
+from emobot_ivs.parameters import DEFAULTS as IVS_DEFAULTS
 from emobot_selector.selector import Selector, SelectorConfig
+from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
 from emobot_experiments.framework import ExperimentError, save_figure
@@ -30,7 +39,10 @@ PARAMS = {
     'world': 'default',            # a shipped world's name or a world file's path
     'trace_interval': 1.0,         # s between samples of the internal values for the figures
     'first_seed': 1,
+    'readings': '',                # "PART.NAME=VALUE ..." (see the module docstring)
 }
+READING_PARTS = {'sensors': SENSOR_DEFAULTS, 'ivs': IVS_DEFAULTS, 'gains': GAIN_DEFAULTS,
+                 'selector': {'hysteresis': SelectorConfig.hysteresis, 'min_dwell': SelectorConfig.min_dwell}}
 GOALS = (
     # (key, what, test)
     ('mean_abs_drive', '<= 0.45', lambda s: s['mean_abs_drive'] <= 0.45),
@@ -43,23 +55,49 @@ GOALS = (
 )
 
 
-def designed_selector(seed: int) -> Selector:
+def designed_selector(seed: int, **config) -> Selector:
     """Fig. 10 as designed: winner-takes-all, every reinforcement source off."""
-    return Selector(SelectorConfig(init='file', rule='wta', weights=dict(NO_LEARNING)), seed=seed)
+    return Selector(SelectorConfig(init='file', rule='wta', weights=dict(NO_LEARNING), **config), seed=seed)
+
+
+def parse_readings(text: str) -> dict:
+    """{part: {name: value}} from "PART.NAME=VALUE ..."; an unknown part or name raises ExperimentError."""
+    parts = {part: {} for part in READING_PARTS}
+    for item in text.split():
+        key, sep, value = item.partition('=')
+        part, dot, name = key.partition('.')
+        if not (sep and dot) or part not in READING_PARTS:
+            raise ExperimentError(f"readings: expected PART.NAME=VALUE with PART one of {list(READING_PARTS)}, "
+                                  f"got {item!r}")
+        if name not in READING_PARTS[part]:
+            raise ExperimentError(f"readings: {part} has no parameter {name!r} "
+                                  f"(known: {', '.join(sorted(READING_PARTS[part]))})")
+        try:
+            parts[part][name] = float(value)
+        except ValueError:
+            raise ExperimentError(f'readings: {item!r}: {value!r} is not a number') from None
+    return parts
+
+
+def closed_loop(task) -> ClosedLoop:
+    readings = parse_readings(task['readings'])
+    return ClosedLoop(designed_selector(task['seed'], **readings['selector']), world=task['world'],
+                      seed=task['seed'], sensor_params=readings['sensors'], ivs_params=readings['ivs'],
+                      gains=readings['gains'])
 
 
 def tasks(params, seeds):
     if not (params['duration'] > 0.0 and params['trace_interval'] > 0.0):
         raise ExperimentError('duration and trace_interval must be > 0')
     try:
-        ClosedLoop(designed_selector(0), world=params['world'])
+        closed_loop(dict(params, seed=0))
     except ValueError as error:
         raise ExperimentError(str(error)) from None
     return [dict(params, seed=params['first_seed'] + i) for i in range(seeds)]
 
 
 def run_task(task):
-    loop = ClosedLoop(designed_selector(task['seed']), world=task['world'], seed=task['seed'])
+    loop = closed_loop(task)
     metrics = Metrics()
     trace = {'t': [], **{name: [] for name in INTERNAL_VALUES}, 'behaviour': []}
     state = {'next': 0.0}

@@ -1,4 +1,4 @@
-"""The learning experiment behind the paper's Fig. 11 (READING-NOTES §4), in the simulated arena.
+"""The learning experiment behind the paper's Fig. 11 (paper-readings §4), in the simulated arena.
 
 One axis (Hunger, 4 boxes), two behaviours (braitenberg_3b, wall_follow_right),
 priorities drawn uniformly from [95, 100], winner-takes-all selection. Every 30 s

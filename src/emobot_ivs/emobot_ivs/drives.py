@@ -1,6 +1,6 @@
 """The four drives, equations (1)-(4) of the paper with the sign errata fixed.
 
-READING-NOTES.md §1: where the printed formulas and the prose disagree, the prose
+paper-readings §1: where the printed formulas and the prose disagree, the prose
 wins. Each function does one step of Δt seconds with the inputs held constant over
 it and returns the new value clamped to [-1, +1] (0 is the balanced state).
 """

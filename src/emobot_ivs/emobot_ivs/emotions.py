@@ -25,7 +25,7 @@ def _pos2(x: float) -> float:
 
 def _relax(value: float, dt: float, rate: float, relaxation_time: float) -> float:
     """One step of dX/dt = rate − X/τ, exact for the rate held over dt (so stable at any dt), clamped."""
-    if math.isinf(relaxation_time):
+    if dt == 0.0 or math.isinf(relaxation_time):
         return clamp(value + dt * rate)
     target = rate * relaxation_time
     return clamp(target + (value - target) * math.exp(-dt / relaxation_time))

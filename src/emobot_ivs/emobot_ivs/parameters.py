@@ -40,7 +40,7 @@ NEUTRAL_DECAY = {
     'boredom': 0.0,
     'happiness': 2 * 2 * BALANCED_MEAN_POSITIVE / 40.0 + 2 * 2 * BALANCED_MEAN_POSITIVE / 100.0,
 }
-RELAXATION_TIME = 10.0
+RELAXATION_TIME = 6.0
 """s: the time constant with which each emotion relaxes towards 0 (docs/regulation.md measures it)."""
 
 
@@ -62,19 +62,19 @@ PARAMETERS = (
     dict(name='update_rate', default=20.0, min=0.1, max=1000.0,
          description='integration rate (Hz): each input interval is integrated in steps of at most '
                      '1/update_rate s; one ivs/state is published per input whatever the rate'),
-    # --- drives, eq. (1)-(4) with the errata of READING-NOTES §1
+    # --- drives, eq. (1)-(4) with the errata of paper-readings §1
     _time('fatigue_rise_time', 120.0, 'eq. 1: Fatigue rises by Δt/this while Active'),
     _time('fatigue_fall_time', 40.0, 'eq. 1: Fatigue falls by Δt/this while not Active'),
     _time('hunger_rise_time', 60.0, 'eq. 2: Hunger rises by Δt/this while no Food is seen'),
     dict(name='hunger_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0,
          description='eq. 2: Hunger falls by this on each meal (a rising edge of Food while hungry)'),
-    dict(name='hunger_satiety', default=-1.0, min=-1.0, max=1.0,
+    dict(name='hunger_satiety', default=0.0, min=-1.0, max=1.0,
          description='eq. 2: a rising edge of Food is a meal only while Hunger is above this (-1: always)'),
     _time('homesickness_rise_time', 240.0, 'eq. 3: Homesickness rises by Δt/this away from Home'),
     _time('homesickness_fall_time', 20.0, 'eq. 3: Homesickness falls by Δt/this at Home'),
     _time('curiosity_rise_time', 60.0, 'eq. 4: Curiosity rises by Δt/this without Distraction'),
     _time('curiosity_fall_time', 1.0, 'eq. 4: Curiosity falls by Δt/this while Distraction'),
-    # --- emotions, eq. (5)-(8) as rates per second (READING-NOTES §2)
+    # --- emotions, eq. (5)-(8) as rates per second (paper-readings §2)
     _divisor('fear_fatigue_divisor', 15.0, 'Fatigue in eq. 5'),
     _divisor('fear_homesickness_divisor', 20.0, 'Ho + abs(Ho) in eq. 5'),
     _divisor('fear_curiosity_divisor', 30.0, 'abs(Cu) in eq. 5'),

@@ -28,9 +28,9 @@ FIG10_LABELS = {
     'Pos': 'position_at_object',
     'Esc': 'escape',
     'Rnd': 'random_move',
-    'R': 'sit_and_rest',      # READING-NOTES.md §3: R fills the high-Fatigue rows, so it rests
+    'R': 'sit_and_rest',      # paper-readings §3: R fills the high-Fatigue rows, so it rests
 }
-"""The labels of Fig. 10 → canonical behaviour ids (READING-NOTES.md §3)."""
+"""The labels of Fig. 10 → canonical behaviour ids (paper-readings §3)."""
 
 FIG10_FILE = os.path.join(os.path.dirname(__file__), 'data', 'fig10.csv')
 
@@ -122,7 +122,7 @@ class PriorityMatrix:
 
     @classmethod
     def uniform_random(cls, layout: MatrixLayout, low: float, high: float, rng) -> 'PriorityMatrix':
-        """Fig. 11's start: every priority uniformly at random in [low, high] (READING-NOTES.md §4)."""
+        """Fig. 11's start: every priority uniformly at random in [low, high] (paper-readings §4)."""
         return cls(layout, rng.uniform(low, high, size=(layout.n_boxes, len(layout.behaviours))))
 
     # --- queries ---------------------------------------------------------------------

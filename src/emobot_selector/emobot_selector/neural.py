@@ -4,7 +4,7 @@ The input X is the vector of the selector's axes (internal values in [-1, 1]);
 the output Y (tanh, one unit per behaviour) is post-processed by the decision
 rule into the decision vector DV: +1 for the winner, −1 for all others (winner-
 takes-all, 1 out of n). There is no teacher, so one is made from reinforcement
-(as in the real-valued simulation, READING-NOTES.md §5): a reinforcement δ at
+(as in the real-valued simulation, paper-readings §5): a reinforcement δ at
 time t_ref pushes the outputs of the recent decisions toward their DV (δ > 0) or
 away from it (δ < 0), discounted in time,
 

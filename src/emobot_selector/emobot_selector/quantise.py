@@ -1,7 +1,7 @@
 """Quantisation of an internal value into the levels of the action-selection matrix.
 
 Paper §5.4 splits each drive into very low, low, high and very high. The printed
-intervals are open, so their shared ends belong to no region; READING-NOTES.md §3
+intervals are open, so their shared ends belong to no region; paper-readings §3
 makes them half-open so every value has exactly one level:
 vL [-1, -0.5), L [-0.5, 0), H [0, 0.5), vH [0.5, 1]. With n levels the range
 [-1, 1] is cut into n equal half-open regions the same way, the last one closed.

@@ -75,7 +75,7 @@ class ReinforcementConfig:
     event_food: float = 1.0
     event_contact: float = -1.0
     event_home: float = 1.0
-    good_max: float = 0.0
+    good_max: float = 0.25
     good_happiness_min: float = 0.0
     unwanted_threshold: float = 0.5
     periodic_interval: float = 30.0         # s (Fig. 11)

@@ -67,7 +67,7 @@ class SelectorConfig:
     weights: dict = field(default_factory=lambda: dict(DEFAULT_WEIGHTS))
     reinforcement: ReinforcementConfig = field(default_factory=ReinforcementConfig)
     min_dwell: float = 0.5
-    hysteresis: float = 0.0             # 0 = the paper's partition; see MatrixLayout.box_of
+    hysteresis: float = 0.15            # 0 = the paper's partition; see MatrixLayout.box_of, docs/regulation.md
     reward_bound: float = 10.0
     hidden: int = 8
     learning_rate: float = 0.05

@@ -7,8 +7,9 @@ turns each into a ParamSpec. docs/virtual-sensors.md lists the same table.
 Defaults follow the simulator (docs/sim.md): both light sensors read 20 lux
 ambient; a food light counts as in view when it adds 50 lux (Simulator.food_in_view),
 so Food switches on at 70 lux and off again at 45; inside the home ellipse the
-ceiling sensor reads 20 + 400 lux, and Home is set half way, at 220 lux. The
-distraction threshold was measured: docs/virtual-sensors.md says how.
+ceiling sensor reads 20 + 400 lux, and Home switches on half way, at 220 lux, and
+off at 120. The hysteresis bands and the novelty detector's settings were measured
+in the closed loop: docs/regulation.md.
 """
 PARAMETERS = (
     dict(name='active_on_level', default=0.10, min=0.0, max=2.0,
@@ -27,22 +28,23 @@ PARAMETERS = (
          description='Home switches off again when the ceiling light sensor reads below this (lux); '
                      'at most home_on_lux'),
     dict(name='distraction_on_level', default=1.0, min=0.0, max=1e3,
-         description='Distraction switches on when the novelty of the IR pattern (its mean distance to '
-                     'the nearest pattern remembered), in units of the novelty the robot is used to, reaches this'),
+         description='Distraction switches on when the novelty of the sensor pattern (its distance to the '
+                     'nearest pattern remembered), in units of the habituated threshold, reaches this'),
     dict(name='distraction_off_level', default=0.7, min=0.0, max=1e3,
          description='Distraction switches off again when the novelty falls below this; at most distraction_on_level'),
-    dict(name='distraction_memory', default=60.0, min=1.0, max=3600.0,
-         description='How long an IR pattern is remembered, s: a scene seen again within this is not novel'),
+    dict(name='distraction_memory', default=30.0, min=0.1, max=3600.0,
+         description='How long a sensor pattern is remembered, s: a scene seen again within this is not novel'),
     dict(name='distraction_interval', default=0.5, min=0.05, max=60.0,
-         description='How often an IR pattern is stored in the memory, s'),
-    dict(name='distraction_light_weight', default=0.25, min=0.0, max=0.5,
-         description='Weight of each light sensor (right, ceiling) in the novelty; the 18 IR rangers share the rest'),
+         description='How often the sensor pattern is stored in the memory, s'),
+    dict(name='distraction_light_weight', default=0.4, min=0.0, max=0.5,
+         description='Weight of each light sensor (right, ceiling) in the novelty; the 18 IR rangers share '
+                     'the rest equally'),
     dict(name='distraction_share', default=0.02, min=1e-3, max=0.5,
          description='Share of the ticks the habituated novelty detector lets distract, in the long run'),
     dict(name='distraction_habituation', default=300.0, min=1.0, max=1e5,
          description='Time constant of the habituation of the novelty detector, s'),
-    dict(name='distraction_floor', default=0.01, min=1e-4, max=1.0,
-         description='The novelty of sensor noise: the mean novelty the robot is used to never goes below it'),
+    dict(name='distraction_floor', default=0.05, min=1e-4, max=1.0,
+         description='The novelty of sensor noise: the habituated threshold never goes below it'),
 )
 
 DEFAULTS = {entry['name']: entry['default'] for entry in PARAMETERS}

@@ -1,4 +1,4 @@
-# The arena of the paper's Fig. 9, approximated (paper §6.3, READING-NOTES.md §5).
+# The arena of the paper's Fig. 9, approximated (paper §6.3, paper-readings §5).
 # 4 m x 3 m; schema in docs/sim.md. Walking the boundary of the free space with the
 # free space on the left, the turns are 13 x +90°, 3 x -180° (the tips of the three
 # walls that stand into the room), 1 x -90° (the notch at the north-east) and
@@ -28,5 +28,5 @@ lights:
   - {id: food_west, x: 0.0, y: 2.4, facing: 0, intensity: 10.0}
   - {id: food_north, x: 2.8, y: 3.0, facing: -90, intensity: 10.0}
   - {id: food_east, x: 4.0, y: 0.6, facing: 180, intensity: 10.0}
-home: {x: 0.55, y: 2.45, rx: 0.35, ry: 0.25, angle: 0, lux: 400.0, falloff: 0.15}
+home: {x: 0.5, y: 2.5, rx: 0.45, ry: 0.45, angle: 0, lux: 400.0, falloff: 0.15}
 start: {x: 0.6, y: 0.75, yaw: 0}
