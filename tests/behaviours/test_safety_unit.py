@@ -7,7 +7,7 @@ import pytest
 
 from beh_scenario import world
 from emobot_behaviours.bank import BehaviourBank
-from emobot_behaviours.obstacles import beam_points
+from emobot_behaviours.obstacles import beam_points, surface_ends
 from emobot_behaviours.perception import Observation
 from emobot_behaviours.safety import body_clearance
 from emobot_common.contract import NUM_IR
@@ -129,6 +129,38 @@ def test_a_turn_beside_a_wall_does_not_swing_the_rear_corner_into_it(controller)
         worst = min(worst, clearance([sim.pose], ROBOT, sim.walls())[0])
     assert worst >= bank.gains['stop_distance'] - 0.01 and sim.contacts == 0
     assert sum('safety' in s for s in statuses) > 50 and abs(math.degrees(sim.pose[2])) < 45.0
+
+
+def test_a_surface_seen_behind_goes_on_into_the_blind_strips_beside_the_rear_beams():
+    """Rangers 9 (y = 0) and 8 (y = 0.09 m), both facing back, see a face at 45° (axis points (-0.475, 0) and
+    (-0.385, 0.09)); 10 and 7 see nothing. The face may go on into the strips no beam sees: behind the rear left
+    corner up to the body's side (y = 0.175 m), and towards the right up to ranger 10's near edge (y = -0.055 m).
+    Backing straight would bring the corner nearer to that face than stop_distance: it is not allowed."""
+    memory = BehaviourBank().safety.memory
+    d = [math.inf] * NUM_IR
+    d[8], d[9] = 0.16, 0.25
+    ends = sorted(surface_ends(memory.rangers, d, 0.8, HW), key=lambda p: p.imag)
+    assert len(ends) == 2
+    assert (ends[0].real, ends[0].imag) == pytest.approx((-0.530, -0.055), abs=1e-3)
+    assert (ends[1].real, ends[1].imag) == pytest.approx((-0.300, HW), abs=1e-3)
+    cmd = BehaviourBank().step(frame(r8=0.16, r9=0.25), {'backward': 1.0})
+    assert cmd.v == 0.0 and 'safety' in cmd.status
+
+
+def test_backing_towards_a_slanted_face_keeps_the_rear_corner_clear():
+    """random_world(2003), the `clearance` experiment's start of seed 1: backing straight, a pillar's face at
+    45° comes at the rear left corner through the strip beside the rear beams (without surface_ends the body
+    came to 0.081 m of it)."""
+    w = replace(random_world(2003), start=(0.644, 2.119, 2.304))
+    sim = Simulator(w, seed=1)
+    bank = BehaviourBank(seed=1)
+    f, poses = sim.observe(), [sim.pose]
+    for _ in range(200):
+        cmd = bank.step(f, {'backward': 1.0})
+        f = sim.step(cmd.v, cmd.omega)
+        poses.append(sim.pose)
+    assert clearance(np.array(poses), ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+    assert math.hypot(poses[-1][0] - poses[0][0], poses[-1][1] - poses[0][1]) > 0.3     # it did back up
 
 
 def test_the_sweep_check_uses_the_observation_it_was_given():

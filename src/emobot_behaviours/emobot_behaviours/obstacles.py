@@ -57,6 +57,24 @@ NOISE_REFERENCE = 0.5
 """m: the robot model's noise_std holds at this distance and grows with its square (as in the simulator)."""
 
 
+def _axis_points(rangers, distances) -> dict:
+    """The point on its beam's axis (base_link, x + iy) of every valid reading."""
+    return {i: rangers[i][0] + d * rangers[i][1] for i, d in enumerate(distances) if d < math.inf}   # nan: False
+
+
+def _surface_neighbours(axis_points, distances, i) -> tuple:
+    """The neighbours of beam i (the one before, the one after; None where not) whose readings see the same
+    surface as i's: their axis points lie within SURFACE_GAP + SURFACE_SPREAD x the longer reading."""
+    n = len(distances)
+    out = []
+    for j in ((i - 1) % n, (i + 1) % n):
+        other = axis_points.get(j)
+        same = other is not None and (abs(other - axis_points[i])
+                                      <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j]))
+        out.append(j if same else None)
+    return tuple(out)
+
+
 def beam_points(rangers, distances, reach: float) -> dict:
     """For each ranger reading up to `reach`: two points (base_link, x + iy) where the object it saw may be.
 
@@ -73,12 +91,7 @@ def beam_points(rangers, distances, reach: float) -> dict:
     - No neighbour, a reading that sticks out in front of its neighbours' line (an end, a corner, a post
       alone in a beam), or a surface met at a graze: both edges.
     """
-    n = len(rangers)
-    axis_points = {}
-    for i, d in enumerate(distances):
-        if d < math.inf:                                          # nan compares false
-            sensor, axis, _ = rangers[i]
-            axis_points[i] = sensor + d * axis
+    axis_points = _axis_points(rangers, distances)
     out = {}
     for i, centre in axis_points.items():
         d = distances[i]
@@ -86,11 +99,7 @@ def beam_points(rangers, distances, reach: float) -> dict:
             continue
         sensor, axis, across = rangers[i]
         edges = (centre - across, centre + across)
-        before, after = axis_points.get(i - 1 if i else n - 1), axis_points.get(i + 1 if i + 1 < n else 0)
-        if before is not None and abs(before - centre) > SURFACE_GAP + SURFACE_SPREAD * max(d, distances[i - 1]):
-            before = None
-        if after is not None and abs(after - centre) > SURFACE_GAP + SURFACE_SPREAD * max(d, distances[(i + 1) % n]):
-            after = None
+        before, after = (None if j is None else axis_points[j] for j in _surface_neighbours(axis_points, distances, i))
         if before is None and after is None:
             out[i] = edges
             continue
@@ -115,6 +124,44 @@ def beam_points(rangers, distances, reach: float) -> dict:
     return out
 
 
+def surface_ends(rangers, distances, reach: float, half_width: float) -> list:
+    """Points (base_link, x + iy) where a surface seen ahead or behind may go on unseen, into the strip the
+    body sweeps when it drives straight.
+
+    The front and rear rangers leave blind strips within the body's width: behind the body the three
+    rangers are parallel, so the 5 cm beside each rear corner (and 2 cm beside the middle beam) are never
+    seen while backing straight, and a wall or a pillar's face slanting into such a strip comes nearer to a
+    corner than any reading. Where a beam facing within 45° of ahead or behind sees the end of a surface
+    (one neighbour on it, _surface_neighbours), the surface is taken to go on along the line through the two
+    axis points, away from the neighbour, up to the body's side line (|y| = half_width) or the near edge of
+    the next beam (which does not see it), whichever comes first: that point is kept. Readings up to
+    min(reach, FAR) only, where the line's direction is good to a few degrees."""
+    axis_points = _axis_points(rangers, distances)
+    n, out = len(distances), []
+    for i, centre in axis_points.items():
+        axis = rangers[i][1]
+        if distances[i] > min(reach, FAR) or abs(axis.real) < math.cos(math.pi / 4.0) or abs(centre.imag) >= half_width:
+            continue
+        before, after = _surface_neighbours(axis_points, distances, i)
+        if (before is None) == (after is None):
+            continue
+        neighbour, following = (before, (i + 1) % n) if after is None else (after, (i - 1) % n)
+        u = centre - axis_points[neighbour]
+        if abs(u.imag) < 1e-6 * abs(u):
+            continue                                              # along the strip: it crosses no side line
+        u = u / abs(u)
+        ends = [(math.copysign(half_width, u.imag) - centre.imag) / u.imag]
+        sensor, next_axis, across = rangers[following]
+        edge = min((sensor + across, sensor - across), key=lambda e: abs(e - rangers[i][0]))
+        turn = (u.conjugate() * next_axis).imag                  # u x axis of the next beam
+        if abs(turn) > 1e-9:
+            at = ((edge - centre).conjugate() * next_axis).imag / turn
+            if at > 0.0:
+                ends.append(at)
+        out.append(centre + min(ends) * u)
+    return out
+
+
 class ObstacleMemory:
     def __init__(self, robot, sectors, gains, capacity: int = 256):
         self.reach = min(gains['memory_reach'], robot.ir_max_range)
@@ -128,6 +175,7 @@ class ObstacleMemory:
         self.sensors = np.array([r[0] for r in self.rangers])
         self.axes_conj = np.array([r[1].conjugate() for r in self.rangers])
         self.half_beam, self.min_range = half, robot.ir_min_range
+        self.half_width = robot.width / 2.0
         self.max_range, self.noise_std = robot.ir_max_range, robot.ir_noise_std
         self.reset()
 
@@ -154,10 +202,12 @@ class ObstacleMemory:
         reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
         dl = obs.dl
         seen = beam_points(self.rangers, dl, reach)
-        for i in sorted(seen, key=lambda i: -dl[i]):            # far first: a near reading supersedes them
-            first, second = seen[i]
+        # the surfaces that may go on into a blind strip first, then the readings far first: a nearer reading
+        # supersedes what is kept in its square
+        for first, second, distance in ([(p, p, 0.0) for p in surface_ends(self.rangers, dl, reach, self.half_width)]
+                                        + [seen[i] + (dl[i],) for i in sorted(seen, key=lambda i: -dl[i])]):
             centre = origin + first * turn
-            if dl[i] < FAR:
+            if distance < FAR:
                 key = (CELL, math.floor(centre.real / CELL), math.floor(centre.imag / CELL))
                 coarse = cells.get((FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL)))
                 if coarse is not None:                          # a far, noisier reading of this spot
