@@ -64,16 +64,17 @@ def _tick(stamp, food=False, contacts=0, **values):
 def test_metrics_count_rising_edges_and_rates():
     metrics = Metrics()
     metrics.add(_tick(0.0, contacts=2, fatigue=0.4, hunger=-0.4, fear=-0.1, anger=-0.1, boredom=-0.1))
-    metrics.add(_tick(0.05, food=True, contacts=3))
-    metrics.add(_tick(0.10, food=True, contacts=3))
+    metrics.add(_tick(0.05, food=True, contacts=3, anger=0.3))
+    metrics.add(_tick(0.10, food=True, contacts=3, happiness=-0.1))
     metrics.add(_tick(0.15, food=False, contacts=4, fear=0.2))
     summary = metrics.summary(0.05)
     hours = 4 * 0.05 / 3600.0
     assert summary['food_per_hour'] == pytest.approx(1 / hours)
     assert summary['contacts_per_hour'] == pytest.approx(2 / hours)
     assert summary['mean_abs_drive'] == pytest.approx(0.8 / 4 / 4)
-    # good: fear, anger, boredom < 0 and happiness >= 0 -- only the first tick
-    assert summary['good_emotion_fraction'] == pytest.approx(0.25)
+    # good (the selector's definition): fear, anger, boredom < 0.25 and happiness >= 0 -- the first
+    # and the last tick; anger 0.3 and happiness -0.1 are not
+    assert summary['good_emotion_fraction'] == pytest.approx(0.5)
     with pytest.raises(ValueError):
         Metrics().summary(0.05)
 

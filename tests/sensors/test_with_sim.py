@@ -44,7 +44,10 @@ def test_home_is_seen_over_the_home_spot_and_not_away_from_it():
     readings = [(core.update(sim.step(0.2, 0.0)).home, sim.at_home()) for _ in range(100)]   # 1 m away
     assert readings[-1] == (False, False)
     assert all(home for home, truth in readings if truth)          # never lost while over the spot
-    assert sum(home != truth for home, truth in readings) <= 15    # only just past the rim (the fade, < 0.15 m)
+    # let go just past the rim, where the fading light exp(-(d / falloff)^2) falls below home_off_lux
+    spot = doc['home']
+    past_rim = spot['falloff'] * math.sqrt(math.log(spot['lux'] / (DEFAULTS['home_off_lux'] - doc['ambient_lux'])))
+    assert sum(home != truth for home, truth in readings) <= past_rim / (0.2 * sim.period) + 2
 
 
 def test_food_follows_the_lights_in_view_with_one_edge_per_light():
