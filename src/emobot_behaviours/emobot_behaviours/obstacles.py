@@ -125,22 +125,24 @@ def beam_points(rangers, distances, reach: float) -> dict:
 
 
 def surface_ends(rangers, distances, reach: float, half_width: float) -> list:
-    """Points (base_link, x + iy) where a surface seen ahead or behind may go on unseen, into the strip the
-    body sweeps when it drives straight.
+    """Points (base_link, x + iy) where a surface seen behind may go on unseen, into the strip the body
+    sweeps when it backs straight.
 
-    The front and rear rangers leave blind strips within the body's width: behind the body the three
-    rangers are parallel, so the 5 cm beside each rear corner (and 2 cm beside the middle beam) are never
-    seen while backing straight, and a wall or a pillar's face slanting into such a strip comes nearer to a
-    corner than any reading. Where a beam facing within 45° of ahead or behind sees the end of a surface
-    (one neighbour on it, _surface_neighbours), the surface is taken to go on along the line through the two
-    axis points, away from the neighbour, up to the body's side line (|y| = half_width) or the near edge of
-    the next beam (which does not see it), whichever comes first: that point is kept. Readings up to
-    min(reach, FAR) only, where the line's direction is good to a few degrees."""
+    The three rear rangers are parallel, so they leave blind strips within the body's width that backing
+    straight never brings into a beam: the 5 cm beside each rear corner and 2 cm beside the middle beam. A
+    wall or a pillar's face slanting into such a strip comes nearer to a corner than any reading. Where a
+    beam facing within 45° of behind sees the end of a surface (one neighbour on it, _surface_neighbours),
+    the surface is taken to go on along the line through the two axis points, away from the neighbour, up
+    to the body's side line (|y| = half_width) or the near edge of the next beam (which does not see it),
+    whichever comes first: that point is kept. Readings up to min(reach, FAR) only, where the line's
+    direction is good to a few degrees. The front rangers diverge, so an object ahead inside the body's
+    width comes into a beam before the body reaches it; they need no such guess (and guessing there held
+    wall following back at the ends of faces it was about to turn along)."""
     axis_points = _axis_points(rangers, distances)
     n, out = len(distances), []
     for i, centre in axis_points.items():
         axis = rangers[i][1]
-        if distances[i] > min(reach, FAR) or abs(axis.real) < math.cos(math.pi / 4.0) or abs(centre.imag) >= half_width:
+        if distances[i] > min(reach, FAR) or axis.real > -math.cos(math.pi / 4.0) or abs(centre.imag) >= half_width:
             continue
         before, after = _surface_neighbours(axis_points, distances, i)
         if (before is None) == (after is None):
