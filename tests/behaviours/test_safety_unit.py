@@ -163,6 +163,27 @@ def test_backing_towards_a_slanted_face_keeps_the_rear_corner_clear():
     assert math.hypot(poses[-1][0] - poses[0][0], poses[-1][1] - poses[0][1]) > 0.3     # it did back up
 
 
+def test_wall_following_past_a_wall_end_beside_its_front_corner_steers_clear_instead_of_creeping():
+    """The default world from the `clearance` experiment's start of seed 2: following the wooden wall on its
+    left, the robot passes the tip of wall_west 0.14 m beside its front right corner. Driving on nearly
+    straight would bring the corner within stop_distance of the tip; steering clear of it (left, the way
+    the wall follower turns anyway) keeps it going. Without that it crept at 1-2 cm/s for 9 s there and
+    drove 7.9 m in the minute (9.4 m without the safety layer)."""
+    w = world('default', start=(1.409, 2.068, math.degrees(-1.8538)))
+    sim = Simulator(w, seed=2)
+    bank = BehaviourBank(seed=2)
+    f, poses, notes = sim.observe(), [sim.pose], []
+    for _ in range(1200):
+        cmd = bank.step(f, {'wall_follow_left': 1.0})
+        f = sim.step(cmd.v, cmd.omega)
+        poses.append(sim.pose)
+        notes.append(cmd.status)
+    poses = np.array(poses)
+    assert any('steering clear' in n for n in notes)
+    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 9.0
+    assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+
+
 def test_the_sweep_check_uses_the_observation_it_was_given():
     """apply() is a pure function of the memory and the command: the same call twice gives the same."""
     bank = BehaviourBank()

@@ -37,7 +37,11 @@ never ground truth), so it works unchanged on the real robot:
    the front corners do not advance, or driving on, so that the rear ones do not)
    — and the admissible one nearest to the command (speeds normalised by their
    limits) is sent. So a turn that would sweep a front corner into a wall is made
-   while backing away from it, and a curve into a wall end steers past it. A turn
+   while backing away from it, and a curve into a wall end steers past it.
+   A command that drives nearly straight past something beside a corner (a wall's
+   end) also tries its straight motion steering clear of the nearest point at half
+   the turn rate (the front away from it going forward, the rear going back), so
+   that it goes past instead of creeping at the speed its own small turn allows. A turn
    on the spot is never reversed (turning the other way is farther from the
    command than stopping); when the turn is blocked both ways the robot backs off
    straight away from the nearest point, or stops if that is blocked too, so
@@ -45,7 +49,7 @@ never ground truth), so it works unchanged on the real robot:
    blocked straight command is slowed, then stopped (`forward` means forward).
 
 The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
-`straight only`, `steering away`, `turn backing`, `turn forward`, `backing off`,
+`straight only`, `steering away`, `steering clear`, `turn backing`, `turn forward`, `backing off`,
 `stopped`. The silence watchdog (no sensor frame for `sensor_timeout`) lives in
 the bank.
 """
@@ -161,6 +165,8 @@ class Safety:
         away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
         options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0)),
                    ('steering away', (v, -0.5 * omega) if v != 0.0 else (0.0, 0.0)),
+                   ('steering clear', (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag))
+                    if v != 0.0 else (0.0, 0.0)),
                    ('turn backing', self._pivot(omega, -1.0, rear)), ('turn forward', self._pivot(omega, +1.0, front)),
                    ('backing off', (away * min(half, rear if away < 0.0 else front), 0.0))]
         fractions = np.concatenate([[fraction], self._fractions([command for _, command in options[1:]],
