@@ -189,6 +189,7 @@ class ObstacleMemory:
         self.head = 0                                            # the next reading to give out
         self.travel = 0.0                                        # odometer: path + turn x corner radius
         self.pose = None                                         # odometry (x, y, yaw) of the last update
+        self.guessed = np.zeros(0, dtype=complex)               # this tick's surface_ends, base_link
         self.stamp = None
 
     def update(self, obs):
@@ -203,13 +204,14 @@ class ObstacleMemory:
         origin, turn = complex(obs.x, obs.y), complex(math.cos(obs.yaw), math.sin(obs.yaw))
         reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
         dl = obs.dl
+        # A guess is good for this tick's readings only: kept, it would outlive the readings it came from (the
+        # robot turns, and the guess lies where a beam now sees nothing, though on none of its lines)
+        self.guessed = np.array(surface_ends(self.rangers, dl, reach, self.half_width), dtype=complex)
         seen = beam_points(self.rangers, dl, reach)
-        # the surfaces that may go on into a blind strip first, then the readings far first: a nearer reading
-        # supersedes what is kept in its square
-        for first, second, distance in ([(p, p, 0.0) for p in surface_ends(self.rangers, dl, reach, self.half_width)]
-                                        + [seen[i] + (dl[i],) for i in sorted(seen, key=lambda i: -dl[i])]):
+        for i in sorted(seen, key=lambda i: -dl[i]):            # far first: a near reading supersedes them
+            first, second = seen[i]
             centre = origin + first * turn
-            if distance < FAR:
+            if dl[i] < FAR:
                 key = (CELL, math.floor(centre.real / CELL), math.floor(centre.imag / CELL))
                 coarse = cells.get((FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL)))
                 if coarse is not None:                          # a far, noisier reading of this spot
@@ -227,8 +229,10 @@ class ObstacleMemory:
             travel_at[2 * reading] = travel_at[2 * reading + 1] = self.travel
 
     def around(self, radius: float) -> np.ndarray:
-        """The remembered points within `radius` of the body's centre, in base_link, as x + iy."""
-        return self._around(radius)[0]
+        """The remembered points within `radius` of the body's centre, and this tick's guesses of surfaces
+        going on into the blind strips behind (surface_ends), in base_link, as x + iy."""
+        guessed = self.guessed[np.abs(self.guessed) <= radius]
+        return np.concatenate([self._around(radius)[0], guessed]) if len(guessed) else self._around(radius)[0]
 
     def _around(self, radius):
         if self.pose is None:
