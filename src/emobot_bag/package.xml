@@ -7,6 +7,7 @@
   <maintainer email="emobot@example.org">EMOBOT developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>emobot_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>emobot_common</exec_depend>

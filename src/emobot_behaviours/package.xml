@@ -7,10 +7,10 @@
   <maintainer email="emobot@example.org">EMOBOT developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>emobot_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>emobot_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 

@@ -30,8 +30,8 @@ def start_recorder(env, bag, preexec_fn=None, **params):
                             preexec_fn=preexec_fn)
 
 
-def start_publisher(env, ticks, require=(), stamped=False):
-    args = [sys.executable, str(PUBLISHER), '--ticks', str(ticks)] + (['--stamped'] if stamped else [])
+def start_publisher(env, ticks, require=(), twist=False):
+    args = [sys.executable, str(PUBLISHER), '--ticks', str(ticks)] + (['--twist'] if twist else [])
     for topic, count in require:
         args += ['--require', f'{topic}={count}']
     return subprocess.Popen(args, env=env,

@@ -16,11 +16,13 @@ from geometry_msgs.msg import Point, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Illuminance, JointState, Range
+from sensor_msgs.msg import Illuminance, Range
 from std_msgs.msg import Bool, Float32, Float32MultiArray, MultiArrayDimension, String
 from visualization_msgs.msg import Marker, MarkerArray
 
+from emobot_common.ros.convert import internal_values_msg, selection_msg, virtual_sensors_msg
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
+from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import scenario  # noqa: E402
@@ -31,18 +33,10 @@ def to_time(t):
     return Time(sec=sec, nanosec=int(round((t - sec) * 1e9)))
 
 
-def joint_state(k, names, values):
-    msg = JointState()
-    msg.header.stamp = to_time(scenario.stamp(k))
-    msg.name = list(names)
-    msg.position = [float(v) for v in values]
-    return msg
-
-
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument('--ticks', type=int, required=True)
-    parser.add_argument('--stamped', action='store_true', help='cmd_vel as TwistStamped')
+    parser.add_argument('--twist', action='store_true', help='cmd_vel as plain Twist (default TwistStamped)')
     parser.add_argument('--require', action='append', default=[], metavar='TOPIC=N',
                         help='wait for N subscribers on TOPIC (default 1 on every topic)')
     args = parser.parse_args()
@@ -61,14 +55,14 @@ def main():
     truth = pub('ground_truth/odom', Odometry, SENSOR_PUB)
     light = pub('light/right', Illuminance, SENSOR_PUB)
     ranges = [pub(t, Range, SENSOR_PUB) for t in scenario.IR_TOPICS]
-    contacts = pub('contacts', JointState, SENSOR_PUB)
-    cmd = pub('cmd_vel', TwistStamped if args.stamped else Twist, PIPELINE)
+    contacts = pub('contacts', Contacts, SENSOR_PUB)
+    cmd = pub('cmd_vel', Twist if args.twist else TwistStamped, PIPELINE)
     food = pub('virtual/food', Bool, PIPELINE)
     home = pub('virtual/home', Bool, PIPELINE)
-    virtual = pub('virtual/state', JointState, PIPELINE)
-    ivs = pub('ivs/state', JointState, PIPELINE)
+    virtual = pub('virtual/state', VirtualSensors, PIPELINE)
+    ivs = pub('ivs/state', InternalValues, PIPELINE)
     hunger = pub('ivs/hunger', Float32, PIPELINE)
-    selection = pub('selection', JointState, PIPELINE)
+    selection = pub('selection', Selection, PIPELINE)
     behaviour = pub('behaviour', String, LATCHED_PUB)
     matrix = pub('selector/matrix', Float32MultiArray, PIPELINE)
     matrix_info = pub('selector/matrix_info', String, LATCHED_PUB)
@@ -118,25 +112,26 @@ def main():
                             range=float(k))   # the tick number, so a test can check the order
             reading.header.stamp = stamp
             publisher.publish(reading)
-        contacts.publish(joint_state(k, ['count', 'in_contact'],
-                                     [scenario.contacts(k), float(k in scenario.CONTACT_TICKS)]))
+        touching = Contacts(count=scenario.contacts(k), in_contact=k in scenario.CONTACT_TICKS)
+        touching.header.stamp = stamp
+        contacts.publish(touching)
         is_food = scenario.in_any(k, scenario.FOOD_TICKS)
         is_home = scenario.in_any(k, scenario.HOME_TICKS)
         food.publish(Bool(data=is_food))
         home.publish(Bool(data=is_home))
-        virtual.publish(joint_state(k, ['active', 'food', 'home', 'distraction', 'active_level',
-                                        'food_level', 'home_level', 'distraction_level'],
-                                    [1, is_food, is_home, 0, 1, float(is_food), float(is_home), 0]))
+        virtual.publish(virtual_sensors_msg(t, dict(
+            active=True, food=is_food, home=is_home, distraction=False, active_level=1.0,
+            food_level=float(is_food), home_level=float(is_home), distraction_level=0.0)))
         values = dict(scenario.DRIVES, **scenario.EMOTIONS)
-        ivs.publish(joint_state(k, list(values), list(values.values())))
+        ivs.publish(internal_values_msg(t, 'emobot', list(values), list(values.values())))
         hunger.publish(Float32(data=scenario.DRIVES['hunger']))
         active = scenario.behaviour(k, ticks)
         if k == 0 or active != scenario.behaviour(k - 1, ticks):
             behaviour.publish(String(data=active))
-        selection.publish(joint_state(k, behaviours, [float(b == active) for b in behaviours]))
+        selection.publish(selection_msg(t, behaviours, [float(b == active) for b in behaviours], active))
         twist = Twist()
         twist.linear.x = scenario.SPEED
-        if args.stamped:
+        if not args.twist:
             stamped = TwistStamped(twist=twist)
             stamped.header.stamp = stamp
             cmd.publish(stamped)

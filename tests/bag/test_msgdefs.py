@@ -33,8 +33,10 @@ def test_the_top_level_text_comes_first_unchanged():
         assert text.startswith(handle.read() + DELIMITER)
 
 
-@pytest.mark.parametrize('type_name', ['visualization_msgs/msg/MarkerArray', 'sensor_msgs/msg/JointState',
-                                       'std_msgs/msg/Float32MultiArray', 'rosgraph_msgs/msg/Clock'])
+@pytest.mark.parametrize('type_name', ['visualization_msgs/msg/MarkerArray', 'std_msgs/msg/Float32MultiArray',
+                                       'rosgraph_msgs/msg/Clock', 'emobot_interfaces/msg/SensorFrame',
+                                       'emobot_interfaces/msg/VirtualSensors', 'emobot_interfaces/msg/InternalValues',
+                                       'emobot_interfaces/msg/Selection', 'emobot_interfaces/msg/Contacts'])
 def test_an_independent_parser_reads_every_definition_of_the_run(type_name):
     """rosbags parses the concatenated text into the type and all its dependencies."""
     text = msgdefs.full_definition(type_name)

@@ -219,17 +219,16 @@ def test_topics_parameter_limits_the_recording(ros_env, tmp_path):
 
 
 def test_a_publisher_of_another_type_than_the_contract_is_recorded_with_its_type(ros_env, tmp_path):
-    """cmd_vel as TwistStamped: the Twist subscription made before discovery is replaced."""
-    bag = str(tmp_path / 'stamped')
+    """cmd_vel as plain Twist: the TwistStamped subscription made before discovery is replaced."""
+    bag = str(tmp_path / 'twist')
     recorder = harness.start_recorder(ros_env, bag)
-    publisher = harness.start_publisher(ros_env, 20, stamped=True)
+    publisher = harness.start_publisher(ros_env, 20, twist=True)
     harness.wait_done(publisher)
     harness.wait_for_tally(bag, {'/cmd_vel': 20, '/clock': 20}, recorder)
     code, log = harness.stop(recorder, signal.SIGINT)
     harness.finish_publisher(publisher)
     assert code == 0, log
-    assert 'recording /cmd_vel [geometry_msgs/msg/TwistStamped]' in log
+    assert 'recording /cmd_vel [geometry_msgs/msg/Twist]' in log
     by_rosbags, counts = harness.read_with_rosbags(bag)
     assert counts['/cmd_vel'] == 20
-    assert [round(m.header.stamp.nanosec * 1e-9 + m.header.stamp.sec, 3) for m in by_rosbags['/cmd_vel']] == [
-        round(scenario.stamp(k), 3) for k in range(20)]
+    assert [m.linear.x for m in by_rosbags['/cmd_vel']] == [scenario.SPEED] * 20

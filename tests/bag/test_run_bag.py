@@ -104,17 +104,17 @@ def test_analyze_matches_the_ground_truth_of_the_run(run, tmp_path):
 
     assert summary['duration'] == pytest.approx(seconds(truth[-1]) - seconds(truth[0]), abs=1e-6)
     assert seconds(truth[-1]) == pytest.approx((ticks - 1) * PERIOD, abs=1e-6)
-    assert summary['contacts'] == int(by_rosbags['/contacts'][-1].position[0])
-    virtual = [dict(zip(m.name, m.position)) for m in by_rosbags['/virtual/state']]
+    assert summary['contacts'] == by_rosbags['/contacts'][-1].count
+    virtual = by_rosbags['/virtual/state']
     for key, name in (('food_found', 'food'), ('home_visits', 'home')):
-        on = [v[name] > 0.5 for v in virtual]
+        on = [bool(getattr(v, name)) for v in virtual]
         assert summary[key] == sum(1 for a, b in zip([False] + on, on) if b and not a), key
     selection = by_rosbags['/selection']
     assert sum(summary['time_per_behaviour'].values()) == pytest.approx(
         seconds(selection[-1]) - seconds(selection[0]), abs=1e-6)
-    chosen = {m.name[list(m.position).index(max(m.position))] for m in by_rosbags['/selection']}
+    chosen = {m.behaviours[list(m.weights).index(max(m.weights))] for m in by_rosbags['/selection']}
     assert set(summary['time_per_behaviour']) == chosen
-    ivs = [dict(zip(m.name, m.position)) for m in by_rosbags['/ivs/state']]
+    ivs = [dict(zip(m.names, m.values)) for m in by_rosbags['/ivs/state']]
     drives = [sum(abs(v[d]) for v in ivs) / len(ivs) for d in contract.DRIVES]
     assert summary['mean_abs_drive'] == pytest.approx(sum(drives) / 4, rel=1e-9)
     assert json.loads((tmp_path / 'summary.json').read_text()) == summary

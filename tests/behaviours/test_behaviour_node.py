@@ -21,14 +21,15 @@ rclpy = pytest.importorskip('rclpy')
 from geometry_msgs.msg import Twist, TwistStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
-from sensor_msgs.msg import Illuminance, JointState, Range  # noqa: E402
+from sensor_msgs.msg import Illuminance, Range  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 
 from emobot_common.contract import (NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, NUM_IR, TOPIC_BEHAVIOUR,  # noqa: E402
                                     TOPIC_BEHAVIOUR_STATUS,
                                     TOPIC_CMD_VEL, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
                                     TOPIC_SELECTION, TOPIC_SENSOR_FRAME, ir_topic)
-from emobot_common.ros.convert import named_values_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec  # noqa: E402
+from emobot_common.ros.convert import selection_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec  # noqa: E402
+from emobot_interfaces.msg import Selection, SensorFrame as SensorFrameMsg  # noqa: E402
 from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB  # noqa: E402
 from emobot_common.sensor_frame import SensorFrame  # noqa: E402
 
@@ -55,9 +56,9 @@ class Source:
     def __init__(self, node, bundle=True):
         self.bundle = bundle
         self.clock = node.create_publisher(Clock, '/clock', SENSOR_PUB)
-        self.selection = node.create_publisher(JointState, TOPIC_SELECTION, PIPELINE)
+        self.selection = node.create_publisher(Selection, TOPIC_SELECTION, PIPELINE)
         if bundle:
-            self.frame = node.create_publisher(JointState, TOPIC_SENSOR_FRAME, SENSOR_PUB)
+            self.frame = node.create_publisher(SensorFrameMsg, TOPIC_SENSOR_FRAME, SENSOR_PUB)
             self.all = [self.frame, self.selection]
             return
         self.ranges = [node.create_publisher(Range, ir_topic(i), SENSOR_PUB) for i in range(NUM_IR)]
@@ -81,7 +82,7 @@ class Source:
         else:
             self._standard_topics(stamp)
         if weights is not None:
-            self.selection.publish(named_values_msg(t, weights.keys(), weights.values()))
+            self.selection.publish(selection_msg(t, weights.keys(), weights.values(), max(weights, key=weights.get) if weights else ''))
         return stamp_to_sec(stamp)
 
     def _standard_topics(self, stamp):
@@ -120,7 +121,7 @@ def stop(node):
 def test_behaviour_node_answers_every_tick_and_stops_on_an_unknown_id(ros_env):
     topics = {TOPIC_CMD_VEL: (TwistStamped, False), TOPIC_BEHAVIOUR_STATUS: (String, False)}
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), topics, keep=topics)
-    node = start(ros_env, 'lockstep:=true', 'stamped:=true', 'controller:=mix', 'sensor_timeout:=0.5')
+    node = start(ros_env, 'lockstep:=true', 'controller:=mix', 'sensor_timeout:=0.5')
     cmds = probe.messages[TOPIC_CMD_VEL]
     statuses = probe.messages[TOPIC_BEHAVIOUR_STATUS]
     try:
@@ -172,7 +173,7 @@ def test_behaviour_node_follows_a_behaviour_chosen_by_hand(ros_env):
     """No selector: a `behaviour` message selects; without lockstep every frame is answered (plain Twist);
     the primitives' gains are node parameters."""
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {TOPIC_CMD_VEL: (Twist, False)}, keep=[TOPIC_CMD_VEL])
-    node = start(ros_env, 'speed:=0.15', 'sensor_input:=topics')  # a primitive gain, as a parameter
+    node = start(ros_env, 'speed:=0.15', 'sensor_input:=topics', 'stamped:=false')  # a primitive gain, as a parameter
     cmds = probe.messages[TOPIC_CMD_VEL]
     try:
         source = Source(probe.node, bundle=False)

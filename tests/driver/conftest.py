@@ -72,7 +72,7 @@ def start_driver(ros_env, tmp_path):
 class Probe:
     """The test's own ROS node, in the domain of the processes under test."""
 
-    def __init__(self, domain_id, stamped=False):
+    def __init__(self, domain_id, stamped=True):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from diagnostic_msgs.msg import DiagnosticArray
@@ -134,7 +134,8 @@ def probe(ros_env):
 
 
 @pytest.fixture
-def stamped_probe(ros_env):
-    p = Probe(int(ros_env['ROS_DOMAIN_ID']), stamped=True)
+def twist_probe(ros_env):
+    """Sends plain Twist, as a third-party teleop tool does."""
+    p = Probe(int(ros_env['ROS_DOMAIN_ID']), stamped=False)
     yield p
     p.close()

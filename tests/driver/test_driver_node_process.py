@@ -94,10 +94,10 @@ def test_the_command_timeout_stops_the_motors(board, start_driver, probe):
     assert all(entry[2:] == (0, 0) for entry in board.motors_since(mark))
 
 
-def test_stamped_commands_drive_when_stamped_is_set(board, start_driver, stamped_probe):
-    start_driver(board.path, stamped='true')
-    stamped_probe.spin_until(lambda: board.driving() != (0.0, 0.0), 'the motors to run on TwistStamped',
-                             every=lambda: stamped_probe.send(0.1, 0.0))
+def test_plain_twist_commands_drive_when_stamped_is_false(board, start_driver, twist_probe):
+    start_driver(board.path, stamped='false')
+    twist_probe.spin_until(lambda: board.driving() != (0.0, 0.0), 'the motors to run on plain Twist',
+                           every=lambda: twist_probe.send(0.1, 0.0))
     left, right = board.driving()
     assert left == right == 0.1
 

@@ -1,18 +1,34 @@
-"""Every package is a real ament_python package that `ros2 run` can use (issue 2)."""
+"""Every package is a real ROS 2 package: the Python ones ament_python packages that `ros2 run` can use,
+emobot_interfaces an ament_cmake message package; and the packages are layered: none imports one
+of its own layer or above (LAYERS)."""
 import ast
 import configparser
 import os
+import re
 import xml.etree.ElementTree as ET
 
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SRC = os.path.join(ROOT, 'src')
-PACKAGES = sorted(p for p in os.listdir(SRC) if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
+ALL_PACKAGES = sorted(p for p in os.listdir(SRC) if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
+INTERFACES = 'emobot_interfaces'
+PACKAGES = [p for p in ALL_PACKAGES if p != INTERFACES]
+"""The ament_python packages."""
+LAYERS = (
+    {INTERFACES},
+    {'emobot_common'},
+    {'emobot_sim', 'emobot_driver', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours',
+     'emobot_bag'},
+    {'emobot_bringup'},
+    {'emobot_experiments'},
+)
+"""Lowest first: a package may import only packages of the layers below its own."""
 REQUIRED = {'emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours'}
 # Python modules that come from ROS packages: an import of them needs an exec_depend on the package.
 ROS_MODULE_PACKAGES = ('rclpy', 'std_msgs', 'sensor_msgs', 'nav_msgs', 'geometry_msgs', 'visualization_msgs',
-                       'rosgraph_msgs', 'diagnostic_msgs', 'std_srvs', 'rcl_interfaces', 'builtin_interfaces')
+                       'rosgraph_msgs', 'diagnostic_msgs', 'std_srvs', 'rcl_interfaces', 'builtin_interfaces',
+                       INTERFACES)
 
 
 def exec_depends(package):
@@ -39,7 +55,52 @@ def imported_ros_packages(package):
 
 
 def test_the_required_packages_exist():
-    assert REQUIRED <= set(PACKAGES)
+    assert REQUIRED <= set(PACKAGES) and INTERFACES in ALL_PACKAGES
+
+
+def layer_of(package):
+    return next(i for i, layer in enumerate(LAYERS) if package in layer)
+
+
+def test_every_package_has_a_layer():
+    assert set().union(*LAYERS) == set(ALL_PACKAGES)
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_no_package_imports_one_of_its_layer_or_above(package):
+    upward = sorted(p for p in imported_ros_packages(package)
+                    if p.startswith('emobot_') and layer_of(p) >= layer_of(package))
+    assert not upward, f'{package} (layer {layer_of(package)}) imports {upward}, of its own layer or above'
+
+
+def test_the_layer_check_sees_an_upward_import(tmp_path, monkeypatch):
+    fake = tmp_path / 'emobot_common' / 'emobot_common'
+    fake.mkdir(parents=True)
+    (fake / 'core.py').write_text('from emobot_selector.selector import Selector\n')
+    monkeypatch.setitem(globals(), 'SRC', str(tmp_path))
+    assert 'emobot_selector' in imported_ros_packages('emobot_common')
+
+
+def test_the_interface_package_is_an_ament_cmake_message_package():
+    root = ET.parse(os.path.join(SRC, INTERFACES, 'package.xml')).getroot()
+    assert root.get('format') == '3' and root.findtext('name') == INTERFACES
+    assert root.find('export').findtext('build_type') == 'ament_cmake'
+    assert root.findtext('member_of_group') == 'rosidl_interface_packages'
+    with open(os.path.join(SRC, INTERFACES, 'CMakeLists.txt')) as stream:
+        listed = set(re.findall(r'"(msg/[A-Za-z]+\.msg)"', stream.read()))
+    shipped = {f'msg/{name}' for name in os.listdir(os.path.join(SRC, INTERFACES, 'msg'))}
+    assert listed == shipped and len(shipped) == 5
+
+
+@pytest.mark.parametrize('name', sorted(os.listdir(os.path.join(SRC, INTERFACES, 'msg'))))
+def test_every_field_of_the_messages_is_explained(name):
+    """A comment on the field's line or just above it: its unit, frame or meaning (docs/interfaces.md)."""
+    with open(os.path.join(SRC, INTERFACES, 'msg', name)) as stream:
+        lines = stream.read().splitlines()
+    for i, line in enumerate(lines):
+        if line.strip() and not line.startswith('#'):
+            above = lines[i - 1] if i else ''
+            assert '#' in line or above.startswith('#') or lines[i - 1].split('#')[0].strip(), f'{name}: {line!r}'
 
 
 @pytest.mark.parametrize('package', PACKAGES)

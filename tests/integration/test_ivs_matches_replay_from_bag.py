@@ -19,14 +19,17 @@ EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
 
 
 def stamped_values(bag_dir, topic):
-    """{stamp: {name: value}} of a JointState snapshot topic, from every file of the bag."""
+    """{stamp: {name: value}} of virtual/state or ivs/state, from every file of the bag."""
     values = {}
     for path in sorted(glob.glob(os.path.join(bag_dir, '*.mcap'))):
         with open(path, 'rb') as stream:
             reader = make_reader(stream, decoder_factories=[DecoderFactory()])
             for _, _, _, msg in reader.iter_decoded_messages(topics=['/' + topic.lstrip('/')]):
                 stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-                values[round(stamp, 6)] = dict(zip(msg.name, msg.position))
+                if hasattr(msg, 'names'):       # emobot_interfaces/InternalValues
+                    values[round(stamp, 6)] = dict(zip(msg.names, msg.values))
+                else:                           # emobot_interfaces/VirtualSensors
+                    values[round(stamp, 6)] = {name: float(getattr(msg, name)) for name in VIRTUAL_SENSORS}
     return values
 
 

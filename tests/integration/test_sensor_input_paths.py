@@ -13,13 +13,13 @@ import subprocess
 import numpy as np
 import pytest
 import rclpy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from rclpy.executors import SingleThreadedExecutor
-from sensor_msgs.msg import JointState
 
 from emobot_common import contract
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.sensors import SensorSubscriber
+from emobot_interfaces.msg import VirtualSensors
 from support.probe import spin_until
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -59,14 +59,14 @@ class Probe:
         self.node = rclpy.create_node('sensor_input_probe', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self.cmd = self.node.create_publisher(Twist, contract.TOPIC_CMD_VEL, PIPELINE)
+        self.cmd = self.node.create_publisher(TwistStamped, contract.TOPIC_CMD_VEL, PIPELINE)
 
     def spin_until(self, condition, what, timeout=TIMEOUT, drive=False):
         def step():
             if drive:           # keep the robot turning, so that odometry and rangers change
-                twist = Twist()
-                twist.linear.x, twist.angular.z = 0.15, 0.8
-                self.cmd.publish(twist)
+                msg = TwistStamped()        # at real time the simulator takes it whatever its stamp
+                msg.twist.linear.x, msg.twist.angular.z = 0.15, 0.8
+                self.cmd.publish(msg)
             return condition()
         assert spin_until(self.executor, step, timeout), f'timed out after {timeout} s waiting for {what}'
 
@@ -112,8 +112,8 @@ def test_the_bundle_and_the_standard_topics_give_the_same_frames(sim, probe):
 
 
 @pytest.mark.parametrize('pkg, name, output, msg_type', [
-    ('emobot_sensors', 'virtual_sensors_node', contract.TOPIC_VIRTUAL_STATE, JointState),
-    ('emobot_behaviours', 'behaviour_node', contract.TOPIC_CMD_VEL, Twist),
+    ('emobot_sensors', 'virtual_sensors_node', contract.TOPIC_VIRTUAL_STATE, VirtualSensors),
+    ('emobot_behaviours', 'behaviour_node', contract.TOPIC_CMD_VEL, TwistStamped),
 ])
 def test_a_node_runs_on_the_standard_topics(ros_env, sim, probe, pkg, name, output, msg_type):
     node = start(ros_env, pkg, name, sensor_input='topics')

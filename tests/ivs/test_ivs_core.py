@@ -79,7 +79,7 @@ def test_a_bad_time_step_is_refused(dt):
         InternalValueSystem().step(dt, IDLE)
 
 
-def test_tick_integrator_takes_dt_from_stamps_and_answers_a_repeated_stamp_from_the_cache():
+def test_tick_integrator_takes_dt_from_stamps_and_never_steps_back_in_time():
     ticks = TickIntegrator(InternalValueSystem({'hunger_initial': 1.0}))
     first, status = ticks.on_input(10.0, IDLE)
     assert status == 'new' and first[0] == 0.0             # first input: Δt = 0
@@ -87,9 +87,6 @@ def test_tick_integrator_takes_dt_from_stamps_and_answers_a_repeated_stamp_from_
     assert status == 'new'
     assert second[0] == pytest.approx(6.0 / 120)           # Δt = 6 s of activity
     assert second[1] == pytest.approx(1 / 3)
-    again, status = ticks.on_input(16.0, FOOD)              # the sim re-publishing tick 16.0
-    assert status == 'repeat' and again == second
-    assert ticks.ivs.values == second                       # no second step, no second meal
     old, status = ticks.on_input(13.0, IDLE)                # older and unknown: no step back in time
     assert status == 'stale' and old == second
     third, status = ticks.on_input(16.05, MOVING)

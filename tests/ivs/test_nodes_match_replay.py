@@ -18,12 +18,13 @@ import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Illuminance, JointState, Range
+from sensor_msgs.msg import Illuminance, Range
 
 from emobot_common.contract import (INTERNAL_VALUES, NUM_IR, TOPIC_IVS_STATE, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT,
                                     TOPIC_ODOM, TOPIC_VIRTUAL_STATE, VIRTUAL_SENSORS, ir_topic)
-from emobot_common.ros.convert import sec_to_stamp, stamp_to_sec
+from emobot_common.ros.convert import sec_to_stamp, stamp_to_sec, virtual_values
 from emobot_common.ros.qos import SENSOR_PUB
+from emobot_interfaces.msg import InternalValues, VirtualSensors
 from support.probe import TopicProbe
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -114,7 +115,7 @@ def stop(process):
 
 
 def test_the_running_nodes_publish_what_ivs_replay_computes(ros_env):
-    topics = {TOPIC_VIRTUAL_STATE: (JointState, False), TOPIC_IVS_STATE: (JointState, False)}
+    topics = {TOPIC_VIRTUAL_STATE: (VirtualSensors, False), TOPIC_IVS_STATE: (InternalValues, False)}
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), topics, keep=topics)
     nodes = [start(SENSORS_EXE, ros_env, SENSOR_PARAMS),
              start(IVS_EXE, ros_env, [f'{name}:={value}' for name, value in IVS_PARAMS.items()])]
@@ -155,22 +156,20 @@ def test_the_running_nodes_publish_what_ivs_replay_computes(ros_env):
     assert set(count(ivs)) == set(count(virtual)) and len(count(ivs)) == TICKS
     assert all(count(ivs)[t] <= n for t, n in count(virtual).items())
     assert len(virtual) - len(ivs) <= resent and len(ivs) >= len(plan)
-    for message in virtual:
-        assert list(message.name[:4]) == list(VIRTUAL_SENSORS)
     for message in ivs:
-        assert list(message.name) == list(INTERNAL_VALUES)
+        assert list(message.names) == list(INTERNAL_VALUES) and message.value_set == 'emobot'
 
     # a repeated stamp is answered with the cached values, no second step
     repeats = {}
     for message in ivs:
-        repeats.setdefault(stamp_to_sec(message.header.stamp), []).append(list(message.position))
+        repeats.setdefault(stamp_to_sec(message.header.stamp), []).append(list(message.values))
     assert all(rows.count(rows[0]) == len(rows) for rows in repeats.values())
     assert len(repeats[stamp_to_sec(sec_to_stamp(T0 + REPEATED_TICK * DT))]) >= 2
 
     # the virtual sensors saw what the script showed them
     first = {}
     for message in virtual:
-        first.setdefault(stamp_to_sec(message.header.stamp), dict(zip(message.name, message.position)))
+        first.setdefault(stamp_to_sec(message.header.stamp), virtual_values(message))
     series = [first[t] for t in sorted(first)]
     assert [round(row['active']) for row in series] == [int(10 <= k < 60 or 80 <= k < 95) for k in range(TICKS)]
     assert [round(row['food']) for row in series] == [int(30 <= k < 45 or 70 <= k < 75) for k in range(TICKS)]

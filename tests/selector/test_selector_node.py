@@ -6,7 +6,6 @@ import time
 
 import numpy as np
 import pytest
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, Float32MultiArray, String
 from std_srvs.srv import Trigger
 
@@ -15,9 +14,11 @@ from sensor_msgs.msg import Illuminance, Range
 
 from emobot_common.contract import (INTERNAL_VALUES, NUM_IR, TOPIC_CONTACTS, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT,
                                     TOPIC_ODOM, TOPIC_SENSOR_FRAME, ir_frame, ir_topic)
-from emobot_common.ros.convert import named_values_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec
+from emobot_common.ros.convert import (contacts_msg, internal_values_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec,
+                                       virtual_sensors_msg)
 from emobot_common.sensor_frame import SensorFrame
 from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
+from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 from emobot_selector.reinforcement import Observation, ReinforcementConfig
 from emobot_selector.selector import Selector, SelectorConfig
 
@@ -34,14 +35,13 @@ class Driver:
 
     def __init__(self, probe, process):
         self.probe, self.process = probe, process
-        probe.subscribe(JointState, 'selection', PIPELINE)
-        probe.subscribe(JointState, 'selector/priorities', PIPELINE)
+        probe.subscribe(Selection, 'selection', PIPELINE)
         probe.subscribe(String, 'selector/box', PIPELINE)
         probe.subscribe(Float32MultiArray, 'selector/matrix', PIPELINE)
         probe.subscribe(String, 'behaviour', LATCHED)
         probe.subscribe(String, 'selector/matrix_info', LATCHED)
-        self.ivs = probe.publisher(JointState, 'ivs/state', PIPELINE)
-        self.virtual = probe.publisher(JointState, 'virtual/state', PIPELINE)
+        self.ivs = probe.publisher(InternalValues, 'ivs/state', PIPELINE)
+        self.virtual = probe.publisher(VirtualSensors, 'virtual/state', PIPELINE)
         self.reward = probe.publisher(Float32, 'reward', PIPELINE)
         probe.spin_until(lambda: self.ivs.get_subscription_count() and self.reward.get_subscription_count()
                          and probe.received['selector/matrix_info'], 'the selector to appear', process)
@@ -54,16 +54,18 @@ class Driver:
 
     def tick(self, stamp, values, food=None, resent=False, ivs_last=True, extra=None):
         """Send one tick; return the selected behaviour id once its selection (and, unless it is a
-        re-sent tick, its box and priorities) have arrived. The trigger goes last, as in the graph,
+        re-sent tick, its box) have arrived. The trigger goes last, as in the graph,
         unless ivs_last is false (in lockstep the selector must then wait for the rest); extra()
         publishes any further inputs of the tick."""
         count = len(self.selections(stamp))
         boxes = len(self.probe.received['selector/box'])
 
         def send():
-            messages = [(self.ivs, named_values_msg(stamp, list(values), list(values.values())))]
+            messages = [(self.ivs, internal_values_msg(stamp, 'emobot', list(values), list(values.values())))]
             if food is not None:
-                virtual = (self.virtual, named_values_msg(stamp, ['food', 'home'], [float(food), 0.0]))
+                virtual = (self.virtual, virtual_sensors_msg(stamp, dict(
+                    active=False, food=food, home=False, distraction=False, active_level=0.0,
+                    food_level=0.0, home_level=0.0, distraction_level=0.0)))
                 messages.insert(0 if ivs_last else 1, virtual)
             if extra is not None:
                 extra()
@@ -75,16 +77,18 @@ class Driver:
 
         def answered():
             nonlocal sent
-            if len(self.selections(stamp)) > count and (resent or (
-                    self.stamped('selector/priorities', stamp) and len(self.probe.received['selector/box']) > boxes)):
+            if len(self.selections(stamp)) > count and (resent or len(self.probe.received['selector/box']) > boxes):
                 return True
             if time.monotonic() - sent > RESEND:
                 sent = send()
             return False
         self.probe.spin_until(answered, f'the selection of stamp {stamp}', self.process)
         msg = self.selections(stamp)[-1]
-        assert sum(msg.position) == 1.0 and set(msg.position) <= {0.0, 1.0}
-        return msg.name[list(msg.position).index(1.0)]
+        assert sum(msg.weights) == 1.0 and set(msg.weights) <= {0.0, 1.0}
+        assert msg.behaviour == msg.behaviours[list(msg.weights).index(1.0)]
+        assert len(msg.priorities) == len(msg.behaviours) and list(msg.axes) == ['fatigue', 'hunger', 'homesickness',
+                                                                                 'curiosity']
+        return msg.behaviour
 
 
 def call(probe, service, process):
@@ -128,10 +132,10 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
 
         # Food discovered: the current pair (credit_delay 0) gets event_food x reward_step
         assert d.tick(1.05, CALM, food=True) == 'braitenberg_3b'
-        priorities = dict(zip(probe.received['selector/priorities'][-1].name,
-                              probe.received['selector/priorities'][-1].position))
-        assert priorities['braitenberg_3b'] == 102.0
-        assert stamp_to_sec(probe.received['selector/priorities'][-1].header.stamp) == pytest.approx(1.05)
+        last = probe.received['selection'][-1]
+        assert dict(zip(last.behaviours, last.priorities))['braitenberg_3b'] == 102.0
+        assert stamp_to_sec(last.header.stamp) == pytest.approx(1.05)
+        assert list(last.levels) == [Selection.LEVEL_VERY_LOW] * 4
 
         # the human reward: NaN dropped, 100 clipped to the bound 10; applied at a following tick
         d.reward.publish(Float32(data=math.nan))
@@ -143,11 +147,11 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
             nonlocal stamp
             d.tick(stamp, CALM, food=True)
             stamp = round(stamp + DT, 6)
-            last = probe.received['selector/priorities'][-1]
-            return dict(zip(last.name, last.position))['braitenberg_3b'] != 102.0
+            last = probe.received['selection'][-1]
+            return dict(zip(last.behaviours, last.priorities))['braitenberg_3b'] != 102.0
         probe.spin_until(rewarded, 'the reward to be applied', process)
-        last = probe.received['selector/priorities'][-1]
-        assert dict(zip(last.name, last.position))['braitenberg_3b'] == 112.0
+        last = probe.received['selection'][-1]
+        assert dict(zip(last.behaviours, last.priorities))['braitenberg_3b'] == 112.0
 
         # Fatigue very high: the behaviour changes to rest, published once on the latched topic
         before = len(probe.received['behaviour'])
@@ -164,8 +168,8 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
         assert call(probe, '/selector/reset', process)[0] is True
         stamp = round(stamp + DT, 6)
         assert d.tick(stamp, CALM, food=False) == 'braitenberg_3b'
-        last = probe.received['selector/priorities'][-1]
-        assert dict(zip(last.name, last.position))['braitenberg_3b'] == 100.0
+        last = probe.received['selection'][-1]
+        assert dict(zip(last.behaviours, last.priorities))['braitenberg_3b'] == 100.0
     finally:
         stop(process)
     text = log.read_text()
@@ -233,7 +237,7 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
         probe.spin_until(lambda: probe.received['behaviour'] and probe.received['behaviour'][-1].data == expected,
                          f'the latched behaviour after the restart to be {expected}', process)
         probe.spin_until(lambda: any(abs(stamp_to_sec(m.header.stamp) - 150 * DT) < 1e-6
-                                     for m in probe.received['selector/priorities']), 'the last priorities', process)
+                                     for m in probe.received['selection']), 'the last selection', process)
         process.send_signal(signal.SIGINT)
         process.wait(timeout=60)
         assert process.returncode == 0
@@ -293,7 +297,7 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
         d = Driver(probe, process)
         publishers = {topic: probe.publisher(type(msg), topic, SENSOR_PUB)
                       for topic, msg in sensor_messages(0.0, [1.0] * NUM_IR, 0.0, 0.0, sensor_input)}
-        publishers[TOPIC_CONTACTS] = probe.publisher(JointState, TOPIC_CONTACTS, SENSOR_PUB)
+        publishers[TOPIC_CONTACTS] = probe.publisher(Contacts, TOPIC_CONTACTS, SENSOR_PUB)
         probe.spin_until(lambda: all(p.get_subscription_count() for p in publishers.values()),
                          'the sensor subscriptions', process)
         ticks = [  # (ranges, v, omega, contact count, in contact)
@@ -308,14 +312,14 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
             def sensors():
                 for topic, msg in sensor_messages(stamp, ranges, v, omega, sensor_input):
                     publishers[topic].publish(msg)
-                publishers[TOPIC_CONTACTS].publish(named_values_msg(stamp, ['count', 'in_contact'], [count, touching]))
+                publishers[TOPIC_CONTACTS].publish(contacts_msg(sec_to_stamp(stamp), count, touching > 0.5))
             got = d.tick(stamp, CALM, food=False, extra=sensors)
             expected = reference.step(stamp, CALM, Observation(
                 food=False, home=False, contact_count=count, in_contact=touching > 0.5,
                 ranges=np.array(ranges, dtype=np.float32).astype(float),   # float32, as Range and the bundle carry them
                 v=v, omega=omega))
             assert got == expected
-            assert np.allclose(d.stamped('selector/priorities', stamp)[-1].position, reference.decision.priorities,
+            assert np.allclose(d.selections(stamp)[-1].priorities, reference.decision.priorities,
                                rtol=0.0, atol=1e-9)
         assert reference.decision.priorities.min() < 100.0 - 0.1     # the objective and the contact did punish
     finally:

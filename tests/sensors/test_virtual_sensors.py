@@ -7,7 +7,6 @@ import pytest
 from emobot_common.contract import IR_MAX_RANGE, IR_MIN_RANGE, NUM_IR
 from emobot_common.sensor_frame import SensorFrame
 from emobot_sensors.parameters import DEFAULTS, PARAMETERS
-from emobot_common.tick_cache import TickCache
 from emobot_sensors.virtual_sensors import (SNAPSHOT_NAMES, Habituation, Hysteresis, SensoryMemory, VirtualSensors,
                                             motion_level, nearness)
 
@@ -159,11 +158,3 @@ def test_the_parameter_table_is_complete_and_consistent():
         assert DEFAULTS[f'{name}_off_{unit}'] <= DEFAULTS[f'{name}_on_{unit}']
     VirtualSensors(DEFAULTS)
 
-
-def test_tick_cache_keeps_the_last_outputs_only():
-    cache = TickCache(size=2)
-    cache.put(1.0, 'a')
-    cache.put(2.0, 'b')
-    assert cache.get(1.0) == 'a'
-    cache.put(3.0, 'c')
-    assert cache.get(1.0) is None and cache.get(2.0) == 'b' and cache.get(3.0) == 'c'

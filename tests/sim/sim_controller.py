@@ -13,19 +13,20 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Illuminance, JointState, Range
+from sensor_msgs.msg import Illuminance, Range
 from visualization_msgs.msg import MarkerArray
 
 from emobot_common.contract import (TOPIC_CLOCK, TOPIC_CMD_VEL, TOPIC_CONTACTS, TOPIC_GROUND_TRUTH,
                                     TOPIC_LIGHT_RIGHT, TOPIC_MARKERS, TOPIC_ODOM, ir_topic)
-from emobot_common.ros.convert import named_values, sec_to_stamp, stamp_to_sec, yaw_from_quaternion
+from emobot_common.ros.convert import contacts_values, sec_to_stamp, stamp_to_sec, yaw_from_quaternion
 from emobot_common.ros.qos import LATCHED, PIPELINE
 from emobot_common.ros.sensors import SensorSubscriber
+from emobot_interfaces.msg import Contacts
 from support.probe import spin_until
 
 
 class Controller:
-    def __init__(self, domain_id: int, policy, stamped: bool = False):
+    def __init__(self, domain_id: int, policy, stamped: bool = True):
         """policy(frame) -> (v, omega), or None to leave the tick unanswered."""
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
@@ -37,7 +38,7 @@ class Controller:
         self.pub = self.node.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
         self.sensors = SensorSubscriber(self.node, self.on_frame, qos=PIPELINE)
         self.node.create_subscription(Odometry, TOPIC_GROUND_TRUTH, self.on_truth, PIPELINE)
-        self.node.create_subscription(JointState, TOPIC_CONTACTS, lambda m: self.contacts.append(named_values(m)),
+        self.node.create_subscription(Contacts, TOPIC_CONTACTS, lambda m: self.contacts.append(contacts_values(m)),
                                       PIPELINE)
         self.node.create_subscription(MarkerArray, TOPIC_MARKERS, self.markers.append, LATCHED)
         self.clock = []

@@ -53,7 +53,7 @@ def wander(frame):
     return (0.05, 1.2) if front < 0.45 else (0.2, 0.4 * math.sin(frame.stamp))
 
 
-def run_lockstep(env, seed, end_time, policy=wander, stamped=False, world='default', **params):
+def run_lockstep(env, seed, end_time, policy=wander, stamped=True, world='default', **params):
     controller = Controller(int(env['ROS_DOMAIN_ID']), policy, stamped=stamped)
     sim = start_sim(env, lockstep=True, seed=seed, end_time=end_time, world=world, stamped=stamped, **params)
     try:
@@ -105,7 +105,8 @@ def assert_core_gives(truth, seed, ticks, policy=wander):
 def test_a_late_answer_repeats_the_tick_and_its_duplicate_is_not_taken_for_the_next(ros_env):
     """The controller takes longer than lockstep_timeout over tick 10: the node publishes
     tick 10 again, the controller answers it twice (late, then from its cache), and the
-    node must step once, so the run still equals the core's (unstamped cmd_vel)."""
+    node must step once, so the run still equals the core's: the second answer carries the
+    stamp of tick 10, not of the tick it would otherwise be taken for."""
     slow = {'done': False}
 
     def policy(frame):
@@ -127,7 +128,7 @@ def test_bad_cmd_vel_is_ignored_then_the_robot_stops_after_the_timeout(ros_env):
     def policy(frame):
         k = int(round(frame.stamp * 20))
         return (0.2, 0.0) if k < 10 else bad[(k - 10) % len(bad)]
-    controller, log = run_lockstep(ros_env, seed=1, end_time=2.0, policy=policy, stamped=True, world='open_room')
+    controller, log = run_lockstep(ros_env, seed=1, end_time=2.0, policy=policy, world='open_room')
     speed = {round(t, 3): v[3] for t, v in controller.truth.items()}
     assert speed[0.8] == pytest.approx(0.2, abs=0.01)             # holding the last valid command
     assert speed[1.5] == pytest.approx(0.0, abs=0.01)             # stopped after cmd_timeout
@@ -150,6 +151,7 @@ def test_a_malformed_world_file_stops_the_node_naming_file_and_field(ros_env, tm
     ({'world': 'nowhere'}, "unknown world 'nowhere'"),
     ({'physics_rate': 30.0}, 'physics_rate (30.0) must be a whole multiple of sensor_rate (20.0)'),
     ({'cmd_timeout': -1.0}, "parameter 'cmd_timeout'"),
+    ({'lockstep': True, 'stamped': False}, 'lockstep needs stamped:=true'),
 ])
 def test_bad_parameters_stop_the_node_with_one_line(ros_env, params, message):
     code, log = finish(start_sim(ros_env, **params))
@@ -191,7 +193,8 @@ def test_walls_move_and_vanish_during_a_run_through_parameters(ros_env):
 
 def test_real_time_mode_runs_on_without_answers_and_stops_a_silent_controller(ros_env):
     """At speed x2 the node does not wait: a controller that answers only the first ticks
-    makes the robot drive, then stop once the last command is cmd_timeout old."""
+    makes the robot drive, then stop once the last command is cmd_timeout old. The
+    controller sends plain Twist, as a third-party teleop tool would (stamped:=false)."""
     answered = []
 
     def policy(frame):
@@ -199,8 +202,8 @@ def test_real_time_mode_runs_on_without_answers_and_stops_a_silent_controller(ro
             return None
         answered.append(frame.stamp)
         return (0.2, 0.0)
-    controller = Controller(int(ros_env['ROS_DOMAIN_ID']), policy)
-    run_to_end(controller, ros_env, speed=2.0, end_time=8.0)
+    controller = Controller(int(ros_env['ROS_DOMAIN_ID']), policy, stamped=False)
+    run_to_end(controller, ros_env, speed=2.0, end_time=8.0, stamped=False)
     assert len(answered) == 10
     speeds = [controller.truth[t][3] for t in sorted(controller.truth)]
     assert max(speeds) > 0.05

@@ -1,12 +1,13 @@
 """The topics of the contract (docs/interfaces.md) with their types, for tests that listen to a run."""
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Illuminance, JointState, Range
+from sensor_msgs.msg import Illuminance, Range
 from std_msgs.msg import Bool, Float32, Float32MultiArray, String
 from visualization_msgs.msg import MarkerArray
 
 from emobot_common import contract as c
+from emobot_interfaces.msg import Contacts, InternalValues, Selection, SensorFrame, VirtualSensors
 
 
 def run_topics(driver: str = 'sim') -> dict:
@@ -14,12 +15,12 @@ def run_topics(driver: str = 'sim') -> dict:
     topics = {c.ir_topic(i): (Range, False) for i in range(c.NUM_IR)}
     topics.update({
         c.TOPIC_LIGHT_RIGHT: (Illuminance, False), c.TOPIC_LIGHT_CEILING: (Illuminance, False),
-        c.TOPIC_ODOM: (Odometry, False), c.TOPIC_CMD_VEL: (Twist, False),
-        c.TOPIC_SENSOR_FRAME: (JointState, False),
-        c.TOPIC_VIRTUAL_STATE: (JointState, False), c.TOPIC_IVS_STATE: (JointState, False),
-        c.TOPIC_SELECTION: (JointState, False), c.TOPIC_BEHAVIOUR: (String, True),
+        c.TOPIC_ODOM: (Odometry, False), c.TOPIC_CMD_VEL: (TwistStamped, False),
+        c.TOPIC_SENSOR_FRAME: (SensorFrame, False),
+        c.TOPIC_VIRTUAL_STATE: (VirtualSensors, False), c.TOPIC_IVS_STATE: (InternalValues, False),
+        c.TOPIC_SELECTION: (Selection, False), c.TOPIC_BEHAVIOUR: (String, True),
         c.TOPIC_BEHAVIOUR_STATUS: (String, False), c.TOPIC_SELECTOR_BOX: (String, False),
-        c.TOPIC_SELECTOR_PRIORITIES: (JointState, False), c.TOPIC_SELECTOR_MATRIX: (Float32MultiArray, False),
+        c.TOPIC_SELECTOR_MATRIX: (Float32MultiArray, False),
         c.TOPIC_SELECTOR_MATRIX_INFO: (String, True),
     })
     for name in c.VIRTUAL_SENSORS:
@@ -30,6 +31,6 @@ def run_topics(driver: str = 'sim') -> dict:
     if driver == 'sim':
         topics.update({
             c.TOPIC_CLOCK: (Clock, False), c.TOPIC_GROUND_TRUTH: (Odometry, False),
-            c.TOPIC_CONTACTS: (JointState, False), c.TOPIC_MARKERS: (MarkerArray, True),
+            c.TOPIC_CONTACTS: (Contacts, False), c.TOPIC_MARKERS: (MarkerArray, True),
         })
     return topics

@@ -117,15 +117,11 @@ def matrix_rows(axes: Sequence[str], levels: Sequence[str]) -> List[str]:
 # --- extracting series from the decoded messages ------------------------------------
 # `messages` maps the keys of CONTRACT_TOPICS to [(time s, log time ns, decoded message)].
 
-def _named(msg) -> Dict[str, float]:
-    return dict(zip(msg.name, msg.position))
-
-
 def _binary_series(messages, key: str) -> List[bool]:
     """Food/Home per tick from virtual/state (stamped), else from virtual/<name> Bools."""
     state = messages.get('virtual')
     if state:
-        return [_named(m).get(key, 0.0) > 0.5 for _, _, m in state]
+        return [bool(getattr(m, key)) for _, _, m in state]
     return [bool(m.data) for _, _, m in messages.get('virtual/' + key, [])]
 
 
@@ -134,7 +130,7 @@ def _ivs_series(messages) -> Dict[str, List[Tuple[float, float]]]:
     state = messages.get('ivs')
     if state:
         for t, _, msg in state:
-            values = _named(msg)
+            values = dict(zip(msg.names, msg.values))
             for name in contract.INTERNAL_VALUES:
                 if name in values:
                     series[name].append((t, values[name]))
@@ -150,9 +146,8 @@ def _timeline(messages) -> Tuple[List[Tuple[float, str]], Optional[float]]:
     if selection:
         points = []
         for t, _, msg in selection:
-            if msg.name:
-                weights = list(msg.position)
-                points.append((t, msg.name[weights.index(max(weights))]))
+            if msg.behaviour:
+                points.append((t, msg.behaviour))
         if points:
             return points, points[-1][0]
     changes = [(t, m.data) for t, _, m in messages.get('behaviour', [])]
@@ -178,7 +173,7 @@ def summarize(messages, span: Tuple[float, float]) -> dict:
     return {
         'food_found': rising_edges(food) if food else None,
         'home_visits': rising_edges(home) if home else None,
-        'contacts': int(max(_named(m).get('count', 0.0) for _, _, m in contacts)) if contacts else None,
+        'contacts': int(max(m.count for _, _, m in contacts)) if contacts else None,
         'time_per_behaviour': time_per_behaviour(
             timeline, timeline_end if timeline_end is not None else span[1]) if timeline else None,
         'mean_abs_drive': sum(known) / len(known) if known else None,

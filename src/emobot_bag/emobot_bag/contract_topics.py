@@ -4,7 +4,7 @@ At ``--speed max`` the simulator runs dozens of ticks in the half second graph
 discovery needs to report its publishers; a recorder that only subscribed to
 what it had discovered would miss the start of every run. Subscribing to these
 names at start-up (types from docs/interfaces.md) closes that gap; discovery then
-corrects type or QoS where a publisher differs (e.g. cmd_vel as TwistStamped).
+corrects type or QoS where a publisher differs (e.g. cmd_vel as plain Twist).
 """
 from emobot_common import contract as c
 
@@ -20,22 +20,21 @@ def run_topics() -> dict:
     topics = {c.ir_topic(i): 'sensor_msgs/msg/Range' for i in range(c.NUM_IR)}
     topics.update({
         c.TOPIC_CLOCK: 'rosgraph_msgs/msg/Clock',
-        c.TOPIC_SENSOR_FRAME: 'sensor_msgs/msg/JointState',
+        c.TOPIC_SENSOR_FRAME: 'emobot_interfaces/msg/SensorFrame',
         c.TOPIC_LIGHT_RIGHT: 'sensor_msgs/msg/Illuminance',
         c.TOPIC_LIGHT_CEILING: 'sensor_msgs/msg/Illuminance',
         c.TOPIC_ODOM: 'nav_msgs/msg/Odometry',
         c.TOPIC_GROUND_TRUTH: 'nav_msgs/msg/Odometry',
-        c.TOPIC_CONTACTS: 'sensor_msgs/msg/JointState',
+        c.TOPIC_CONTACTS: 'emobot_interfaces/msg/Contacts',
         c.TOPIC_MARKERS: 'visualization_msgs/msg/MarkerArray',
-        c.TOPIC_CMD_VEL: 'geometry_msgs/msg/Twist',
-        c.TOPIC_VIRTUAL_STATE: 'sensor_msgs/msg/JointState',
-        c.TOPIC_IVS_STATE: 'sensor_msgs/msg/JointState',
-        c.TOPIC_SELECTION: 'sensor_msgs/msg/JointState',
+        c.TOPIC_CMD_VEL: 'geometry_msgs/msg/TwistStamped',
+        c.TOPIC_VIRTUAL_STATE: 'emobot_interfaces/msg/VirtualSensors',
+        c.TOPIC_IVS_STATE: 'emobot_interfaces/msg/InternalValues',
+        c.TOPIC_SELECTION: 'emobot_interfaces/msg/Selection',
         c.TOPIC_BEHAVIOUR: 'std_msgs/msg/String',
         c.TOPIC_BEHAVIOUR_STATUS: 'std_msgs/msg/String',
         c.TOPIC_REWARD: 'std_msgs/msg/Float32',
         c.TOPIC_SELECTOR_BOX: 'std_msgs/msg/String',
-        c.TOPIC_SELECTOR_PRIORITIES: 'sensor_msgs/msg/JointState',
         c.TOPIC_SELECTOR_MATRIX: 'std_msgs/msg/Float32MultiArray',
         c.TOPIC_SELECTOR_MATRIX_INFO: 'std_msgs/msg/String',
     })

@@ -3,25 +3,27 @@
 Per tick (docs/interfaces.md, the tick protocol): one SensorFrame (the
 `sensors/frame` bundle, or the 21 standard sensor messages of a stamp with
 sensor_input:=topics) and the weights of the selector's `selection` of the same
-stamp go through BehaviourBank.step; exactly one `cmd_vel` goes out (and one
-`behaviour/status` while someone subscribes to it). With lockstep:=true the node waits for both halves of
-a stamp; otherwise each frame uses the latest selection. A tick seen again (the
-simulator re-publishes a tick whose answer it missed) gets the cached command
+stamp go through BehaviourBank.step; exactly one `cmd_vel` goes out, stamped t_k
+(and one `behaviour/status` while someone subscribes to it). The pairing is the
+tick protocol's TickStage: with lockstep:=true the node waits for both halves of a
+stamp; otherwise each frame uses the latest selection. A tick seen again (the
+simulator re-publishes a tick whose answer it missed) gets the same command
 again, without stepping the primitives twice. A `behaviour` message (String)
 selects by hand while no selector publishes `selection`.
 """
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from emobot_common.contract import FRAME_BASE, TOPIC_BEHAVIOUR, TOPIC_BEHAVIOUR_STATUS, TOPIC_CMD_VEL, TOPIC_SELECTION
-from emobot_common.ros.convert import named_values, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.convert import sec_to_stamp, selection_weights, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED, PIPELINE
 from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.tick_protocol import TickStage
+from emobot_interfaces.msg import Selection
 
 from emobot_behaviours.bank import CONTROLLERS, BehaviourBank
 from emobot_behaviours.gains import GAINS
@@ -31,13 +33,12 @@ PARAMS = [
     ParamSpec('seed', 0, 'seed of the random primitives', min=0, max=2**31 - 1, read_only=True),
     ParamSpec('lockstep', False, 'compute tick k only with both the sensors and the selection of stamp t_k',
               read_only=True),
-    ParamSpec('stamped', False, 'publish cmd_vel as TwistStamped (stamp = t_k) instead of Twist', read_only=True),
+    ParamSpec('stamped', True, 'publish cmd_vel as TwistStamped (stamp = t_k, what lockstep needs); false: plain '
+              'Twist, for third-party consumers at real time', read_only=True),
     ParamSpec('sensor_timeout', 0.5, 'no sensor frame for this long (s, node clock) commands zero velocity',
               min=0.05, max=10.0, read_only=True),
     SENSOR_INPUT_PARAM,
 ] + list(GAINS)
-
-CACHE = 16   # ticks whose commands (and pending halves) are kept, for re-published ticks
 
 
 class BehaviourNode(LeanEntities, Node):
@@ -50,14 +51,18 @@ class BehaviourNode(LeanEntities, Node):
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
-        self.frames, self.selections, self.done = {}, {}, {}
+        if self.lockstep and not self.stamped:
+            raise StartupError('lockstep needs stamped:=true: the simulator knows the tick a cmd_vel answers '
+                               'only by its stamp')
+        # A frame older than the newest tick answered is too late to answer (drop_late).
+        self.stage = TickStage(('frame', 'selection'), trigger='frame', lockstep=self.lockstep, drop_late=True)
         self.latest_selection = None    # weights of the newest `selection`
         self.manual = None              # weights from a `behaviour` message
         self.silence_reported = False
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
         self.status_pub = self.create_publisher(String, TOPIC_BEHAVIOUR_STATUS, PIPELINE)
         self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'])
-        self.create_subscription(JointState, TOPIC_SELECTION, self.on_selection, PIPELINE)
+        self.create_subscription(Selection, TOPIC_SELECTION, self.on_selection, PIPELINE)
         self.create_subscription(String, TOPIC_BEHAVIOUR, self.on_behaviour, LATCHED)
         self.create_timer(0.1, self.on_watchdog)
         self.get_logger().info(f'controller {p["controller"]}, {len(self.bank.ids)} primitives, '
@@ -66,18 +71,19 @@ class BehaviourNode(LeanEntities, Node):
     # --- inputs ------------------------------------------------------------------
     def on_frame(self, frame):
         self.silence_reported = False
-        self.frames[frame.stamp] = frame
-        self.try_tick(frame.stamp)
+        if self.lockstep and self.latest_selection is None and self.manual is not None:
+            # Chosen by hand and no selector: the frame is the whole tick.
+            self.offer('selection', frame.stamp, self.manual)
+        self.offer('frame', frame.stamp, frame)
 
     def on_selection(self, msg):
-        if len(msg.name) != len(msg.position):
-            self.get_logger().warning(f'selection with {len(msg.name)} names and {len(msg.position)} weights: ignored',
-                                      throttle_duration_sec=5.0)
+        try:
+            weights = selection_weights(msg)
+        except ValueError as exc:
+            self.get_logger().warning(f'{exc}: ignored', throttle_duration_sec=5.0)
             return
-        stamp = stamp_to_sec(msg.header.stamp)
-        self.latest_selection = named_values(msg)
-        self.selections[stamp] = self.latest_selection
-        self.try_tick(stamp)
+        self.latest_selection = weights
+        self.offer('selection', stamp_to_sec(msg.header.stamp), weights)
 
     def on_behaviour(self, msg):
         self.manual = {msg.data: 1.0}
@@ -85,40 +91,20 @@ class BehaviourNode(LeanEntities, Node):
             self.get_logger().info(f'behaviour {msg.data!r} selected by hand')
 
     # --- one tick -------------------------------------------------------------------
-    def weights_for(self, stamp):
-        """The weights for tick `stamp`, or None when (in lockstep) its selection has not come yet."""
-        if self.lockstep and (self.latest_selection is not None or self.manual is None):
-            return self.selections.get(stamp)
-        if self.latest_selection is not None:
-            return self.latest_selection
-        return self.manual if self.manual is not None else {}
+    def offer(self, stream, stamp, value):
+        answer = self.stage.offer(stream, stamp, value, self.step)
+        if answer is not None:
+            self.publish(answer.stamp, answer.value)
 
-    def try_tick(self, stamp):
-        if stamp in self.done:
-            if stamp in self.frames:          # the tick came again: answer it again, do not step again
-                self.frames.pop(stamp)
-                self.publish(stamp, self.done[stamp])
-            return
-        frame = self.frames.get(stamp)
-        weights = self.weights_for(stamp) if frame is not None else None
-        if weights is None:
-            self.trim()
-            return
-        if self.done and stamp < max(self.done):
-            self.frames.pop(stamp)            # older than a tick already answered: too late
-            return
-        cmd = self.bank.step(frame, weights)
+    def step(self, stamp, inputs):
+        """The command for tick `stamp` (once per stamp: the TickStage answers a repeat)."""
+        weights = inputs['selection']
+        if weights is None:                   # real time, no selection yet
+            weights = self.manual if self.manual is not None else {}
+        cmd = self.bank.step(inputs['frame'], weights)
         if cmd.error:
             self.get_logger().warning(cmd.error, throttle_duration_sec=2.0)
-        self.frames.pop(stamp)
-        self.done[stamp] = cmd
-        self.publish(stamp, cmd)
-        self.trim()
-
-    def trim(self):
-        for table in (self.frames, self.selections, self.done):
-            while len(table) > CACHE:
-                del table[min(table)]
+        return cmd
 
     def publish(self, stamp, cmd):
         twist = Twist()

@@ -30,7 +30,7 @@ class RunOptions:
     port: str = '/dev/ttyUSB0'
     record: bool = True
     bag: Optional[str] = None
-    stamped: bool = False
+    stamped: bool = True               # cmd_vel as TwistStamped (False: plain Twist, real time only)
 
     @property
     def lockstep(self) -> bool:

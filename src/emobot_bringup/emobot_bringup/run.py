@@ -36,7 +36,9 @@ def parse_args(argv):
     parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
     parser.add_argument('--driver', choices=('sim', 'hardware'), default='sim', help='sensor source (default sim)')
     parser.add_argument('--port', default='/dev/ttyUSB0', help='serial port of the robot with --driver hardware')
-    parser.add_argument('--stamped', action='store_true', help='cmd_vel as geometry_msgs/TwistStamped')
+    parser.add_argument('--twist', action='store_true',
+                        help='cmd_vel as plain geometry_msgs/Twist instead of TwistStamped, for third-party tools '
+                             '(real time only: lockstep knows the tick a command answers by its stamp)')
     parser.add_argument('--params-file', default=None, help='a ROS 2 parameter file passed to every node')
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear each other); '
@@ -85,6 +87,8 @@ def check_options(args) -> None:
     if not 0 <= args.seed <= contract.SEED_MAX:
         raise ValueError(f'--seed must be in 0..{contract.SEED_MAX}, not {args.seed}')
     RunOptions(speed=args.speed).speed_factor()
+    if args.twist and args.speed == 'max':
+        raise ValueError('--twist cannot be used with --speed max: lockstep needs the stamp of cmd_vel')
     if args.driver == 'sim':
         # The simulator's own loading: a missing or malformed world, or a start pose in a wall.
         from emobot_sim.simulator import Simulator
@@ -134,7 +138,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     bag = None if args.no_record else args.bag
     options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
-                         stamped=args.stamped)
+                         stamped=not args.twist)
     try:
         nodes = build_graph(options)
         commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))

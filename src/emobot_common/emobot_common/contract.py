@@ -29,7 +29,7 @@ TOPIC_CLOCK = '/clock'
 TOPIC_CMD_VEL = 'cmd_vel'
 TOPIC_ODOM = 'odom'
 TOPIC_GROUND_TRUTH = 'ground_truth/odom'
-TOPIC_CONTACTS = 'contacts'  # JointState snapshot: count (cumulative), in_contact (0/1)
+TOPIC_CONTACTS = 'contacts'  # emobot_interfaces/Contacts: count (cumulative), in_contact
 TOPIC_LIGHT_RIGHT = 'light/right'
 TOPIC_LIGHT_CEILING = 'light/ceiling'
 TOPIC_MARKERS = 'arena/markers'
@@ -51,13 +51,9 @@ def ir_topic(index: int) -> str:
 
 
 TOPIC_SENSOR_FRAME = 'sensors/frame'
-"""All raw sensors of one tick in one sensor_msgs/JointState (name = SENSOR_FRAME_NAMES,
-position = the values, REP 117 +-inf and nan kept), stamped t_k like the standard topics
-above, which stay for RViz, bags and third-party tools. The controller nodes take this one
-message a tick instead of 21 (docs/interfaces.md, 'The sensor frame')."""
-SENSOR_FRAME_ODOM = ('odom_x', 'odom_y', 'odom_yaw', 'odom_v', 'odom_omega')
-SENSOR_FRAME_NAMES = (tuple(f'ir_{i:02d}' for i in range(NUM_IR)) + ('light_right', 'light_ceiling')
-                      + SENSOR_FRAME_ODOM)
+"""All raw sensors of one tick in one emobot_interfaces/SensorFrame, stamped t_k like the
+standard topics above, which stay for RViz, bags and third-party tools. The controller nodes
+take this one message a tick instead of 21 (docs/interfaces.md, 'The sensor frame')."""
 SENSOR_INPUTS = ('frame', 'topics')
 """Values of a controller node's `sensor_input` parameter: the bundle, or the 21 standard topics."""
 
@@ -92,7 +88,6 @@ TOPIC_SELECTION = 'selection'              # per-tick weights over the bank
 TOPIC_BEHAVIOUR_STATUS = 'behaviour/status'
 TOPIC_REWARD = 'reward'
 TOPIC_SELECTOR_BOX = 'selector/box'                # std_msgs/String, e.g. 'fatigue=H,hunger=vL,...'
-TOPIC_SELECTOR_PRIORITIES = 'selector/priorities'  # JointState: priorities of the current box
 TOPIC_SELECTOR_MATRIX = 'selector/matrix'          # Float32MultiArray [box, behaviour], low rate
 TOPIC_SELECTOR_MATRIX_INFO = 'selector/matrix_info'  # String (JSON: axes, levels, behaviours), latched
 LEVELS = ('vL', 'L', 'H', 'vH')

@@ -28,6 +28,30 @@ class SensorFrame:
     omega: float = 0.0
 
 
+def stamp_parts(t: float) -> tuple:
+    """(sec, nanosec) of builtin_interfaces/Time for `t` seconds, as every stamp of the graph is sent."""
+    sec = math.floor(t)
+    nanosec = int(round((t - sec) * 1e9))
+    if nanosec >= 1_000_000_000:
+        sec, nanosec = sec + 1, nanosec - 1_000_000_000
+    return int(sec), nanosec
+
+
+def carried_stamp(t: float) -> float:
+    """The seconds a node reads back from the stamp of `t` (ROS stamps hold whole nanoseconds)."""
+    sec, nanosec = stamp_parts(t)
+    return sec + nanosec * 1e-9
+
+
+def as_carried(frame: SensorFrame) -> SensorFrame:
+    """The SensorFrame a node of the graph receives for `frame`: its stamp through a ROS
+    stamp, its ranges rounded to float32 as sensors/frame and sensor_msgs/Range carry
+    them. The headless closed loop uses it to compute on exactly what the nodes see."""
+    return SensorFrame(stamp=carried_stamp(frame.stamp), ranges=np.asarray(frame.ranges, dtype=np.float32)
+                       .astype(float), light_right=frame.light_right, light_ceiling=frame.light_ceiling,
+                       x=frame.x, y=frame.y, yaw=frame.yaw, v=frame.v, omega=frame.omega)
+
+
 _PARTS = NUM_IR + 3
 
 

@@ -43,7 +43,8 @@ PARAMS = (
     ParamSpec('robot_file', '', 'robot description YAML; empty = emobot_common robot.yaml'),
     ParamSpec('reconnect_backoff_min', 0.25, 'first wait (s) before reopening a lost port', min=0.01, max=60.0),
     ParamSpec('reconnect_backoff_max', 4.0, 'longest wait (s) between reopen attempts', min=0.01, max=600.0),
-    ParamSpec('stamped', False, 'subscribe cmd_vel as TwistStamped instead of Twist'),
+    ParamSpec('stamped', True, 'subscribe cmd_vel as TwistStamped, as the behaviours node publishes it; false: plain '
+              'Twist, for third-party tools'),
     ParamSpec('command_rate', 20.0, 'motor commands sent per second (also the board watchdog keep-alive)',
               min=5.0, max=200.0),
     ParamSpec('diagnostics_period', 1.0, 'seconds between /diagnostics reports (also sent on a state change)',

@@ -10,7 +10,7 @@
   processes cancels out (lockstep_rtf_incl_startup is D over the long run's wall time);
   pingpong_rtt_ms: two bare rclpy processes bouncing one message
   at a time in the same run, the floor of one lockstep tick's hops.
-- realtime_latency_p50_ms / _p99_ms: at real time (`--speed 1 --stamped`), from the
+- realtime_latency_p50_ms / _p99_ms: at real time (`--speed 1`), from the
   arrival of a tick's sensor message to the arrival of the cmd_vel stamped with it
   (latency_probe_node.py).
 - recorder_msgs_per_s, recorder_dropped: a lockstep run with the recorder on; its
@@ -214,7 +214,7 @@ def realtime_latency(duration: float, work: str, timeout: float) -> dict:
                                   f'duration:={max(duration - 2.0, 1.0)}'],
                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            _run_graph(['--speed', '1', '--stamped', '--no-record'], duration, domain_id,
+            _run_graph(['--speed', '1', '--no-record'], duration, domain_id,
                        os.path.join(work, 'realtime'), timeout)
             out, err = probe.communicate(timeout=30.0)
         finally:

@@ -1,4 +1,4 @@
-"""The internal value system: one update per input, and the tick protocol around it.
+"""The internal value system: one update per input, and Δt from the inputs' stamps.
 
 `InternalValueSystem.step(dt, inputs)` is the core the node, ivs_replay and the
 experiments share. The inputs of a step hold over the whole interval Δt that ends
@@ -17,7 +17,6 @@ import math
 
 from emobot_ivs.parameters import resolve
 from emobot_ivs.value_sets import VALUE_SETS, Inputs
-from emobot_common.tick_cache import TickCache
 
 
 class InternalValueSystem:
@@ -42,26 +41,21 @@ class InternalValueSystem:
 
 
 class TickIntegrator:
-    """The IVS under the tick protocol: Δt from the stamps, a repeated stamp answered from the cache.
+    """The IVS driven by stamped inputs: Δt = this stamp − the previous one (0 for the first).
 
-    `on_input` returns (values, status): status 'new' after a step, 'repeat' for a
-    stamp already processed (its cached values, no second step), 'stale' for an
-    unknown stamp older than the last one (the current values, no step: time does
-    not run backwards).
+    `on_input` returns (values, status): status 'new' after a step, 'stale' for a
+    stamp older than the last one (the current values, no step: time does not run
+    backwards). A stamp seen again is the tick protocol's business
+    (emobot_common.tick_protocol.TickStage answers it without a second call).
     """
 
     def __init__(self, ivs: InternalValueSystem):
         self.ivs = ivs
-        self._cache = TickCache()
         self._last = None
 
     def on_input(self, stamp: float, inputs: Inputs):
-        cached = self._cache.get(stamp)
-        if cached is not None:
-            return cached, 'repeat'
         if self._last is not None and stamp < self._last:
             return self.ivs.values, 'stale'
         values = self.ivs.step(0.0 if self._last is None else stamp - self._last, inputs)
         self._last = stamp
-        self._cache.put(stamp, values)
         return values, 'new'

@@ -1,8 +1,8 @@
 """selector_node: the action selection of the EMOBOT graph (tick protocol step 4).
 
 Thin ROS layer over emobot_selector.selector.Selector: it declares the parameters,
-pairs each `ivs/state` with the learning inputs of the same stamp (StampSync),
-calls Selector.step and publishes the decision and the introspection topics.
+pairs each `ivs/state` with the learning inputs of the same stamp (TickStage, the
+tick protocol), calls Selector.step and publishes the decision and the introspection topics.
 docs/selector.md lists every topic and parameter.
 """
 from array import array
@@ -11,7 +11,6 @@ import time
 
 import numpy as np
 
-from sensor_msgs.msg import JointState
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 from std_srvs.srv import Trigger
 
@@ -21,15 +20,17 @@ from emobot_common import contract
 from emobot_common.log_budget import LogBudget
 from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAVIOUR, TOPIC_CONTACTS,
                                     TOPIC_IVS_STATE, TOPIC_REWARD, TOPIC_SELECTION, TOPIC_SELECTOR_BOX,
-                                    TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO, TOPIC_SELECTOR_PRIORITIES,
+                                    TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO,
                                     TOPIC_VIRTUAL_STATE)
-from emobot_common.ros.convert import named_values, named_values_msg, stamp_to_sec
+from emobot_common.ros.convert import (contacts_values, internal_values, selection_msg, stamp_to_sec,
+                                       virtual_values)
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_SUB
 from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import StartupError, main_for
-from emobot_common.stamp_sync import StampSync
+from emobot_common.tick_protocol import TickStage
+from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
 from emobot_selector.matrix import DEFAULT_BEHAVIOURS
 from emobot_selector.reinforcement import SOURCES, ReinforcementConfig, observation_from
@@ -163,20 +164,20 @@ class SelectorNode(LeanEntities, Node):
         self.matrix_period = p['matrix_period']
         self._matrix_at = None
         self._latched = None
-        self.sync = StampSync(('ivs',) + inputs, trigger='ivs', lockstep=p['lockstep'])
+        self.stage = TickStage(('ivs',) + inputs, trigger='ivs', lockstep=p['lockstep'])
+        self._level_index = {name: i for i, name in enumerate(LEVELS)}
 
-        self.pub_selection = self.create_publisher(JointState, TOPIC_SELECTION, PIPELINE)
+        self.pub_selection = self.create_publisher(Selection, TOPIC_SELECTION, PIPELINE)
         self.pub_behaviour = self.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED_PUB)
         self.pub_box = self.create_publisher(String, TOPIC_SELECTOR_BOX, PIPELINE)
-        self.pub_priorities = self.create_publisher(JointState, TOPIC_SELECTOR_PRIORITIES, PIPELINE)
         self.pub_matrix = self.create_publisher(Float32MultiArray, TOPIC_SELECTOR_MATRIX, PIPELINE)
         self.pub_info = self.create_publisher(String, TOPIC_SELECTOR_MATRIX_INFO, LATCHED_PUB)
 
-        self.create_subscription(JointState, TOPIC_IVS_STATE, self._on_ivs, PIPELINE)
+        self.create_subscription(InternalValues, TOPIC_IVS_STATE, self._on_ivs, PIPELINE)
         if 'virtual' in inputs:
-            self.create_subscription(JointState, TOPIC_VIRTUAL_STATE, self._on_virtual, PIPELINE)
+            self.create_subscription(VirtualSensors, TOPIC_VIRTUAL_STATE, self._on_virtual, PIPELINE)
         if 'contacts' in inputs:
-            self.create_subscription(JointState, TOPIC_CONTACTS, self._on_contacts, SENSOR_SUB)
+            self.create_subscription(Contacts, TOPIC_CONTACTS, self._on_contacts, SENSOR_SUB)
         if 'frame' in inputs:
             self.sensors = SensorSubscriber(self, lambda frame: self._add('frame', frame.stamp, frame),
                                             source=p['sensor_input'])
@@ -196,23 +197,23 @@ class SelectorNode(LeanEntities, Node):
 
     # --- inputs ----------------------------------------------------------------------
     def _on_ivs(self, msg):
-        stamp = stamp_to_sec(msg.header.stamp)
-        last = self.selector.decision
-        if last is not None and stamp == last.stamp:
-            self._publish_selection(last)          # a re-sent tick: same answer, no learning
+        try:
+            values = internal_values(msg)
+        except ValueError as exc:
+            self.get_logger().warning(f'{exc}: ignored', throttle_duration_sec=5.0)
             return
-        self._add('ivs', stamp, named_values(msg))
+        self._add('ivs', stamp_to_sec(msg.header.stamp), values)
 
     def _on_virtual(self, msg):
-        self._add('virtual', stamp_to_sec(msg.header.stamp), named_values(msg))
+        self._add('virtual', stamp_to_sec(msg.header.stamp), virtual_values(msg))
 
     def _on_contacts(self, msg):
-        self._add('contacts', stamp_to_sec(msg.header.stamp), named_values(msg))
+        self._add('contacts', stamp_to_sec(msg.header.stamp), contacts_values(msg))
 
     def _add(self, stream, stamp, value):
-        ready = self.sync.add(stream, stamp, value)
-        if ready is not None:
-            self._tick(*ready)
+        answer = self.stage.offer(stream, stamp, value, self._tick)
+        if answer is not None:
+            self._publish_selection(answer.value, answer.stamp)   # for a repeated stamp: the same, no learning
 
     def _on_reward(self, msg):
         last = self.selector.decision
@@ -227,10 +228,8 @@ class SelectorNode(LeanEntities, Node):
 
     # --- the tick --------------------------------------------------------------------
     def _tick(self, stamp, inputs):
+        """Tick `stamp` (called once per stamp by the TickStage): the Decision that answers it."""
         last = self.selector.decision
-        if last is not None and stamp == last.stamp:
-            self._publish_selection(last)
-            return
         values = {name: value for name, value in inputs['ivs'].items() if name in INTERNAL_VALUES}
         restarts = self.selector.clock_restarts
         try:
@@ -245,25 +244,25 @@ class SelectorNode(LeanEntities, Node):
                                       throttle_duration_sec=5.0)
             if last is not None:
                 self._publish_selection(last, stamp)
-            return
+            return None
         decision = self.selector.decision
-        self._publish_selection(decision)
         if decision.behaviour != self._latched:           # also the first after a restart from a checkpoint
             self._latched = decision.behaviour
             self.pub_behaviour.publish(String(data=decision.behaviour))
         # Introspection for plots and bags: built only when someone listens.
         if self.pub_box.get_subscription_count():
             self.pub_box.publish(String(data=decision.box_label))
-        if self.pub_priorities.get_subscription_count():
-            self.pub_priorities.publish(named_values_msg(stamp, self.layout.behaviours, decision.priorities))
         if self._matrix_at is None or stamp - self._matrix_at >= self.matrix_period - 1e-9:
             self._matrix_at = stamp
             self._publish_matrix()
+        return decision
 
-    def _publish_selection(self, decision, stamp=None):
+    def _publish_selection(self, decision, stamp):
+        """`selection` for tick `stamp`: the weights, the chosen id, the box and its priorities."""
         weights = [1.0 if i == decision.index else 0.0 for i in range(len(self.layout.behaviours))]
-        self.pub_selection.publish(named_values_msg(decision.stamp if stamp is None else stamp,
-                                                    self.layout.behaviours, weights))
+        levels = [self._level_index[level] for level in self.layout.box_levels(decision.box)]
+        self.pub_selection.publish(selection_msg(stamp, self.layout.behaviours, weights, decision.behaviour,
+                                                 self.layout.axes, levels, decision.priorities))
 
     def _publish_matrix(self):
         """The whole matrix, to those who listen (a plot, the recorder); nobody else reads it."""

@@ -3,10 +3,11 @@
 The node declares its parameters, loads the world, and steps the one core
 (emobot_sim.simulator.Simulator) either on a wall-clock timer (real time, or a
 factor of it) or in lockstep with the controller: publish tick k, wait for the
-cmd_vel that answers it, step, publish tick k+1 (docs/interfaces.md, the tick
-protocol), and with max_recorder_lag never more than that many ticks ahead of
-the last tick the recorder reports written. It is the source of /clock, so its own timers run on the steady
-wall clock, never on simulated time.
+cmd_vel stamped t_k that answers it, step, publish tick k+1, and with
+max_recorder_lag never more than that many ticks ahead of the last tick the
+recorder reports written (docs/interfaces.md, the tick protocol; its rules are
+emobot_common.tick_protocol.LockstepSource). It is the source of /clock, so its
+own timers run on the steady wall clock, never on simulated time.
 """
 import math
 import time
@@ -17,11 +18,12 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
+from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
+
 from emobot_common import contract
-from emobot_common.ros.convert import named_values_msg, odometry_msg, sec_to_stamp, stamp_to_sec
+from emobot_common.ros.convert import contacts_msg, odometry_msg, sec_to_stamp, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import declare_parameters
 from emobot_common.ros.sensors import SensorPublisher
@@ -29,13 +31,15 @@ from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.ros.start_gate import StartGate, node_names
 from emobot_common.drive import CommandGate
+from emobot_common.tick_protocol import REPEAT, STEP, LockstepSource
 from emobot_sim.markers import scene
 from emobot_sim.parameters import PARAMS
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 
-STAGE_TOPICS = (contract.TOPIC_VIRTUAL_STATE, contract.TOPIC_IVS_STATE, contract.TOPIC_SELECTION)
-"""The outputs of the stages between a tick and its cmd_vel, in pipeline order."""
+STAGE_TOPICS = ((contract.TOPIC_VIRTUAL_STATE, VirtualSensors), (contract.TOPIC_IVS_STATE, InternalValues),
+                (contract.TOPIC_SELECTION, Selection))
+"""The outputs of the stages between a tick and its cmd_vel, in pipeline order, with their types."""
 
 
 class SimNode(LeanEntities, Node):
@@ -50,42 +54,36 @@ class SimNode(LeanEntities, Node):
         robot = self.sim.robot
         self.gate = CommandGate(robot.max_speed, robot.max_turn_rate, p['cmd_timeout'])
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
-        self.lockstep_timeout, self.settle_time = p['lockstep_timeout'], p['settle_time']
+        if self.lockstep and not self.stamped:
+            raise StartupError('lockstep needs stamped:=true: only the stamp of a cmd_vel tells which tick it '
+                               'answers (plain Twist is for third-party tools at real time)')
         self.wait_for_nodes = node_names(p['wait_for_nodes'])
         self.start_gate = StartGate(self, self.wait_for_nodes, p['start_delay'], 'lockstep' if p['lockstep'] else 'start')
         self.end_time = p['end_time']
         self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
         self.ticks = 0
         self.finished = False
-        # Pacing (lockstep only): the tick index the recorder reported last, and when.
-        self.max_recorder_lag = p['max_recorder_lag'] if self.lockstep else 0
-        self.recorder_timeout = p['recorder_timeout']
-        self.recorded_tick = -1
-        self.recorder_heard = 0.0
-        self.held_since = None
+        max_recorder_lag = p['max_recorder_lag'] if self.lockstep else 0
+        # The tick protocol's source side (lockstep): await each answer, repeat a tick, pace.
+        self.ticker = LockstepSource(self.sim.sensor_rate, p['lockstep_timeout'], max_recorder_lag,
+                                     p['recorder_timeout']) if self.lockstep else None
 
         self.clock_pub = self.create_publisher(ClockMsg, contract.TOPIC_CLOCK, SENSOR_PUB)
         self.sensor_pub = SensorPublisher(self, robot)
         self.truth_pub = self.create_publisher(Odometry, contract.TOPIC_GROUND_TRUTH, SENSOR_PUB)
-        self.contacts_pub = self.create_publisher(JointState, contract.TOPIC_CONTACTS, SENSOR_PUB)
+        self.contacts_pub = self.create_publisher(Contacts, contract.TOPIC_CONTACTS, SENSOR_PUB)
         self.marker_pub = self.create_publisher(MarkerArray, contract.TOPIC_MARKERS, LATCHED_PUB)
         self.create_subscription(TwistStamped if self.stamped else Twist, contract.TOPIC_CMD_VEL,
                                  self.on_cmd_vel, PIPELINE)
-        if self.max_recorder_lag:
+        if max_recorder_lag:
             self.create_subscription(ClockMsg, contract.TOPIC_RECORDER_PROGRESS, self.on_recorder_progress, PIPELINE)
         self._declare_wall_parameters(world)
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        # Lockstep state: the tick published last waits for its answer until `deadline`;
-        # after a repeat, answers that come until `settle_until` are duplicates.
-        self.awaiting = False
-        self.deadline = 0.0
-        self.repeats = 0
-        self.settle_until = None
         self.stage_stamps = None     # lockstep stall diagnosis: the last stamp seen on each stage's output
         self.real_time_period = self.sim.period / p['speed']
         if self.lockstep:
-            self.create_timer(min(0.02, self.lockstep_timeout / 4), self.on_lockstep_watchdog, clock=steady)
+            self.create_timer(min(0.02, p['lockstep_timeout'] / 4), self.on_lockstep_watchdog, clock=steady)
         elif self.wait_for_nodes:
             # The runner's graph: the first tick waits for it as in lockstep, so that the recorder and
             # the controller have the run from its first tick; then the clock runs.
@@ -93,8 +91,8 @@ class SimNode(LeanEntities, Node):
         else:
             self.start_real_time()
         mode = 'lockstep' if self.lockstep else f'speed x{p["speed"]:g}'
-        if self.max_recorder_lag:
-            mode += f' at most {self.max_recorder_lag} ticks ahead of the recorder'
+        if max_recorder_lag:
+            mode += f' at most {max_recorder_lag} ticks ahead of the recorder'
         self.get_logger().info(f'world {world.name!r} ({world.source}), {mode}, seed {p["seed"]}, '
                                f'physics {p["physics_rate"]:g} Hz, sensors {p["sensor_rate"]:g} Hz'
                                + (f', until t={self.end_time:g} s' if self.end_time > 0 else ''))
@@ -118,15 +116,13 @@ class SimNode(LeanEntities, Node):
             (x, y, yaw), (v, vy, omega) = self.sim.pose, self.sim.twist
             self.truth_pub.publish(odometry_msg(stamp, contract.FRAME_WORLD, x, y, yaw, v, omega, vy=vy))
         if self.contacts_pub.get_subscription_count():
-            self.contacts_pub.publish(named_values_msg(frame.stamp, ('count', 'in_contact'),
-                                                       (self.sim.contacts, 1.0 if self.sim.in_contact else 0.0)))
+            self.contacts_pub.publish(contacts_msg(stamp, self.sim.contacts, self.sim.in_contact))
         tick = round(frame.stamp * self.sim.sensor_rate)
         if self.ticks == 1 or (self.marker_every and tick % self.marker_every == 0
                                and self.marker_pub.get_subscription_count()):
             self.publish_markers(stamp, frame)
-        if self.lockstep:
-            self.awaiting = True
-            self.deadline = time.monotonic() + self.lockstep_timeout
+        if self.ticker is not None:
+            self.ticker.published(frame.stamp, time.monotonic())
         if self.end_time > 0 and frame.stamp >= self.end_time - 1e-9 and not self.finished:
             self.finish()
 
@@ -138,7 +134,8 @@ class SimNode(LeanEntities, Node):
 
     def finish(self):
         self.finished = True
-        self.awaiting = False
+        if self.ticker is not None:
+            self.ticker.stop()
         self.get_logger().info(f'end_time {self.end_time:g} s reached after {self.ticks} ticks: shutting down')
         # Leave a moment for the reliable publishers to deliver the last tick, then end spin().
         self.create_timer(0.2, lambda: self.context.try_shutdown(), clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -166,23 +163,15 @@ class SimNode(LeanEntities, Node):
             if self.start_gate.ready(now):
                 self.publish_tick()
             return
-        if self.settle_until is not None:
-            if now >= self.settle_until:
-                self.settle_until = None
-                self.step_paced()
-            return
-        if self.held_since is not None:
-            if now - max(self.held_since, self.recorder_heard) >= self.recorder_timeout:
-                self.get_logger().warning(
-                    f'lockstep: no word on {contract.TOPIC_RECORDER_PROGRESS} for {self.recorder_timeout:g} s '
-                    f'(recorder at t={self.recorded_tick * self.sim.period:.2f} s, simulator at '
-                    f't={self.sim.time:.2f} s): going on without pacing; the bag may miss ticks')
-                self.max_recorder_lag = 0
-                self.step_paced()
-            return
-        if self.awaiting and now >= self.deadline:
-            self.repeats += 1
-            text = (f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within {self.lockstep_timeout:g} s: '
+        action = self.ticker.poll(now)
+        if action == STEP:
+            self.get_logger().warning(
+                f'lockstep: no word on {contract.TOPIC_RECORDER_PROGRESS} for {self.ticker.recorder_timeout:g} s '
+                f'(recorder at t={self.ticker.recorded_tick * self.sim.period:.2f} s, simulator at '
+                f't={self.sim.time:.2f} s): going on without pacing; the bag may miss ticks')
+            self.advance()
+        elif action == REPEAT:
+            text = (f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within {self.ticker.answer_timeout:g} s: '
                     'publishing the tick again')
             if self.ticks == 1:     # the first tick: the rest of the graph is still starting up
                 self.get_logger().info(text + ' (the graph is starting)', throttle_duration_sec=5.0)
@@ -202,12 +191,12 @@ class SimNode(LeanEntities, Node):
         parts = [f'gone from the graph: {", ".join(gone)}'] if gone else []
         if self.stage_stamps is None:
             self.stage_stamps = {}
-            for topic in STAGE_TOPICS:
-                self.create_subscription(JointState, topic, self.stage_reader(topic), PIPELINE)
+            for topic, msg_type in STAGE_TOPICS:
+                self.create_subscription(msg_type, topic, self.stage_reader(topic), PIPELINE)
             parts.append('now watching the pipeline to name the node that stops answering')
             return '; '.join(parts)
         now = self.sim.time
-        for topic in STAGE_TOPICS + (contract.TOPIC_CMD_VEL,):
+        for topic in [topic for topic, _ in STAGE_TOPICS] + [contract.TOPIC_CMD_VEL]:
             stamp = self.stage_stamps.get(topic)
             if topic == contract.TOPIC_CMD_VEL or stamp is None or stamp < now - 0.5e-3:
                 nodes = sorted({info.node_name for info in self.get_publishers_info_by_topic(
@@ -225,52 +214,21 @@ class SimNode(LeanEntities, Node):
             self.stage_stamps[topic] = stamp_to_sec(msg.header.stamp)
         return on_stage
 
-    def on_answer(self, stamp):
-        """A cmd_vel came in lockstep: step if it answers the tick we wait for."""
-        if not self.awaiting:
-            return
-        if stamp is not None and abs(stamp - self.sim.time) > 0.5e-3:
-            return                                  # an answer to an older tick (a repeat's duplicate)
-        self.awaiting = False
-        if self.repeats and stamp is None and self.settle_time > 0:
-            # The tick was published more than once: more answers to it may follow; drop them first.
-            self.settle_until = time.monotonic() + self.settle_time
-            self.repeats = 0
-            return
-        self.repeats = 0
-        self.step_paced()
-
-    def step_paced(self):
-        """Step, unless the next tick would be more than max_recorder_lag ahead of the recorder:
-        then hold until recorder/progress lets it (on_recorder_progress) or the recorder
-        has been silent for recorder_timeout (on_lockstep_watchdog)."""
-        next_tick = round(self.sim.time * self.sim.sensor_rate) + 1
-        if self.max_recorder_lag and next_tick > self.recorded_tick + self.max_recorder_lag:
-            if self.held_since is None:
-                self.held_since = time.monotonic()
-            return
-        self.held_since = None
-        self.advance()
-
     def on_recorder_progress(self, msg):
-        self.recorded_tick = max(self.recorded_tick, round(stamp_to_sec(msg.clock) * self.sim.sensor_rate))
-        self.recorder_heard = time.monotonic()
-        if self.held_since is not None and not self.finished:
-            self.step_paced()
+        if self.ticker.progress(stamp_to_sec(msg.clock), time.monotonic()) and not self.finished:
+            self.advance()
 
     # --- inputs ------------------------------------------------------------------
     def on_cmd_vel(self, msg):
-        stamp = stamp_to_sec(msg.header.stamp) if self.stamped else None
         twist = msg.twist if self.stamped else msg
-        if self.settle_until is not None:
-            return                                  # a duplicate answer to a repeated tick
-        if not self.lockstep or self.awaiting and (stamp is None or abs(stamp - self.sim.time) <= 0.5e-3):
-            problem = self.gate.offer(twist.linear.x, twist.angular.z, self.sim.time)
-            if problem:
-                self.get_logger().warning(f'cmd_vel ignored, holding the last valid command: {problem}',
-                                          throttle_duration_sec=2.0)
-        if self.lockstep:
-            self.on_answer(stamp)
+        if self.ticker is not None and not self.ticker.answer(stamp_to_sec(msg.header.stamp)):
+            return                                  # not the answer to the awaited tick (e.g. to a repeated one)
+        problem = self.gate.offer(twist.linear.x, twist.angular.z, self.sim.time)
+        if problem:
+            self.get_logger().warning(f'cmd_vel ignored, holding the last valid command: {problem}',
+                                      throttle_duration_sec=2.0)
+        if self.ticker is not None and self.ticker.release(time.monotonic()):
+            self.advance()
 
     # --- moving walls during a run ---------------------------------------------------
     def _declare_wall_parameters(self, world):

@@ -27,14 +27,12 @@ PARAMS = (
     ParamSpec('wait_for_nodes', '', 'lockstep: comma-separated names of nodes that must subscribe to one of the '
               "tick's topics (/clock, sensors/frame, ir/range_00, virtual/state, ivs/state) before the first tick "
               '(the runner lists the rest of its graph, recorder included)', read_only=True),
-    ParamSpec('settle_time', 0.1, 'wall seconds to drop duplicate answers after a repeated tick (unstamped lockstep)',
-              min=0.0, max=10.0, read_only=True),
     ParamSpec('end_time', 0.0, 'simulated seconds after which the node shuts down cleanly (0 = run forever)',
               min=0.0, read_only=True),
     ParamSpec('cmd_timeout', 0.5, 'simulated seconds without a valid cmd_vel before the robot stops',
               min=0.001, max=3600.0, read_only=True),
-    ParamSpec('stamped', False, 'subscribe cmd_vel as TwistStamped (its stamp names the tick it answers)',
-              read_only=True),
+    ParamSpec('stamped', True, 'subscribe cmd_vel as TwistStamped, whose stamp names the tick it answers (lockstep '
+              'needs it); false: plain Twist, for third-party tools at real time', read_only=True),
     ParamSpec('max_recorder_lag', 0, 'lockstep: ticks the simulator may run ahead of the last /clock the recorder '
               'reports written on recorder/progress (0 = no pacing; the runner sets it when it records)',
               min=0, max=1_000_000, read_only=True),

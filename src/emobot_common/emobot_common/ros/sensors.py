@@ -11,7 +11,9 @@ from functools import partial
 import math
 
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Illuminance, JointState, Range
+from sensor_msgs.msg import Illuminance, Range
+
+from emobot_interfaces.msg import SensorFrame as SensorFrameMsg
 
 from emobot_common.contract import (FRAME_LIGHT_CEILING, FRAME_LIGHT_RIGHT, FRAME_ODOM, NUM_IR, SENSOR_INPUTS,
                                     TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM, TOPIC_SENSOR_FRAME, ir_frame,
@@ -38,7 +40,7 @@ class SensorPublisher:
     RViz and a controller with sensor_input:=topics subscribe, so they get them."""
 
     def __init__(self, node, robot, qos=SENSOR_PUB):
-        self.frame_pub = node.create_publisher(JointState, TOPIC_SENSOR_FRAME, qos)
+        self.frame_pub = node.create_publisher(SensorFrameMsg, TOPIC_SENSOR_FRAME, qos)
         self.range_pubs = [node.create_publisher(Range, ir_topic(i), qos) for i in range(NUM_IR)]
         self.light_pubs = ((node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, qos), FRAME_LIGHT_RIGHT),
                            (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, qos), FRAME_LIGHT_CEILING))
@@ -76,7 +78,7 @@ class SensorSubscriber:
         self._on_frame = on_frame
         self.source = source
         if source == 'frame':
-            self.subscriptions = [node.create_subscription(JointState, TOPIC_SENSOR_FRAME, self._bundle, qos)]
+            self.subscriptions = [node.create_subscription(SensorFrameMsg, TOPIC_SENSOR_FRAME, self._bundle, qos)]
             return
         self._assembler = FrameAssembler()
         self.subscriptions = [
@@ -86,12 +88,7 @@ class SensorSubscriber:
         self.subscriptions.append(node.create_subscription(Odometry, TOPIC_ODOM, self._odom, qos))
 
     def _bundle(self, msg):
-        try:
-            frame = sensor_frame_from_msg(msg)
-        except ValueError as exc:
-            self._node.get_logger().error(f'{exc}: tick ignored', throttle_duration_sec=5.0)
-            return
-        self._on_frame(frame)
+        self._on_frame(sensor_frame_from_msg(msg))
 
     def _deliver(self, frame):
         if frame is not None:
