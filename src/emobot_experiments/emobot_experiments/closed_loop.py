@@ -10,12 +10,17 @@ Per control tick k (docs/interfaces.md, "The tick protocol"), with no DDS betwee
   5. the behaviour bank: frame + one-hot weights → cmd_vel  (emobot_behaviours.bank.BehaviourBank)
   6. the simulator holds that command for one control period and senses tick k+1.
 Each core is the one its node calls, so an experiment here measures the same
-controller the node graph runs. `Metrics` collects what the experiments report.
+controller the node graph runs. With `as_graph` the cores get each frame as the
+nodes receive it (emobot_common.sensor_frame.as_carried: the stamp through a ROS
+stamp, the ranges in float32): then a seed gives exactly the path of a lockstep run
+of the node graph (tests/integration/test_graph_matches_closed_loop.py).
+`Metrics` collects what the experiments report.
 """
 from dataclasses import dataclass
 import math
 
 from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
+from emobot_common.sensor_frame import as_carried
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.value_sets import Inputs
 from emobot_selector.reinforcement import UNWANTED_EMOTIONS, ReinforcementConfig, observation_from
@@ -43,7 +48,7 @@ class Tick:
 class ClosedLoop:
     def __init__(self, selector, world: str = 'default', seed: int = 0, ivs_params: dict = None,
                  sensor_params: dict = None, gains: dict = None, controller: str = 'switch_before',
-                 noise: bool = True):
+                 noise: bool = True, as_graph: bool = False):
         self.sim = Simulator(load_world(world), seed=seed, noise=noise)
         self.virtual = VirtualSensors(dict(SENSOR_DEFAULTS, **(sensor_params or {})))
         self.ivs = TickIntegrator(InternalValueSystem(ivs_params))
@@ -52,11 +57,12 @@ class ClosedLoop:
             raise ValueError(f'the closed loop runs the EMOBOT value set, not {self.names}')
         self.selector = selector
         self.bank = BehaviourBank(robot=self.sim.robot, seed=seed, controller=controller, gains=gains)
+        self.as_graph = as_graph
         self.frame = self.sim.observe()
         self.ticks = 0
 
     def tick(self) -> Tick:
-        frame = self.frame
+        frame = as_carried(self.frame) if self.as_graph else self.frame
         reading = self.virtual.update(frame)
         values, _ = self.ivs.on_input(frame.stamp, Inputs(reading.active, reading.food, reading.home,
                                                           reading.distraction))
