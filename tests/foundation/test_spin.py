@@ -10,6 +10,7 @@ import pytest
 NODE = '''
 import sys, time
 from rclpy.node import Node
+from std_msgs.msg import String
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.spin import StartupError, run_node
 
@@ -29,6 +30,10 @@ class Probe(Node):
             print('spinning', flush=True)
         if self.mode == 'fail':
             raise ValueError('boom in a callback')
+        if self.mode == 'shutdown_in_callback':
+            # What a SIGINT during a callback does: the context goes away under the callback's feet.
+            self.context.try_shutdown()
+            self.create_publisher(String, 'after', 10).publish(String(data='too late'))
 
     def close(self):
         print('closed', flush=True)
@@ -52,6 +57,13 @@ def test_an_error_in_a_callback_ends_the_node_with_its_traceback(ros_env):
     assert code == 1
     assert 'Traceback' in err and 'in tick' in err and 'ValueError: boom in a callback' in err
     assert 'closed' in out                                  # and it still closed on the way out
+
+
+def test_a_shutdown_during_a_callback_is_a_clean_stop(ros_env):
+    """rclpy raises RCLError from a callback or the executor whose context SIGINT shut down."""
+    code, out, err = finish(start(ros_env, '-p', 'mode:=shutdown_in_callback'))
+    assert code == 0 and 'Traceback' not in err, err
+    assert 'closed' in out
 
 
 def test_a_startup_error_is_one_line(ros_env):

@@ -115,8 +115,13 @@ def run_node(node_class, args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:       # noqa: BLE001 - a bug in a callback: the traceback says where
-        traceback.print_exc()
-        code = 1
+        if node is not None and not node.context.ok():
+            # SIGINT shut the context down while the executor or a callback was using it (a
+            # publish, a wait set): rclpy raises RCLError then. That is the stop asked for.
+            pass
+        else:
+            traceback.print_exc()
+            code = 1
     finally:
         if node is not None:
             closer = getattr(node, 'close', None)
