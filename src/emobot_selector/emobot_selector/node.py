@@ -212,8 +212,8 @@ class SelectorNode(LeanEntities, Node):
 
     def _add(self, stream, stamp, value):
         answer = self.stage.offer(stream, stamp, value, self._tick)
-        if answer is not None:
-            self._publish_selection(answer.value, answer.stamp)   # for a repeated stamp: the same, no learning
+        if answer is not None and answer.repeat:
+            self._publish_selection(answer.value, answer.stamp)   # a repeated stamp: the same answer, no learning
 
     def _on_reward(self, msg):
         last = self.selector.decision
@@ -228,7 +228,7 @@ class SelectorNode(LeanEntities, Node):
 
     # --- the tick --------------------------------------------------------------------
     def _tick(self, stamp, inputs):
-        """Tick `stamp` (called once per stamp by the TickStage): the Decision that answers it."""
+        """Tick `stamp` (called once per stamp by the TickStage): decide, publish, return the Decision."""
         last = self.selector.decision
         values = {name: value for name, value in inputs['ivs'].items() if name in INTERNAL_VALUES}
         restarts = self.selector.clock_restarts
@@ -246,6 +246,7 @@ class SelectorNode(LeanEntities, Node):
                 self._publish_selection(last, stamp)
             return None
         decision = self.selector.decision
+        self._publish_selection(decision, stamp)
         if decision.behaviour != self._latched:           # also the first after a restart from a checkpoint
             self._latched = decision.behaviour
             self.pub_behaviour.publish(String(data=decision.behaviour))

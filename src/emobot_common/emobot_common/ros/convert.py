@@ -10,7 +10,7 @@ from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 import numpy as np
 
-from emobot_common.contract import FRAME_BASE, NUM_IR, VIRTUAL_SENSORS
+from emobot_common.contract import FRAME_BASE, VIRTUAL_SENSORS
 from emobot_common.sensor_frame import SensorFrame, stamp_parts
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, SensorFrame as SensorFrameMsg, VirtualSensors
 
