@@ -10,6 +10,10 @@ the test holds whatever the controller does, and fails as soon as any node
 computes a tick from other inputs than the cores would (a lost, repeated or
 mixed-up tick, a parameter that differs from the core's default).
 
+With the closed loop's own determinism (tests/experiments/test_closed_loop.py) this is
+the stronger form of "the same seed gives the same lockstep path": every run of the
+graph equals one reference that a seed fixes.
+
 The ground truth is read from the bag with the rosbags library, an independent
 reader that decodes the graph's own emobot_interfaces messages from the
 definitions the recorder stored (the selection is checked too).
