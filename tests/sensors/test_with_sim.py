@@ -44,7 +44,12 @@ def test_home_is_seen_over_the_home_spot_and_not_away_from_it():
     readings = [(core.update(sim.step(0.2, 0.0)).home, sim.at_home()) for _ in range(100)]   # 1 m away
     assert readings[-1] == (False, False)
     assert all(home for home, truth in readings if truth)          # never lost while over the spot
-    assert sum(home != truth for home, truth in readings) <= 15    # only just past the rim (the fade, < 0.15 m)
+    # Only just past the rim: outside a round spot the ceiling reads ambient + lux·exp(-(d / falloff)²)
+    # at d m from it (docs/sim.md), so Home holds until d passes the fade distance of home_off_lux.
+    home = doc['home']
+    fade = home['falloff'] * math.sqrt(math.log(home['lux'] / (DEFAULTS['home_off_lux'] - doc['ambient_lux'])))
+    assert home['rx'] == home['ry'] and fade > 0.0
+    assert sum(home != truth for home, truth in readings) <= math.ceil(fade / (0.2 * sim.period)) + 1
 
 
 def test_food_follows_the_lights_in_view_with_one_edge_per_light():
