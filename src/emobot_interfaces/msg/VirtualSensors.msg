@@ -5,12 +5,12 @@
 # stamp: t_k of the sensor frame they were computed from.
 std_msgs/Header header
 
-bool active                # the robot moves or turns
+bool active                # the robot moves or turns (with hysteresis)
 bool food                  # the right light sensor sees a food light (with hysteresis)
-bool home                  # the ceiling light sensor sees the lit home spot
-bool distraction           # much flow of information through the IR sensors (eq. 4)
+bool home                  # the ceiling light sensor sees the lit home spot (with hysteresis)
+bool distraction           # a sensor pattern new against a short memory (eq. 4, with hysteresis)
 
 float64 active_level       # dimensionless, >= 0: the motion as a fraction of the nominal speed or turn rate
 float64 food_level         # lux: the right light reading (NaN for a non-finite reading)
 float64 home_level         # lux: the ceiling light reading (NaN for a non-finite reading)
-float64 distraction_level  # dimensionless, [0, 1]: mean change of the IR nearness within the window
+float64 distraction_level  # dimensionless, >= 0: the novelty of the sensor pattern in units of the habituated threshold

@@ -4,7 +4,8 @@ On each complete SensorFrame it publishes `virtual/state` (emobot_interfaces/Vir
 for the frame's stamp, and `virtual/<name>` (Bool) and `virtual/<name>_level` (Float32) to
 those that have a subscriber (plots, the recorder: eight messages a tick no node reads). A
 frame whose stamp was already processed (the simulator re-publishing a tick) gets the same
-answer again from the TickStage; the window and the hysteresis are not advanced twice.
+answer again from the TickStage; the memory, the habituation and the
+hysteresis are not advanced twice.
 """
 from rclpy.node import Node
 from std_msgs.msg import Bool, Float32
