@@ -1,6 +1,6 @@
 """The mixing controller in the running graph (paper §5.2 μ): graded selections, blended commands.
 
-`scripts/emobot run --controller mix --speed max --stamped` starts the real node
+`scripts/emobot run --controller mix --speed max` starts the real node
 processes over DDS and records a bag. The selector's `selection` must carry
 graded weights (the priorities' shares, not one-hot), and every `cmd_vel` must be
 the blend the bank computes from the recorded sensor frame and selection of its
@@ -15,7 +15,7 @@ import numpy as np
 from emobot_bag.reading import read_messages
 from emobot_behaviours.bank import BehaviourBank
 from emobot_common.contract import TOPIC_CMD_VEL, TOPIC_SELECTION, TOPIC_SENSOR_FRAME
-from emobot_common.ros.convert import sensor_frame_from_msg
+from emobot_common.ros.convert import selection_weights, sensor_frame_from_msg
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
@@ -25,14 +25,14 @@ SEED, DURATION = 3, 20.0
 def test_the_mix_controller_gets_graded_weights_and_blends_them(ros_env, tmp_path):
     bag = tmp_path / 'bag'
     done = subprocess.run([EMOBOT, 'run', '--duration', str(DURATION), '--speed', 'max', '--seed', str(SEED),
-                           '--controller', 'mix', '--stamped', '--bag', str(bag), '--run-dir', str(tmp_path / 'run'),
+                           '--controller', 'mix', '--bag', str(bag), '--run-dir', str(tmp_path / 'run'),
                            '--domain-id', ros_env['ROS_DOMAIN_ID']],
                           env=ros_env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     frame_topic, selection_topic, cmd_topic = ('/' + t for t in (TOPIC_SENSOR_FRAME, TOPIC_SELECTION, TOPIC_CMD_VEL))
     messages = read_messages(str(bag), [frame_topic, selection_topic, cmd_topic])
     frames = {t: sensor_frame_from_msg(m) for t, _, m in messages[frame_topic]}
-    selections = {t: dict(zip(m.name, m.position)) for t, _, m in messages[selection_topic]}
+    selections = {t: selection_weights(m) for t, _, m in messages[selection_topic]}
     commands = {t: (m.twist.linear.x, m.twist.angular.z) for t, _, m in messages[cmd_topic]}
     ticks = sorted(set(frames) & set(selections) & set(commands))
     assert len(ticks) >= 0.9 * DURATION * 20
