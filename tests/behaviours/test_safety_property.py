@@ -7,7 +7,7 @@ one behaviour of the bank (for the mix: one to three, with random weights). Meas
 ground truth (emobot_sim.clearance), which the controller never sees. A failure names the seed, the
 controller, the segment and the world, so that it can be run again alone:
     scripts/emobot test tests/behaviours/test_safety_property.py -k 'case_17'
-The default suite runs CASES cases; EMOBOT_SLOW=1 runs SLOW_CASES more (about 15 minutes).
+The default suite runs CASES cases; EMOBOT_SLOW=1 runs SLOW_CASES more (about 10 minutes: 12 cases take 30 s).
 """
 import json
 import os
