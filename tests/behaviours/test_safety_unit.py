@@ -184,6 +184,25 @@ def test_wall_following_past_a_wall_end_beside_its_front_corner_steers_clear_ins
     assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
 
 
+def test_a_blocked_turn_in_an_inner_corner_backs_off_instead_of_creeping_on():
+    """The default world, a homeostasis run's pose (seed 2): wall following on the right meets an inner corner
+    and turns left while driving on slowly. The turn is blocked there, and driving straight on, which the
+    front limit already slows, only crept towards stop_distance with the turn still blocked: the robot stood
+    in the corner (1.3 m in the minute, for 250 s of the run). Backing off gives the turn room."""
+    w = world('default', start=(2.388, 2.428, 109.95))
+    sim = Simulator(w, seed=2)
+    bank = BehaviourBank(seed=2)
+    f, poses, notes = sim.observe(), [sim.pose], []
+    for _ in range(1200):
+        cmd = bank.step(f, {'wall_follow_right': 1.0})
+        f = sim.step(cmd.v, cmd.omega)
+        poses.append(sim.pose)
+        notes.append(cmd.status)
+    poses = np.array(poses)
+    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 6.0
+    assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+
+
 def test_the_sweep_check_uses_the_observation_it_was_given():
     """apply() is a pure function of the memory and the command: the same call twice gives the same."""
     bank = BehaviourBank()

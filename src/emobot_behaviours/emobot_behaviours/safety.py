@@ -45,7 +45,10 @@ never ground truth), so it works unchanged on the real robot:
    on the spot is never reversed (turning the other way is farther from the
    command than stopping); when the turn is blocked both ways the robot backs off
    straight away from the nearest point, or stops if that is blocked too, so
-   that a primitive insisting on a blocked turn gets room instead of freezing. A
+   that a primitive insisting on a blocked turn gets room instead of freezing;
+   it backs off too when all that is left of the command is straight motion the
+   front (rear) limit already holds back, which would only creep on to
+   `stop_distance` with the turn still blocked. A
    blocked straight command is slowed, then stopped (`forward` means forward).
 
 The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
@@ -130,9 +133,10 @@ class Safety:
         elif -v > rear:
             v = -rear
             notes.append('rear limit')
+        held = bool(notes)                                      # the rangers limit the straight motion
         v, omega = self._track_limited(v, omega)
         if v != 0.0 or omega != 0.0:
-            v, omega, note = self._sweep(v, omega, front, rear)
+            v, omega, note = self._sweep(v, omega, front, rear, held)
             if note:
                 notes.append(note)
         return v, omega, ','.join(notes)
@@ -146,7 +150,7 @@ class Safety:
         bound = np.maximum(np.abs(points.real) - self.half_length, np.abs(points.imag) - self.half_width)
         return points[(bound <= self.gains['stop_distance'] + reach) & (bound > -INSIDE)]
 
-    def _sweep(self, v, omega, front, rear):
+    def _sweep(self, v, omega, front, rear, held):
         reach = (abs(v) + abs(omega) * self.corner) * self.horizon
         points = self._nearby(reach)
         if len(points) == 0:                                    # nothing the sweep could come near
@@ -176,9 +180,11 @@ class Safety:
                 + ((scaled[:, 1] - omega) / self.robot.max_turn_rate) ** 2)
         best = int(np.argmin(cost[:-1]))
         v_out, omega_out = float(scaled[best, 0]), float(scaled[best, 1])
-        if abs(omega_out) < 0.1 * abs(omega) and abs(v_out) < 0.01:
+        if abs(omega_out) < 0.1 * abs(omega) and (abs(v_out) < 0.01 or held):
             # The turn is blocked (both ways round the corners that would hit): move away from the
             # nearest point, so that the turn the primitive wants gets room; stop if that is blocked too.
+            # Straight motion the rangers already hold back is no way out: it creeps towards the stop
+            # distance, where the turn is blocked still (wall following stood 250 s in an inner corner).
             v_out, omega_out, best = float(scaled[-1, 0]), 0.0, len(options) - 1
             if abs(v_out) < 0.005:
                 return 0.0, 0.0, 'stopped'
