@@ -113,6 +113,19 @@ def test_what_a_beam_sees_through_is_forgotten_when_it_holds_a_command_back():
     assert bank.step(frame(stamp=0.05), {'forward': 1.0}).v == pytest.approx(bank.gains['speed'])
 
 
+def test_an_end_seen_by_one_beam_is_not_forgotten_when_the_beam_then_reads_free():
+    """One front beam alone sees something at 0.2 m (an end: the memory keeps both edges of the beam there).
+    The next frame that beam reads free: the end may sit between two of its lines (a 2 cm wall end met
+    head-on), so both edge points stay; a wall seen by several beams (a surface) goes when seen through."""
+    bank = BehaviourBank()
+    (front,) = ROBOT.sensors_facing(-5, 5)
+    bank.step(frame(**{f'r{front}': 0.2}), {'sit_and_rest': 1.0})
+    kept = len(bank.safety.memory.around(1.0))
+    assert kept == 2
+    assert bank.safety.memory.clear_seen_through(np.full(NUM_IR, math.inf), 1.0) == 0
+    assert len(bank.safety.memory.around(1.0)) == kept
+
+
 @pytest.mark.parametrize('controller', ['switch_before', 'switch_after', 'mix'])
 def test_a_turn_beside_a_wall_does_not_swing_the_rear_corner_into_it(controller):
     """Beside a wall at 0.15 m a right turn on the spot would swing the rear left corner 11 cm out
@@ -201,6 +214,22 @@ def test_a_blocked_turn_in_an_inner_corner_backs_off_instead_of_creeping_on():
     poses = np.array(poses)
     assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 6.0
     assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+
+
+def test_a_curve_held_back_by_a_wall_end_backs_off_and_keeps_clear_of_it():
+    """random_world(3005), the `clearance` experiment's start of seed 1: curving left, the 1 cm end of a divider
+    comes beside the front left corner and blocks the turn. Going back and forth (backing off, then straight on
+    again) the end slipped between the lines of a beam that read free, the memory forgot it, and the curve
+    touched it; backing on while the turn is blocked, and keeping an end's last edge point, keep it clear."""
+    w = replace(random_world(3005), start=(1.694, 0.93, -0.651))
+    sim = Simulator(w, seed=1)
+    bank = BehaviourBank(seed=1)
+    f, poses = sim.observe(), [sim.pose]
+    for _ in range(1200):
+        cmd = bank.step(f, {'curve_left': 1.0})
+        f = sim.step(cmd.v, cmd.omega)
+        poses.append(sim.pose)
+    assert clearance(np.array(poses), ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
 
 
 def test_the_sweep_check_uses_the_observation_it_was_given():

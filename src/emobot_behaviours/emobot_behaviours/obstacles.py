@@ -246,8 +246,11 @@ class ObstacleMemory:
         """Forget the remembered points within `radius` that a beam of this tick sees through: a point on one
         of a beam's lines (its axis or edges, within RAY_TOLERANCE) nearer than its reading, less the noise,
         and beyond min_range (nearer, a fold-back could hide an object). A wall taken away, a far reading's
-        noise or the phantom edge of an end go; an object in a gap between the lines stays. Returns how
-        many went."""
+        noise or the phantom edge of an end go; an object in a gap between the lines stays. Of an end's two
+        edge points (the object lies anywhere between them) one goes only while the other stays, unseen
+        through: when a beam sees through both, or through the last one left, the end may sit in the gap
+        between two of its lines (a 2 cm wall end met head-on), and they stay until the memory forgets
+        them with travel. A surface's point (both slots the same) goes as before. Returns how many went."""
         points, slots = self._around(radius)
         if len(points) == 0:
             return 0
@@ -257,6 +260,8 @@ class ObstacleMemory:
         along, lateral = local.real, np.abs(local.imag)
         on_line = (lateral <= RAY_TOLERANCE) | (np.abs(lateral - self.half_beam) <= RAY_TOLERANCE)
         seen = (on_line & (along >= self.min_range) & (along < free[:, None])).any(axis=0)
-        gone = slots[seen]
+        through = set(slots[seen].tolist())
+        gone = np.array([slot for slot in through if self.points[slot] == self.points[slot ^ 1]
+                         or (slot ^ 1 not in through and self.points[slot ^ 1] != EMPTY)], dtype=int)
         self.points[gone] = EMPTY
         return len(gone)

@@ -48,7 +48,9 @@ never ground truth), so it works unchanged on the real robot:
    that a primitive insisting on a blocked turn gets room instead of freezing;
    it backs off too when all that is left of the command is straight motion the
    front (rear) limit already holds back, which would only creep on to
-   `stop_distance` with the turn still blocked. A
+   `stop_distance` with the turn still blocked, and once backing off it goes on
+   backing while the turn stays blocked (driving on again between, it would go
+   back and forth until the memory forgot what blocks the turn). A
    blocked straight command is slowed, then stopped (`forward` means forward).
 
 The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
@@ -87,6 +89,7 @@ class Safety:
         self.horizon = gains['safety_horizon']
         self.times = self.horizon * np.arange(SAMPLES + 1) / SAMPLES
         self.reach = (robot.max_speed + robot.max_turn_rate * self.corner) * self.horizon
+        self.backing = False            # the last command backed off from a blocked turn
 
     def observe(self, obs):
         """Take in the tick's readings; called every tick, before any command (and also when stopped)."""
@@ -135,10 +138,12 @@ class Safety:
             notes.append('rear limit')
         held = bool(notes)                                      # the rangers limit the straight motion
         v, omega = self._track_limited(v, omega)
+        note = ''
         if v != 0.0 or omega != 0.0:
-            v, omega, note = self._sweep(v, omega, front, rear, held)
+            v, omega, note = self._sweep(v, omega, front, rear, held or self.backing)
             if note:
                 notes.append(note)
+        self.backing = note == 'backing off'
         return v, omega, ','.join(notes)
 
     # --- the swept body ---------------------------------------------------------------
@@ -185,6 +190,8 @@ class Safety:
             # nearest point, so that the turn the primitive wants gets room; stop if that is blocked too.
             # Straight motion the rangers already hold back is no way out: it creeps towards the stop
             # distance, where the turn is blocked still (wall following stood 250 s in an inner corner).
+            # Nor, once backing off, is driving on again: it goes back and forth, and the travel makes the
+            # memory forget what blocked the turn (a wall end in a gap between the beams) before it is past.
             v_out, omega_out, best = float(scaled[-1, 0]), 0.0, len(options) - 1
             if abs(v_out) < 0.005:
                 return 0.0, 0.0, 'stopped'
