@@ -58,16 +58,19 @@ def test_trigger_events_are_edges():
     assert got == [0.0, 2.0, 0.0, 0.5 - 2.0, 2.0]
 
 
+EMOTION = {'emotion'}     # the valence source follows the same values; it has a test of its own
+
+
 def test_emotion_good_region_and_unwanted_threshold():
     sources = ReinforcementSources(ReinforcementConfig(good_max=0.0, good_happiness_min=0.0, unwanted_threshold=0.5))
-    assert sources.update(0.0, DT, CALM, None) == {'emotion': pytest.approx(DT)}
+    assert sources.update(0.0, DT, CALM, None, EMOTION) == {'emotion': pytest.approx(DT)}
     unhappy = dict(CALM, happiness=-0.1)
-    assert 'emotion' not in sources.update(DT, DT, unhappy, None)
+    assert 'emotion' not in sources.update(DT, DT, unhappy, None, EMOTION)
     afraid = dict(CALM, fear=0.6)
-    assert sources.update(2 * DT, DT, afraid, None) == {'emotion': -1.0}     # crossing upwards
-    assert 'emotion' not in sources.update(3 * DT, DT, afraid, None)          # staying above
-    assert sources.update(4 * DT, DT, dict(afraid, anger=0.5), None) == {'emotion': -1.0}
-    assert sources.update(5 * DT, DT, CALM, None) == {'emotion': pytest.approx(DT)}
+    assert sources.update(2 * DT, DT, afraid, None, EMOTION) == {'emotion': -1.0}     # crossing upwards
+    assert 'emotion' not in sources.update(3 * DT, DT, afraid, None, EMOTION)          # staying above
+    assert sources.update(4 * DT, DT, dict(afraid, anger=0.5), None, EMOTION) == {'emotion': -1.0}
+    assert sources.update(5 * DT, DT, CALM, None, EMOTION) == {'emotion': pytest.approx(DT)}
     assert 'emotion' not in ReinforcementSources(ReinforcementConfig()).update(0.0, DT, {'fear': 0.0}, None)
 
 

@@ -1,7 +1,6 @@
 """teleop_reward driven through a pseudo-terminal; its rewards arrive on `reward` (issue 7, Acceptance)."""
 import os
 import pty
-import select
 import subprocess
 
 import pytest
@@ -11,6 +10,7 @@ from emobot_common.ros.qos import LATCHED, PIPELINE
 from emobot_selector.teleop_keys import RewardKeys, banner
 
 from selector_ros import Probe, executable, stop
+from support.terminal import Terminal
 
 
 def test_keys_without_a_terminal():
@@ -25,25 +25,6 @@ def test_keys_without_a_terminal():
     assert 'r or +  : reward' in banner(keys) and 'currently: reward +3.00' in banner(keys)
     with pytest.raises(ValueError, match='reward size'):
         RewardKeys(size=0.0)
-
-
-class Terminal:
-    def __init__(self, master):
-        self.master, self.text = master, ''
-
-    def read(self):
-        while select.select([self.master], [], [], 0)[0]:
-            try:
-                chunk = os.read(self.master, 4096)
-            except OSError:
-                return self.text
-            if not chunk:
-                break
-            self.text += chunk.decode(errors='replace')
-        return self.text
-
-    def write(self, keys):
-        os.write(self.master, keys.encode())
 
 
 def test_teleop_reward_through_a_pty(ros_env):

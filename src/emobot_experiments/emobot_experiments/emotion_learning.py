@@ -2,9 +2,14 @@
 
 Policies, each run for `duration` simulated seconds per seed in the closed loop:
 - `emotion_learned`: the selector core from uniformly random priorities [95, 100],
-  exploring by probability-proportional selection, with only the emotion-based
-  reinforcement (source 'emotion': reward while in a good emotional state,
-  punishment when Fear, Anger or Boredom crosses the unwanted threshold);
+  with only the emotion-based reinforcement of issue 15 (source 'valence': the
+  change of the emotional valence, credited by an eligibility trace over the last
+  `trace_tau` seconds, gain `emotion_gain`, equal reward and punishment steps),
+  selecting by `emotion_rule` (softmax at `emotion_temperature`);
+- `emotion_state`: the same start and the paper-literal emotional-state source
+  (source 'emotion': reward while in a good emotional state, punishment when Fear,
+  Anger or Boredom crosses the unwanted threshold), probability-proportional
+  selection (the previous `emotion_learned`);
 - `fig10`: the designed matrix of Fig. 10, winner-takes-all, no learning;
 - `random`: every decision uniformly at random over the same behaviours (the
   selector core with equal priorities and proportional selection, no learning);
@@ -33,14 +38,18 @@ from emobot_experiments.qlearning import QConfig, QLearner
 NAME = 'emotion_learning'
 DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'
 DEFAULT_SEEDS = 10
-POLICIES = ('emotion_learned', 'fig10', 'random', 'q_learning')
+POLICIES = ('emotion_learned', 'emotion_state', 'fig10', 'random', 'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
-NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'periodic': 0.0}
+NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'periodic': 0.0}
 PARAMS = {
     'duration': 7200.0,            # simulated seconds a run (2 h)
-    'policies': 'emotion_learned,fig10,random,q_learning',
+    'policies': 'emotion_learned,emotion_state,fig10,random,q_learning',
     'world': 'default',
+    'emotion_gain': 1000.0,        # priority per unit of valence change (weight of the 'valence' source)
+    'emotion_rule': 'softmax',
+    'emotion_temperature': 10.0,   # priority units
+    'trace_tau': 6.0,              # s: the eligibility trace (the emotions relax with 6 s)
     'q_alpha': 0.1,
     'q_gamma': 0.9,
     'q_epsilon': 0.1,
@@ -50,6 +59,11 @@ PARAMS = {
 
 def make_policy(name: str, seed: int, params: dict):
     if name == 'emotion_learned':
+        return Selector(SelectorConfig(init='random', rule=params['emotion_rule'],
+                                       temperature=params['emotion_temperature'], reward_step=1.0, punish_step=1.0,
+                                       trace_tau=params['trace_tau'],
+                                       weights=dict(NO_LEARNING, valence=params['emotion_gain'])), seed=seed)
+    if name == 'emotion_state':
         return Selector(SelectorConfig(init='random', rule='proportional',
                                        weights=dict(NO_LEARNING, emotion=1.0)), seed=seed)
     if name == 'fig10':

@@ -1,18 +1,23 @@
 """A scripted human trainer teaches the robot to avoid one behaviour (paper §6.3: "approx 5-10 minutes").
 
 The robot runs the designed Fig. 10 matrix with winner-takes-all selection; the
-only reinforcement is the human one (the selector's 'human' source, weight 1).
+only reinforcement is the human one (the selector's 'human' source, weight 1),
+spread to the neighbouring boxes by `credit_spread` (the selector's parameter;
+0 gives the paper's one box).
 The trainer watches the selected behaviour and, whenever the chosen one is
-active, presses "punish" once every `press_interval` seconds, which calls the
-selector core's reward(t, −1): the same path the `reward` topic takes in the
-node. The selector credits it, as it credits any human reward, to the pair
-active `credit_delay` earlier.
+active, decides to press "punish" (at most once every `press_interval` seconds);
+the press comes `reaction` seconds after what it judges and calls the selector
+core's reward(t, −1): the same path the `reward` topic takes in the node. The
+selector credits it, as it credits any human reward, to the pair active
+`credit_delay` earlier; the trainer's reaction time is the selector's credit
+delay (1.5 s), so a press lands on the pair the trainer saw.
 
 Minutes to avoid: the simulated time of the last tick on which the behaviour
 was still selected, provided it then stayed unselected for at least `hold`
 seconds until the end of the run; otherwise the run did not learn to avoid it
 and counts as longer than the run in the median.
 """
+from collections import deque
 import os
 
 import numpy as np
@@ -31,9 +36,11 @@ PARAMS = {
     'duration': 1800.0,             # simulated seconds a run
     'hold': 300.0,                  # s the behaviour must stay unselected to count as avoided
     'press_interval': 2.0,          # s between the trainer's key presses while it is active
+    'reaction': 1.5,                # s from seeing the behaviour to the press (the selector's credit_delay)
     'punishment': -1.0,             # the value the trainer sends (the selector scales it by punish_step)
     'assigned_priority': 100.0,     # Fig. 10: priority of a box's designed behaviour (the selector's default)
     'unassigned_priority': 10.0,    # Fig. 10: priority of the others (the selector's default)
+    'credit_spread': 1.0,           # σ in level steps: a press reaches the neighbouring boxes (0 = the paper's box)
     'world': 'default',
     'first_seed': 1,
 }
@@ -41,7 +48,7 @@ PARAMS = {
 
 def selector_config(params) -> SelectorConfig:
     return SelectorConfig(rule='wta', assigned_priority=params['assigned_priority'],
-                          unassigned_priority=params['unassigned_priority'],
+                          unassigned_priority=params['unassigned_priority'], credit_spread=params['credit_spread'],
                           weights={'objective': 0.0, 'human': 1.0, 'events': 0.0, 'emotion': 0.0, 'periodic': 0.0})
 
 
@@ -51,8 +58,13 @@ def tasks(params, seeds):
         raise ExperimentError(f"target {params['target']!r} is not in the selector's bank {list(bank)}")
     if not params['assigned_priority'] > params['unassigned_priority']:
         raise ExperimentError('assigned_priority must exceed unassigned_priority, or Fig. 10 is not what wins')
-    if not (params['duration'] > params['hold'] > 0.0 and params['press_interval'] > 0.0):
-        raise ExperimentError('need duration > hold > 0 and press_interval > 0')
+    if not (params['duration'] > params['hold'] > 0.0 and params['press_interval'] > 0.0
+            and params['reaction'] >= 0.0):
+        raise ExperimentError('need duration > hold > 0, press_interval > 0 and reaction >= 0')
+    try:
+        selector_config(params).validate()
+    except ValueError as error:
+        raise ExperimentError(str(error)) from None
     if not params['punishment'] < 0.0:
         raise ExperimentError('punishment must be negative')
     return [dict(params, seed=params['first_seed'] + i) for i in range(seeds)]
@@ -63,15 +75,19 @@ def run_task(task):
     loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
     target = task['target']
     state = {'next_press': 0.0, 'last_seen': None, 'presses': 0, 'share': []}
+    pending = deque()           # times of the presses decided on, each `reaction` after what it judges
     minute = {'ticks': 0, 'target': 0}
 
     def on_tick(tick):
+        while pending and pending[0] <= tick.stamp + 1e-9:
+            pending.popleft()
+            selector.reward(tick.stamp, task['punishment'])
+            state['presses'] += 1
         if tick.behaviour == target:
             state['last_seen'] = tick.stamp
             minute['target'] += 1
             if tick.stamp >= state['next_press'] - 1e-9:
-                selector.reward(tick.stamp, task['punishment'])
-                state['presses'] += 1
+                pending.append(tick.stamp + task['reaction'])
                 state['next_press'] = tick.stamp + task['press_interval']
         minute['ticks'] += 1
         if minute['ticks'] * loop.sim.period >= 60.0 - 1e-9:

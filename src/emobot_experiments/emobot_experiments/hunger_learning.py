@@ -9,6 +9,10 @@ counting, credit_delay 1.5 s). All of it is the selector core's own learning; th
 module only configures it, runs the closed loop and reads the matrix.
 A run succeeds when, after the run, braitenberg_3b wins in the very-low-Hunger box
 and wall_follow_right in the other three, as in the paper.
+
+Whether the learning does what it is meant to is judged apart from the paper's
+result (`forager_agreement`): box by box and seed by seed, is the learned winner
+the behaviour that earned more Food per active second in that box in that run?
 """
 from collections import deque
 import os
@@ -27,7 +31,7 @@ from emobot_experiments.framework import ExperimentError, save_figure
 NAME = 'hunger_learning'
 DESCRIPTION = 'Fig. 11: learning Braitenberg vs wall following right over the Hunger boxes'
 DEFAULT_SEEDS = 10
-HEADLINE = ('runs', 'success_rate', 'mean_wall_seconds_per_run')
+HEADLINE = ('runs', 'success_rate', 'winner_matches_forager_rate', 'mean_wall_seconds_per_run')
 BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')
 EXPECTED = ('braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right')
 """The paper's result, box by box in the order vL, L, H, vH of Hunger."""
@@ -42,8 +46,32 @@ PARAMS = {
     'init_high': 100.0,
     'trace_interval': 5.0,         # s between samples of the priorities for the figure
     'path_interval': 1.0,          # s between samples of the ground-truth path for the figure
+    'judge_min_seconds': 60.0,     # a box is judged when the run spent at least this long in it
     'first_seed': 1,
 }
+
+
+def forager_agreement(active, found, winners, min_seconds: float) -> list:
+    """One run's verdicts, box by box: is the learned winner the better forager there?
+
+    active[box][behaviour]: seconds active; found[box][behaviour]: Food discoveries credited
+    to it (within credit_delay after it was active); winners: the learned winner of each box.
+    A box the run spent less than `min_seconds` in is not judged ('short'), nor one where a
+    behaviour was never active ('one-sided': there is nothing to compare). Otherwise the
+    verdict is 'match' when the winner's Food per active second is at least the other's
+    (equal rates: neither earns more, so either winner is right) and 'mismatch' otherwise.
+    """
+    verdicts = []
+    for box, winner in enumerate(winners):
+        seconds = np.asarray(active[box], float)
+        if seconds.sum() < min_seconds:
+            verdicts.append('short')
+        elif not np.all(seconds > 0.0):
+            verdicts.append('one-sided')
+        else:
+            rate = np.asarray(found[box], float) / seconds
+            verdicts.append('match' if rate[BEHAVIOURS.index(winner)] >= rate.max() else 'mismatch')
+    return verdicts
 
 
 def selector_config(params) -> SelectorConfig:
@@ -60,6 +88,8 @@ def selector_config(params) -> SelectorConfig:
 def tasks(params, seeds):
     if not (params['duration'] > 0.0 and params['trace_interval'] > 0.0 and params['path_interval'] > 0.0):
         raise ExperimentError('duration, trace_interval and path_interval must be > 0')
+    if not params['judge_min_seconds'] >= 0.0:
+        raise ExperimentError('judge_min_seconds must be >= 0')
     try:
         selector_config(params).validate()
     except ValueError as error:
@@ -114,7 +144,15 @@ def summarise(params, seeds, results):
     with np.errstate(invalid='ignore', divide='ignore'):
         rate = np.where(active > 0, found / active, np.nan)
     initial_winners = [[BEHAVIOURS[int(np.argmax(row))] for row in r['initial']] for r in results]
+    verdicts = [forager_agreement(r['active_seconds'], r['food_credited'], r['winners'],
+                                  params['judge_min_seconds']) for r in results]
+    judged = [v for run in verdicts for v in run if v in ('match', 'mismatch')]
     return {
+        'winner_matches_forager_rate': (round(judged.count('match') / len(judged), 4) if judged else None),
+        'forager_judged_boxes': len(judged),
+        'forager_verdicts_by_box': {level: {verdict: sum(run[i] == verdict for run in verdicts)
+                                            for verdict in ('match', 'mismatch', 'one-sided', 'short')}
+                                    for i, level in enumerate(LEVELS)},
         'runs': len(results),
         'success_rate': sum(successes) / len(results),
         'box_success_rate': {level: float(np.mean([r['winners'][i] == EXPECTED[i] for r in results]))
@@ -128,10 +166,11 @@ def summarise(params, seeds, results):
         'expected_winners': dict(zip(LEVELS, EXPECTED)),
         'per_seed': [{'seed': r['seed'], 'success': r['success'],
                       'winners': dict(zip(LEVELS, r['winners'])), 'food_events': r['food_events'],
+                      'forager_verdicts': dict(zip(LEVELS, v)),
                       'updates': r['updates'],
                       'final_priorities': {level: dict(zip(BEHAVIOURS, [round(p, 2) for p in row]))
                                            for level, row in zip(LEVELS, r['final'])}}
-                     for r in results],
+                     for r, v in zip(results, verdicts)],
         'foraging_by_box': {level: {name: {'active_seconds': round(float(active[i, j]), 1),
                                            'food_per_minute': (None if np.isnan(rate[i, j])
                                                                else round(60.0 * float(rate[i, j]), 3))}

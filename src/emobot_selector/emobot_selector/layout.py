@@ -11,6 +11,8 @@ import itertools
 import math
 from typing import Optional
 
+import numpy as np
+
 from emobot_common.contract import CANONICAL_BEHAVIOURS, INTERNAL_VALUES, LEVELS
 
 from emobot_selector.quantise import level_edges, level_index
@@ -85,6 +87,20 @@ class MatrixLayout:
             box, digit = divmod(box, len(self.levels))
             digits.append(digit)
         return digits[::-1]
+
+    def spread_kernel(self, sigma: float) -> np.ndarray:
+        """kernel[b, c] = exp(−d²/2σ²), d the Euclidean distance of boxes b and c in level steps.
+
+        Row b says how much of a reinforcement credited to box b reaches every box
+        (credit spread, docs/selector.md); σ = 0 is the identity: the box alone.
+        """
+        if not (math.isfinite(sigma) and sigma >= 0.0):
+            raise ValueError(f'spread sigma must be a finite number >= 0, got {sigma}')
+        digits = np.array([self._digits(box) for box in range(self.n_boxes)], dtype=float)
+        if sigma == 0.0:
+            return np.eye(self.n_boxes)
+        squared = ((digits[:, None, :] - digits[None, :, :]) ** 2).sum(axis=2)
+        return np.exp(-squared / (2.0 * sigma * sigma))
 
     def box_index(self, level_names) -> int:
         """The box of one level name per axis, e.g. ('H', 'vL', 'L', 'H')."""

@@ -133,8 +133,14 @@ class PriorityMatrix:
         """The winner-takes-all behaviour of every box (first of equals wins)."""
         return [self.layout.behaviours[i] for i in np.argmax(self.priorities, axis=1)]
 
-    def adjust(self, box: int, behaviour: int, delta: float, low: float, high: float):
-        self.priorities[box, behaviour] = min(high, max(low, self.priorities[box, behaviour] + delta))
+    def adjust(self, box: int, behaviour: int, delta: float, low: float, high: float, kernel=None):
+        """Add delta to one priority, or with a spread `kernel` (MatrixLayout.spread_kernel) delta·kernel[box]
+        to the behaviour's priority in every box; clamped to [low, high]."""
+        if kernel is None:
+            self.priorities[box, behaviour] = min(high, max(low, self.priorities[box, behaviour] + delta))
+        else:
+            column = self.priorities[:, behaviour] + delta * kernel[box]
+            self.priorities[:, behaviour] = np.clip(column, low, high)
 
     # --- files -----------------------------------------------------------------------
     def to_json(self, learner: dict = None) -> dict:

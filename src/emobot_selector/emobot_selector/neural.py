@@ -77,6 +77,12 @@ class NeuralPolicy:
             gain = delta * math.exp(-(t_ref - t_i) / self.tau)
             self._train(x, np.clip(self.outputs(x) + gain * decision, -1.0, 1.0))
 
+    def track(self, dt: float, entry, tau: float):
+        """No trace of its own: the discount over the history above is the network's eligibility."""
+
+    def reinforce_trace(self, history, t: float, delta: float):
+        self.reinforce(history, t, delta)
+
     def winners(self) -> list:
         """Winner of each box's centre, for the matrix_dump and selector/matrix views."""
         return [self.layout.behaviours[int(np.argmax(row))] for row in self.box_priorities()]

@@ -18,6 +18,12 @@ give a fixed amount once per event.
 - 'emotion': +1 per second while fear, anger and boredom are below `good_max`
   and happiness at least `good_happiness_min`; −1 each time fear, anger or boredom
   crosses `unwanted_threshold` upwards.
+- 'valence': the change of the emotional valence since the last tick,
+  V(t) − V(t − Δt) with V = (happiness − fear − anger − boredom)/4 (in [−1, 1]):
+  positive while the emotions get better, negative while they get worse. Summed
+  over a stretch it is V(end) − V(start), so the signal says which stretch made
+  the robot feel better, not how it felt; the Selector credits it by an
+  eligibility trace over the last seconds (docs/selector.md, "Credit assignment").
 - 'periodic': −1 every `periodic_interval` seconds.
 """
 from dataclasses import dataclass
@@ -28,7 +34,7 @@ import numpy as np
 
 from emobot_common.contract import IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
 
-SOURCES = ('objective', 'human', 'events', 'emotion', 'periodic')
+SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'periodic')
 UNWANTED_EMOTIONS = ('fear', 'anger', 'boredom')
 NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)
 
@@ -121,17 +127,19 @@ class ReinforcementSources:
         self._home = None
         self._contacts = None
         self._unwanted = {}
+        self._valence = None
         self._periodic_next = None
 
     def state(self) -> dict:
         return {'food': self._food, 'home': self._home, 'contacts': self._contacts,
-                'unwanted': dict(self._unwanted), 'periodic_next': self._periodic_next}
+                'unwanted': dict(self._unwanted), 'valence': self._valence, 'periodic_next': self._periodic_next}
 
     def restore(self, state: dict):
         self._food = state.get('food')
         self._home = state.get('home')
         self._contacts = state.get('contacts')
         self._unwanted = dict(state.get('unwanted') or {})
+        self._valence = state.get('valence')
         self._periodic_next = state.get('periodic_next')
 
     def update(self, t: float, dt: float, values: dict, obs: Optional[Observation], wanted=SOURCES) -> dict:
@@ -149,7 +157,7 @@ class ReinforcementSources:
             if objective:
                 out['objective'] = objective
         for name, value in (('events', self._events(obs)), ('emotion', self._emotion(dt, values)),
-                            ('periodic', self._periodic(t))):
+                            ('valence', self._valence_change(values)), ('periodic', self._periodic(t))):
             if value and name in wanted:
                 out[name] = value
         return out
@@ -198,6 +206,14 @@ class ReinforcementSources:
                 total -= 1.0
             self._unwanted[name] = above
         return total
+
+    def _valence_change(self, values):
+        try:
+            valence = (values['happiness'] - sum(values[name] for name in UNWANTED_EMOTIONS)) / 4.0
+        except KeyError:
+            return 0.0
+        last, self._valence = self._valence, valence
+        return 0.0 if last is None else valence - last
 
     def _periodic(self, t):
         if self._periodic_next is None:

@@ -13,7 +13,11 @@ Per step (one control tick, stamp t):
    the human rewards queued since the last step, each weighted, scaled by the
    reward or punishment step size (§5.6), and credited to the (box, behaviour)
    active `credit_delay` earlier, or to the current pair (the sources in
-   `current_credit`, by default the periodic punishment, as in Fig. 11);
+   `current_credit`, by default the periodic punishment, as in Fig. 11), or, for the
+   sources in `trace_credit` (the valence change), to every pair by its eligibility
+   trace (the share of the last `trace_tau` seconds it was active); with
+   `credit_spread` σ > 0 a matrix credit reaches the same behaviour in the
+   neighbouring boxes too, weighted exp(−d²/2σ²) by the distance d in level steps;
 3. a new decision, by the selection rule, unless the current one is younger than
    `min_dwell` (so exploration does not switch at 20 Hz);
 4. the decision is recorded in the history; a checkpoint is written when due.
@@ -42,7 +46,7 @@ from emobot_selector.selection import RULES, choose
 
 POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
-DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'periodic': 0.0}
+DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'periodic': 0.0}
 
 
 @dataclass
@@ -64,6 +68,9 @@ class SelectorConfig:
     priority_max: float = 1000.0
     credit_delay: float = 1.5
     current_credit: tuple = ('periodic',)
+    trace_credit: tuple = ('valence',)  # credited by the eligibility trace instead of one pair
+    trace_tau: float = 6.0              # s; the emotions' relaxation time (docs/ivs.md)
+    credit_spread: float = 0.0          # σ in level steps; 0 = the box alone (the paper)
     weights: dict = field(default_factory=lambda: dict(DEFAULT_WEIGHTS))
     reinforcement: ReinforcementConfig = field(default_factory=ReinforcementConfig)
     min_dwell: float = 0.5
@@ -81,9 +88,12 @@ class SelectorConfig:
                                      ('rule', self.rule, RULES)):
             if value not in choices:
                 raise ValueError(f'{name} {value!r} is not one of {list(choices)}')
-        for name in list(self.weights) + list(self.current_credit):
+        for name in list(self.weights) + list(self.current_credit) + list(self.trace_credit):
             if name not in SOURCES:
                 raise ValueError(f'reinforcement source {name!r} is not one of {list(SOURCES)}')
+        both = sorted(set(self.current_credit) & set(self.trace_credit))
+        if both:
+            raise ValueError(f'sources {both} are in both current_credit and trace_credit')
         for name, value in self.weights.items():
             if not math.isfinite(value):
                 raise ValueError(f'weight of {name!r} is {value}')
@@ -91,6 +101,8 @@ class SelectorConfig:
                   ('punish_step', self.punish_step >= 0.0), ('credit_delay', self.credit_delay >= 0.0),
                   ('min_dwell', self.min_dwell >= 0.0), ('reward_bound', self.reward_bound > 0.0),
                   ('hysteresis', 0.0 <= self.hysteresis <= 0.25),
+                  ('trace_tau', self.trace_tau > 0.0 and math.isfinite(self.trace_tau)),
+                  ('credit_spread', 0.0 <= self.credit_spread <= 10.0),
                   ('checkpoint_interval', self.checkpoint_interval > 0.0),
                   ('priority_max', self.priority_max > self.priority_min),
                   ('init_high', self.init_high >= self.init_low))
@@ -120,10 +132,16 @@ def _key(saved):
 
 
 class _MatrixPolicy:
-    """The priority matrix behind the policy interface the Selector uses (the neural one is NeuralPolicy)."""
+    """The priority matrix behind the policy interface the Selector uses (the neural one is NeuralPolicy).
 
-    def __init__(self, matrix: PriorityMatrix, low: float, high: float):
+    `trace[box, behaviour]` is the eligibility of each pair: the exponentially weighted share of the
+    last `trace_tau` seconds it was active (it sums to at most 1).
+    """
+
+    def __init__(self, matrix: PriorityMatrix, low: float, high: float, spread: float = 0.0):
         self.matrix, self.layout, self.low, self.high = matrix, matrix.layout, low, high
+        self.kernel = self.layout.spread_kernel(spread) if spread > 0.0 else None
+        self.trace = np.zeros_like(matrix.priorities)
 
     def key(self, values, box):
         return box
@@ -134,7 +152,18 @@ class _MatrixPolicy:
     def reinforce(self, history, t_ref, delta):
         entry = history.at(t_ref)
         if entry is not None:
-            self.matrix.adjust(entry[1], entry[2], delta, self.low, self.high)
+            self.matrix.adjust(entry[1], entry[2], delta, self.low, self.high, self.kernel)
+
+    def track(self, dt, entry, tau):
+        """The pair `entry` (t, box, behaviour) was active for the last dt seconds."""
+        decay = math.exp(-dt / tau)
+        self.trace *= decay
+        self.trace[entry[1], entry[2]] += 1.0 - decay
+
+    def reinforce_trace(self, history, t, delta):
+        eligibility = self.trace if self.kernel is None else self.kernel @ self.trace
+        priorities = self.matrix.priorities
+        np.clip(priorities + delta * eligibility, self.low, self.high, out=priorities)
 
     def winners(self):
         return self.matrix.winners()
@@ -143,10 +172,18 @@ class _MatrixPolicy:
         return self.matrix.priorities
 
     def save(self, path, learner=None):
-        self.matrix.save(path, learner)
+        boxes, behaviours = np.nonzero(self.trace)
+        trace = [[int(b), int(a), float(self.trace[b, a])] for b, a in zip(boxes, behaviours)]
+        self.matrix.save(path, dict(learner or {}, trace=trace))
 
     def load(self, path):
         self.matrix, learner = PriorityMatrix.load(path, self.layout)
+        self.trace = np.zeros_like(self.matrix.priorities)
+        try:
+            for box, behaviour, value in learner.get('trace') or []:
+                self.trace[int(box), int(behaviour)] = float(value)
+        except (TypeError, ValueError, IndexError) as exc:
+            raise StateFileError(f'{path}: field "learner.trace" unusable: {exc!r}') from None
         return learner
 
 
@@ -183,7 +220,7 @@ class Selector:
         else:
             matrix = PriorityMatrix.from_assignment(self.layout, c.matrix_file or FIG10_FILE,
                                                     c.assigned_priority, c.unassigned_priority)
-        return _MatrixPolicy(matrix, c.priority_min, c.priority_max)
+        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread)
 
     def reset(self):
         """Back to the initial matrix (or network), forgetting history, edges, timers and queued rewards."""
@@ -263,6 +300,8 @@ class Selector:
     def _learn(self, t, dt, values, obs):
         c = self.config
         wanted = {source for source, weight in c.weights.items() if weight != 0.0}   # weight 0: not computed
+        if dt > 0.0 and wanted & set(c.trace_credit):
+            self.policy.track(dt, self.history.at(t), c.trace_tau)
         reinforcements = self.sources.update(t, dt, values, obs, wanted)
         contributions = [(source, t, value) for source, value in reinforcements.items()]
         contributions += [('human', min(t_r, t), r) for t_r, r in self._pending_rewards]
@@ -272,8 +311,11 @@ class Selector:
             if delta == 0.0:
                 continue
             step = c.reward_step * delta if delta > 0.0 else c.punish_step * delta
-            t_ref = t_event if source in c.current_credit else t_event - c.credit_delay
-            self.policy.reinforce(self.history, t_ref, step)
+            if source in c.trace_credit:
+                self.policy.reinforce_trace(self.history, t, step)
+            else:
+                t_ref = t_event if source in c.current_credit else t_event - c.credit_delay
+                self.policy.reinforce(self.history, t_ref, step)
             self.updates += 1
 
     # --- persistence -----------------------------------------------------------------
