@@ -61,6 +61,19 @@ def test_human_training_reduced(tmp_path):
     never = _run(tmp_path / 'never', 'human_training', '--seeds', '1', '--set', 'target=orbit',
                  '--set', 'duration=30', '--set', 'hold=10')
     assert never['minutes_to_avoid_median'] == 0.0 and never['presses'] == [0]
+    assert never['training_minutes_median'] == 0.0 and never['first_seen_minutes'] == [None]
+
+
+def test_the_trainers_presses_land_on_the_behaviour_it_saw(tmp_path):
+    """Fig. 10 chooses random_move from 7 s on (seed 1): a trainer that reacts after the selector's credit
+    delay hits it with every press; one that presses at once hits what was there 1.5 s before."""
+    base = ('human_training', '--seeds', '1', '--set', 'target=random_move', '--set', 'duration=90',
+            '--set', 'hold=20')
+    reacting = _run(tmp_path / 'reacting', *base)
+    assert reacting['presses'][0] >= 10 and reacting['presses_on_target'] == reacting['presses']
+    assert reacting['first_seen_minutes'][0] > 0.0
+    instant = _run(tmp_path / 'instant', *base, '--set', 'reaction=0')
+    assert instant['presses_on_target'][0] < instant['presses'][0]
 
 
 def test_human_training_rejects_an_unknown_target(tmp_path, capsys):
@@ -75,7 +88,7 @@ def test_human_training_refuses_a_matrix_where_fig10_does_not_win(tmp_path, caps
 
 def test_emotion_learning_reduced(tmp_path):
     doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--jobs', '2')
-    assert set(doc['policies']) == {'emotion_learned', 'fig10', 'random', 'q_learning'}
+    assert set(doc['policies']) == {'emotion_learned', 'emotion_state', 'fig10', 'random', 'q_learning'}
     for entry in doc['policies'].values():
         assert entry['seeds'] == 2
         for metric in ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction'):

@@ -65,35 +65,40 @@ def test_valence_change_telescopes():
     assert 'valence' not in sources.update(9.0, DT, {'fatigue': 0.0}, None)  # no emotions, no signal
 
 
-def valence_selector(tau=2.0, spread=0.0, **overrides):
+def valence_selector(tau=2.0, spread=0.0, rule='softmax', **overrides):
     config = SelectorConfig(axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'), init='random',
                             init_low=50.0, init_high=50.0, min_dwell=0.0, reward_step=1.0, punish_step=1.0,
-                            weights={'valence': 100.0}, trace_tau=tau, credit_spread=spread, **overrides)
+                            rule=rule, weights={'valence': 100.0}, trace_tau=tau, credit_spread=spread, **overrides)
     return Selector(config, seed=1)
 
 
-def test_the_trace_credits_the_pairs_of_the_last_seconds_by_their_share():
-    """Box vL with Brb for 10 s, then box H with WR for 1 s; then the valence jumps by 0.25."""
-    sel = valence_selector(tau=2.0)
-    layout, p = sel.layout, sel.policy.matrix.priorities
-    vl, h = layout.box_index(('vL',)), layout.box_index(('H',))
-    p[vl] = [60.0, 50.0]
-    p[h] = [50.0, 60.0]
+def ten_seconds_low_then_one_high(sel):
+    """Hunger vL for 10 s, then H for 1 s, emotions calm (no valence change); then the valence jumps by 0.25."""
     t = 0.0
-    for k in range(200):
+    for k in range(220):
         t = k * DT
-        sel.step(t, dict(CALM, hunger=-0.8))
-    for k in range(200, 220):
-        t = k * DT
-        sel.step(t, dict(CALM, hunger=0.2))
+        sel.step(t, dict(CALM, hunger=-0.8 if k < 200 else 0.2))
     before = sel.matrix()
     sel.step(t + DT, dict(CALM, hunger=0.2, happiness=1.0))                  # valence +0.25: 100 × 0.25 = 25
-    change = sel.matrix() - before
-    share_h = 1.0 - math.exp(-1.0 / 2.0)                                     # WR in H for the last 1.0 s
-    assert change[h, 1] == pytest.approx(25.0 * share_h, rel=1e-6)
-    assert change[vl, 0] == pytest.approx(25.0 * (1.0 - share_h) * (1.0 - math.exp(-10.0 / 2.0)), rel=1e-3)
-    assert change[vl, 1] == 0.0 and change[h, 0] == 0.0
-    assert change.sum() <= 25.0 + 1e-9                                       # the trace sums to at most 1
+    return sel.matrix() - before
+
+
+def test_the_trace_credits_the_boxes_of_the_last_seconds_centred_on_the_rules_expectation():
+    sel = valence_selector(tau=2.0)             # softmax over equal priorities: each behaviour expected half
+    change = ten_seconds_low_then_one_high(sel)
+    trace = sel.policy.trace
+    vl, h = sel.layout.box_index(('vL',)), sel.layout.box_index(('H',))
+    share_h = 1.0 - math.exp(-1.0 / 2.0)                                     # box H for the last 1.0 s
+    assert trace[h].sum() == pytest.approx(share_h)
+    assert trace[vl].sum() == pytest.approx((1.0 - share_h) * (1.0 - math.exp(-10.0 / 2.0)), rel=1e-3)
+    assert np.allclose(change, 25.0 * (trace - 0.5 * trace.sum(axis=1, keepdims=True)))
+    assert np.allclose(change.sum(axis=1), 0.0)          # a box's behaviours share what happened to the box
+    assert np.abs(change[h]).sum() > 0.0
+
+
+def test_under_winner_takes_all_the_trace_teaches_nothing():
+    """The winner is what the rule expected, so a centred credit is zero: learning needs exploration."""
+    assert not ten_seconds_low_then_one_high(valence_selector(rule='wta')).any()
 
 
 def test_the_trace_is_part_of_a_checkpoint(tmp_path):

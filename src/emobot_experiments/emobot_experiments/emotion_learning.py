@@ -50,8 +50,8 @@ PARAMS = {
     'emotion_rule': 'softmax',
     'emotion_temperature': 10.0,   # priority units
     'trace_tau': 6.0,              # s: the eligibility trace (the emotions relax with 6 s)
-    'q_alpha': 0.1,
-    'q_gamma': 0.9,
+    'q_alpha': 0.1,                # Sutton & Barto's tabular settings (α 0.1, ε 0.1) ...
+    'q_gamma': 0.99,               # ... and γ for a horizon 1/(1 − γ) = 100 decisions (s), the drives' time scale
     'q_epsilon': 0.1,
     'first_seed': 1,
 }

@@ -15,7 +15,9 @@ delay (1.5 s), so a press lands on the pair the trainer saw.
 Minutes to avoid: the simulated time of the last tick on which the behaviour
 was still selected, provided it then stayed unselected for at least `hold`
 seconds until the end of the run; otherwise the run did not learn to avoid it
-and counts as longer than the run in the median.
+and counts as longer than the run in the median. Training minutes: the same
+from the first tick the behaviour was selected (the trainer cannot teach before
+the robot shows it; under the regulated drives Fig. 10 may first choose it late).
 """
 from collections import deque
 import os
@@ -30,7 +32,7 @@ from emobot_experiments.framework import ExperimentError, save_figure
 NAME = 'human_training'
 DESCRIPTION = 'A scripted trainer punishes one behaviour through the reward path until it is avoided'
 DEFAULT_SEEDS = 10
-HEADLINE = ('minutes_to_avoid_median', 'avoided_runs', 'runs')
+HEADLINE = ('minutes_to_avoid_median', 'training_minutes_median', 'avoided_runs', 'runs')
 PARAMS = {
     'target': 'wall_follow_right',  # the behaviour the trainer punishes
     'duration': 1800.0,             # simulated seconds a run
@@ -74,7 +76,8 @@ def run_task(task):
     selector = Selector(selector_config(task), seed=task['seed'])
     loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
     target = task['target']
-    state = {'next_press': 0.0, 'last_seen': None, 'presses': 0, 'share': []}
+    state = {'next_press': 0.0, 'first_seen': None, 'last_seen': None, 'presses': 0, 'on_target': 0,
+             'share': []}
     pending = deque()           # times of the presses decided on, each `reaction` after what it judges
     minute = {'ticks': 0, 'target': 0}
 
@@ -83,7 +86,12 @@ def run_task(task):
             pending.popleft()
             selector.reward(tick.stamp, task['punishment'])
             state['presses'] += 1
+            # the pair the selector will credit it to (the one active credit_delay before)
+            credited = selector.history.at(tick.stamp - selector.config.credit_delay)
+            state['on_target'] += selector.layout.behaviours[credited[2]] == target
         if tick.behaviour == target:
+            if state['first_seen'] is None:
+                state['first_seen'] = tick.stamp
             state['last_seen'] = tick.stamp
             minute['target'] += 1
             if tick.stamp >= state['next_press'] - 1e-9:
@@ -96,11 +104,14 @@ def run_task(task):
 
     loop.run(task['duration'], on_tick)
     end = loop.sim.time
-    last = state['last_seen']
+    first, last = state['first_seen'], state['last_seen']
     avoided = last is None or end - last >= task['hold']
     return {'seed': task['seed'], 'avoided': avoided,
             'minutes_to_avoid': (0.0 if last is None else last / 60.0) if avoided else None,
-            'presses': state['presses'], 'share_per_minute': state['share']}
+            'first_seen_minutes': None if first is None else first / 60.0,
+            'training_minutes': (0.0 if last is None else (last - first) / 60.0) if avoided else None,
+            'presses': state['presses'], 'presses_on_target': state['on_target'],
+            'share_per_minute': state['share']}
 
 
 def summarise(params, seeds, results):
@@ -108,6 +119,7 @@ def summarise(params, seeds, results):
     # median that falls on such a run is unknown (null), not the median of the rest.
     minutes = [r['minutes_to_avoid'] if r['avoided'] else np.inf for r in results]
     median = float(np.median(minutes))
+    training = float(np.median([r['training_minutes'] if r['avoided'] else np.inf for r in results]))
     return {
         'target': params['target'],
         'runs': len(results),
@@ -116,6 +128,12 @@ def summarise(params, seeds, results):
         'minutes_to_avoid': [None if r['minutes_to_avoid'] is None else round(r['minutes_to_avoid'], 2)
                              for r in results],
         'presses': [r['presses'] for r in results],
+        'presses_on_target': [r['presses_on_target'] for r in results],
+        'training_minutes_median': round(training, 2) if np.isfinite(training) else None,
+        'training_minutes': [None if r['training_minutes'] is None else round(r['training_minutes'], 2)
+                             for r in results],
+        'first_seen_minutes': [None if r['first_seen_minutes'] is None else round(r['first_seen_minutes'], 2)
+                               for r in results],
         'paper': {'minutes_to_avoid': '5-10'},
     }
 

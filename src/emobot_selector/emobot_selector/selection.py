@@ -13,20 +13,21 @@ RULES = ('wta', 'proportional', 'softmax')
 
 
 def probabilities(priorities, rule: str, temperature: float = 1.0) -> np.ndarray:
+    """The rule's probabilities of a priority vector, or of each row of a matrix of them."""
     p = np.asarray(priorities, dtype=float)
     if rule == 'wta':
-        out = np.zeros(p.size)
-        out[int(np.argmax(p))] = 1.0
+        out = np.zeros(p.shape)
+        np.put_along_axis(out, np.argmax(p, axis=-1)[..., None], 1.0, axis=-1)
         return out
     if rule == 'proportional':
         w = np.clip(p, 0.0, None)
-        total = w.sum()
-        return w / total if total > 0.0 else np.full(p.size, 1.0 / p.size)
+        total = w.sum(axis=-1, keepdims=True)
+        return np.where(total > 0.0, w / np.where(total > 0.0, total, 1.0), 1.0 / p.shape[-1])
     if rule == 'softmax':
         if not temperature > 0.0:
             raise ValueError(f'softmax temperature must be > 0, got {temperature}')
-        z = np.exp((p - p.max()) / temperature)
-        return z / z.sum()
+        z = np.exp((p - p.max(axis=-1, keepdims=True)) / temperature)
+        return z / z.sum(axis=-1, keepdims=True)
     raise ValueError(f'unknown selection rule {rule!r} (one of {list(RULES)})')
 
 

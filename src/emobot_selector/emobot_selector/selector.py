@@ -42,10 +42,12 @@ from emobot_selector.matrix import DEFAULT_BEHAVIOURS, FIG10_FILE, PriorityMatri
 from emobot_selector.neural import NeuralPolicy
 from emobot_selector.persistence import StateFileError
 from emobot_selector.reinforcement import SOURCES, Observation, ReinforcementConfig, ReinforcementSources
-from emobot_selector.selection import RULES, choose
+from emobot_selector.selection import RULES, choose, probabilities
 
 POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
+TRACE_FLOOR = 1e-6
+"""Eligibility below this is dropped (after about 14 time constants), so a trace spans a few boxes."""
 DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'periodic': 0.0}
 
 
@@ -135,11 +137,14 @@ class _MatrixPolicy:
     """The priority matrix behind the policy interface the Selector uses (the neural one is NeuralPolicy).
 
     `trace[box, behaviour]` is the eligibility of each pair: the exponentially weighted share of the
-    last `trace_tau` seconds it was active (it sums to at most 1).
+    last `trace_tau` seconds it was active (it sums to at most 1; shares below TRACE_FLOOR are dropped).
+    A trace credit is centred box by box on what the selection rule expected (see reinforce_trace).
     """
 
-    def __init__(self, matrix: PriorityMatrix, low: float, high: float, spread: float = 0.0):
+    def __init__(self, matrix: PriorityMatrix, low: float, high: float, spread: float = 0.0,
+                 rule: str = 'wta', temperature: float = 1.0):
         self.matrix, self.layout, self.low, self.high = matrix, matrix.layout, low, high
+        self.rule, self.temperature = rule, temperature
         self.kernel = self.layout.spread_kernel(spread) if spread > 0.0 else None
         self.trace = np.zeros_like(matrix.priorities)
 
@@ -158,12 +163,24 @@ class _MatrixPolicy:
         """The pair `entry` (t, box, behaviour) was active for the last dt seconds."""
         decay = math.exp(-dt / tau)
         self.trace *= decay
+        self.trace[self.trace < TRACE_FLOOR] = 0.0
         self.trace[entry[1], entry[2]] += 1.0 - decay
 
     def reinforce_trace(self, history, t, delta):
-        eligibility = self.trace if self.kernel is None else self.kernel @ self.trace
+        """δ to every pair by its eligibility, centred in each box on the selection rule's expectation:
+        box b's share E_b = Σ_a e[b, a] is split as the rule would have split it, π_b(a)·E_b, and pair
+        (b, a) gets δ·(e[b, a] − π_b(a)·E_b). A change common to every behaviour of a box (the emotions
+        relaxing, whatever the robot does) then moves none of them; the behaviour chosen there more than
+        the rule expected gains, the others lose (the gradient bandit of Sutton & Barto, §2.8)."""
         priorities = self.matrix.priorities
-        np.clip(priorities + delta * eligibility, self.low, self.high, out=priorities)
+        boxes = np.flatnonzero(self.trace.any(axis=1))
+        share = self.trace[boxes]
+        centred = np.zeros_like(self.trace)
+        centred[boxes] = share - probabilities(priorities[boxes], self.rule, self.temperature) \
+            * share.sum(axis=1, keepdims=True)
+        if self.kernel is not None:
+            centred = self.kernel @ centred
+        np.clip(priorities + delta * centred, self.low, self.high, out=priorities)
 
     def winners(self):
         return self.matrix.winners()
@@ -220,7 +237,7 @@ class Selector:
         else:
             matrix = PriorityMatrix.from_assignment(self.layout, c.matrix_file or FIG10_FILE,
                                                     c.assigned_priority, c.unassigned_priority)
-        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread)
+        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule, c.temperature)
 
     def reset(self):
         """Back to the initial matrix (or network), forgetting history, edges, timers and queued rewards."""
