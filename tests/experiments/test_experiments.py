@@ -38,19 +38,22 @@ def test_hunger_learning_reduced(tmp_path):
     verdicts = doc['forager_verdicts_by_box']
     assert sum(sum(v.values()) for v in verdicts.values()) == 2 * 4
     judged = sum(v['match'] + v['mismatch'] for v in verdicts.values())
-    assert doc['forager_judged_boxes'] == judged and judged <= 2
+    assert doc['forager_judged_boxes'] == judged and judged <= doc['forager_compared_boxes'] <= 2
     assert doc['winner_matches_forager_rate'] is None or 0.0 <= doc['winner_matches_forager_rate'] <= 1.0
 
 
 def test_forager_agreement_judges_the_winner_by_food_per_active_second():
     from emobot_experiments.hunger_learning import forager_agreement
     brb, wr = 'braitenberg_3b', 'wall_follow_right'
-    active = [[30.0, 90.0], [50.0, 5.0], [0.0, 400.0], [100.0, 100.0]]
-    found = [[2.0, 3.0], [1.0, 0.0], [0.0, 9.0], [0.0, 0.0]]
-    # vL: Brb 4/min beats WR 2/min; L: 55 s only; H: Brb never active; vH: a tie (neither earns more)
-    assert forager_agreement(active, found, [brb, wr, wr, brb], 60.0) == ['match', 'short', 'one-sided', 'match']
-    assert forager_agreement(active, found, [wr, wr, wr, wr], 60.0)[0] == 'mismatch'
-    assert forager_agreement(active, found, [wr, wr, wr, wr], 50.0)[1] == 'mismatch'
+    active = [[600.0, 600.0], [50.0, 5.0], [0.0, 400.0], [100.0, 100.0], [600.0, 600.0]]
+    found = [[40.0, 10.0], [1.0, 0.0], [0.0, 9.0], [0.0, 0.0], [22.0, 20.0]]
+    # vL-like: Brb 4/min against 1/min, 4 standard errors apart; 55 s only; Brb never active;
+    # no Food at all (neither earns more); 2.2 against 2.0/min, well within the noise of the counts
+    assert forager_agreement(active, found, [brb, wr, wr, brb, wr], 60.0) == [
+        'match', 'short', 'one-sided', 'tie-match', 'tie-mismatch']
+    assert forager_agreement(active, found, [wr] * 5, 60.0)[0] == 'mismatch'
+    assert forager_agreement(active, found, [wr] * 5, 50.0)[1] == 'tie-mismatch'     # 1 meal is no measure
+    assert forager_agreement(active, found, [wr] * 5, 60.0, z=0.0)[4] == 'mismatch'  # z 0: any difference
 
 
 def test_human_training_reduced(tmp_path):

@@ -35,6 +35,7 @@ HEADLINE = ('runs', 'success_rate', 'winner_matches_forager_rate', 'mean_wall_se
 BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')
 EXPECTED = ('braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right')
 """The paper's result, box by box in the order vL, L, H, vH of Hunger."""
+VERDICTS = ('match', 'mismatch', 'tie-match', 'tie-mismatch', 'one-sided', 'short')
 PARAMS = {
     'duration': 1200.0,            # simulated seconds a run (20 min)
     'world': 'default',
@@ -47,30 +48,40 @@ PARAMS = {
     'trace_interval': 5.0,         # s between samples of the priorities for the figure
     'path_interval': 1.0,          # s between samples of the ground-truth path for the figure
     'judge_min_seconds': 60.0,     # a box is judged when the run spent at least this long in it
+    'judge_z': 2.0,                # ... and the two Food rates differ by more than this many standard errors
     'first_seed': 1,
 }
 
 
-def forager_agreement(active, found, winners, min_seconds: float) -> list:
+def forager_agreement(active, found, winners, min_seconds: float, z: float = 2.0) -> list:
     """One run's verdicts, box by box: is the learned winner the better forager there?
 
     active[box][behaviour]: seconds active; found[box][behaviour]: Food discoveries credited
     to it (within credit_delay after it was active); winners: the learned winner of each box.
     A box the run spent less than `min_seconds` in is not judged ('short'), nor one where a
-    behaviour was never active ('one-sided': there is nothing to compare). Otherwise the
-    verdict is 'match' when the winner's Food per active second is at least the other's
-    (equal rates: neither earns more, so either winner is right) and 'mismatch' otherwise.
+    behaviour was never active ('one-sided': there is nothing to compare). Otherwise, with
+    the Food rates r = n/T of the two behaviours, a difference is measurable when it exceeds
+    z standard errors of a Poisson count, |r_a − r_b| > z·sqrt(n_a/T_a² + n_b/T_b²): the
+    verdict is then 'match' when the winner is the one with the higher rate and 'mismatch'
+    otherwise; a box where neither measurably earns more is a 'tie' (either winner is right),
+    with 'tie-match' when the winner has at least the other's rate and 'tie-mismatch' when not.
     """
     verdicts = []
     for box, winner in enumerate(winners):
         seconds = np.asarray(active[box], float)
         if seconds.sum() < min_seconds:
             verdicts.append('short')
-        elif not np.all(seconds > 0.0):
+            continue
+        if not np.all(seconds > 0.0):
             verdicts.append('one-sided')
-        else:
-            rate = np.asarray(found[box], float) / seconds
-            verdicts.append('match' if rate[BEHAVIOURS.index(winner)] >= rate.max() else 'mismatch')
+            continue
+        counts = np.asarray(found[box], float)
+        rate = counts / seconds
+        better = rate[BEHAVIOURS.index(winner)] >= rate.max()
+        error = np.sqrt(np.sum(counts / seconds ** 2))
+        measurable = abs(rate[0] - rate[1]) > z * error
+        verdicts.append(('match' if better else 'mismatch') if measurable else
+                        ('tie-match' if better else 'tie-mismatch'))
     return verdicts
 
 
@@ -88,8 +99,8 @@ def selector_config(params) -> SelectorConfig:
 def tasks(params, seeds):
     if not (params['duration'] > 0.0 and params['trace_interval'] > 0.0 and params['path_interval'] > 0.0):
         raise ExperimentError('duration, trace_interval and path_interval must be > 0')
-    if not params['judge_min_seconds'] >= 0.0:
-        raise ExperimentError('judge_min_seconds must be >= 0')
+    if not (params['judge_min_seconds'] >= 0.0 and params['judge_z'] >= 0.0):
+        raise ExperimentError('judge_min_seconds and judge_z must be >= 0')
     try:
         selector_config(params).validate()
     except ValueError as error:
@@ -145,13 +156,18 @@ def summarise(params, seeds, results):
         rate = np.where(active > 0, found / active, np.nan)
     initial_winners = [[BEHAVIOURS[int(np.argmax(row))] for row in r['initial']] for r in results]
     verdicts = [forager_agreement(r['active_seconds'], r['food_credited'], r['winners'],
-                                  params['judge_min_seconds']) for r in results]
-    judged = [v for run in verdicts for v in run if v in ('match', 'mismatch')]
+                                  params['judge_min_seconds'], params['judge_z']) for r in results]
+    flat = [v for run in verdicts for v in run]
+    judged = [v for v in flat if v in ('match', 'mismatch')]
+    compared = [v for v in flat if v in ('match', 'mismatch', 'tie-match', 'tie-mismatch')]
     return {
         'winner_matches_forager_rate': (round(judged.count('match') / len(judged), 4) if judged else None),
         'forager_judged_boxes': len(judged),
+        'winner_has_higher_food_rate_rate': (round(sum(v in ('match', 'tie-match') for v in compared)
+                                                   / len(compared), 4) if compared else None),
+        'forager_compared_boxes': len(compared),
         'forager_verdicts_by_box': {level: {verdict: sum(run[i] == verdict for run in verdicts)
-                                            for verdict in ('match', 'mismatch', 'one-sided', 'short')}
+                                            for verdict in VERDICTS}
                                     for i, level in enumerate(LEVELS)},
         'runs': len(results),
         'success_rate': sum(successes) / len(results),
