@@ -16,6 +16,7 @@ import signal
 import sys
 import time
 
+from emobot_bringup import live_runs
 from emobot_bringup.domains import MAX_ID, SAFE_MAX, DomainBusy, DomainLease
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
 from emobot_bringup.supervisor import Supervisor, command_for
@@ -48,6 +49,7 @@ def parse_args(argv):
     parser.add_argument('--run-dir', default=None, help='where logs (and the default bag) go (default runs/<time>)')
     parser.add_argument('--grace', type=float, default=10.0, help='seconds a node gets to stop after SIGINT')
     args = parser.parse_args(argv)
+    args.link_latest = args.run_dir is None          # runs/latest follows the default run directories
     args.run_dir = os.path.abspath(args.run_dir or default_run_dir())
     if not args.no_record:
         args.bag = os.path.abspath(args.bag or os.path.join(args.run_dir, 'bag'))
@@ -135,6 +137,8 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     run_dir = args.run_dir
     log_dir = os.path.join(run_dir, 'logs')
     os.makedirs(log_dir, exist_ok=True)
+    if args.link_latest:
+        live_runs.link_latest(run_dir)
     bag = None if args.no_record else args.bag
     options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
@@ -222,9 +226,12 @@ def main(argv=None) -> int:
     except DomainBusy as exc:
         report(f'error: {exc}')
         return 2
+    # Tools started beside the run (scripts/emobot exec) find its domain here.
+    live = live_runs.record(domain_id, args.discovery, args.run_dir)
     try:
         return supervise(args, domain_id, lease)
     finally:
+        live_runs.forget(live)
         lease.__exit__(None, None, None)
 
 
