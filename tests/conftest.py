@@ -29,3 +29,10 @@ def ros_env(tmp_path):
         env['ROS_LOG_DIR'] = str(tmp_path / 'ros_log')
         env['PYTHONUNBUFFERED'] = '1'
         yield env
+
+
+def pytest_collection_modifyitems(items):
+    """Every test that starts ROS processes (it takes `ros_env`) is `slow`; pytest.ini says more."""
+    for item in items:
+        if 'ros_env' in getattr(item, 'fixturenames', ()):
+            item.add_marker(pytest.mark.slow)

@@ -6,15 +6,15 @@ share no code with emobot_bag's writer.
 import glob
 import json
 import os
+from pathlib import Path
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
+import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 RECORDER = ROOT / 'install' / 'emobot_bag' / 'lib' / 'emobot_bag' / 'recorder_node'

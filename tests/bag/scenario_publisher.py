@@ -10,10 +10,10 @@ import os
 import sys
 import time
 
-import rclpy
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Twist, TwistStamped
 from nav_msgs.msg import Odometry
+import rclpy
 from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Illuminance, Range

@@ -3,8 +3,8 @@ import os
 import sys
 
 import pytest
-import yaml
 from rosbags.typesys import Stores, get_typestore
+import yaml
 
 from emobot_bag import qos
 from emobot_bag.bag import BagError, BagWriter

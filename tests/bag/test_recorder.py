@@ -4,20 +4,20 @@ import signal
 import subprocess
 import sys
 
-import pytest
-import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Message
 from mcap.stream_reader import StreamReader
+import pytest
+import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import harness  # noqa: E402
-import scenario  # noqa: E402
 from emobot_bag import msgdefs  # noqa: E402
 from emobot_bag.analyze import analyze  # noqa: E402
+import harness  # noqa: E402
+import scenario  # noqa: E402
 
-pytestmark = pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built')
+pytestmark = [pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built'), pytest.mark.slow]
 
 TICKS = 120
 

@@ -7,10 +7,11 @@ import pytest
 from rosgraph_msgs.msg import Clock
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import harness  # noqa: E402
-import scenario  # noqa: E402
 from emobot_common.contract import TOPIC_RECORDER_PROGRESS  # noqa: E402
 from emobot_common.ros.convert import stamp_to_sec  # noqa: E402
+
+import harness  # noqa: E402
+import scenario  # noqa: E402
 from support.probe import TopicProbe  # noqa: E402
 
 pytestmark = pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built')

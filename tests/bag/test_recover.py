@@ -2,12 +2,11 @@
 import os
 import shutil
 
-import pytest
 from mcap.reader import make_reader
+import pytest
 
 from emobot_bag import recover
 from emobot_bag.bag import BagError
-
 import test_bag_writer as w
 
 N = 300

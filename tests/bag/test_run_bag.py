@@ -13,15 +13,16 @@ import sys
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import harness  # noqa: E402
-from emobot_bag.analyze import analyze  # noqa: E402
 from emobot_common import contract  # noqa: E402
+
+from emobot_bag.analyze import analyze  # noqa: E402
+import harness  # noqa: E402
 
 RUN = harness.ROOT / 'install' / 'emobot_bringup' / 'lib' / 'emobot_bringup' / 'run'
 DURATION = float(os.environ.get('EMOBOT_BAG_RUN_DURATION', '600'))
 PERIOD = 0.05
 
-pytestmark = pytest.mark.skipif(not RUN.exists(), reason='workspace not built')
+pytestmark = [pytest.mark.skipif(not RUN.exists(), reason='workspace not built'), pytest.mark.slow]
 
 
 @pytest.fixture(scope='module')

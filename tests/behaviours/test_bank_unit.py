@@ -4,12 +4,18 @@ import math
 import numpy as np
 import pytest
 
+from emobot_common.contract import (
+    CANONICAL_BEHAVIOURS,
+    NOMINAL_SPEED,
+    NOMINAL_TURN_RATE_DEG,
+    NUM_IR,
+)
+from emobot_common.robot_model import load_robot
+from emobot_common.sensor_frame import SensorFrame
+
 from emobot_behaviours.bank import CONTROLLERS, VARIANTS, BehaviourBank
 from emobot_behaviours.gains import DEFAULTS, resolve
 from emobot_behaviours.perception import Observation, distances
-from emobot_common.contract import CANONICAL_BEHAVIOURS, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, NUM_IR
-from emobot_common.robot_model import load_robot
-from emobot_common.sensor_frame import SensorFrame
 
 ROBOT = load_robot()
 TURN = math.radians(NOMINAL_TURN_RATE_DEG)

@@ -24,14 +24,24 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import Illuminance, Range  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 
-from emobot_common.contract import (NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, NUM_IR, TOPIC_BEHAVIOUR,  # noqa: E402
-                                    TOPIC_BEHAVIOUR_STATUS,
-                                    TOPIC_CMD_VEL, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM,
-                                    TOPIC_SELECTION, TOPIC_SENSOR_FRAME, ir_topic)
-from emobot_common.ros.convert import selection_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec  # noqa: E402
-from emobot_interfaces.msg import Selection, SensorFrame as SensorFrameMsg  # noqa: E402
+from emobot_common.contract import (  # noqa: E402
+    NOMINAL_SPEED,
+    NOMINAL_TURN_RATE_DEG,
+    NUM_IR,
+    TOPIC_BEHAVIOUR,
+    TOPIC_BEHAVIOUR_STATUS,
+    TOPIC_CMD_VEL,
+    TOPIC_LIGHT_CEILING,
+    TOPIC_LIGHT_RIGHT,
+    TOPIC_ODOM,
+    TOPIC_SELECTION,
+    TOPIC_SENSOR_FRAME,
+    ir_topic,
+)
+from emobot_common.ros.convert import sec_to_stamp, selection_msg, sensor_frame_msg, stamp_to_sec  # noqa: E402
 from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB  # noqa: E402
 from emobot_common.sensor_frame import SensorFrame  # noqa: E402
+from emobot_interfaces.msg import Selection, SensorFrame as SensorFrameMsg  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, 'install', 'emobot_behaviours', 'lib', 'emobot_behaviours', 'behaviour_node')

@@ -8,10 +8,11 @@ import math
 
 import numpy as np
 
-from emobot_behaviours.bank import BehaviourBank
-from emobot_behaviours.perception import Observation
 from emobot_common.contract import NUM_IR
 from emobot_common.sensor_frame import SensorFrame
+
+from emobot_behaviours.bank import BehaviourBank
+from emobot_behaviours.perception import Observation
 
 
 def reference(braitenberg, obs):

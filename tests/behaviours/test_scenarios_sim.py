@@ -8,10 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from emobot_common.robot_model import load_robot
+
 from beh_scenario import clearance, run, segments_of, world
 from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.perception import Observation
-from emobot_common.robot_model import load_robot
 from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 from emobot_sensors.virtual_sensors import VirtualSensors
 from emobot_sim.simulator import Simulator

@@ -26,6 +26,7 @@ import tty
 import numpy as np
 
 from emobot_common.robot_model import load_robot
+
 from emobot_driver import protocol
 from emobot_driver.calibration import load_calibration
 

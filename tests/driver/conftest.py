@@ -73,12 +73,13 @@ class Probe:
     """The test's own ROS node, in the domain of the processes under test."""
 
     def __init__(self, domain_id, stamped=True):
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import Twist, TwistStamped
         from nav_msgs.msg import Odometry
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
         from sensor_msgs.msg import Range
+
         from emobot_common.ros.qos import PIPELINE, SENSOR_SUB
         from emobot_common.ros.sensors import SensorSubscriber
 

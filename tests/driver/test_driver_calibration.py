@@ -95,6 +95,7 @@ def test_unreadable_and_non_yaml_files_are_refused(tmp_path):
 def test_the_documented_curve_is_the_shipped_one():
     """docs/driver.md once listed 5 of calibration.yaml's 10 points."""
     import os
+
     import yaml
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     with open(os.path.join(root, 'src', 'emobot_driver', 'emobot_driver', 'calibration.yaml')) as stream:

@@ -4,6 +4,7 @@ import math
 import pytest
 
 from emobot_common.drive import track_speeds
+
 from emobot_driver.kinematics import EncoderOdometry, wrap_delta
 
 CPM = 2000.0

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from emobot_common.contract import NUM_IR, ir_frame
+
 from emobot_driver import protocol
 
 FAST_DIAG = {'diagnostics_period': 0.2}

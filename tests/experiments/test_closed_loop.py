@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from emobot_common.contract import DRIVES, INTERNAL_VALUES
-from emobot_selector.layout import MatrixLayout
 
 from emobot_experiments.closed_loop import ClosedLoop, Metrics, Tick
 from emobot_experiments.qlearning import QConfig, QLearner, drive_distance
+from emobot_selector.layout import MatrixLayout
 
 
 class FixedSelector:

@@ -1,13 +1,14 @@
 """The experiment framework: parameter overrides, parallel tasks, atomic output, progress."""
 import io
-import os
 import json
 import math
+import os
 
 import pytest
 
-from emobot_experiments.framework import (ExperimentError, Progress, parse_overrides, run_tasks,
-                                          write_json_atomic)
+from emobot_common.files import write_json_atomic
+
+from emobot_experiments.framework import ExperimentError, Progress, parse_overrides, run_tasks
 
 DEFAULTS = {'n': 3, 'x': 0.5, 'name': 'a', 'flag': False, 'values': [1.0, 2.0]}
 

@@ -1,5 +1,4 @@
 """The grid world of paper §6.1: layout, Fig. 4, the explorative rule, trails, eq. (9), the CLI."""
-import collections
 import json
 import os
 

@@ -1,8 +1,9 @@
 """Which nodes a run starts, with which parameters (the runner's pure part)."""
 import pytest
 
-from emobot_bringup.graph import RunOptions, build_graph, ros_args
 from emobot_common.contract import RECORDER_MAX_LAG
+
+from emobot_bringup.graph import RunOptions, build_graph, ros_args
 
 
 def by_name(nodes):

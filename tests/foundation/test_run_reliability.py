@@ -89,6 +89,7 @@ def test_a_closed_terminal_stops_the_run_in_order_and_a_real_time_bag_has_its_fi
 def first_stamps(bag, topics):
     """The stamp of the first message of each topic in the bag (mcap's reader, log-time order)."""
     import glob
+
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
     found = {}

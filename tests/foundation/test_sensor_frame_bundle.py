@@ -13,11 +13,28 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 
 from emobot_common import contract
-from emobot_common.ros.convert import (contacts_msg, contacts_values, internal_values, internal_values_msg,
-                                       sec_to_stamp, selection_msg, selection_weights, sensor_frame_from_msg,
-                                       sensor_frame_msg, stamp_to_sec, virtual_sensors_msg, virtual_values)
+from emobot_common.ros.convert import (
+    contacts_msg,
+    contacts_values,
+    internal_values,
+    internal_values_msg,
+    sec_to_stamp,
+    selection_msg,
+    selection_weights,
+    sensor_frame_from_msg,
+    sensor_frame_msg,
+    stamp_to_sec,
+    virtual_sensors_msg,
+    virtual_values,
+)
 from emobot_common.sensor_frame import SensorFrame, as_carried, carried_stamp
-from emobot_interfaces.msg import Contacts, InternalValues, Selection, SensorFrame as SensorFrameMsg, VirtualSensors
+from emobot_interfaces.msg import (
+    Contacts,
+    InternalValues,
+    Selection,
+    SensorFrame as SensorFrameMsg,
+    VirtualSensors,
+)
 
 SCALARS = ('light_right', 'light_ceiling', 'x', 'y', 'yaw', 'v', 'omega')
 

@@ -68,6 +68,7 @@ def test_a_machine_other_than_x86_64_is_refused(tmp_path):
     assert 'x86-64' in result.stderr and 'aarch64' in result.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.path.isdir('/opt/ros/jazzy'), reason='a system ROS 2 is used instead of the wheels')
 def test_a_deleted_venv_gets_its_requirements_again(tmp_path):
     """The record of the installed requirements goes with the venv: deleting .venv alone used to leave

@@ -35,8 +35,9 @@ def test_an_empty_file_is_named_as_empty(tmp_path, text):
 
 
 def test_an_empty_world_file_says_so():
-    from emobot_sim.world import load_world
     import tempfile
+
+    from emobot_sim.world import load_world
     with tempfile.NamedTemporaryFile('w', suffix='.yaml') as handle:
         with pytest.raises(ValueError, match='the world file is empty'):
             load_world(handle.name)

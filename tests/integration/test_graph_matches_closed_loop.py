@@ -20,12 +20,13 @@ definitions the recorder stored (the selection is checked too).
 """
 import math
 import os
-import subprocess
 from pathlib import Path
+import subprocess
 
 from rosbags.highlevel import AnyReader
 
 from emobot_common.ros.convert import quaternion_from_yaw, yaw_from_quaternion
+
 from emobot_experiments.closed_loop import ClosedLoop
 from emobot_selector.selector import Selector, SelectorConfig
 

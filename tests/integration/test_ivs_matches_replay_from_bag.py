@@ -12,7 +12,12 @@ import subprocess
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from emobot_common.contract import INTERNAL_VALUES, TOPIC_IVS_STATE, TOPIC_VIRTUAL_STATE, VIRTUAL_SENSORS
+from emobot_common.contract import (
+    INTERNAL_VALUES,
+    TOPIC_IVS_STATE,
+    TOPIC_VIRTUAL_STATE,
+    VIRTUAL_SENSORS,
+)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')

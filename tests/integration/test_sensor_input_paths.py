@@ -10,16 +10,17 @@ import math
 import os
 import subprocess
 
+from geometry_msgs.msg import TwistStamped
 import numpy as np
 import pytest
 import rclpy
-from geometry_msgs.msg import TwistStamped
 from rclpy.executors import SingleThreadedExecutor
 
 from emobot_common import contract
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.sensors import SensorSubscriber
 from emobot_interfaces.msg import VirtualSensors
+
 from support.probe import spin_until
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -4,6 +4,7 @@ import math
 import pytest
 
 from emobot_common.contract import INTERNAL_VALUES
+
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.value_sets import VALUE_SETS, Inputs
 

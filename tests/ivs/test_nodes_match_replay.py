@@ -20,11 +20,21 @@ from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Illuminance, Range
 
-from emobot_common.contract import (INTERNAL_VALUES, NUM_IR, TOPIC_IVS_STATE, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT,
-                                    TOPIC_ODOM, TOPIC_VIRTUAL_STATE, VIRTUAL_SENSORS, ir_topic)
+from emobot_common.contract import (
+    INTERNAL_VALUES,
+    NUM_IR,
+    TOPIC_IVS_STATE,
+    TOPIC_LIGHT_CEILING,
+    TOPIC_LIGHT_RIGHT,
+    TOPIC_ODOM,
+    TOPIC_VIRTUAL_STATE,
+    VIRTUAL_SENSORS,
+    ir_topic,
+)
 from emobot_common.ros.convert import sec_to_stamp, stamp_to_sec, virtual_values
 from emobot_common.ros.qos import SENSOR_PUB
 from emobot_interfaces.msg import InternalValues, VirtualSensors
+
 from support.probe import TopicProbe
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -2,6 +2,7 @@
 import pytest
 
 from emobot_common.contract import INTERNAL_VALUES
+
 from emobot_ivs.parameters import BY_NAME, DEFAULTS, PARAMETERS, SIM62_VALUES, resolve
 
 

@@ -3,10 +3,10 @@
 The probe gets its own rclpy Context on the test's ROS_DOMAIN_ID (from the ros_env
 fixture), so it neither needs nor disturbs the global rclpy state.
 """
+from collections import defaultdict
 import os
 import subprocess
 import time
-from collections import defaultdict
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor

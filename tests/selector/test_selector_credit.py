@@ -2,8 +2,8 @@
 import pytest
 
 from emobot_selector.credit import History
-from emobot_selector.selector import Selector, SelectorConfig
 from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
 BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')

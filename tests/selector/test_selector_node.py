@@ -4,24 +4,38 @@ import math
 import signal
 import time
 
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
+from sensor_msgs.msg import Illuminance, Range
 from std_msgs.msg import Float32, Float32MultiArray, String
 from std_srvs.srv import Trigger
 
-from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Illuminance, Range
-
-from emobot_common.contract import (INTERNAL_VALUES, NUM_IR, TOPIC_CONTACTS, TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT,
-                                    TOPIC_ODOM, TOPIC_SENSOR_FRAME, ir_frame, ir_topic)
-from emobot_common.ros.convert import (contacts_msg, internal_values_msg, sec_to_stamp, sensor_frame_msg, stamp_to_sec,
-                                       virtual_sensors_msg)
-from emobot_common.sensor_frame import SensorFrame
+from emobot_common.contract import (
+    INTERNAL_VALUES,
+    NUM_IR,
+    TOPIC_CONTACTS,
+    TOPIC_LIGHT_CEILING,
+    TOPIC_LIGHT_RIGHT,
+    TOPIC_ODOM,
+    TOPIC_SENSOR_FRAME,
+    ir_frame,
+    ir_topic,
+)
+from emobot_common.ros.convert import (
+    contacts_msg,
+    internal_values_msg,
+    sec_to_stamp,
+    sensor_frame_msg,
+    stamp_to_sec,
+    virtual_sensors_msg,
+)
 from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
+from emobot_common.sensor_frame import SensorFrame
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
+
 from emobot_selector.reinforcement import Observation, ReinforcementConfig
 from emobot_selector.selector import Selector, SelectorConfig
-
 from selector_ros import Probe, start_selector, stop
 
 DT = 0.05

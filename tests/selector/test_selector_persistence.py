@@ -5,8 +5,10 @@ import os
 import numpy as np
 import pytest
 
+from emobot_common import files
 from emobot_common.contract import DRIVES
-from emobot_selector import matrix_dump, persistence
+
+from emobot_selector import matrix_dump
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.matrix import DEFAULT_LAYOUT, FIG10_FILE, PriorityMatrix
 from emobot_selector.persistence import StateFileError
@@ -101,7 +103,7 @@ def test_a_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
 
     def crash(*args, **kwargs):
         raise OSError('disk full')
-    monkeypatch.setattr(persistence.os, 'fsync', crash)
+    monkeypatch.setattr(files.os, 'fsync', crash)
     with pytest.raises(OSError, match='disk full'):
         PriorityMatrix(HUNGER, np.zeros((4, 2))).save(path)
     assert open(path).read() == before

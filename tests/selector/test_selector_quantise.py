@@ -4,6 +4,7 @@ import math
 import pytest
 
 from emobot_common.contract import DRIVES
+
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.quantise import level_edges, level_index, level_name
 

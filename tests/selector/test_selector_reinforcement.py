@@ -5,8 +5,15 @@ import numpy as np
 import pytest
 
 from emobot_common.contract import NOMINAL_SPEED, NUM_IR
-from emobot_selector.reinforcement import (Observation, ReinforcementConfig, ReinforcementSources, closeness,
-                                           forward_ratio, observation_from)
+
+from emobot_selector.reinforcement import (
+    Observation,
+    ReinforcementConfig,
+    ReinforcementSources,
+    closeness,
+    forward_ratio,
+    observation_from,
+)
 
 DT = 0.05
 CALM = {'fear': -0.5, 'anger': -0.5, 'boredom': -0.5, 'happiness': 0.5}

@@ -8,8 +8,8 @@ import pytest
 from std_msgs.msg import Float32, String
 
 from emobot_common.ros.qos import LATCHED, PIPELINE
-from emobot_selector.teleop_keys import RewardKeys, banner
 
+from emobot_selector.teleop_keys import RewardKeys, banner
 from selector_ros import Probe, executable, stop
 
 

@@ -14,8 +14,14 @@ import numpy as np
 import pytest
 
 from emobot_common.contract import IR_MIN_RANGE, NUM_IR
+
 from emobot_selector import reinforcement
-from emobot_selector.reinforcement import SOURCES, Observation, ReinforcementConfig, ReinforcementSources
+from emobot_selector.reinforcement import (
+    SOURCES,
+    Observation,
+    ReinforcementConfig,
+    ReinforcementSources,
+)
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05

@@ -6,9 +6,17 @@ import pytest
 
 from emobot_common.contract import IR_MAX_RANGE, IR_MIN_RANGE, NUM_IR
 from emobot_common.sensor_frame import SensorFrame
+
 from emobot_sensors.parameters import DEFAULTS, PARAMETERS
-from emobot_sensors.virtual_sensors import (SNAPSHOT_NAMES, Habituation, Hysteresis, SensoryMemory, VirtualSensors,
-                                            motion_level, nearness)
+from emobot_sensors.virtual_sensors import (
+    SNAPSHOT_NAMES,
+    Habituation,
+    Hysteresis,
+    SensoryMemory,
+    VirtualSensors,
+    motion_level,
+    nearness,
+)
 
 PARAMS = {**DEFAULTS, 'active_on_level': 0.1, 'active_off_level': 0.05, 'food_on_lux': 50.0, 'food_off_lux': 30.0,
           'home_on_lux': 100.0, 'home_off_lux': 60.0, 'distraction_light_weight': 0.0,

@@ -8,9 +8,9 @@ import os
 
 import yaml
 
-import emobot_sim
 from emobot_sensors.parameters import DEFAULTS
 from emobot_sensors.virtual_sensors import VirtualSensors
+import emobot_sim
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import World, load_world
 

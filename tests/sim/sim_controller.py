@@ -6,22 +6,36 @@ tick again with the same command (the tick protocol), and records the ground
 truth, the contacts and the markers.
 """
 
-import rclpy
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Illuminance, Range
 from visualization_msgs.msg import MarkerArray
 
-from emobot_common.contract import (TOPIC_CLOCK, TOPIC_CMD_VEL, TOPIC_CONTACTS, TOPIC_GROUND_TRUTH,
-                                    TOPIC_LIGHT_RIGHT, TOPIC_MARKERS, TOPIC_ODOM, ir_topic)
-from emobot_common.ros.convert import contacts_values, sec_to_stamp, stamp_to_sec, yaw_from_quaternion
+from emobot_common.contract import (
+    TOPIC_CLOCK,
+    TOPIC_CMD_VEL,
+    TOPIC_CONTACTS,
+    TOPIC_GROUND_TRUTH,
+    TOPIC_LIGHT_RIGHT,
+    TOPIC_MARKERS,
+    TOPIC_ODOM,
+    ir_topic,
+)
+from emobot_common.ros.convert import (
+    contacts_values,
+    sec_to_stamp,
+    stamp_to_sec,
+    yaw_from_quaternion,
+)
 from emobot_common.ros.qos import LATCHED, PIPELINE
 from emobot_common.ros.sensors import SensorSubscriber
 from emobot_interfaces.msg import Contacts
+
 from support.probe import spin_until
 
 

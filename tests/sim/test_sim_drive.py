@@ -5,6 +5,7 @@ import pytest
 import yaml
 
 from emobot_common.robot_model import load_robot
+
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import World, load_world
 from sim_worlds import room

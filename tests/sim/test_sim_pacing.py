@@ -7,12 +7,13 @@ import collections
 import time
 
 import pytest
-from rosgraph_msgs.msg import Clock
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
 
 from emobot_common.contract import TOPIC_CLOCK, TOPIC_RECORDER_PROGRESS
 from emobot_common.ros.convert import stamp_to_sec
 from emobot_common.ros.qos import PIPELINE
+
 from sim_controller import Controller
 from test_sim_node import run_to_end, wander
 

@@ -2,13 +2,14 @@
 import json
 import math
 
-import pytest
 from builtin_interfaces.msg import Time
+import pytest
 from visualization_msgs.msg import Marker
 
-from emobot_common.robot_model import load_robot
-from emobot_sim import bench
 from emobot_common.drive import ABSURD_FACTOR, CommandGate
+from emobot_common.robot_model import load_robot
+
+from emobot_sim import bench
 from emobot_sim.markers import scene
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world

@@ -13,6 +13,7 @@ import pytest
 
 from emobot_common.contract import NUM_IR
 from emobot_common.robot_model import load_robot
+
 from emobot_sim.sensors import RAY_TERMS, IrModel, LightModel, Sensors, WallEdges, ray_terms
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world

@@ -6,6 +6,7 @@ import pytest
 
 from emobot_common.contract import NUM_IR
 from emobot_common.robot_model import load_robot
+
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 from sim_worlds import one_wall, room

@@ -5,6 +5,7 @@ from rclpy.node import Node
 from emobot_common.contract import TOPIC_IVS_STATE
 from emobot_common.ros.qos import PIPELINE
 from emobot_interfaces.msg import InternalValues
+
 from sim_controller import Controller
 from test_sim_node import run_to_end, wander
 

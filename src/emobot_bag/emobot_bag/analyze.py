@@ -22,10 +22,11 @@ import os
 import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from emobot_bag.bag import BagError
-from emobot_bag.reading import bag_topics, read_messages, time_span
 from emobot_common import contract
 from emobot_common.files import replacing, write_json_atomic
+
+from emobot_bag.bag import BagError
+from emobot_bag.reading import bag_topics, read_messages, time_span
 
 CONTRACT_TOPICS = {
     'truth': contract.TOPIC_GROUND_TRUTH, 'odom': contract.TOPIC_ODOM,
@@ -227,8 +228,8 @@ def _marker_shapes(messages):
 def plot_all(messages, span: Tuple[float, float], out_dir: str):
     import matplotlib
     matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
+    import matplotlib.pyplot as plt
 
     written, notes = [], []
     timeline, timeline_end = _timeline(messages)

@@ -18,17 +18,17 @@ killed recorder loses at most that much; durable_counts() says how many
 messages of each topic are in complete chunks, i.e. what survives a SIGKILL.
 A failed write (a full disk) raises BagError naming the file.
 """
-import os
 from dataclasses import dataclass, field
+import os
 from typing import Dict, List, Optional
 
-import yaml
 from mcap import __version__ as MCAP_VERSION
 from mcap.writer import CompressionType, Writer
+import yaml
 
-from emobot_bag import msgdefs
-from emobot_bag import qos as qos_yaml
 from emobot_common.files import write_atomic
+
+from emobot_bag import msgdefs, qos as qos_yaml
 
 METADATA_VERSION = 9        # rosbag2 metadata version of ROS 2 Jazzy
 ROS_DISTRO = 'jazzy'

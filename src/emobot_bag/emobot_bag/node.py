@@ -22,13 +22,13 @@ directory (``recorder_tally.json``, also refreshed while recording, where
 ``written`` counts what is in complete chunks on disk). A write that fails (a
 full disk) stops the recorder with an error naming the file.
 """
+from dataclasses import dataclass
+from functools import partial
 import importlib
 import os
 import signal
 import sys
 import time
-from dataclasses import dataclass
-from functools import partial
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -37,16 +37,16 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import uninstall_signal_handlers
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from emobot_bag import contract_topics
-from emobot_bag import qos as qos_core
-from emobot_bag.bag import BagError, BagWriter
-from emobot_bag.msgdefs import DefinitionError
-from emobot_bag.pacing import Drain, Progress
-from emobot_bag.tally import Tally
 from emobot_common import contract
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.spin import StartupError, main_for
+
+from emobot_bag import contract_topics, qos as qos_core
+from emobot_bag.bag import BagError, BagWriter
+from emobot_bag.msgdefs import DefinitionError
+from emobot_bag.pacing import Drain, Progress
+from emobot_bag.tally import Tally
 
 QUEUE_DEPTH = 1000
 """Reader history per topic: room for 1000 ticks, so a recorder that falls behind a

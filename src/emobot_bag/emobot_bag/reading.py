@@ -6,10 +6,10 @@ through this module is a bag other ROS 2 tools can read too.
 import os
 from typing import Dict, Iterable, List, Tuple
 
-import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import yaml
 
 from emobot_bag.bag import METADATA_FILE, BagError
 from emobot_bag.recover import bag_files

@@ -22,16 +22,24 @@ import re
 import shutil
 import sys
 
-import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
+import yaml
 
-from emobot_bag.bag import (BagError, FileInfo, McapFile, Topic, bag_metadata, check_new_bag_dir,
-                            write_metadata_yaml)
-from emobot_bag.tally import TALLY_FILE
 from emobot_common.files import write_json_atomic
+
+from emobot_bag.bag import (
+    BagError,
+    FileInfo,
+    McapFile,
+    Topic,
+    bag_metadata,
+    check_new_bag_dir,
+    write_metadata_yaml,
+)
+from emobot_bag.tally import TALLY_FILE
 
 MAGIC = b'\x89MCAP0\r\n'
 _INDEX = re.compile(r'_(\d+)\.mcap$')

@@ -20,8 +20,8 @@
 Topics every node publishes on (/rosout, /parameter_events) count nothing but
 ``received``: a message can come from a node not yet discovered.
 """
-import os
 from dataclasses import dataclass
+import os
 from typing import Callable, Dict, Optional
 
 from emobot_common.files import write_json_atomic

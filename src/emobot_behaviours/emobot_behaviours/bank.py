@@ -25,8 +25,21 @@ from emobot_common.robot_model import load_robot
 
 from emobot_behaviours import gains as gains_module
 from emobot_behaviours.perception import Command, Observation, Sectors
-from emobot_behaviours.primitives import (Braitenberg3b, Constant, Context, Drive, GoBack, PositionAtObject,
-                                          RandomMove, Run, SearchPassage, Sequence, Turn, TurnUntil, WallFollow)
+from emobot_behaviours.primitives import (
+    Braitenberg3b,
+    Constant,
+    Context,
+    Drive,
+    GoBack,
+    PositionAtObject,
+    RandomMove,
+    Run,
+    SearchPassage,
+    Sequence,
+    Turn,
+    TurnUntil,
+    WallFollow,
+)
 from emobot_behaviours.safety import Safety
 
 CONTROLLERS = ('switch_before', 'switch_after', 'mix')

@@ -15,7 +15,13 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from emobot_common.contract import FRAME_BASE, TOPIC_BEHAVIOUR, TOPIC_BEHAVIOUR_STATUS, TOPIC_CMD_VEL, TOPIC_SELECTION
+from emobot_common.contract import (
+    FRAME_BASE,
+    TOPIC_BEHAVIOUR,
+    TOPIC_BEHAVIOUR_STATUS,
+    TOPIC_CMD_VEL,
+    TOPIC_SELECTION,
+)
 from emobot_common.ros.convert import sec_to_stamp, selection_weights, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters

@@ -9,6 +9,7 @@ import math
 from typing import Optional
 
 from emobot_common import contract
+
 from emobot_sim.parameters import spec as sim_parameter
 
 

@@ -16,10 +16,11 @@ import signal
 import sys
 import time
 
+from emobot_common import contract, lifeline, param_files
+
 from emobot_bringup.domains import MAX_ID, SAFE_MAX, DomainBusy, DomainLease
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
 from emobot_bringup.supervisor import Supervisor, command_for
-from emobot_common import contract, lifeline, param_files
 
 SOURCE_NODES = ('sim', 'driver')
 STOP_ORDER = ('sim', 'driver', 'virtual_sensors', 'ivs', 'selector', 'behaviours', 'recorder')

@@ -17,6 +17,7 @@ import os
 import numpy as np
 
 from emobot_common.files import read_yaml
+
 from emobot_driver.protocol import IR_FAULT
 
 

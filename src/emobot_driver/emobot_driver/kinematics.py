@@ -8,6 +8,8 @@ wider than the geometric one (the wheels slip sideways in a turn):
 from dataclasses import dataclass
 import math
 
+from emobot_common.angles import wrap_angle
+
 INT32_SPAN = 2 ** 32
 UINT32_SPAN = 2 ** 32
 
@@ -78,7 +80,7 @@ class EncoderOdometry:
         mid = self.state.yaw + dyaw / 2.0
         self.state.x += ds * math.cos(mid)
         self.state.y += ds * math.sin(mid)
-        self.state.yaw = math.atan2(math.sin(self.state.yaw + dyaw), math.cos(self.state.yaw + dyaw))
+        self.state.yaw = wrap_angle(self.state.yaw + dyaw)
         if board_dt > 0.0:
             self.state.v, self.state.omega = ds / board_dt, dyaw / board_dt
         return self.state

@@ -10,9 +10,9 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist, TwistStamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.time import Time
-import numpy as np
 import serial
 
 from emobot_common.contract import TOPIC_CMD_VEL
@@ -25,6 +25,7 @@ from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.ros.start_gate import StartGate, node_names
 from emobot_common.sensor_frame import SensorFrame
+
 from emobot_driver import protocol
 from emobot_driver.calibration import load_calibration
 from emobot_driver.kinematics import EncoderOdometry, wrap_delta

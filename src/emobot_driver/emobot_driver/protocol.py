@@ -9,8 +9,8 @@ All multi-byte fields are little-endian. The CRC is CRC-16/CCITT-FALSE
 payload. There is no byte stuffing: the sync pair may occur inside a payload,
 and the parser relies on the length check and the CRC to reject a false start.
 """
-from dataclasses import dataclass
 import binascii
+from dataclasses import dataclass
 import struct
 
 from emobot_common.contract import NUM_IR

@@ -33,7 +33,9 @@ import time
 
 import numpy as np
 
-from emobot_experiments.framework import machine_info, write_json_atomic
+from emobot_common.files import write_json_atomic
+
+from emobot_experiments.framework import machine_info
 
 GOALS = {'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0),
          'realtime_latency_p99_ms': ('<=', 5.0), 'recorder_dropped': ('<=', 0)}
@@ -46,8 +48,8 @@ class BenchError(RuntimeError):
 
 
 def _closed_loop(seed: int):
-    from emobot_selector.selector import Selector, SelectorConfig
     from emobot_experiments.closed_loop import ClosedLoop
+    from emobot_selector.selector import Selector, SelectorConfig
     return ClosedLoop(Selector(SelectorConfig(), seed=seed), seed=seed)
 
 
@@ -296,7 +298,7 @@ def main(argv=None):
     text = json.dumps(document, indent=2)
     print(text)
     if args.json:
-        write_json_atomic(args.json, document)
+        write_json_atomic(args.json, document, indent=2)
     return 1 if errors else 0
 
 

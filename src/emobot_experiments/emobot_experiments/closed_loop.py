@@ -21,6 +21,8 @@ import math
 
 from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
 from emobot_common.sensor_frame import as_carried
+
+from emobot_behaviours.bank import BehaviourBank
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.value_sets import Inputs
 from emobot_selector.reinforcement import UNWANTED_EMOTIONS, ReinforcementConfig, observation_from
@@ -28,7 +30,6 @@ from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 from emobot_sensors.virtual_sensors import SNAPSHOT_NAMES, VirtualSensors
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
-from emobot_behaviours.bank import BehaviourBank
 
 
 @dataclass

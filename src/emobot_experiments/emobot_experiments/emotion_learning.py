@@ -23,12 +23,11 @@ import os
 
 import numpy as np
 
-from emobot_selector.layout import MatrixLayout
-from emobot_selector.selector import Selector, SelectorConfig
-
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
 from emobot_experiments.framework import ExperimentError, save_figure
 from emobot_experiments.qlearning import QConfig, QLearner
+from emobot_selector.layout import MatrixLayout
+from emobot_selector.selector import Selector, SelectorConfig
 
 NAME = 'emotion_learning'
 DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'

@@ -99,10 +99,6 @@ def _indexed(item):
     return index, func(task)
 
 
-def write_json_atomic(path: str, data) -> None:
-    files.write_json_atomic(path, data, indent=2)
-
-
 def save_figure(fig, path: str) -> str:
     """Save a matplotlib figure atomically and close it."""
     import matplotlib.pyplot as plt
@@ -151,5 +147,5 @@ def run_experiment(module, params: dict, seeds: int, jobs: int, out_dir: str, js
         **summary,
         'figures': [os.path.relpath(path, os.path.dirname(os.path.abspath(json_path))) for path in figures],
     }
-    write_json_atomic(json_path, document)
+    files.write_json_atomic(json_path, document, indent=2)
     return document

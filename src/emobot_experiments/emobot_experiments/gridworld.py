@@ -300,8 +300,8 @@ def summarise(params, seeds, results):
 def figures(params, summary, results, out_dir):
     import matplotlib
     matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
+    import matplotlib.pyplot as plt
 
     baseline = results[0]
     free = load_grid()

@@ -18,14 +18,14 @@ import os
 
 import numpy as np
 
-from emobot_behaviours.gains import DEFAULTS as GAIN_DEFAULTS
 from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
+
+from emobot_behaviours.gains import DEFAULTS as GAIN_DEFAULTS
+from emobot_experiments.closed_loop import ClosedLoop, Metrics
+from emobot_experiments.framework import ExperimentError, save_figure
 from emobot_ivs.parameters import DEFAULTS as IVS_DEFAULTS
 from emobot_selector.selector import Selector, SelectorConfig
 from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
-
-from emobot_experiments.closed_loop import ClosedLoop, Metrics
-from emobot_experiments.framework import ExperimentError, save_figure
 
 NAME = 'homeostasis'
 DESCRIPTION = 'The designed Fig. 10 matrix in the closed loop: drives, emotions, home, food, switches'

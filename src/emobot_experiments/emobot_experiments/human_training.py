@@ -17,10 +17,9 @@ import os
 
 import numpy as np
 
-from emobot_selector.selector import Selector, SelectorConfig
-
 from emobot_experiments.closed_loop import ClosedLoop
 from emobot_experiments.framework import ExperimentError, save_figure
+from emobot_selector.selector import Selector, SelectorConfig
 
 NAME = 'human_training'
 DESCRIPTION = 'A scripted trainer punishes one behaviour through the reward path until it is avoided'

@@ -17,12 +17,12 @@ import time
 import numpy as np
 
 from emobot_common.contract import LEVELS
-from emobot_selector.reinforcement import ReinforcementConfig
-from emobot_selector.selector import Selector, SelectorConfig
-from emobot_sim.world import load_world
 
 from emobot_experiments.closed_loop import ClosedLoop
 from emobot_experiments.framework import ExperimentError, save_figure
+from emobot_selector.reinforcement import ReinforcementConfig
+from emobot_selector.selector import Selector, SelectorConfig
+from emobot_sim.world import load_world
 
 NAME = 'hunger_learning'
 DESCRIPTION = 'Fig. 11: learning Braitenberg vs wall following right over the Hunger boxes'
@@ -182,8 +182,8 @@ def _paths_figure(plt, params, results, out_dir):
             ax.scatter(mine[:, 0], mine[:, 1], s=2, color=colours[j], label=name)
         for x0, y0, x1, y1 in np.vstack([wall.segments() for wall in world.walls]):
             ax.plot([x0, x1], [y0, y1], color='k', lw=1.5)
-        ax.scatter([l.x for l in world.lights], [l.y for l in world.lights], marker='*', s=160,
-                   color='gold', edgecolor='k', zorder=3, label='food light')
+        ax.scatter([light.x for light in world.lights], [light.y for light in world.lights],
+                   marker='*', s=160, color='gold', edgecolor='k', zorder=3, label='food light')
         ax.set_aspect('equal')
         ax.set_title(f"seed {result['seed']}: winners {'/'.join(w[:4] for w in result['winners'])}", fontsize=9)
     from matplotlib.lines import Line2D

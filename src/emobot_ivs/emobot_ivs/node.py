@@ -17,6 +17,7 @@ from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.spin import main_for
 from emobot_common.tick_protocol import TickStage
 from emobot_interfaces.msg import InternalValues, VirtualSensors
+
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.parameters import PARAMETERS
 from emobot_ivs.value_sets import Inputs

@@ -8,7 +8,6 @@ The PNG is written atomically.
 """
 import argparse
 import csv
-import os
 import sys
 
 from emobot_common.contract import DRIVES, EMOTIONS, VIRTUAL_SENSORS

@@ -18,6 +18,7 @@ import sys
 
 from emobot_common.cli import writing_to_stdout
 from emobot_common.contract import VIRTUAL_SENSORS
+
 from emobot_ivs.ivs import InternalValueSystem
 from emobot_ivs.value_sets import Inputs
 

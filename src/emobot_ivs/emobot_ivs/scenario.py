@@ -14,6 +14,7 @@ import random
 import sys
 
 from emobot_common.contract import VIRTUAL_SENSORS
+
 from emobot_ivs.value_sets import Inputs
 
 GRID = 10   # episode boundaries on a 1/GRID s grid

@@ -9,8 +9,8 @@ docs/ivs.md gives them with the reasoning.
 from dataclasses import dataclass
 
 from emobot_common.contract import INTERNAL_VALUES
-from emobot_ivs import drives as d
-from emobot_ivs import emotions as e
+
+from emobot_ivs import drives as d, emotions as e
 from emobot_ivs.parameters import SIM62_VALUES
 
 

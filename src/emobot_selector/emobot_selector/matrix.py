@@ -16,10 +16,16 @@ import os
 import numpy as np
 
 from emobot_common.contract import CANONICAL_BEHAVIOURS, DRIVES, LEVELS, MID_LEVEL_1, MID_LEVEL_2
+from emobot_common.files import write_json_atomic
 
 from emobot_selector.layout import MatrixLayout
-from emobot_selector.persistence import (StateFileError, finite_rows, layout_of, learner_of, read_json,
-                                         write_json_atomic)
+from emobot_selector.persistence import (
+    StateFileError,
+    finite_rows,
+    layout_of,
+    learner_of,
+    read_json,
+)
 
 FIG10_LABELS = {
     'Brb': 'braitenberg_3b',
@@ -143,7 +149,7 @@ class PriorityMatrix:
                 'priorities': self.priorities.tolist(), 'learner': learner or {}}
 
     def save(self, path: str, learner: dict = None):
-        write_json_atomic(path, self.to_json(learner))
+        write_json_atomic(path, self.to_json(learner), separators=(',', ':'))
 
     @classmethod
     def load(cls, path: str, layout: MatrixLayout = None):

@@ -17,9 +17,17 @@ import math
 
 import numpy as np
 
+from emobot_common.files import write_json_atomic
+
 from emobot_selector.layout import MatrixLayout
-from emobot_selector.persistence import (StateFileError, field, finite_rows, layout_of, learner_of, read_json,
-                                         write_json_atomic)
+from emobot_selector.persistence import (
+    StateFileError,
+    field,
+    finite_rows,
+    layout_of,
+    learner_of,
+    read_json,
+)
 
 MLP_FORMAT = 'emobot_selector.mlp'
 
@@ -91,7 +99,8 @@ class NeuralPolicy:
         write_json_atomic(path, {
             'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
             'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
-            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'learner': learner or {}})
+            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'learner': learner or {}},
+            separators=(',', ':'))
 
     @classmethod
     def from_file(cls, path: str) -> 'NeuralPolicy':

@@ -10,20 +10,33 @@ import json
 import time
 
 import numpy as np
-
+from rclpy.node import Node
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 from std_srvs.srv import Trigger
 
-from rclpy.node import Node
-
 from emobot_common import contract
+from emobot_common.contract import (
+    DRIVES,
+    INTERNAL_VALUES,
+    LEVELS,
+    TOPIC_BEHAVIOUR,
+    TOPIC_CONTACTS,
+    TOPIC_IVS_STATE,
+    TOPIC_REWARD,
+    TOPIC_SELECTION,
+    TOPIC_SELECTOR_BOX,
+    TOPIC_SELECTOR_MATRIX,
+    TOPIC_SELECTOR_MATRIX_INFO,
+    TOPIC_VIRTUAL_STATE,
+)
 from emobot_common.log_budget import LogBudget
-from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAVIOUR, TOPIC_CONTACTS,
-                                    TOPIC_IVS_STATE, TOPIC_REWARD, TOPIC_SELECTION, TOPIC_SELECTOR_BOX,
-                                    TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO,
-                                    TOPIC_VIRTUAL_STATE)
-from emobot_common.ros.convert import (contacts_values, internal_values, selection_msg, stamp_to_sec,
-                                       virtual_values)
+from emobot_common.ros.convert import (
+    contacts_values,
+    internal_values,
+    selection_msg,
+    stamp_to_sec,
+    virtual_values,
+)
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_SUB

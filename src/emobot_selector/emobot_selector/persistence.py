@@ -1,23 +1,17 @@
-"""Writing and reading the selector's state files: atomically, and with errors that name the file.
+"""Reading the selector's state files, with errors that name the file.
 
-A checkpoint must never be half-written, whatever moment the process dies at:
-the content goes to a temporary file in the same directory, is flushed to disk,
-and replaces the old file with os.replace (atomic on POSIX). A reader sees either
-the old checkpoint or the new one.
+A checkpoint must never be half-written, whatever moment the process dies at, so
+the files are written with emobot_common.files.write_json_atomic: the content goes
+to a temporary file in the same directory, is flushed to disk, and replaces the
+old file with os.replace (atomic on POSIX). A reader sees either the old
+checkpoint or the new one.
 """
 import json
 import math
-import os
-
-from emobot_common import files
 
 
 class StateFileError(ValueError):
     """A state or matrix file that cannot be used; the message names the file and the entry."""
-
-
-def write_json_atomic(path: str, content: dict):
-    files.write_json_atomic(path, content, separators=(',', ':'))
 
 
 def read_json(path: str, expected_format: str) -> dict:

@@ -37,7 +37,12 @@ from emobot_selector.layout import MatrixLayout
 from emobot_selector.matrix import DEFAULT_BEHAVIOURS, FIG10_FILE, PriorityMatrix
 from emobot_selector.neural import NeuralPolicy
 from emobot_selector.persistence import StateFileError
-from emobot_selector.reinforcement import SOURCES, Observation, ReinforcementConfig, ReinforcementSources
+from emobot_selector.reinforcement import (
+    SOURCES,
+    Observation,
+    ReinforcementConfig,
+    ReinforcementSources,
+)
 from emobot_selector.selection import RULES, choose
 
 POLICIES = ('matrix', 'neural')

@@ -10,7 +10,12 @@ hysteresis are not advanced twice.
 from rclpy.node import Node
 from std_msgs.msg import Bool, Float32
 
-from emobot_common.contract import TOPIC_VIRTUAL_STATE, VIRTUAL_SENSORS, virtual_level_topic, virtual_topic
+from emobot_common.contract import (
+    TOPIC_VIRTUAL_STATE,
+    VIRTUAL_SENSORS,
+    virtual_level_topic,
+    virtual_topic,
+)
 from emobot_common.ros.convert import virtual_sensors_msg
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
@@ -19,6 +24,7 @@ from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import main_for
 from emobot_common.tick_protocol import TickStage
 from emobot_interfaces.msg import VirtualSensors
+
 from emobot_sensors.parameters import PARAMETERS
 from emobot_sensors.virtual_sensors import VirtualSensors as VirtualSensorsCore
 

@@ -18,14 +18,19 @@ Bad readings never become numbers: an IR reading that is NaN, infinite (REP 117 
 odometry speed counts as no motion; a non-finite light reading leaves Food and Home as
 they were (a dropped reading must not fake a rising Food edge) and gives a NaN level.
 """
-from collections import deque
 from dataclasses import dataclass
 import math
 
 import numpy as np
 
-from emobot_common.contract import (IR_MAX_RANGE, IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, NUM_IR,
-                                    VIRTUAL_SENSORS)
+from emobot_common.contract import (
+    IR_MAX_RANGE,
+    IR_MIN_RANGE,
+    NOMINAL_SPEED,
+    NOMINAL_TURN_RATE_DEG,
+    NUM_IR,
+    VIRTUAL_SENSORS,
+)
 from emobot_common.sensor_frame import SensorFrame
 
 NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)

@@ -20,18 +20,18 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from visualization_msgs.msg import MarkerArray
 
-from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
-
 from emobot_common import contract
+from emobot_common.drive import CommandGate
 from emobot_common.ros.convert import contacts_msg, odometry_msg, sec_to_stamp, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import declare_parameters
-from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_PUB
+from emobot_common.ros.sensors import SensorPublisher
 from emobot_common.ros.spin import StartupError, main_for
 from emobot_common.ros.start_gate import StartGate, node_names
-from emobot_common.drive import CommandGate
 from emobot_common.tick_protocol import REPEAT, STEP, LockstepSource
+from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
+
 from emobot_sim.markers import scene
 from emobot_sim.parameters import PARAMS
 from emobot_sim.simulator import Simulator

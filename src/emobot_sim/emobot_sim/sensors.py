@@ -193,12 +193,13 @@ class LightModel:
         self.right = robot.light_right
         self.ceiling = robot.light_ceiling
         lights = world.lights
-        self.ids = tuple(l.id for l in lights)
-        self.facing = [(math.cos(l.facing), math.sin(l.facing)) for l in lights]
-        self.intensity = [l.intensity for l in lights]
+        self.ids = tuple(light.id for light in lights)
+        self.facing = [(math.cos(light.facing), math.sin(light.facing)) for light in lights]
+        self.intensity = [light.intensity for light in lights]
         # The lamp's glass sits just off its wall's surface, so the line of sight does not hit its own wall.
         offset = max(w.thickness for w in world.walls) / 2.0 + 0.002
-        self.position = [(l.x + fx * offset, l.y + fy * offset) for l, (fx, fy) in zip(lights, self.facing)]
+        self.position = [(light.x + fx * offset, light.y + fy * offset)
+                         for light, (fx, fy) in zip(lights, self.facing)]
 
     def sight_lines(self, x, y, yaw):
         """Lux each food light would add at the right sensor if nothing stood between

@@ -16,6 +16,7 @@ import math
 import numpy as np
 import pymunk
 
+from emobot_common.angles import wrap_angle
 from emobot_common.contract import NUM_IR
 from emobot_common.drive import track_speeds
 from emobot_common.robot_model import load_robot
@@ -35,10 +36,6 @@ def _finite_positive(name, value):
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f'{name} must be a finite number > 0, got {value}')
     return value
-
-
-def wrap_angle(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 class Simulator:

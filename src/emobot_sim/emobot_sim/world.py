@@ -201,7 +201,7 @@ def _parse(doc, source):
                       _number(source, f'{where}.x', entry['x']), _number(source, f'{where}.y', entry['y']),
                       math.radians(_number(source, f'{where}.facing', entry['facing'], -360.0, 360.0)),
                       _number(source, f'{where}.intensity', entry['intensity'], 0.0, 1e6, True))
-        if light.id in [l.id for l in lights]:
+        if light.id in [other.id for other in lights]:
             _fail(source, f'{where}.id', f'duplicate id {light.id!r}')
         gap = min(_distance_to_wall(w, light.x, light.y) - w.thickness / 2 for w in walls)
         if gap > LIGHT_ON_WALL_TOLERANCE:

@@ -12,7 +12,13 @@ import numpy as np
 
 from emobot_common.contract import FRAME_BASE, VIRTUAL_SENSORS
 from emobot_common.sensor_frame import SensorFrame, stamp_parts
-from emobot_interfaces.msg import Contacts, InternalValues, Selection, SensorFrame as SensorFrameMsg, VirtualSensors
+from emobot_interfaces.msg import (
+    Contacts,
+    InternalValues,
+    Selection,
+    SensorFrame as SensorFrameMsg,
+    VirtualSensors,
+)
 
 
 def stamp_to_sec(stamp) -> float:

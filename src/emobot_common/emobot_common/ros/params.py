@@ -7,9 +7,12 @@ range; rclpy itself refuses values outside a FloatingPointRange/IntegerRange, an
 """
 from typing import Sequence
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
-
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 from rclpy.parameter import Parameter
 
 from emobot_common.param_spec import ParamSpec

@@ -6,8 +6,13 @@
 - "latest state" topics (the selected behaviour, the arena markers): reliable,
   transient local; readers keep 1 (LATCHED), writers keep a few (LATCHED_PUB).
 """
-from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
-                       qos_profile_sensor_data)
+from rclpy.qos import (
+                       DurabilityPolicy,
+                       HistoryPolicy,
+                       QoSProfile,
+                       ReliabilityPolicy,
+                       qos_profile_sensor_data,
+)
 
 WRITER_DEPTH = 100
 """Samples a reliable writer keeps for a reader that has not acknowledged them yet: at

@@ -13,16 +13,30 @@ import math
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Illuminance, Range
 
-from emobot_interfaces.msg import SensorFrame as SensorFrameMsg
-
-from emobot_common.contract import (FRAME_LIGHT_CEILING, FRAME_LIGHT_RIGHT, FRAME_ODOM, NUM_IR, SENSOR_INPUTS,
-                                    TOPIC_LIGHT_CEILING, TOPIC_LIGHT_RIGHT, TOPIC_ODOM, TOPIC_SENSOR_FRAME, ir_frame,
-                                    ir_topic)
+from emobot_common.contract import (
+    FRAME_LIGHT_CEILING,
+    FRAME_LIGHT_RIGHT,
+    FRAME_ODOM,
+    NUM_IR,
+    SENSOR_INPUTS,
+    TOPIC_LIGHT_CEILING,
+    TOPIC_LIGHT_RIGHT,
+    TOPIC_ODOM,
+    TOPIC_SENSOR_FRAME,
+    ir_frame,
+    ir_topic,
+)
 from emobot_common.param_spec import ParamSpec
-from emobot_common.ros.convert import (odometry_msg, sensor_frame_from_msg, sensor_frame_msg, stamp_to_sec,
-                                       yaw_from_quaternion)
+from emobot_common.ros.convert import (
+    odometry_msg,
+    sensor_frame_from_msg,
+    sensor_frame_msg,
+    stamp_to_sec,
+    yaw_from_quaternion,
+)
 from emobot_common.ros.qos import SENSOR_PUB, SENSOR_SUB
 from emobot_common.sensor_frame import FrameAssembler
+from emobot_interfaces.msg import SensorFrame as SensorFrameMsg
 
 SENSOR_INPUT_PARAM = ParamSpec(
     'sensor_input', SENSOR_INPUTS[0],
