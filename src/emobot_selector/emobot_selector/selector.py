@@ -41,7 +41,12 @@ from emobot_selector.layout import MatrixLayout
 from emobot_selector.matrix import DEFAULT_BEHAVIOURS, FIG10_FILE, PriorityMatrix
 from emobot_selector.neural import NeuralPolicy
 from emobot_selector.persistence import StateFileError
-from emobot_selector.reinforcement import SOURCES, Observation, ReinforcementConfig, ReinforcementSources
+from emobot_selector.reinforcement import (
+    SOURCES,
+    Observation,
+    ReinforcementConfig,
+    ReinforcementSources,
+)
 from emobot_selector.selection import RULES, choose, probabilities
 
 POLICIES = ('matrix', 'neural')
