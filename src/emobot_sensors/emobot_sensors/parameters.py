@@ -11,27 +11,29 @@ ceiling sensor reads 20 + 400 lux, and Home switches on half way, at 220 lux, an
 off at 120. The hysteresis bands and the novelty detector's settings were measured
 in the closed loop: docs/regulation.md.
 """
+
+
+def _switch(sensor, unit, on, off, top, reading_on, reading_off):
+    """The on and off levels of one of the switches with hysteresis (virtual_sensors.Hysteresis)."""
+    label = sensor.capitalize()
+    return (dict(name=f'{sensor}_on_{unit}', default=on, min=0.0, max=top,
+                 description=f'{label} switches on when {reading_on}'),
+            dict(name=f'{sensor}_off_{unit}', default=off, min=0.0, max=top,
+                 description=f'{label} switches off again when {reading_off}; at most {sensor}_on_{unit}'))
+
+
 PARAMETERS = (
-    dict(name='active_on_level', default=0.10, min=0.0, max=2.0,
-         description='Active switches on when the motion level (the larger of |v| / 0.2 m/s and '
-                     '|omega| / 96 deg/s, from odometry) reaches this'),
-    dict(name='active_off_level', default=0.05, min=0.0, max=2.0,
-         description='Active switches off again when the motion level falls below this; at most active_on_level'),
-    dict(name='food_on_lux', default=70.0, min=0.0, max=1e6,
-         description='Food switches on when the right light sensor reads at least this (lux)'),
-    dict(name='food_off_lux', default=45.0, min=0.0, max=1e6,
-         description='Food switches off again when the right light sensor reads below this (lux); '
-                     'at most food_on_lux'),
-    dict(name='home_on_lux', default=220.0, min=0.0, max=1e6,
-         description='Home switches on when the ceiling light sensor reads at least this (lux)'),
-    dict(name='home_off_lux', default=120.0, min=0.0, max=1e6,
-         description='Home switches off again when the ceiling light sensor reads below this (lux); '
-                     'at most home_on_lux'),
-    dict(name='distraction_on_level', default=1.0, min=0.0, max=1e3,
-         description='Distraction switches on when the novelty of the sensor pattern (its distance to the '
-                     'nearest pattern remembered), in units of the habituated threshold, reaches this'),
-    dict(name='distraction_off_level', default=0.7, min=0.0, max=1e3,
-         description='Distraction switches off again when the novelty falls below this; at most distraction_on_level'),
+    *_switch('active', 'level', 0.10, 0.05, 2.0,
+             'the motion level (the larger of |v| / 0.2 m/s and |omega| / 96 deg/s, from odometry) reaches this',
+             'the motion level falls below this'),
+    *_switch('food', 'lux', 70.0, 45.0, 1e6, 'the right light sensor reads at least this (lux)',
+             'the right light sensor reads below this (lux)'),
+    *_switch('home', 'lux', 220.0, 120.0, 1e6, 'the ceiling light sensor reads at least this (lux)',
+             'the ceiling light sensor reads below this (lux)'),
+    *_switch('distraction', 'level', 1.0, 0.7, 1e3,
+             'the novelty of the sensor pattern (its distance to the nearest pattern remembered), '
+             'in units of the habituated threshold, reaches this',
+             'the novelty falls below this'),
     dict(name='distraction_memory', default=30.0, min=0.1, max=3600.0,
          description='How long a sensor pattern is remembered, s: a scene seen again within this is not novel'),
     dict(name='distraction_interval', default=0.5, min=0.05, max=60.0,
