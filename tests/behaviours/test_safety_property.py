@@ -15,9 +15,10 @@ import os
 import numpy as np
 import pytest
 
-from emobot_behaviours.bank import BehaviourBank
 from emobot_common.contract import CONTROLLERS, IR_MIN_RANGE
 from emobot_common.robot_model import load_robot
+
+from emobot_behaviours.bank import BehaviourBank
 from emobot_sim.clearance import clearance
 from emobot_sim.generated import random_world
 from emobot_sim.simulator import Simulator

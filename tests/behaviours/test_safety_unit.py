@@ -5,14 +5,15 @@ import math
 import numpy as np
 import pytest
 
+from emobot_common.contract import NUM_IR
+from emobot_common.robot_model import load_robot
+from emobot_common.sensor_frame import SensorFrame
+
 from beh_scenario import world
 from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.obstacles import beam_points, surface_ends
 from emobot_behaviours.perception import Observation
 from emobot_behaviours.safety import body_clearance
-from emobot_common.contract import NUM_IR
-from emobot_common.robot_model import load_robot
-from emobot_common.sensor_frame import SensorFrame
 from emobot_sim.clearance import clearance
 from emobot_sim.generated import free_pose, random_world
 from emobot_sim.simulator import Simulator

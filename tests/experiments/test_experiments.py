@@ -34,6 +34,26 @@ def test_hunger_learning_reduced(tmp_path):
     assert set(doc['winner_kept_from_initial_by_box']) == set(doc['expected_winners'])
     assert sorted(os.path.basename(f) for f in doc['figures']) == [
         'hunger_learning_paths.png', 'hunger_learning_priorities.png']
+    # 65 s runs: only a box visited for 60 s of them is judged
+    verdicts = doc['forager_verdicts_by_box']
+    assert sum(sum(v.values()) for v in verdicts.values()) == 2 * 4
+    judged = sum(v['match'] + v['mismatch'] for v in verdicts.values())
+    assert doc['forager_judged_boxes'] == judged and judged <= doc['forager_compared_boxes'] <= 2
+    assert doc['winner_matches_forager_rate'] is None or 0.0 <= doc['winner_matches_forager_rate'] <= 1.0
+
+
+def test_forager_agreement_judges_the_winner_by_food_per_active_second():
+    from emobot_experiments.hunger_learning import forager_agreement
+    brb, wr = 'braitenberg_3b', 'wall_follow_right'
+    active = [[600.0, 600.0], [50.0, 5.0], [0.0, 400.0], [100.0, 100.0], [600.0, 600.0]]
+    found = [[40.0, 10.0], [1.0, 0.0], [0.0, 9.0], [0.0, 0.0], [22.0, 20.0]]
+    # vL-like: Brb 4/min against 1/min, 4 standard errors apart; 55 s only; Brb never active;
+    # no Food at all (neither earns more); 2.2 against 2.0/min, well within the noise of the counts
+    assert forager_agreement(active, found, [brb, wr, wr, brb, wr], 60.0) == [
+        'match', 'short', 'one-sided', 'tie-match', 'tie-mismatch']
+    assert forager_agreement(active, found, [wr] * 5, 60.0)[0] == 'mismatch'
+    assert forager_agreement(active, found, [wr] * 5, 50.0)[1] == 'tie-mismatch'     # 1 meal is no measure
+    assert forager_agreement(active, found, [wr] * 5, 60.0, z=0.0)[4] == 'mismatch'  # z 0: any difference
 
 
 def test_human_training_reduced(tmp_path):
@@ -44,6 +64,19 @@ def test_human_training_reduced(tmp_path):
     never = _run(tmp_path / 'never', 'human_training', '--seeds', '1', '--set', 'target=orbit',
                  '--set', 'duration=30', '--set', 'hold=10')
     assert never['minutes_to_avoid_median'] == 0.0 and never['presses'] == [0]
+    assert never['training_minutes_median'] == 0.0 and never['first_seen_minutes'] == [None]
+
+
+def test_the_trainers_presses_land_on_the_behaviour_it_saw(tmp_path):
+    """Fig. 10 chooses random_move from 7 s on (seed 1): a trainer that reacts after the selector's credit
+    delay hits it with every press; one that presses at once hits what was there 1.5 s before."""
+    base = ('human_training', '--seeds', '1', '--set', 'target=random_move', '--set', 'duration=90',
+            '--set', 'hold=20')
+    reacting = _run(tmp_path / 'reacting', *base)
+    assert reacting['presses'][0] >= 10 and reacting['presses_on_target'] == reacting['presses']
+    assert reacting['first_seen_minutes'][0] > 0.0
+    instant = _run(tmp_path / 'instant', *base, '--set', 'reaction=0')
+    assert instant['presses_on_target'][0] < instant['presses'][0]
 
 
 def test_human_training_rejects_an_unknown_target(tmp_path, capsys):
@@ -58,7 +91,7 @@ def test_human_training_refuses_a_matrix_where_fig10_does_not_win(tmp_path, caps
 
 def test_emotion_learning_reduced(tmp_path):
     doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--jobs', '2')
-    assert set(doc['policies']) == {'emotion_learned', 'fig10', 'random', 'q_learning'}
+    assert set(doc['policies']) == {'emotion_learned', 'emotion_state', 'fig10', 'random', 'q_learning'}
     for entry in doc['policies'].values():
         assert entry['seeds'] == 2
         for metric in ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction'):

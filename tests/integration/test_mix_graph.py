@@ -12,10 +12,11 @@ import subprocess
 
 import numpy as np
 
-from emobot_bag.reading import read_messages
-from emobot_behaviours.bank import BehaviourBank
 from emobot_common.contract import TOPIC_CMD_VEL, TOPIC_SELECTION, TOPIC_SENSOR_FRAME
 from emobot_common.ros.convert import selection_weights, sensor_frame_from_msg
+
+from emobot_bag.reading import read_messages
+from emobot_behaviours.bank import BehaviourBank
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')

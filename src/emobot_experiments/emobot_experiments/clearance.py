@@ -21,14 +21,14 @@ import zlib
 
 import numpy as np
 
-from emobot_behaviours.bank import BehaviourBank
 from emobot_common.contract import IR_MIN_RANGE
+
+from emobot_behaviours.bank import BehaviourBank
+from emobot_experiments.framework import ExperimentError, save_figure
 from emobot_sim.clearance import clearance
 from emobot_sim.generated import free_pose, random_world
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
-
-from emobot_experiments.framework import ExperimentError, save_figure
 
 NAME = 'clearance'
 DESCRIPTION = 'Each primitive alone: the worst ground-truth clearance and the contacts, shipped and generated worlds'

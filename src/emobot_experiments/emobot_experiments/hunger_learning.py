@@ -9,6 +9,10 @@ counting, credit_delay 1.5 s). All of it is the selector core's own learning; th
 module only configures it, runs the closed loop and reads the matrix.
 A run succeeds when, after the run, braitenberg_3b wins in the very-low-Hunger box
 and wall_follow_right in the other three, as in the paper.
+
+Whether the learning does what it is meant to is judged apart from the paper's
+result (`forager_agreement`): box by box and seed by seed, is the learned winner
+the behaviour that earned more Food per active second in that box in that run?
 """
 from collections import deque
 import os
@@ -17,20 +21,21 @@ import time
 import numpy as np
 
 from emobot_common.contract import LEVELS
+
+from emobot_experiments.closed_loop import ClosedLoop
+from emobot_experiments.framework import ExperimentError, save_figure
 from emobot_selector.reinforcement import ReinforcementConfig
 from emobot_selector.selector import Selector, SelectorConfig
 from emobot_sim.world import load_world
 
-from emobot_experiments.closed_loop import ClosedLoop
-from emobot_experiments.framework import ExperimentError, save_figure
-
 NAME = 'hunger_learning'
 DESCRIPTION = 'Fig. 11: learning Braitenberg vs wall following right over the Hunger boxes'
 DEFAULT_SEEDS = 10
-HEADLINE = ('runs', 'success_rate', 'mean_wall_seconds_per_run')
+HEADLINE = ('runs', 'success_rate', 'winner_matches_forager_rate', 'mean_wall_seconds_per_run')
 BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')
 EXPECTED = ('braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right')
 """The paper's result, box by box in the order vL, L, H, vH of Hunger."""
+VERDICTS = ('match', 'mismatch', 'tie-match', 'tie-mismatch', 'one-sided', 'short')
 PARAMS = {
     'duration': 1200.0,            # simulated seconds a run (20 min)
     'world': 'default',
@@ -42,8 +47,42 @@ PARAMS = {
     'init_high': 100.0,
     'trace_interval': 5.0,         # s between samples of the priorities for the figure
     'path_interval': 1.0,          # s between samples of the ground-truth path for the figure
+    'judge_min_seconds': 60.0,     # a box is judged when the run spent at least this long in it
+    'judge_z': 2.0,                # ... and the two Food rates differ by more than this many standard errors
     'first_seed': 1,
 }
+
+
+def forager_agreement(active, found, winners, min_seconds: float, z: float = 2.0) -> list:
+    """One run's verdicts, box by box: is the learned winner the better forager there?
+
+    active[box][behaviour]: seconds active; found[box][behaviour]: Food discoveries credited
+    to it (within credit_delay after it was active); winners: the learned winner of each box.
+    A box the run spent less than `min_seconds` in is not judged ('short'), nor one where a
+    behaviour was never active ('one-sided': there is nothing to compare). Otherwise, with
+    the Food rates r = n/T of the two behaviours, a difference is measurable when it exceeds
+    z standard errors of a Poisson count, |r_a − r_b| > z·sqrt(n_a/T_a² + n_b/T_b²): the
+    verdict is then 'match' when the winner is the one with the higher rate and 'mismatch'
+    otherwise; a box where neither measurably earns more is a 'tie' (either winner is right),
+    with 'tie-match' when the winner has at least the other's rate and 'tie-mismatch' when not.
+    """
+    verdicts = []
+    for box, winner in enumerate(winners):
+        seconds = np.asarray(active[box], float)
+        if seconds.sum() < min_seconds:
+            verdicts.append('short')
+            continue
+        if not np.all(seconds > 0.0):
+            verdicts.append('one-sided')
+            continue
+        counts = np.asarray(found[box], float)
+        rate = counts / seconds
+        better = rate[BEHAVIOURS.index(winner)] >= rate.max()
+        error = np.sqrt(np.sum(counts / seconds ** 2))
+        measurable = abs(rate[0] - rate[1]) > z * error
+        verdicts.append(('match' if better else 'mismatch') if measurable else
+                        ('tie-match' if better else 'tie-mismatch'))
+    return verdicts
 
 
 def selector_config(params) -> SelectorConfig:
@@ -60,6 +99,8 @@ def selector_config(params) -> SelectorConfig:
 def tasks(params, seeds):
     if not (params['duration'] > 0.0 and params['trace_interval'] > 0.0 and params['path_interval'] > 0.0):
         raise ExperimentError('duration, trace_interval and path_interval must be > 0')
+    if not (params['judge_min_seconds'] >= 0.0 and params['judge_z'] >= 0.0):
+        raise ExperimentError('judge_min_seconds and judge_z must be >= 0')
     try:
         selector_config(params).validate()
     except ValueError as error:
@@ -114,7 +155,20 @@ def summarise(params, seeds, results):
     with np.errstate(invalid='ignore', divide='ignore'):
         rate = np.where(active > 0, found / active, np.nan)
     initial_winners = [[BEHAVIOURS[int(np.argmax(row))] for row in r['initial']] for r in results]
+    verdicts = [forager_agreement(r['active_seconds'], r['food_credited'], r['winners'],
+                                  params['judge_min_seconds'], params['judge_z']) for r in results]
+    flat = [v for run in verdicts for v in run]
+    judged = [v for v in flat if v in ('match', 'mismatch')]
+    compared = [v for v in flat if v in ('match', 'mismatch', 'tie-match', 'tie-mismatch')]
     return {
+        'winner_matches_forager_rate': (round(judged.count('match') / len(judged), 4) if judged else None),
+        'forager_judged_boxes': len(judged),
+        'winner_has_higher_food_rate_rate': (round(sum(v in ('match', 'tie-match') for v in compared)
+                                                   / len(compared), 4) if compared else None),
+        'forager_compared_boxes': len(compared),
+        'forager_verdicts_by_box': {level: {verdict: sum(run[i] == verdict for run in verdicts)
+                                            for verdict in VERDICTS}
+                                    for i, level in enumerate(LEVELS)},
         'runs': len(results),
         'success_rate': sum(successes) / len(results),
         'box_success_rate': {level: float(np.mean([r['winners'][i] == EXPECTED[i] for r in results]))
@@ -128,10 +182,11 @@ def summarise(params, seeds, results):
         'expected_winners': dict(zip(LEVELS, EXPECTED)),
         'per_seed': [{'seed': r['seed'], 'success': r['success'],
                       'winners': dict(zip(LEVELS, r['winners'])), 'food_events': r['food_events'],
+                      'forager_verdicts': dict(zip(LEVELS, v)),
                       'updates': r['updates'],
                       'final_priorities': {level: dict(zip(BEHAVIOURS, [round(p, 2) for p in row]))
                                            for level, row in zip(LEVELS, r['final'])}}
-                     for r in results],
+                     for r, v in zip(results, verdicts)],
         'foraging_by_box': {level: {name: {'active_seconds': round(float(active[i, j]), 1),
                                            'food_per_minute': (None if np.isnan(rate[i, j])
                                                                else round(60.0 * float(rate[i, j]), 3))}
@@ -182,8 +237,8 @@ def _paths_figure(plt, params, results, out_dir):
             ax.scatter(mine[:, 0], mine[:, 1], s=2, color=colours[j], label=name)
         for x0, y0, x1, y1 in np.vstack([wall.segments() for wall in world.walls]):
             ax.plot([x0, x1], [y0, y1], color='k', lw=1.5)
-        ax.scatter([l.x for l in world.lights], [l.y for l in world.lights], marker='*', s=160,
-                   color='gold', edgecolor='k', zorder=3, label='food light')
+        ax.scatter([light.x for light in world.lights], [light.y for light in world.lights],
+                   marker='*', s=160, color='gold', edgecolor='k', zorder=3, label='food light')
         ax.set_aspect('equal')
         ax.set_title(f"seed {result['seed']}: winners {'/'.join(w[:4] for w in result['winners'])}", fontsize=9)
     from matplotlib.lines import Line2D

@@ -16,10 +16,16 @@ import os
 import numpy as np
 
 from emobot_common.contract import CANONICAL_BEHAVIOURS, DRIVES, LEVELS, MID_LEVEL_1, MID_LEVEL_2
+from emobot_common.files import write_json_atomic
 
 from emobot_selector.layout import MatrixLayout
-from emobot_selector.persistence import (StateFileError, finite_rows, layout_of, learner_of, read_json,
-                                         write_json_atomic)
+from emobot_selector.persistence import (
+    StateFileError,
+    finite_rows,
+    layout_of,
+    learner_of,
+    read_json,
+)
 
 FIG10_LABELS = {
     'Brb': 'braitenberg_3b',
@@ -133,8 +139,14 @@ class PriorityMatrix:
         """The winner-takes-all behaviour of every box (first of equals wins)."""
         return [self.layout.behaviours[i] for i in np.argmax(self.priorities, axis=1)]
 
-    def adjust(self, box: int, behaviour: int, delta: float, low: float, high: float):
-        self.priorities[box, behaviour] = min(high, max(low, self.priorities[box, behaviour] + delta))
+    def adjust(self, box: int, behaviour: int, delta: float, low: float, high: float, kernel=None):
+        """Add delta to one priority, or with a spread `kernel` (MatrixLayout.spread_kernel) delta·kernel[box]
+        to the behaviour's priority in every box; clamped to [low, high]."""
+        if kernel is None:
+            self.priorities[box, behaviour] = min(high, max(low, self.priorities[box, behaviour] + delta))
+        else:
+            column = self.priorities[:, behaviour] + delta * kernel[box]
+            self.priorities[:, behaviour] = np.clip(column, low, high)
 
     # --- files -----------------------------------------------------------------------
     def to_json(self, learner: dict = None) -> dict:
@@ -143,7 +155,7 @@ class PriorityMatrix:
                 'priorities': self.priorities.tolist(), 'learner': learner or {}}
 
     def save(self, path: str, learner: dict = None):
-        write_json_atomic(path, self.to_json(learner))
+        write_json_atomic(path, self.to_json(learner), separators=(',', ':'))
 
     @classmethod
     def load(cls, path: str, layout: MatrixLayout = None):

@@ -17,9 +17,17 @@ import math
 
 import numpy as np
 
+from emobot_common.files import write_json_atomic
+
 from emobot_selector.layout import MatrixLayout
-from emobot_selector.persistence import (StateFileError, field, finite_rows, layout_of, learner_of, read_json,
-                                         write_json_atomic)
+from emobot_selector.persistence import (
+    StateFileError,
+    field,
+    finite_rows,
+    layout_of,
+    learner_of,
+    read_json,
+)
 
 MLP_FORMAT = 'emobot_selector.mlp'
 
@@ -77,6 +85,12 @@ class NeuralPolicy:
             gain = delta * math.exp(-(t_ref - t_i) / self.tau)
             self._train(x, np.clip(self.outputs(x) + gain * decision, -1.0, 1.0))
 
+    def track(self, dt: float, entry, tau: float):
+        """No trace of its own: the discount over the history above is the network's eligibility."""
+
+    def reinforce_trace(self, history, t: float, delta: float):
+        self.reinforce(history, t, delta)
+
     def winners(self) -> list:
         """Winner of each box's centre, for the matrix_dump and selector/matrix views."""
         return [self.layout.behaviours[int(np.argmax(row))] for row in self.box_priorities()]
@@ -91,7 +105,8 @@ class NeuralPolicy:
         write_json_atomic(path, {
             'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
             'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
-            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'learner': learner or {}})
+            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'learner': learner or {}},
+            separators=(',', ':'))
 
     @classmethod
     def from_file(cls, path: str) -> 'NeuralPolicy':

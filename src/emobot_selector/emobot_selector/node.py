@@ -10,20 +10,33 @@ import json
 import time
 
 import numpy as np
-
+from rclpy.node import Node
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 from std_srvs.srv import Trigger
 
-from rclpy.node import Node
-
 from emobot_common import contract
+from emobot_common.contract import (
+    DRIVES,
+    INTERNAL_VALUES,
+    LEVELS,
+    TOPIC_BEHAVIOUR,
+    TOPIC_CONTACTS,
+    TOPIC_IVS_STATE,
+    TOPIC_REWARD,
+    TOPIC_SELECTION,
+    TOPIC_SELECTOR_BOX,
+    TOPIC_SELECTOR_MATRIX,
+    TOPIC_SELECTOR_MATRIX_INFO,
+    TOPIC_VIRTUAL_STATE,
+)
 from emobot_common.log_budget import LogBudget
-from emobot_common.contract import (DRIVES, INTERNAL_VALUES, LEVELS, TOPIC_BEHAVIOUR, TOPIC_CONTACTS,
-                                    TOPIC_IVS_STATE, TOPIC_REWARD, TOPIC_SELECTION, TOPIC_SELECTOR_BOX,
-                                    TOPIC_SELECTOR_MATRIX, TOPIC_SELECTOR_MATRIX_INFO,
-                                    TOPIC_VIRTUAL_STATE)
-from emobot_common.ros.convert import (contacts_values, internal_values, selection_msg, stamp_to_sec,
-                                       virtual_values)
+from emobot_common.ros.convert import (
+    contacts_values,
+    internal_values,
+    selection_msg,
+    stamp_to_sec,
+    virtual_values,
+)
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_SUB
@@ -80,6 +93,13 @@ PARAMS = [
               min=0.0, max=60.0, read_only=True),
     ParamSpec('current_credit', list(_C.current_credit), 'sources credited to the current pair instead',
               read_only=True),
+    ParamSpec('trace_credit', list(_C.trace_credit), 'sources credited to every pair by its eligibility trace',
+              read_only=True),
+    ParamSpec('trace_tau', _C.trace_tau, 's: time constant of the eligibility trace', min=1e-3, max=3600.0,
+              read_only=True),
+    ParamSpec('credit_spread', _C.credit_spread,
+              'level steps: a credit reaches the neighbouring boxes, weighted exp(-d^2/2 sigma^2) (0 = paper)',
+              min=0.0, max=10.0, read_only=True),
     *[ParamSpec(f'weight_{name}', DEFAULT_WEIGHTS[name], f'weight of the {name} reinforcement source',
                 read_only=True) for name in SOURCES],
     ParamSpec('objective_contact', _R.objective_contact, 'objective: punishment per second in contact',
@@ -140,6 +160,7 @@ def config_from(p: dict) -> SelectorConfig:
         rule=p['rule'], temperature=p['temperature'], reward_step=p['reward_step'],
         punish_step=p['punish_step'], priority_min=p['priority_min'], priority_max=p['priority_max'],
         credit_delay=p['credit_delay'], current_credit=strings(p, 'current_credit'),
+        trace_credit=strings(p, 'trace_credit'), trace_tau=p['trace_tau'], credit_spread=p['credit_spread'],
         weights={name: p[f'weight_{name}'] for name in SOURCES}, reinforcement=reinforcement,
         min_dwell=p['min_dwell'], hysteresis=p['hysteresis'], reward_bound=p['reward_bound'],
         hidden=p['hidden'],
