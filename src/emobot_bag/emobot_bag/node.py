@@ -24,7 +24,6 @@ full disk) stops the recorder with an error naming the file.
 """
 from dataclasses import dataclass
 from functools import partial
-import importlib
 import os
 import signal
 import sys
@@ -32,7 +31,6 @@ import time
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import uninstall_signal_handlers
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -42,11 +40,12 @@ from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.spin import StartupError, main_for
 
-from emobot_bag import contract_topics, qos as qos_core
+from emobot_bag import contract_topics
 from emobot_bag.bag import BagError, BagWriter
 from emobot_bag.msgdefs import DefinitionError
 from emobot_bag.pacing import Drain, Progress
 from emobot_bag.tally import Tally
+from emobot_bag.topics_node import TypeNotLoadable, offered, published_topics, raw_subscription
 
 QUEUE_DEPTH = 1000
 """Reader history per topic: room for 1000 ticks, so a recorder that falls behind a
@@ -78,23 +77,6 @@ PARAMS = (
     ParamSpec('drain_timeout', 5.0, "after SIGINT/SIGTERM: wall seconds the drain takes at most (the runner's "
               'grace before SIGKILL is 10 s)', min=0.01, max=3600.0),
 )
-
-
-def _message_class(type_name: str):
-    package, namespace, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{package}.{namespace}'), name)
-
-
-def _offered(endpoint) -> dict:
-    profile = endpoint.qos_profile
-    return qos_core.profile(
-        history=profile.history.name.lower(), depth=profile.depth,
-        reliability=profile.reliability.name.lower(), durability=profile.durability.name.lower(),
-        deadline=qos_core.duration(profile.deadline.nanoseconds),
-        lifespan=qos_core.duration(profile.lifespan.nanoseconds),
-        liveliness=profile.liveliness.name.lower(),
-        liveliness_lease_duration=qos_core.duration(profile.liveliness_lease_duration.nanoseconds),
-        avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions)
 
 
 @dataclass
@@ -218,20 +200,12 @@ class RecorderNode(Node):
 
     def _discover(self):
         """Subscribe to new topics; re-subscribe where the publishers need another type or QoS."""
-        for name, _ in self.get_topic_names_and_types():
-            if not self._is_wanted(name):
+        for topic in published_topics(self, self._is_wanted):
+            if len(topic.types) != 1:
+                self._refuse(topic.name, f'has several types {list(topic.types)}')
                 continue
-            endpoints = self.get_publishers_info_by_topic(name)
-            if not endpoints:
-                continue
-            # The publishers' types: the graph's list also holds those of subscriptions (ours too).
-            types = sorted({e.topic_type for e in endpoints})
-            if len(types) != 1:
-                self._refuse(name, f'has several types {types}')
-                continue
-            chosen = qos_core.recording_qos(_offered(e) for e in endpoints)
-            self._tally.publishers_seen(name, len(endpoints))
-            self._subscribe(name, types[0], chosen)
+            self._tally.publishers_seen(topic.name, topic.publishers)
+            self._subscribe(topic.name, topic.types[0], topic.qos)
 
     def _subscribe(self, name, type_name, chosen):
         current = self._recording.get(name)
@@ -244,15 +218,11 @@ class RecorderNode(Node):
                 return
             self.destroy_subscription(current.subscription)
         try:
-            msg_class = _message_class(type_name)
-        except (ImportError, AttributeError, ValueError) as exc:
-            self._refuse(name, f'type {type_name} cannot be loaded ({exc})')
+            subscription = raw_subscription(self, name, type_name, chosen, QUEUE_DEPTH,
+                                            partial(self._on_message, name))
+        except TypeNotLoadable as exc:
+            self._refuse(name, str(exc))
             return
-        profile = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=QUEUE_DEPTH,
-                             reliability=ReliabilityPolicy[chosen['reliability'].upper()],
-                             durability=DurabilityPolicy[chosen['durability'].upper()])
-        subscription = self.create_subscription(msg_class, name, partial(self._on_message, name),
-                                                profile, raw=True)
         self._recording[name] = _Recording(subscription, type_name, chosen)
         self.get_logger().info(f'recording {name} [{type_name}] '
                                f'({chosen["reliability"]}, {chosen["durability"]})')
@@ -269,7 +239,7 @@ class RecorderNode(Node):
         endpoints = self.get_publishers_info_by_topic(topic)
         type_name = self._recording[topic].type_name
         hashes = [str(e.topic_type_hash) for e in endpoints if e.topic_type == type_name]
-        self._writer.add_topic(topic, type_name, [_offered(e) for e in endpoints],
+        self._writer.add_topic(topic, type_name, [offered(e) for e in endpoints],
                                hashes[0] if hashes else '')
 
     def _on_message(self, topic, data, info):
