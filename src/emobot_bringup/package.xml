@@ -3,7 +3,7 @@
 <package format="3">
   <name>emobot_bringup</name>
   <version>0.1.0</version>
-  <description>Starts the EMOBOT node graph as separate processes and supervises it.</description>
+  <description>Starts the EMOBOT node graph as separate processes, supervises it and shows it live.</description>
   <maintainer email="emobot@example.org">EMOBOT developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -15,6 +15,9 @@
   <exec_depend>emobot_behaviours</exec_depend>
   <exec_depend>emobot_driver</exec_depend>
   <exec_depend>emobot_bag</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <!-- the live Foxglove view (foxglove_node.py) -->
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

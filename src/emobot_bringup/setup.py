@@ -13,16 +13,18 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.xml')),
+        ('share/' + package_name + '/foxglove', glob('foxglove/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description='Starts the EMOBOT node graph as separate processes and supervises it.',
+    description='Starts the EMOBOT node graph as separate processes, supervises it and shows it live.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'run = emobot_bringup.run:main',
+            'foxglove_node = emobot_bringup.foxglove_node:main',
         ],
     },
 )
