@@ -9,8 +9,8 @@ from emobot_bringup.foxglove_channels import (
     SCHEMA_ENCODING,
     ChannelTable,
     Demand,
-    busy_port_message,
     port_in_use,
+    port_problem,
 )
 
 
@@ -101,6 +101,17 @@ def test_an_address_that_is_not_of_this_machine_is_an_error_not_a_busy_port():
         port_in_use('192.0.2.1', 8765)
 
 
-def test_the_busy_port_message_is_one_line_naming_the_port_and_the_ways_out():
-    text = busy_port_message('127.0.0.1', 8765)
-    assert '\n' not in text and '8765' in text and '--foxglove-port' in text and '--no-foxglove' in text
+def test_a_busy_port_is_told_in_one_line_naming_the_port_and_the_ways_out():
+    with socket.socket() as holder:
+        holder.bind(('127.0.0.1', 0))
+        holder.listen()
+        port = holder.getsockname()[1]
+        text = port_problem('127.0.0.1', port)
+    assert '\n' not in text and str(port) in text and 'in use' in text
+    assert '--foxglove-port' in text and '--no-foxglove' in text
+    assert port_problem('127.0.0.1', port) is None
+
+
+def test_a_port_that_cannot_be_listened_on_for_another_reason_is_told_too():
+    text = port_problem('192.0.2.1', 8765)
+    assert '\n' not in text and 'cannot be listened on' in text

@@ -20,6 +20,8 @@ MESSAGE_ENCODING = 'cdr'
 SCHEMA_ENCODING = msgdefs.ENCODING
 DEFAULT_ADDRESS = '127.0.0.1'
 DEFAULT_PORT = 8765
+LAYOUT = 'foxglove_emobot.json'
+"""The Foxglove layout shipped with the package (layouts/ in its source and share directories)."""
 
 
 @dataclass(frozen=True)
@@ -117,7 +119,8 @@ def port_in_use(address: str, port: int) -> bool:
     """True when a TCP server cannot listen on (address, port) because another socket holds it.
 
     Binds with SO_REUSEADDR as the bridge's server does, so a port left in TIME_WAIT
-    by a run that just ended does not count as taken.
+    by a run that just ended does not count as taken. Any other failure (an address
+    not of this machine, a port that needs privileges) raises OSError.
     """
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
         probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
@@ -130,6 +133,13 @@ def port_in_use(address: str, port: int) -> bool:
     return False
 
 
-def busy_port_message(address: str, port: int) -> str:
-    return (f'Foxglove view off: port {port} on {address} is in use by another program '
-            f'(--foxglove-port N takes another, --no-foxglove turns the view off); the run goes on without it')
+def port_problem(address: str, port: int):
+    """None when the view can listen on the port, else the one line the runner tells (the run goes on)."""
+    try:
+        if not port_in_use(address, port):
+            return None
+        why = 'is in use by another program'
+    except OSError as exc:
+        why = f'cannot be listened on ({exc.strerror})'
+    return (f'Foxglove view off: port {port} on {address} {why} (--foxglove-port N takes another, '
+            f'--no-foxglove turns the view off); the run goes on without it')

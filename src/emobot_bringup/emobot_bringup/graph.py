@@ -33,6 +33,7 @@ class RunOptions:
     bag: Optional[str] = None
     stamped: bool = True               # cmd_vel as TwistStamped (False: plain Twist, real time only)
     controller: Optional[str] = None   # the behaviours' and the selector's controller (contract.CONTROLLERS)
+    foxglove_port: Optional[int] = None    # the live Foxglove view's port (None: no view)
 
     @property
     def lockstep(self) -> bool:
@@ -95,6 +96,9 @@ def build_graph(options: RunOptions) -> list:
         nodes.append(NodeSpec('driver', 'emobot_driver', 'driver_node',
                               dict(clocked, port=options.port, stamped=options.stamped,
                                    wait_for_nodes=','.join(node.name for node in nodes))))
+    if options.foxglove_port is not None:
+        # After the source: the first tick does not wait for a view.
+        nodes.append(NodeSpec('foxglove_bridge', 'emobot_bringup', 'foxglove_node', dict(port=options.foxglove_port)))
     return nodes
 
 

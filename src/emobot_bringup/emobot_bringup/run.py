@@ -1,7 +1,9 @@
 """`scripts/emobot run`: start the EMOBOT graph, one process per node, and supervise it.
 
-The run ends when the simulated duration is over (the simulator shuts itself
-down at `end_time`), when the wall-clock duration is over (hardware driver),
+A live Foxglove view (foxglove_node.py) and a status line on stdout
+(status_node.py) come with it unless turned off. The run ends when the simulated
+duration is over (the simulator shuts itself down at `end_time`), when the
+wall-clock duration is over (hardware driver),
 or on Ctrl-C / SIGTERM / SIGHUP (a closed terminal). Then every node gets
 SIGINT, SIGKILL after a grace period. The exit code is 0 for a clean run, 1 when
 a node died or had to be killed, and 2 for bad options, which are all checked
@@ -20,11 +22,14 @@ from emobot_common import contract, lifeline, param_files
 
 from emobot_bringup import live_runs
 from emobot_bringup.domains import MAX_ID, SAFE_MAX, DomainBusy, DomainLease
+from emobot_bringup.foxglove_channels import DEFAULT_ADDRESS, DEFAULT_PORT, LAYOUT, port_problem
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
 from emobot_bringup.supervisor import Supervisor, command_for
 
 SOURCE_NODES = ('sim', 'driver')
 STOP_ORDER = ('sim', 'driver', 'virtual_sensors', 'ivs', 'selector', 'behaviours', 'recorder')
+OPTIONAL_NODES = ('foxglove_bridge',)
+"""Nodes the run goes on without: when one ends, it is told and the others keep running."""
 
 
 def parse_args(argv):
@@ -52,6 +57,10 @@ def parse_args(argv):
                         help="DDS discovery range; 'subnet' opts in to a graph across machines (use with --domain-id)")
     parser.add_argument('--run-dir', default=None, help='where logs (and the default bag) go (default runs/<time>)')
     parser.add_argument('--grace', type=float, default=10.0, help='seconds a node gets to stop after SIGINT')
+    parser.add_argument('--foxglove-port', type=int, default=DEFAULT_PORT,
+                        help=f'port of the live Foxglove view, ws://localhost:PORT (default {DEFAULT_PORT})')
+    parser.add_argument('--no-foxglove', action='store_true', help='no live Foxglove view')
+    parser.add_argument('--no-status', action='store_true', help='no status line on stdout')
     args = parser.parse_args(argv)
     args.link_latest = args.run_dir is None          # runs/latest follows the default run directories
     args.run_dir = os.path.abspath(args.run_dir or default_run_dir())
@@ -90,6 +99,8 @@ def check_options(args) -> None:
     if args.duration is not None:
         _positive_finite('--duration', args.duration)
     _positive_finite('--grace', args.grace)
+    if not 1 <= args.foxglove_port <= 65535:
+        raise ValueError(f'--foxglove-port must be in 1..65535, not {args.foxglove_port}')
     if not 0 <= args.seed <= contract.SEED_MAX:
         raise ValueError(f'--seed must be in 0..{contract.SEED_MAX}, not {args.seed}')
     RunOptions(speed=args.speed).speed_factor()
@@ -122,6 +133,11 @@ def default_run_dir() -> str:
     return os.path.join(root, 'runs', datetime.datetime.now().strftime('%Y%m%d-%H%M%S'))
 
 
+def foxglove_layout() -> str:
+    from ament_index_python.packages import get_package_share_directory
+    return os.path.join(get_package_share_directory('emobot_bringup'), 'layouts', LAYOUT)
+
+
 def report(text: str) -> None:
     try:
         print(f'emobot run: {text}', file=sys.stderr, flush=True)
@@ -144,9 +160,16 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     if args.link_latest:
         live_runs.link_latest(run_dir)
     bag = None if args.no_record else args.bag
+    foxglove_port = None
+    if not args.no_foxglove:
+        problem = port_problem(DEFAULT_ADDRESS, args.foxglove_port)
+        if problem:
+            report(problem)
+        else:
+            foxglove_port = args.foxglove_port
     options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
-                         stamped=not args.twist, controller=args.controller)
+                         stamped=not args.twist, controller=args.controller, foxglove_port=foxglove_port)
     try:
         nodes = build_graph(options)
         commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
@@ -176,28 +199,46 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     ended_by = None
     for name, argv in commands:
         supervisor.start(name, argv)
+    if foxglove_port is not None:
+        report(f'Foxglove view: ws://localhost:{foxglove_port} (layout to import: {foxglove_layout()})')
+    status = None
+    if not args.no_status:
+        from emobot_bringup.status_node import ConsoleStatus
+        status = ConsoleStatus(env, bag)
+    gone = set()            # optional nodes that ended
     while ended_by is None:
         time.sleep(0.1)
+        if status is not None:
+            status.update(time.monotonic())
         if stop.signal is not None:
             ended_by = signal.Signals(stop.signal).name
             break
         if args.driver == 'hardware' and args.duration and time.monotonic() - started >= args.duration:
             ended_by = 'duration'
             break
-        exited = supervisor.first_exited()
+        exited = supervisor.first_exited(skip=gone)
         if exited is None:
             continue
-        if exited.name in SOURCE_NODES and exited.returncode == 0 and args.duration is not None:
+        if exited.name in OPTIONAL_NODES:
+            gone.add(exited)
+            if status is not None:
+                status.end_line()
+            report(f'{exited.name} ended (exit code {exited.returncode}); the run goes on without it; '
+                   f'last lines of {exited.log_path}:\n' + exited.log_tail())
+        elif exited.name in SOURCE_NODES and exited.returncode == 0 and args.duration is not None:
             ended_by = 'duration'
         else:
             died.append(exited)
             report(f'node {exited.name} died (exit code {exited.returncode}); last lines of {exited.log_path}:\n'
                    + exited.log_tail())
             ended_by = f'death of {exited.name}'
+    if status is not None:
+        status.close()
     report(f'stopping ({ended_by})')
     supervisor.stop(STOP_ORDER, args.grace)
 
-    failed = [p for p in supervisor.processes if p in died or p.killed or p.returncode not in (0, None)]
+    failed = [p for p in supervisor.processes
+              if p in died or p.killed or (p.returncode not in (0, None) and p not in gone)]
     summary = {
         'ended_by': ended_by,
         'domain_id': domain_id,

@@ -78,9 +78,9 @@ class Supervisor:
         self.report(f'started {name} (pid {process.popen.pid}): {" ".join(argv)}')
         return process
 
-    def first_exited(self):
+    def first_exited(self, skip=()):
         for process in self.processes:
-            if process.returncode is not None:
+            if process.returncode is not None and process not in skip:
                 return process
         return None
 
