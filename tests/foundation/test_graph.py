@@ -68,3 +68,11 @@ def test_ros_args_spell_parameters_as_ros2_run_expects():
     assert args[0] == '--ros-args'
     assert '-p' in args and 'lockstep:=true' in args and 'use_sim_time:=true' in args
     assert args[-2:] == ['--params-file', '/tmp/p.yaml']
+
+
+def test_the_foxglove_view_comes_after_the_source_which_does_not_wait_for_it():
+    nodes = build_graph(RunOptions(bag='/tmp/b', foxglove_port=8765))
+    assert [n.name for n in nodes][-2:] == ['sim', 'foxglove_bridge']
+    assert by_name(nodes)['foxglove_bridge'].params == {'port': 8765}
+    assert 'foxglove_bridge' not in by_name(nodes)['sim'].params['wait_for_nodes']
+    assert 'foxglove_bridge' not in [n.name for n in build_graph(RunOptions(bag='/tmp/b'))]

@@ -5,6 +5,7 @@ import signal
 import subprocess
 
 from support.contract_topics import run_topics
+from support.foxglove_client import free_port
 from support.probe import TopicProbe
 from support.processes import leftovers, pid_of
 
@@ -22,7 +23,8 @@ def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env,
     topics = run_topics('sim')
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), topics)
     try:
-        run = start_run(ros_env, run_dir, '--duration', '30', '--speed', 'max', '--bag', str(tmp_path / 'bag'))
+        run = start_run(ros_env, run_dir, '--duration', '30', '--speed', 'max', '--bag', str(tmp_path / 'bag'),
+                        '--foxglove-port', str(free_port()))
         probe.spin_until(lambda: run.poll() is not None, timeout=240)
         out, err = run.communicate(timeout=60)
     finally:
@@ -31,7 +33,8 @@ def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env,
     assert probe.silent() == [], f'topics without messages: {probe.silent()}\n{err}'
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'duration'
-    assert set(summary['nodes']) == {'recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim'}
+    assert set(summary['nodes']) == {'recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim',
+                                     'foxglove_bridge'}
     assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values())
     for name in summary['nodes']:
         assert (run_dir / 'logs' / f'{name}.log').is_file()

@@ -30,7 +30,7 @@ class FoxgloveClient:
         deadline = time.monotonic() + timeout
         while True:
             try:
-                self.ws = connect(f'ws://127.0.0.1:{port}', subprotocols=[SUBPROTOCOL], open_timeout=5,
+                self.ws = connect(f'ws://127.0.0.1:{port}', subprotocols=[SUBPROTOCOL], open_timeout=5, legacy=True,
                                   max_size=None)
                 break
             except OSError:
