@@ -1,11 +1,16 @@
 """Watching a run live: the Foxglove view and the status line of `scripts/emobot run`, against the real
 graph over real DDS, with a client that speaks the Foxglove WebSocket protocol."""
+import fcntl
 import json
 import os
+import pty
 import re
 import signal
 import socket
+import struct
 import subprocess
+import termios
+import time
 
 import pytest
 import rclpy
@@ -22,11 +27,13 @@ from emobot_interfaces.msg import InternalValues
 from emobot_bag import msgdefs
 from support.foxglove_client import SUBPROTOCOL, FoxgloveClient, free_port
 from support.processes import leftovers
+from support.terminal import Terminal
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
 WAIT = 120.0
 """Wall seconds a step may take on a loaded machine (a bound, not a speed)."""
+CLEAR = '\033[K'
 STATUS = re.compile(r'^t (?P<t>[\d.]+) s  x(?P<speed>[\d.]+|-)  (?P<behaviour>\w+)  box (?P<box>(?:\w\w:\w+ ?)+)  '
                     r'(?P<values>(?:\w\w [+-]\d\.\d\d ?){8})(?:  bag (?P<bag>[\d.]+) (?P<unit>[kMG]?B))?$')
 
@@ -151,4 +158,36 @@ def test_a_busy_port_is_told_in_one_line_and_the_run_goes_on_with_its_status_lin
     times = [float(STATUS.match(line)['t']) for line in lines]
     assert times == sorted(times) and times[-1] >= 6.0          # the last line is from the end of the run
     assert float(STATUS.match(lines[-1])['speed']) > 0
+    assert leftovers(run_dir) == []
+
+
+def test_on_a_terminal_the_line_is_redrawn_in_place_and_ctrl_c_ends_it_cleanly(ros_env, tmp_path):
+    run_dir = tmp_path / 'run'
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 100, 0, 0))        # 100 columns
+    argv = [EMOBOT, 'run', '--run-dir', str(run_dir), '--domain-id', ros_env['ROS_DOMAIN_ID'], '--speed', '1',
+            '--no-record', '--foxglove-port', str(free_port())]
+    run = subprocess.Popen(argv, env=ros_env, stdin=slave, stdout=slave, stderr=slave, start_new_session=True)
+    os.close(slave)
+    terminal = Terminal(master)
+    try:
+        deadline = time.monotonic() + WAIT
+        while terminal.read().count(CLEAR) < 3 and time.monotonic() < deadline and run.poll() is None:
+            time.sleep(0.2)
+        os.killpg(run.pid, signal.SIGINT)          # Ctrl-C: the terminal's foreground group
+        run.wait(timeout=WAIT)
+        text = terminal.read()
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+        os.close(master)
+    assert run.returncode == 0, text
+    drawn = [part.split(CLEAR)[0] for part in text.split('\r') if CLEAR in part]
+    assert len(drawn) >= 3, text
+    assert all(STATUS.match(line) or len(line) == 99 for line in drawn), drawn      # cut to the width
+    assert '\nemobot run: stopping (SIGINT)' in text.replace('\r\n', '\n')          # after the line, not on it
+    assert 'Traceback' not in text
+    summary = json.loads((run_dir / 'run.json').read_text())
+    assert all(node['exit_code'] == 0 for node in summary['nodes'].values()), summary
     assert leftovers(run_dir) == []
