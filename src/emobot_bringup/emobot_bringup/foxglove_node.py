@@ -59,6 +59,7 @@ class FoxgloveBridge(LeanEntities, Node):
         self._qos = {}                  # topic -> the QoS its publishers call for (topics_node)
         self._readers = {}              # topic -> (subscription, QoS it was made with)
         self._requests = queue.SimpleQueue()    # (subscribe?, client id, channel id) from the server
+        self._closing = False
         self._wake = self.create_guard_condition(self._apply_requests)
         self._view = foxglove.Context()
         try:
@@ -73,11 +74,15 @@ class FoxgloveBridge(LeanEntities, Node):
 
     # --- called by the server, from its own thread -------------------------------------------
     def on_subscribe(self, client, channel):
-        self._requests.put((True, client.id, channel.id))
-        self._wake.trigger()
+        self._request(True, client.id, channel.id)
 
     def on_unsubscribe(self, client, channel):
-        self._requests.put((False, client.id, channel.id))
+        self._request(False, client.id, channel.id)
+
+    def _request(self, subscribe, client, channel):
+        if self._closing:               # the server unsubscribes every client as it stops
+            return
+        self._requests.put((subscribe, client, channel))
         self._wake.trigger()
 
     # --- in the executor -------------------------------------------------------------------
@@ -145,6 +150,7 @@ class FoxgloveBridge(LeanEntities, Node):
 
     def close(self):
         """Called once by main_for after the spin ends: the clients see the server go."""
+        self._closing = True
         self._server.stop()
 
 

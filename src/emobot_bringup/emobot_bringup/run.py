@@ -204,7 +204,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     status = None
     if not args.no_status:
         from emobot_bringup.status_node import ConsoleStatus
-        status = ConsoleStatus(env, bag)
+        status = ConsoleStatus(env, bag, wall_stamps=args.driver == 'hardware')
     gone = set()            # optional nodes that ended
     while ended_by is None:
         time.sleep(0.1)

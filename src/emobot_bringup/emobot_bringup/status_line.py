@@ -1,7 +1,8 @@
 """The console status line of `scripts/emobot run`: what it says and when it is written (no ROS).
 
-One line: the time of the last tick (simulated time under the simulator, the
-stamp of ivs/state), the speed factor (tick time over wall time, over the last
+One line: the time of the last tick (the stamp of ivs/state: simulated time
+under the simulator; with the hardware driver, whose stamps are wall-clock
+times, counted from the first tick seen), the speed factor (tick time over wall time, over the last
 SPEED_WINDOW wall seconds), the active behaviour, the box of the action-selection
 matrix (each axis with its level), each drive and emotion, and the size of the
 bag. On a terminal it is redrawn in place every TTY_PERIOD (carriage return,

@@ -46,12 +46,15 @@ class _Watch(LeanEntities, Node):
 class ConsoleStatus:
     """`update()` from the runner's loop writes the line when it is due; `close()` ends it."""
 
-    def __init__(self, env: dict, bag=None, stream=sys.stdout):
+    def __init__(self, env: dict, bag=None, wall_stamps=False, stream=sys.stdout):
+        """wall_stamps: the source stamps with the wall clock (the hardware driver), so the time
+        shown is counted from the first tick seen instead."""
         os.environ.update({key: env[key] for key in ROS_ENVIRONMENT if key in env})
         self._stream = stream
         self._bag = bag
         self._line = StatusLine(tty=stream.isatty())
         self._speed = SpeedMeter()
+        self._origin = None if wall_stamps else 0.0
         self._context = rclpy.Context()
         # No log files of its own: the runner's messages are its report lines.
         rclpy.init(args=['run', '--ros-args', '--disable-external-lib-logs'], context=self._context,
@@ -69,7 +72,10 @@ class ConsoleStatus:
         values, selection = self._node.values, self._node.selection
         snap = Snapshot(bag_bytes=None if self._bag is None else bag_bytes(self._bag))
         if values is not None:
-            snap.time = stamp_to_sec(values.header.stamp)
+            stamp = stamp_to_sec(values.header.stamp)
+            if self._origin is None:
+                self._origin = stamp
+            snap.time = stamp - self._origin
             snap.speed = self._speed.add(time.monotonic(), snap.time)
             snap.values = tuple(zip(values.names, values.values))
         if selection is not None:
