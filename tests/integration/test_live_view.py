@@ -106,10 +106,10 @@ def test_a_client_sees_every_topic_and_gets_the_messages_as_cdr_while_the_graph_
         again = FoxgloveClient(port, timeout=WAIT)
         assert again.wait_for(lambda: '/ivs/state' in again.channels, WAIT)
         frames(again, again.subscribe('/ivs/state'), 3)
-        again.close()
         assert run.poll() is None
-        run.send_signal(signal.SIGINT)
+        run.send_signal(signal.SIGINT)          # Ctrl-C while a client is connected and served
         out, err = run.communicate(timeout=WAIT)
+        again.close()
     finally:
         if late is not None:
             late.destroy_node()
