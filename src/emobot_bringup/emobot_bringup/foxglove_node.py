@@ -9,8 +9,8 @@ at least one client is subscribed to a channel the node reads its topic as raw
 CDR bytes (emobot_bag.topics_node, as the recorder does) and passes each message
 on unchanged, stamped with its receive time (wall clock); nothing is deserialised.
 
-The server calls the listener methods (on_subscribe, on_unsubscribe) from a
-thread of its own; they only queue the request and wake the executor, which
+The server calls its listener (on_subscribe, on_unsubscribe) from a thread of
+its own; the listener only queues the request and wakes the executor, which
 creates and destroys the subscriptions. A client that disconnects is
 unsubscribed by the server like one that asks to be; a subscription to an
 unknown channel is answered by the server with an error status to that client.
@@ -47,6 +47,19 @@ PARAMS = (
 )
 
 
+class _Listener:
+    """The server's callbacks (foxglove.websocket.ServerListener), called from its own thread."""
+
+    def __init__(self, bridge):
+        self._bridge = bridge
+
+    def on_subscribe(self, client, channel):
+        self._bridge.request(True, client.id, channel.id)
+
+    def on_unsubscribe(self, client, channel):
+        self._bridge.request(False, client.id, channel.id)
+
+
 class FoxgloveBridge(LeanEntities, Node):
     def __init__(self):
         super().__init__('foxglove_bridge')
@@ -64,7 +77,7 @@ class FoxgloveBridge(LeanEntities, Node):
         self._view = foxglove.Context()
         try:
             self._server = foxglove.start_server(name='EMOBOT', host=p['address'], port=p['port'],
-                                                 server_listener=self, context=self._view)
+                                                 server_listener=_Listener(self), context=self._view)
         except RuntimeError as exc:
             reason = str(exc).removeprefix('FoxgloveError: ')
             raise StartupError(f'cannot serve the Foxglove view on {p["address"]}:{p["port"]}: {reason}') from None
@@ -72,14 +85,8 @@ class FoxgloveBridge(LeanEntities, Node):
         self._discover()
         self.create_timer(p['discovery_period'], self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    # --- called by the server, from its own thread -------------------------------------------
-    def on_subscribe(self, client, channel):
-        self._request(True, client.id, channel.id)
-
-    def on_unsubscribe(self, client, channel):
-        self._request(False, client.id, channel.id)
-
-    def _request(self, subscribe, client, channel):
+    def request(self, subscribe, client, channel):
+        """From the server's thread (_Listener): queue the request and wake the executor."""
         if self._closing:               # the server unsubscribes every client as it stops
             return
         self._requests.put((subscribe, client, channel))
