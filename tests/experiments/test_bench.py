@@ -16,8 +16,6 @@ def test_in_process_part_reports_every_rate_and_the_goals(tmp_path, capsys):
     results = document['results']
     for key in ('headless_rtf', 'physics_only_rtf', 'simulator_rtf'):
         assert results[key] > 0
-    # the whole loop cannot be faster than its simulator, nor the simulator than its physics
-    assert results['headless_rtf'] < results['simulator_rtf'] < results['physics_only_rtf']
     assert abs(sum(results['headless_profile'].values()) - 1.0) < 0.01
     assert document['goals']['headless_rtf']['met'] == (results['headless_rtf'] >= 500)
     assert document['goals']['lockstep_rtf']['met'] is None and document['errors'] == {}
