@@ -240,3 +240,24 @@ def test_the_sweep_check_uses_the_observation_it_was_given():
     obs = Observation(f, bank.sectors)
     bank.step(f, {'turn_right': 1.0})
     assert bank.safety.apply(0.0, -1.5, obs) == bank.safety.apply(0.0, -1.5, obs)
+
+
+def test_a_straight_run_beside_a_wall_end_steers_clear_instead_of_standing_for_ever():
+    """A homeostasis run in an L-shaped room that is not in the repository (seed 1): escape's straight run
+    passes the end of a free-standing wall 0.13 m beside its front left corner (here in a 4 m x 3 m room). The remembered edge points of
+    the end would come nearer than they are, so the sweep stopped the straight move; nothing a beam saw there
+    changed and standing still forgets nothing, so the robot stood there for the 28 minutes left of the run,
+    under escape and then wall following. Steering clear of the end keeps it going."""
+    w = world(walls=[{'id': 'stub', 'points': [[1.2, 0.0], [1.2, 1.0]]}], start=(1.766, 0.812, 148.5))
+    sim = Simulator(w, seed=1)
+    bank = BehaviourBank(seed=1)
+    f, poses, notes = sim.observe(), [sim.pose], []
+    for k in range(200):                        # escape's end of the turn (a curve to the right), its run
+        cmd = bank.step(f, {'curve_right' if k < 20 else 'forward': 1.0})
+        f = sim.step(cmd.v, cmd.omega)
+        poses.append(sim.pose)
+        notes.append(cmd.status)
+    poses = np.array(poses)
+    assert any('steering clear' in n for n in notes)
+    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 1.0
+    assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0

@@ -51,7 +51,11 @@ never ground truth), so it works unchanged on the real robot:
    `stop_distance` with the turn still blocked, and once backing off it goes on
    backing while the turn stays blocked (driving on again between, it would go
    back and forth until the memory forgot what blocks the turn). A
-   blocked straight command is slowed, then stopped (`forward` means forward).
+   blocked straight command is slowed, then stopped, when what blocks it is
+   ahead (`forward` means forward); when it is beside the body (a wall's end by
+   a front corner), steering clear of it at half the turn rate is taken instead
+   where that is nearer the command, since slowed alone the robot would stand
+   beside the end for ever.
 
 The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
 `straight only`, `steering away`, `steering clear`, `turn backing`, `turn forward`, `backing off`,
@@ -167,10 +171,10 @@ class Safety:
             fraction = self._fractions([(v, omega)], points)[0] if len(points) else 1.0
         if fraction >= 1.0:
             return v, omega, ''
-        if omega == 0.0:                                        # a straight move: slowed, or stopped
-            return (v * fraction, 0.0, 'slowed') if fraction > 0.0 else (0.0, 0.0, 'stopped')
-        half = 0.5 * self.robot.max_speed
         nearest = points[int(np.argmin(body_clearance(points, self.half_length, self.half_width)))]
+        if omega == 0.0:
+            return self._straight(v, fraction, nearest)
+        half = 0.5 * self.robot.max_speed
         away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
         options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0)),
                    ('steering away', (v, -0.5 * omega) if v != 0.0 else (0.0, 0.0)),
@@ -196,6 +200,22 @@ class Safety:
             if abs(v_out) < 0.005:
                 return 0.0, 0.0, 'stopped'
         return v_out, omega_out, options[best][0]
+
+    def _straight(self, v, fraction, nearest):
+        """A straight move the sweep holds back: slowed, or stopped when what blocks it is ahead. When it
+        is beside the body (a wall's end by a front corner), steering clear of it at half the turn rate is
+        tried too, and taken where it is nearer the command than the slowed move: slowed alone, the approach
+        to the floor is exponential and the robot would stand beside the end for ever (nothing a beam sees
+        there changes, and standing still forgets nothing)."""
+        slowed = (v * fraction, 0.0, 'slowed') if fraction > 0.0 else (0.0, 0.0, 'stopped')
+        if abs(nearest.imag) < self.half_width:
+            return slowed
+        omega = math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag)
+        clear = self._fractions([(v, omega)], self._nearby(self.reach))[0]
+        speed = v / self.robot.max_speed                        # the cost of _sweep: distance to the command
+        if clear > 0.0 and ((1.0 - clear) * speed) ** 2 + (0.5 * clear) ** 2 < ((1.0 - fraction) * speed) ** 2:
+            return v * clear, omega * clear, 'steering clear'
+        return slowed
 
     def _fractions(self, commands, points):
         """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the clearance
