@@ -15,7 +15,7 @@ from emobot_common.sensor_frame import SensorFrame
 
 from emobot_behaviours.bank import CONTROLLERS, VARIANTS, BehaviourBank
 from emobot_behaviours.gains import DEFAULTS, resolve
-from emobot_behaviours.perception import Observation, distances
+from emobot_behaviours.perception import Perception, distances
 
 ROBOT = load_robot()
 TURN = math.radians(NOMINAL_TURN_RATE_DEG)
@@ -188,7 +188,7 @@ def test_blind_rangers_limit_the_speed():
 
 def test_track_limit_scales_v_and_omega_together():
     bank = BehaviourBank()
-    v, omega, note = bank.safety.apply(0.2, TURN, Observation(frame(), bank.sectors))
+    v, omega, note = bank.safety.apply(0.2, TURN, Perception(frame(), bank.sectors))
     assert v + omega * ROBOT.track_width / 2.0 == pytest.approx(ROBOT.max_track_speed)
     assert omega / v == pytest.approx(TURN / 0.2)                    # the curvature is kept
     assert note == ''
@@ -196,7 +196,7 @@ def test_track_limit_scales_v_and_omega_together():
 
 def test_a_non_finite_command_becomes_zero():
     bank = BehaviourBank()
-    assert bank.safety.apply(math.nan, 0.3, Observation(frame(), bank.sectors)) == (0.0, 0.0, 'invalid command')
+    assert bank.safety.apply(math.nan, 0.3, Perception(frame(), bank.sectors)) == (0.0, 0.0, 'invalid command')
 
 
 # --- the controllers --------------------------------------------------------------------

@@ -12,16 +12,17 @@ from emobot_common.contract import NUM_IR
 from emobot_common.sensor_frame import SensorFrame
 
 from emobot_behaviours.bank import BehaviourBank
-from emobot_behaviours.perception import Observation
+from emobot_behaviours.perception import Perception
 
 
-def reference(braitenberg, obs):
+def reference(braitenberg, percept):
     ctx = braitenberg.ctx
     reach = min(ctx.gains['braitenberg_range'], ctx.max_range)
     span = reach - ctx.min_range
 
     def strongest(indices, weights):
-        capped = [obs.dl[i] if obs.dl[i] < reach else reach for i in indices]
+        distances = percept.distance_list
+        capped = [distances[i] if distances[i] < reach else reach for i in indices]
         return max(w * min(1.0, (reach - d) / span) for w, d in zip(weights, capped))
     return strongest(braitenberg.left, braitenberg.w_left), strongest(braitenberg.right, braitenberg.w_right)
 
@@ -40,8 +41,8 @@ def test_activations_are_the_weighted_strongest_reading_per_side():
     bank = BehaviourBank(seed=0)
     braitenberg = bank.primitives['braitenberg_3b']
     for frame in random_frames(2000):
-        obs = Observation(frame, bank.sectors)
-        assert braitenberg.activations(obs) == reference(braitenberg, obs)
+        percept = Perception(frame, bank.sectors)
+        assert braitenberg.activations(percept) == reference(braitenberg, percept)
 
 
 def test_random_move_avoids_with_the_activations_it_looked_at():
@@ -51,16 +52,16 @@ def test_random_move_avoids_with_the_activations_it_looked_at():
     mover = bank.primitives['random_move']
     twin = BehaviourBank(seed=0).primitives['braitenberg_3b']
     frames = list(random_frames(400, seed=1))
-    mover.reset(Observation(frames[0], bank.sectors))
+    mover.reset(Perception(frames[0], bank.sectors))
     twin.reset(None)
     avoided = 0
     for frame in frames:
-        obs = Observation(frame, bank.sectors)
-        left, right = twin.activations(obs)
+        percept = Perception(frame, bank.sectors)
+        left, right = twin.activations(percept)
         avoiding = max(left, right) > 0.35 or twin.spin
-        v, omega, phase = mover.step(obs)
+        v, omega, phase = mover.step(percept)
         if avoiding:
-            expected = twin.step(obs)
+            expected = twin.step(percept)
             assert (v, omega) == expected[:2] and phase == 'avoiding'
             avoided += 1
         else:

@@ -12,7 +12,7 @@ from emobot_common.sensor_frame import SensorFrame
 from beh_scenario import world
 from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.obstacles import beam_points, surface_ends
-from emobot_behaviours.perception import Observation
+from emobot_behaviours.perception import Perception
 from emobot_behaviours.safety import body_clearance
 from emobot_sim.clearance import clearance
 from emobot_sim.generated import free_pose, random_world
@@ -237,6 +237,6 @@ def test_the_sweep_check_uses_the_observation_it_was_given():
     """apply() is a pure function of the memory and the command: the same call twice gives the same."""
     bank = BehaviourBank()
     f = frame(r2=0.2, r3=0.18)
-    obs = Observation(f, bank.sectors)
+    percept = Perception(f, bank.sectors)
     bank.step(f, {'turn_right': 1.0})
-    assert bank.safety.apply(0.0, -1.5, obs) == bank.safety.apply(0.0, -1.5, obs)
+    assert bank.safety.apply(0.0, -1.5, percept) == bank.safety.apply(0.0, -1.5, percept)

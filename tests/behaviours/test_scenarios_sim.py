@@ -12,7 +12,7 @@ from emobot_common.robot_model import load_robot
 
 from beh_scenario import run, world
 from emobot_behaviours.bank import BehaviourBank
-from emobot_behaviours.perception import Observation
+from emobot_behaviours.perception import Perception
 from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 from emobot_sensors.virtual_sensors import VirtualSensors
 from emobot_sim.clearance import clearance
@@ -319,7 +319,7 @@ def test_mix_combines_the_outputs_of_the_primitives_with_their_weights():
             raw[name] = bank.last_outputs[name]
         v = sum(w * raw[n][0] for n, w in weights.items())
         omega = sum(w * raw[n][1] for n, w in weights.items())
-        expected = mix.safety.apply(v, omega, Observation(frame, mix.sectors))
+        expected = mix.safety.apply(v, omega, Perception(frame, mix.sectors))
         assert (cmd.v, cmd.omega) == pytest.approx(expected[:2], abs=1e-9)
         mixed_any |= abs(raw['braitenberg_3b'][1] - raw['wall_follow_right'][1]) > 0.2
         frame = sim.step(cmd.v, cmd.omega)

@@ -24,7 +24,7 @@ from emobot_common.contract import CANONICAL_BEHAVIOURS, CONTROLLERS
 from emobot_common.robot_model import load_robot
 
 from emobot_behaviours import gains as gains_module
-from emobot_behaviours.perception import Command, Observation, Sectors
+from emobot_behaviours.perception import Command, Perception, Sectors
 from emobot_behaviours.primitives import (
     Braitenberg3b,
     Constant,
@@ -55,10 +55,10 @@ def build_primitives(ctx: Context) -> dict:
     front = ctx.sectors.front
 
     def front_nearer(distance):
-        return lambda obs: obs.nearest(front) < distance
+        return lambda percept: percept.nearest(front) < distance
 
     def front_farther(distance):
-        return lambda obs: obs.nearest(front) > distance
+        return lambda percept: percept.nearest(front) > distance
 
     # wander drives until something is near ahead, or until the safety layer holds it back (an
     # obstacle beside a front corner, which the front rangers do not see): then it turns right, by
@@ -152,11 +152,11 @@ class BehaviourBank:
         if error:
             return self.stop('refused ' + error, error)
         try:
-            obs = Observation(frame, self.sectors)
+            percept = Perception(frame, self.sectors)
         except ValueError as exc:
             return self.stop(f'refused frame: {exc}', f'refused frame: {exc}')
-        self.last_stamp = obs.stamp
-        self.safety.observe(obs)
+        self.last_stamp = percept.stamp
+        self.safety.observe(percept)
         positive = {k: float(w) for k, w in weights.items() if w > 0.0}
         if not positive:
             return self.stop('no behaviour selected')
@@ -168,10 +168,10 @@ class BehaviourBank:
         computed = self.ids if self.controller != 'switch_before' else tuple(active)
         for name in computed:
             if (name in active and name not in self.active) or name not in self.started:
-                self.primitives[name].reset(obs)
+                self.primitives[name].reset(percept)
                 self.started.add(name)
         self.active = frozenset(active)
-        self.last_outputs = {name: self.primitives[name].step(obs) for name in computed}
+        self.last_outputs = {name: self.primitives[name].step(percept) for name in computed}
         if self.controller == 'mix' and len(active) > 1:
             total = sum(active.values())
             v = sum(w * self.last_outputs[k][0] for k, w in active.items()) / total
@@ -182,7 +182,7 @@ class BehaviourBank:
             (chosen,) = active
             v, omega, phase = self.last_outputs[chosen]
             status = f'{chosen}: {phase}'
-        v, omega, note = self.safety.apply(v, omega, obs)
+        v, omega, note = self.safety.apply(v, omega, percept)
         if note:
             status += f' [safety: {note}]'
         return Command(v, omega, status)

@@ -192,26 +192,26 @@ class ObstacleMemory:
         self.guessed = np.zeros(0, dtype=complex)               # this tick's surface_ends, base_link
         self.stamp = None
 
-    def update(self, obs):
+    def update(self, percept):
         """Take in one tick's readings (call once per tick, before the points are used)."""
-        if self.stamp is not None and obs.stamp < self.stamp:
+        if self.stamp is not None and percept.stamp < self.stamp:
             self.reset()                                         # time went back: a new run
         if self.pose is not None:
             x, y, yaw = self.pose
-            dyaw = math.atan2(math.sin(obs.yaw - yaw), math.cos(obs.yaw - yaw))
-            self.travel += math.hypot(obs.x - x, obs.y - y) + self.corner * abs(dyaw)
-        self.pose, self.stamp = (obs.x, obs.y, obs.yaw), obs.stamp
-        origin, turn = complex(obs.x, obs.y), complex(math.cos(obs.yaw), math.sin(obs.yaw))
+            dyaw = math.atan2(math.sin(percept.yaw - yaw), math.cos(percept.yaw - yaw))
+            self.travel += math.hypot(percept.x - x, percept.y - y) + self.corner * abs(dyaw)
+        self.pose, self.stamp = (percept.x, percept.y, percept.yaw), percept.stamp
+        origin, turn = complex(percept.x, percept.y), complex(math.cos(percept.yaw), math.sin(percept.yaw))
         reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
-        dl = obs.dl
+        distances = percept.distance_list
         # A guess is good for this tick's readings only: kept, it would outlive the readings it came from (the
         # robot turns, and the guess lies where a beam now sees nothing, though on none of its lines)
-        self.guessed = np.array(surface_ends(self.rangers, dl, reach, self.half_width), dtype=complex)
-        seen = beam_points(self.rangers, dl, reach)
-        for i in sorted(seen, key=lambda i: -dl[i]):            # far first: a near reading supersedes them
+        self.guessed = np.array(surface_ends(self.rangers, distances, reach, self.half_width), dtype=complex)
+        seen = beam_points(self.rangers, distances, reach)
+        for i in sorted(seen, key=lambda i: -distances[i]):     # far first: a near reading supersedes them
             first, second = seen[i]
             centre = origin + first * turn
-            if dl[i] < FAR:
+            if distances[i] < FAR:
                 key = (CELL, math.floor(centre.real / CELL), math.floor(centre.imag / CELL))
                 coarse = cells.get((FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL)))
                 if coarse is not None:                          # a far, noisier reading of this spot

@@ -8,7 +8,7 @@ read once here, so that every controller treats them the same way:
 - ``-inf`` (closer than min_range) becomes ``0.0``: the worst case, an obstacle
   touching the sensor;
 - ``nan`` (invalid) stays ``nan`` and is ignored; a sector whose every sensor is
-  invalid is reported as unknown (``Observation.known`` is False).
+  invalid is reported as unknown (``Perception.known`` is False).
 """
 from dataclasses import dataclass
 import math
@@ -65,13 +65,15 @@ def distances(ranges) -> np.ndarray:
     return d
 
 
-class Observation:
+class Perception:
     """One tick as the primitives see it (built once per tick, shared by the whole bank)."""
 
     def __init__(self, frame, sectors: Sectors):
         self.stamp = float(frame.stamp)
-        self.d = distances(frame.ranges)
-        self.dl = self.d.tolist()
+        self.distances = distances(frame.ranges)
+        """The rangers' distances (module docstring), m, as an array for vector arithmetic."""
+        self.distance_list = self.distances.tolist()
+        """The same as Python floats: the primitives' loops read single values, faster from a list."""
         self.x, self.y, self.yaw = float(frame.x), float(frame.y), float(frame.yaw)
         self.v, self.omega = float(frame.v), float(frame.omega)
         self.light_right, self.light_ceiling = float(frame.light_right), float(frame.light_ceiling)
@@ -84,18 +86,13 @@ class Observation:
     # and the bank calls these many times per tick.
     def nearest(self, indices) -> float:
         """Smallest valid distance among the rangers; +inf when none sees anything or none is valid."""
-        d, best = self.dl, math.inf
+        distances, best = self.distance_list, math.inf
         for i in indices:
-            if d[i] < best:          # nan compares false: skipped
-                best = d[i]
+            if distances[i] < best:      # nan compares false: skipped
+                best = distances[i]
         return best
 
     def known(self, indices) -> bool:
         """At least one of the rangers gives a valid reading."""
-        d = self.dl
-        return any(d[i] == d[i] for i in indices)
-
-    def capped(self, indices, cap: float) -> list:
-        """Distances with free space (+inf) and invalid (nan) read as `cap`: for weighted control laws."""
-        d = self.dl
-        return [d[i] if d[i] < cap else cap for i in indices]
+        distances = self.distance_list
+        return any(distances[i] == distances[i] for i in indices)

@@ -1,7 +1,7 @@
 """The behaviour primitives: closed-loop controllers on the rangers, lights and odometry.
 
-Every primitive follows the same small protocol: ``reset(obs)`` when it becomes
-active (the bank calls it when its weight rises from zero), then ``step(obs)``
+Every primitive follows the same small protocol: ``reset(percept)`` when it becomes
+active (the bank calls it when its weight rises from zero), then ``step(percept)``
 once per tick, returning ``(v, omega, phase)``. The phase is a short word for the
 status topic ('following', 'turning', 'done', ...). A primitive never sees ground
 truth or a map (paper §6.2: walls may be moved during a run); the safety layer
@@ -40,10 +40,10 @@ class Context:
 
 
 class Primitive:
-    def reset(self, obs):
+    def reset(self, percept):
         """Start afresh from this tick (the primitive has just been selected)."""
 
-    def step(self, obs):
+    def step(self, percept):
         raise NotImplementedError
 
 
@@ -53,7 +53,7 @@ class Constant(Primitive):
     def __init__(self, v: float, omega: float, phase: str = 'moving'):
         self.command = (float(v), float(omega), phase)
 
-    def step(self, obs):
+    def step(self, percept):
         return self.command
 
 
@@ -82,12 +82,12 @@ class Braitenberg3b(Primitive):
         self.track_width = robot.track_width
         self.spin = 0
 
-    def reset(self, obs):
+    def reset(self, percept):
         self.spin = 0
 
-    def activations(self, obs):
+    def activations(self, percept):
         """(left, right): the strongest weighted activation of each side's rangers."""
-        ctx, d = self.ctx, obs.dl
+        ctx, d = self.ctx, percept.distance_list
         reach = min(ctx.gains['braitenberg_range'], ctx.max_range)
         span = reach - ctx.min_range
 
@@ -102,23 +102,23 @@ class Braitenberg3b(Primitive):
             return best
         return strongest(self.left, self.w_left), strongest(self.right, self.w_right)
 
-    def step(self, obs):
-        return self.drive(obs, *self.activations(obs))
+    def step(self, percept):
+        return self.drive(percept, *self.activations(percept))
 
-    def drive(self, obs, left, right):
+    def drive(self, percept, left, right):
         """The step for activations already computed (RandomMove looks at them first)."""
         g = self.ctx.gains
-        front = obs.nearest(self.ctx.sectors.front)
+        front = percept.nearest(self.ctx.sectors.front)
         v0, k = g['speed'], g['braitenberg_gain']
         track_left = v0 * (1.0 - k * right)
         track_right = v0 * (1.0 - k * left)
         v, omega = (track_left + track_right) / 2.0, (track_right - track_left) / self.track_width
         stalled = v < 0.25 * v0 and abs(omega) < 0.3
         if self.spin == 0 and (front < g['reflex_distance'] or stalled):
-            self.spin, self.spun, self.last_yaw = (1 if left <= right else -1), 0.0, obs.yaw
+            self.spin, self.spun, self.last_yaw = (1 if left <= right else -1), 0.0, percept.yaw
         if self.spin != 0:
-            self.spun += abs(wrap(obs.yaw - self.last_yaw))
-            self.last_yaw = obs.yaw
+            self.spun += abs(wrap(percept.yaw - self.last_yaw))
+            self.last_yaw = percept.yaw
             if self.spun >= math.radians(45.0) and front > g['reflex_distance'] + 0.15:
                 self.spin = 0
             else:
@@ -172,16 +172,16 @@ class WallFollow(Primitive):
         self.ranger_cos, self.ranger_sin = np.cos(s.heading).tolist(), np.sin(s.heading).tolist()
         self.reset(None)
 
-    def reset(self, obs):
+    def reset(self, percept):
         self.anchor = None           # odometry position of the nearest wall point last seen
         self.turned = 0.0            # yaw turned round the anchor since the wall was last seen
         self.last_yaw = None         # for `turned` and `wound`
         self.wound = 0.0             # net turn towards the wall side (never below 0)
         self.leaving = None          # while leaving an object: (turned so far, odometry x, y where it went straight)
 
-    def _remember(self, obs, reach):
+    def _remember(self, percept, reach):
         """Keep the nearest wall-side point the rangers see (if any) as the anchor, in odometry."""
-        d, best, point = obs.dl, math.inf, None
+        d, best, point = percept.distance_list, math.inf, None
         for i in self.wall_idx:
             if d[i] < reach:
                 px = self.ranger_x[i] + d[i] * self.ranger_cos[i]
@@ -190,59 +190,59 @@ class WallFollow(Primitive):
                 if r < best:
                     best, point = r, (px, py)
         if point is not None:
-            c, s = math.cos(obs.yaw), math.sin(obs.yaw)
-            self.anchor = (obs.x + c * point[0] - s * point[1], obs.y + s * point[0] + c * point[1])
+            c, s = math.cos(percept.yaw), math.sin(percept.yaw)
+            self.anchor = (percept.x + c * point[0] - s * point[1], percept.y + s * point[0] + c * point[1])
             self.turned = 0.0
         return point is not None
 
-    def _leave(self, obs, dyaw):
+    def _leave(self, percept, dyaw):
         """A quarter turn away from the object, then straight on for leave_distance; None when done."""
         g = self.ctx.gains
         turned, x0, y0 = self.leaving
         if turned < math.pi / 2.0:
-            self.leaving = (turned + abs(dyaw), obs.x, obs.y)
+            self.leaving = (turned + abs(dyaw), percept.x, percept.y)
             return 0.0, -self.side * g['turn_rate'], 'leaving'
-        if math.hypot(obs.x - x0, obs.y - y0) < self.leave_distance and obs.nearest(self.ctx.sectors.front) > \
+        if math.hypot(percept.x - x0, percept.y - y0) < self.leave_distance and percept.nearest(self.ctx.sectors.front) > \
                 g['front_distance']:
             return g['speed'], 0.0, 'leaving'
         self.leaving, self.anchor, self.wound = None, None, 0.0
         return None
 
-    def step(self, obs):
-        g, ctx, side, d = self.ctx.gains, self.ctx, self.side, obs.dl
-        dyaw = 0.0 if self.last_yaw is None else wrap(obs.yaw - self.last_yaw)
-        self.last_yaw = obs.yaw
+    def step(self, percept):
+        g, ctx, side, d = self.ctx.gains, self.ctx, self.side, percept.distance_list
+        dyaw = 0.0 if self.last_yaw is None else wrap(percept.yaw - self.last_yaw)
+        self.last_yaw = percept.yaw
         if self.leaving is not None:
-            command = self._leave(obs, dyaw)
+            command = self._leave(percept, dyaw)
             if command is not None:
                 return command
         target = g[self.distance_gain]
         reach = min(ctx.max_range, target + 0.35)
         stop, front_distance = g['stop_distance'], g['front_distance']
-        seen = self._remember(obs, reach)
+        seen = self._remember(percept, reach)
         if self.anchor is not None:
             self.wound = max(0.0, self.wound + side * dyaw)
             if self.leave_islands and self.wound > 2.0 * math.pi:
-                self.leaving = (0.0, obs.x, obs.y)
-                return self._leave(obs, 0.0)
+                self.leaving = (0.0, percept.x, percept.y)
+                return self._leave(percept, 0.0)
         following = d[self.side_front] < reach and d[self.side_rear] < reach
         anchor = None
         if self.anchor is not None:
-            c, s = math.cos(obs.yaw), math.sin(obs.yaw)
-            dx, dy = self.anchor[0] - obs.x, self.anchor[1] - obs.y
+            c, s = math.cos(percept.yaw), math.sin(percept.yaw)
+            dx, dy = self.anchor[0] - percept.x, self.anchor[1] - percept.y
             anchor = (c * dx + s * dy, -s * dx + c * dy)               # the anchor in base_link
         rounding = not following and anchor is not None and anchor[0] <= 0.05   # abeam or behind: an end
-        ahead = min(obs.nearest(self.centre), obs.nearest(self.front_own))
+        ahead = min(percept.nearest(self.centre), percept.nearest(self.front_own))
         if ahead < (stop + 0.12 if rounding else front_distance):
             closeness = clip((front_distance - ahead) / (front_distance - stop), 0.0, 1.0)
             v = g['speed'] * 0.5 * (1.0 - closeness)
             return v, -side * g['turn_rate'] * clip(closeness, 0.4, 1.0), 'inner corner'
-        far = obs.nearest(self.front_far)
+        far = percept.nearest(self.front_far)
         squeeze = side * 0.5 * g['turn_rate'] * clip((front_distance - far) / (front_distance - stop), 0.0, 1.0)
         if following:
             angle = math.atan2(d[self.side_front] - d[self.side_rear], self.base)   # > 0: heading away
-            clearance = obs.nearest(self.side_idx) * math.cos(angle)
-            diag = obs.nearest(self.diag)
+            clearance = percept.nearest(self.side_idx) * math.cos(angle)
+            diag = percept.nearest(self.diag)
             if diag < reach:       # the 50° ranger sees the wall converging ahead before the side ones do
                 clearance = min(clearance, diag * abs(self.ranger_sin[self.diag[0]]) - 0.01)
             omega = side * (g['wall_gain'] * (clearance - target) + g['wall_angle_gain'] * angle) + squeeze
@@ -278,10 +278,10 @@ class PositionAtObject(Primitive):
         self.sin = np.sin(s.heading)
         self.centre = tuple(i for i in s.front if abs(s.heading[i]) < math.radians(20.0))
 
-    def step(self, obs):
+    def step(self, percept):
         g, s = self.ctx.gains, self.ctx.sectors
         idx = np.array(self.arc)
-        d = obs.d[idx]
+        d = percept.distances[idx]
         seen = np.isfinite(d)
         if not seen.any():
             return 0.0, 0.5 * g['turn_rate'], 'searching'
@@ -290,7 +290,7 @@ class PositionAtObject(Primitive):
         px = s.x[idx[near]] + d[near] * self.cos[idx[near]]
         py = s.y[idx[near]] + d[near] * self.sin[idx[near]]
         bearing = math.atan2(float(py.mean()), float(px.mean()))
-        front = obs.nearest(self.centre)
+        front = percept.nearest(self.centre)
         if not math.isfinite(front):
             front = float(d.min())
         error = front - g['object_distance']
@@ -316,24 +316,24 @@ class RandomMove(Primitive):
         self.until = -math.inf
         self.segment = (0.0, 0.0)
 
-    def reset(self, obs):
-        self.rng = np.random.default_rng([self.ctx.seed, int(round(abs(obs.stamp) * 1000.0))])
+    def reset(self, percept):
+        self.rng = np.random.default_rng([self.ctx.seed, int(round(abs(percept.stamp) * 1000.0))])
         self.until = -math.inf
-        self.avoid.reset(obs)
+        self.avoid.reset(percept)
 
-    def step(self, obs):
+    def step(self, percept):
         g = self.ctx.gains
-        if obs.stamp >= self.until:
-            self.until = obs.stamp + self.rng.exponential(g['random_segment'])
+        if percept.stamp >= self.until:
+            self.until = percept.stamp + self.rng.exponential(g['random_segment'])
             self.segment = (g['speed'] * self.rng.uniform(0.3, 1.0), g['turn_rate'] * self.rng.uniform(-0.5, 0.5))
-        left, right = self.avoid.activations(obs)
+        left, right = self.avoid.activations(percept)
         if max(left, right) > 0.35 or self.avoid.spin:
-            v, omega, _ = self.avoid.drive(obs, left, right)
+            v, omega, _ = self.avoid.drive(percept, left, right)
             return v, omega, 'avoiding'
         v, omega = self.segment
         towards = 1 if omega > 0.0 else -1
         s = self.ctx.sectors
-        if obs.nearest(s.side(towards) + s.front_side(towards)) < 0.45:
+        if percept.nearest(s.side(towards) + s.front_side(towards)) < 0.45:
             omega = -omega      # never curve into a wall beside the robot (the front rangers do not see it)
         return v, omega, 'wandering'
 
@@ -345,15 +345,15 @@ class Stall:
     the safety layer holds its motion back (an obstacle the step itself does not look for, a turn that
     would sweep a corner into a wall). The step then ends instead of holding the robot there for ever."""
 
-    def start(self, obs):
-        self.stamp, self.x, self.y, self.yaw = obs.stamp, obs.x, obs.y, obs.yaw
+    def start(self, percept):
+        self.stamp, self.x, self.y, self.yaw = percept.stamp, percept.x, percept.y, percept.yaw
 
-    def stalled(self, obs) -> bool:
-        if (math.hypot(obs.x - self.x, obs.y - self.y) >= STALL_DISTANCE
-                or abs(wrap(obs.yaw - self.yaw)) >= STALL_ANGLE):
-            self.start(obs)
+    def stalled(self, percept) -> bool:
+        if (math.hypot(percept.x - self.x, percept.y - self.y) >= STALL_DISTANCE
+                or abs(wrap(percept.yaw - self.yaw)) >= STALL_ANGLE):
+            self.start(percept)
             return False
-        return obs.stamp - self.stamp > STALL_TIME
+        return percept.stamp - self.stamp > STALL_TIME
 
 
 STALL_TIME, STALL_DISTANCE, STALL_ANGLE = 1.0, 0.01, math.radians(2.0)
@@ -366,46 +366,46 @@ class Turn:
     def __init__(self, ctx: Context, angle: float, away: bool = False):
         self.ctx, self.angle, self.away = ctx, angle, away
 
-    def start(self, obs, origin):
+    def start(self, percept, origin):
         self.sign = math.copysign(1.0, self.angle)
         if self.away:
             s = self.ctx.sectors
-            left = obs.nearest(s.left + s.front_left)
-            right = obs.nearest(s.right + s.front_right)
+            left = percept.nearest(s.left + s.front_left)
+            right = percept.nearest(s.right + s.front_right)
             self.sign = 1.0 if left >= right else -1.0
-        self.last, self.turned = obs.yaw, 0.0
+        self.last, self.turned = percept.yaw, 0.0
         self.stall = Stall()
-        self.stall.start(obs)
+        self.stall.start(percept)
 
-    def update(self, obs):
-        self.turned += wrap(obs.yaw - self.last) * self.sign
-        self.last = obs.yaw
+    def update(self, percept):
+        self.turned += wrap(percept.yaw - self.last) * self.sign
+        self.last = percept.yaw
         remaining = abs(self.angle) - self.turned
-        if remaining <= math.radians(2.0) or self.stall.stalled(obs):
+        if remaining <= math.radians(2.0) or self.stall.stalled(percept):
             return 0.0, 0.0, True
         rate = self.ctx.gains['turn_rate'] * clip(remaining / 0.5, 0.25, 1.0)
         return 0.0, self.sign * rate, False
 
 
 class Drive:
-    """Drive straight (forward for distance > 0, back for < 0) on odometry, or until `until(obs)`;
+    """Drive straight (forward for distance > 0, back for < 0) on odometry, or until `until(percept)`;
     ends early when it stalls."""
 
     def __init__(self, ctx: Context, distance: float, until=None):
         self.ctx, self.distance, self.until = ctx, distance, until
 
-    def start(self, obs, origin):
-        self.x0, self.y0 = obs.x, obs.y
+    def start(self, percept, origin):
+        self.x0, self.y0 = percept.x, percept.y
         self.stall = Stall()
-        self.stall.start(obs)
+        self.stall.start(percept)
         self.blocked = False             # it ended because it stalled
 
-    def update(self, obs):
-        travelled = math.hypot(obs.x - self.x0, obs.y - self.y0)
+    def update(self, percept):
+        travelled = math.hypot(percept.x - self.x0, percept.y - self.y0)
         remaining = abs(self.distance) - travelled
-        if remaining <= 0.01 or (self.until is not None and self.until(obs)):
+        if remaining <= 0.01 or (self.until is not None and self.until(percept)):
             return 0.0, 0.0, True
-        if self.stall.stalled(obs):
+        if self.stall.stalled(percept):
             self.blocked = True
             return 0.0, 0.0, True
         speed = self.ctx.gains['speed'] * clip(remaining / 0.15, 0.3, 1.0)
@@ -413,21 +413,21 @@ class Drive:
 
 
 class TurnUntil:
-    """Turn on the spot (sign +1 left, -1 right) until `until(obs)`, by at least `at_least()` (rad,
+    """Turn on the spot (sign +1 left, -1 right) until `until(percept)`, by at least `at_least()` (rad,
     asked at the start); ends early when it stalls."""
 
     def __init__(self, ctx: Context, sign: float, until, at_least=lambda: 0.0):
         self.ctx, self.sign, self.until, self.minimum = ctx, sign, until, at_least
 
-    def start(self, obs, origin):
-        self.last, self.turned, self.at_least = obs.yaw, 0.0, self.minimum()
+    def start(self, percept, origin):
+        self.last, self.turned, self.at_least = percept.yaw, 0.0, self.minimum()
         self.stall = Stall()
-        self.stall.start(obs)
+        self.stall.start(percept)
 
-    def update(self, obs):
-        self.turned += abs(wrap(obs.yaw - self.last))
-        self.last = obs.yaw
-        if (self.turned >= self.at_least and self.until(obs)) or self.stall.stalled(obs):
+    def update(self, percept):
+        self.turned += abs(wrap(percept.yaw - self.last))
+        self.last = percept.yaw
+        if (self.turned >= self.at_least and self.until(percept)) or self.stall.stalled(percept):
             return 0.0, 0.0, True
         return 0.0, self.sign * self.ctx.gains['turn_rate'], False
 
@@ -439,16 +439,16 @@ class Run:
     def __init__(self, ctx: Context, primitive: Primitive, distance_gain: str = None):
         self.ctx, self.primitive, self.distance_gain = ctx, primitive, distance_gain
 
-    def start(self, obs, origin):
-        self.primitive.reset(obs)
-        self.last, self.path = (obs.x, obs.y), 0.0
+    def start(self, percept, origin):
+        self.primitive.reset(percept)
+        self.last, self.path = (percept.x, percept.y), 0.0
 
-    def update(self, obs):
-        self.path += math.hypot(obs.x - self.last[0], obs.y - self.last[1])
-        self.last = (obs.x, obs.y)
+    def update(self, percept):
+        self.path += math.hypot(percept.x - self.last[0], percept.y - self.last[1])
+        self.last = (percept.x, percept.y)
         if self.distance_gain is not None and self.path >= self.ctx.gains[self.distance_gain]:
             return 0.0, 0.0, True
-        v, omega, _ = self.primitive.step(obs)
+        v, omega, _ = self.primitive.step(percept)
         return v, omega, False
 
 
@@ -465,28 +465,28 @@ class GoBack:
         self.ctx, self.tolerance = ctx, tolerance
         self.detours = {+1: WallFollow(ctx, +1), -1: WallFollow(ctx, -1)}
 
-    def start(self, obs, origin):
+    def start(self, percept, origin):
         self.goal, self.detour = origin, None
 
-    def update(self, obs):
+    def update(self, percept):
         g, s = self.ctx.gains, self.ctx.sectors
-        dx, dy = self.goal[0] - obs.x, self.goal[1] - obs.y
+        dx, dy = self.goal[0] - percept.x, self.goal[1] - percept.y
         distance = math.hypot(dx, dy)
         if distance < self.tolerance:
             return 0.0, 0.0, True
-        bearing = wrap(math.atan2(dy, dx) - obs.yaw)
-        front = obs.nearest(s.front)
+        bearing = wrap(math.atan2(dy, dx) - percept.yaw)
+        front = percept.nearest(s.front)
         if self.detour is None and front < g['front_distance'] and front < distance:
-            side = 1 if obs.nearest(s.front_left + s.left) <= obs.nearest(s.front_right + s.right) else -1
-            self.detour, self.detour_from = side, (obs.x, obs.y)
-            self.detours[side].reset(obs)
+            side = 1 if percept.nearest(s.front_left + s.left) <= percept.nearest(s.front_right + s.right) else -1
+            self.detour, self.detour_from = side, (percept.x, percept.y)
+            self.detours[side].reset(percept)
         if self.detour is not None:
-            moved = math.hypot(obs.x - self.detour_from[0], obs.y - self.detour_from[1])
+            moved = math.hypot(percept.x - self.detour_from[0], percept.y - self.detour_from[1])
             free_way = abs(bearing) < 0.3 or bearing * self.detour < 0.0
             if moved > 0.2 and free_way and front > g['front_distance'] + 0.1:
                 self.detour = None
             else:
-                v, omega, _ = self.detours[self.detour].step(obs)
+                v, omega, _ = self.detours[self.detour].step(percept)
                 return v, omega, False
         omega = clip(2.5 * bearing, -g['turn_rate'], g['turn_rate'])
         v = g['speed'] * clip(1.0 - abs(bearing) / 0.8, 0.0, 1.0) * clip(distance / 0.3, 0.3, 1.0)
@@ -502,23 +502,23 @@ class Sequence(Primitive):
         self.steps, self.names, self.repeat = list(steps), list(names), repeat
         self.index = None
 
-    def reset(self, obs):
-        self.origin = (obs.x, obs.y, obs.yaw)
+    def reset(self, percept):
+        self.origin = (percept.x, percept.y, percept.yaw)
         self.index = 0
-        self.steps[0].start(obs, self.origin)
+        self.steps[0].start(percept, self.origin)
 
-    def step(self, obs):
+    def step(self, percept):
         for _ in range(len(self.steps) + 1):    # a step may finish at once: go on to the next
             if self.index >= len(self.steps):
                 return 0.0, 0.0, 'done'
-            v, omega, done = self.steps[self.index].update(obs)
+            v, omega, done = self.steps[self.index].update(percept)
             if not done:
                 return v, omega, self.names[self.index]
             self.index += 1
             if self.index == len(self.steps) and self.repeat:
                 self.index = 0
             if self.index < len(self.steps):
-                self.steps[self.index].start(obs, self.origin)
+                self.steps[self.index].start(percept, self.origin)
         return 0.0, 0.0, self.names[self.index % len(self.steps)]
 
 
@@ -542,42 +542,42 @@ class SearchPassage(Primitive):
         self.state = 'following'
         self.plan = None
 
-    def reset(self, obs):
-        self.follow.reset(obs)
+    def reset(self, percept):
+        self.follow.reset(percept)
         self.state, self.plan, self.wall_seen = 'following', None, False
 
-    def _wall(self, obs) -> bool:
-        return obs.d[self.sensor] < self.ctx.gains['wall_distance'] + 0.3
+    def _wall(self, percept) -> bool:
+        return percept.distances[self.sensor] < self.ctx.gains['wall_distance'] + 0.3
 
-    def step(self, obs):
+    def step(self, percept):
         if self.state == 'following':
-            v, omega, phase = self.follow.step(obs)
-            wall = self._wall(obs)
-            if phase != 'inner corner' and self.wall_seen and not wall and not math.isnan(obs.d[self.sensor]):
-                self.state, self.gap_start = 'measuring', (obs.x, obs.y)
-                return self.step(obs)
+            v, omega, phase = self.follow.step(percept)
+            wall = self._wall(percept)
+            if phase != 'inner corner' and self.wall_seen and not wall and not math.isnan(percept.distances[self.sensor]):
+                self.state, self.gap_start = 'measuring', (percept.x, percept.y)
+                return self.step(percept)
             self.wall_seen = wall and phase == 'following'
             return v, omega, 'following'
         if self.state == 'measuring':
-            travelled = math.hypot(obs.x - self.gap_start[0], obs.y - self.gap_start[1])
-            if self._wall(obs) or travelled > 1.5:
+            travelled = math.hypot(percept.x - self.gap_start[0], percept.y - self.gap_start[1])
+            if self._wall(percept) or travelled > 1.5:
                 if travelled > 1.5 or travelled < self.ctx.gains['passage_width']:
                     self.state, self.wall_seen = 'following', False
-                    return self.step(obs)
+                    return self.step(percept)
                 back = travelled / 2.0 - self.offset
                 self.plan = Sequence(
                     [Drive(self.ctx, -back), Turn(self.ctx, self.side * math.pi / 2.0),
                      Drive(self.ctx, 2.0 * self.ctx.robot.length + 0.3)],
                     ['aligning', 'turning into gap', 'passing'])
-                self.plan.reset(obs)
+                self.plan.reset(percept)
                 self.state = 'passing'
-                return self.step(obs)
+                return self.step(percept)
             return self.ctx.gains['speed'] * 0.6, 0.0, 'measuring gap'
-        v, omega, phase = self.plan.step(obs)
+        v, omega, phase = self.plan.step(percept)
         if phase == 'passing':
             s = self.ctx.sectors
-            left = obs.nearest(s.left + s.front_left)
-            right = obs.nearest(s.right + s.front_right)
+            left = percept.nearest(s.left + s.front_left)
+            right = percept.nearest(s.right + s.front_right)
             if math.isfinite(left) and math.isfinite(right):
                 omega = clip(2.0 * (left - right), -1.0, 1.0)
         return v, omega, phase

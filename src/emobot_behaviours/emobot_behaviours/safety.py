@@ -91,16 +91,16 @@ class Safety:
         self.reach = (robot.max_speed + robot.max_turn_rate * self.corner) * self.horizon
         self.backing = False            # the last command backed off from a blocked turn
 
-    def observe(self, obs):
+    def observe(self, percept):
         """Take in the tick's readings; called every tick, before any command (and also when stopped)."""
-        self.memory.update(obs)
-        self.distances = obs.d
+        self.memory.update(percept)
+        self.distances = percept.distances
 
-    def _limit(self, obs, indices) -> float:
+    def _limit(self, percept, indices) -> float:
         g = self.gains
-        if not obs.known(indices):
+        if not percept.known(indices):
             return g['blind_speed']
-        nearest = obs.nearest(indices)
+        nearest = percept.nearest(indices)
         scale = clip((nearest - g['stop_distance']) / (g['slow_distance'] - g['stop_distance']), 0.0, 1.0)
         return self.robot.max_speed * scale
 
@@ -120,7 +120,7 @@ class Safety:
             v, omega = v * limit / abs(v), omega * limit / abs(v)
         return self._track_limited(v, omega)
 
-    def apply(self, v: float, omega: float, obs):
+    def apply(self, v: float, omega: float, percept):
         """Returns (v, omega, note); note names what was limited, or is ''."""
         notes = []
         if not (math.isfinite(v) and math.isfinite(omega)):
@@ -128,8 +128,8 @@ class Safety:
         robot = self.robot
         v = clip(v, -robot.max_speed, robot.max_speed)
         omega = clip(omega, -robot.max_turn_rate, robot.max_turn_rate)
-        front = self._limit(obs, self.sectors.front)
-        rear = self._limit(obs, self.sectors.rear)
+        front = self._limit(percept, self.sectors.front)
+        rear = self._limit(percept, self.sectors.rear)
         if v > front:
             v = front
             notes.append('front limit')
