@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
@@ -168,7 +168,7 @@ def learning_config(path, **extra):
 
 def drive(sel, ticks):
     for k in ticks:
-        sel.step(round(k * DT, 9), wandering_values(k), Observation(food=(k % 37) < 3))
+        sel.step(round(k * DT, 9), wandering_values(k), ReinforcementInput(food=(k % 37) < 3))
 
 
 def test_checkpoint_written_every_interval_and_restart_continues(tmp_path):

@@ -2,7 +2,7 @@
 import pytest
 
 from emobot_selector.credit import History
-from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
@@ -41,7 +41,7 @@ def food_scenario(selector, food_at=3.0):
         if k == int(round(food_at / DT)):
             before = selector.policy.matrix.priorities.copy()
         hunger = -0.8 if k < 40 else 0.2
-        selector.step(t, {'hunger': hunger}, Observation(food=k >= int(round(food_at / DT))))
+        selector.step(t, {'hunger': hunger}, ReinforcementInput(food=k >= int(round(food_at / DT))))
     return before, selector.policy.matrix.priorities
 
 

@@ -10,7 +10,7 @@ what this world rewards: WR in every box the robot visits.
 """
 import numpy as np
 
-from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
@@ -32,7 +32,7 @@ def run(sel, minutes, seed):
     visits = np.zeros(sel.layout.n_boxes, dtype=int)
     for k in range(int(minutes * 60 / DT)):
         t = k * DT
-        behaviour = sel.step(t, {'hunger': hunger}, Observation(food=t < food_until))
+        behaviour = sel.step(t, {'hunger': hunger}, ReinforcementInput(food=t < food_until))
         visits[sel.decision.box] += 1
         hunger = min(1.0, hunger + DT / 60.0)
         if t >= food_until and world.random() < RATE[behaviour] * DT:

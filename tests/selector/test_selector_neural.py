@@ -6,7 +6,7 @@ from emobot_selector.credit import History
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.neural import NeuralPolicy
 from emobot_selector.persistence import StateFileError
-from emobot_selector.reinforcement import Observation
+from emobot_selector.reinforcement import ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
@@ -83,13 +83,13 @@ def test_neural_checkpoint_round_trip_and_mismatch(tmp_path):
                             checkpoint_interval=0.5, weights={'events': 1.0}, credit_delay=0.2)
     sel = Selector(config, seed=1)
     for k in range(25):
-        sel.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1}, Observation(food=k % 7 == 0))
+        sel.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1}, ReinforcementInput(food=k % 7 == 0))
     again = Selector(config, seed=1)
     assert again.restored_from == path
     assert again.resume_stamp == pytest.approx(1.0)
     reference = Selector(SelectorConfig(**{**config.__dict__, 'checkpoint_path': ''}), seed=1)
     for k in range(21):                 # up to the checkpoint's stamp
-        reference.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1}, Observation(food=k % 7 == 0))
+        reference.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1}, ReinforcementInput(food=k % 7 == 0))
     for w_again, w_reference in zip(again.policy.weights, reference.policy.weights):
         assert np.array_equal(w_again, w_reference)
     assert reference.updates > 0

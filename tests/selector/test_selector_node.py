@@ -34,7 +34,7 @@ from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
 from emobot_common.sensor_frame import SensorFrame
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
-from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 from selector_ros import Probe, start_selector, stop
 
@@ -234,7 +234,7 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
     reference = Selector(learning_config(tmp_path / 'reference.json'), seed=11)
     k = 1
     while round(k * DT, 6) <= saved['learner']['stamp'] + 1e-9:
-        reference.step(round(k * DT, 6), values_at(k), Observation(food=food_at(k)))
+        reference.step(round(k * DT, 6), values_at(k), ReinforcementInput(food=food_at(k)))
         k += 1
     assert np.array_equal(np.array(saved['priorities']), reference.matrix())
     assert not np.allclose(reference.matrix(), Selector(learning_config(tmp_path / 'fresh.json'), seed=11).matrix())
@@ -246,7 +246,7 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
         d = Driver(probe, process)
         for k in range(111, 151):
             stamp = round(k * DT, 6)
-            expected = reference.step(stamp, values_at(k), Observation(food=food_at(k)))
+            expected = reference.step(stamp, values_at(k), ReinforcementInput(food=food_at(k)))
             assert d.tick(stamp, values_at(k), food=food_at(k)) == expected
         probe.spin_until(lambda: probe.received['behaviour'] and probe.received['behaviour'][-1].data == expected,
                          f'the latched behaviour after the restart to be {expected}', process)
@@ -328,7 +328,7 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
                     publishers[topic].publish(msg)
                 publishers[TOPIC_CONTACTS].publish(contacts_msg(sec_to_stamp(stamp), count, touching > 0.5))
             got = d.tick(stamp, CALM, food=False, extra=sensors)
-            expected = reference.step(stamp, CALM, Observation(
+            expected = reference.step(stamp, CALM, ReinforcementInput(
                 food=False, home=False, contact_count=count, in_contact=touching > 0.5,
                 ranges=np.array(ranges, dtype=np.float32).astype(float),   # float32, as Range and the bundle carry them
                 v=v, omega=omega))

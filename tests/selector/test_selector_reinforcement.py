@@ -7,12 +7,12 @@ import pytest
 from emobot_common.contract import NOMINAL_SPEED, NUM_IR
 
 from emobot_selector.reinforcement import (
-    Observation,
     ReinforcementConfig,
+    ReinforcementInput,
     ReinforcementSources,
     closeness,
     forward_ratio,
-    observation_from,
+    reinforcement_input_from,
 )
 
 DT = 0.05
@@ -46,21 +46,21 @@ def test_forward_ratio():
 
 def test_objective_is_a_rate_times_dt():
     sources = ReinforcementSources(ReinforcementConfig())
-    free = sources.update(0.0, DT, {}, Observation(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED, omega=0.0))
+    free = sources.update(0.0, DT, {}, ReinforcementInput(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED, omega=0.0))
     assert free == {'objective': pytest.approx(DT)}
-    stuck = sources.update(DT, DT, {}, Observation(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
+    stuck = sources.update(DT, DT, {}, ReinforcementInput(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
     assert stuck['objective'] == pytest.approx(-3 * DT)         # contact, closest, pure turning
-    twice = ReinforcementSources(ReinforcementConfig()).update(0.0, 2 * DT, {}, Observation(in_contact=True))
+    twice = ReinforcementSources(ReinforcementConfig()).update(0.0, 2 * DT, {}, ReinforcementInput(in_contact=True))
     assert twice['objective'] == pytest.approx(-2 * DT)
 
 
 def test_trigger_events_are_edges():
     sources = ReinforcementSources(ReinforcementConfig(event_food=2.0, event_home=0.5, event_contact=-1.0))
-    seq = [Observation(food=False, home=False, contact_count=3.0),   # baseline, nothing yet
-           Observation(food=True, home=False, contact_count=3.0),    # Food discovered
-           Observation(food=True, home=False, contact_count=3.0),    # still on it: no second reward
-           Observation(food=False, home=True, contact_count=5.0),    # Home reached, two contacts
-           Observation(food=True, home=True, contact_count=5.0)]     # Food again
+    seq = [ReinforcementInput(food=False, home=False, contact_count=3.0),   # baseline, nothing yet
+           ReinforcementInput(food=True, home=False, contact_count=3.0),    # Food discovered
+           ReinforcementInput(food=True, home=False, contact_count=3.0),    # still on it: no second reward
+           ReinforcementInput(food=False, home=True, contact_count=5.0),    # Home reached, two contacts
+           ReinforcementInput(food=True, home=True, contact_count=5.0)]     # Food again
     got = [sources.update(k * DT, DT, {}, obs).get('events', 0.0) for k, obs in enumerate(seq)]
     assert got == [0.0, 2.0, 0.0, 0.5 - 2.0, 2.0]
 
@@ -91,17 +91,17 @@ def test_periodic_punishment_every_interval():
 
 def test_state_round_trip():
     sources = ReinforcementSources(ReinforcementConfig(periodic_interval=1.0))
-    sources.update(0.0, DT, CALM, Observation(food=True, contact_count=2.0))
+    sources.update(0.0, DT, CALM, ReinforcementInput(food=True, contact_count=2.0))
     again = ReinforcementSources(ReinforcementConfig(periodic_interval=1.0))
     again.restore(sources.state())
-    assert again.update(1.0, DT, CALM, Observation(food=True, contact_count=2.0)) == \
-        sources.update(1.0, DT, CALM, Observation(food=True, contact_count=2.0))
+    assert again.update(1.0, DT, CALM, ReinforcementInput(food=True, contact_count=2.0)) == \
+        sources.update(1.0, DT, CALM, ReinforcementInput(food=True, contact_count=2.0))
 
 
 def test_observation_from_snapshots():
-    obs = observation_from({'active': 1.0, 'food': 1.0, 'home': 0.0}, {'count': 4.0, 'in_contact': 1.0}, None)
+    obs = reinforcement_input_from({'active': 1.0, 'food': 1.0, 'home': 0.0}, {'count': 4.0, 'in_contact': 1.0}, None)
     assert (obs.food, obs.home, obs.contact_count, obs.in_contact, obs.ranges) == (True, False, 4.0, True, None)
-    assert observation_from(None, None, None) == Observation()
+    assert reinforcement_input_from(None, None, None) == ReinforcementInput()
 
 
 def test_bad_config():

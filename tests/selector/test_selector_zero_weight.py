@@ -18,8 +18,8 @@ from emobot_common.contract import IR_MIN_RANGE, NUM_IR
 from emobot_selector import reinforcement
 from emobot_selector.reinforcement import (
     SOURCES,
-    Observation,
     ReinforcementConfig,
+    ReinforcementInput,
     ReinforcementSources,
 )
 from emobot_selector.selector import Selector, SelectorConfig
@@ -38,7 +38,7 @@ def scripted_tick(k):
         ranges[3] = -math.inf
     if k % 89 == 0:
         ranges[5] = math.nan
-    obs = Observation(food=(k // 40) % 3 == 0, home=(k // 55) % 4 == 0, contact_count=float(k // 150),
+    obs = ReinforcementInput(food=(k // 40) % 3 == 0, home=(k // 55) % 4 == 0, contact_count=float(k // 150),
                       in_contact=k % 150 < 4, ranges=ranges, v=0.2 * math.sin(0.05 * k), omega=math.cos(0.03 * k))
     return values, obs
 

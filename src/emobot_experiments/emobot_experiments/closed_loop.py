@@ -5,7 +5,7 @@ Per control tick k (docs/interfaces.md, "The tick protocol"), with no DDS betwee
   2. the virtual sensors of that frame                      (emobot_sensors.virtual_sensors)
   3. the IVS, Δt from the stamps                            (emobot_ivs.ivs.TickIntegrator)
   4. the selector: internal values + observation (built by emobot_selector.reinforcement
-     .observation_from, as the node does) → behaviour (emobot_selector.selector.Selector,
+     .reinforcement_input_from, as the node does) → behaviour (emobot_selector.selector.Selector,
      or anything with the same step(t, values, obs) method, e.g. the Q-learning baseline)
   5. the behaviour bank: frame + the selection's weights → cmd_vel (emobot_behaviours.bank.BehaviourBank;
      the selector's `weights()` as the node publishes them, one-hot for a selector without it)
@@ -26,7 +26,11 @@ from emobot_common.sensor_frame import as_carried
 from emobot_behaviours.bank import BehaviourBank
 from emobot_ivs.ivs import InternalValueSystem, TickIntegrator
 from emobot_ivs.value_sets import Inputs
-from emobot_selector.reinforcement import UNWANTED_EMOTIONS, ReinforcementConfig, observation_from
+from emobot_selector.reinforcement import (
+    UNWANTED_EMOTIONS,
+    ReinforcementConfig,
+    reinforcement_input_from,
+)
 from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 from emobot_sensors.virtual_sensors import SNAPSHOT_NAMES, VirtualSensors
 from emobot_sim.simulator import Simulator
@@ -74,8 +78,8 @@ class ClosedLoop:
                                                           reading.distraction))
         named = dict(zip(self.names, values))
         # The observation as the selector node builds it from virtual/state, contacts and the frame.
-        obs = observation_from(dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
-                               {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)}, frame)
+        obs = reinforcement_input_from(dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
+                                       {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)}, frame)
         behaviour = self.selector.step(frame.stamp, named, obs)
         weights = getattr(self.selector, 'weights', None)
         command = self.bank.step(frame, {behaviour: 1.0} if weights is None else

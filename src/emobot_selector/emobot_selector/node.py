@@ -46,7 +46,7 @@ from emobot_common.tick_protocol import TickStage
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
 from emobot_selector.matrix import DEFAULT_BEHAVIOURS
-from emobot_selector.reinforcement import SOURCES, ReinforcementConfig, observation_from
+from emobot_selector.reinforcement import SOURCES, ReinforcementConfig, reinforcement_input_from
 from emobot_selector.selection import RULES
 from emobot_selector.selector import DEFAULT_WEIGHTS, INITS, POLICIES, Selector, SelectorConfig
 
@@ -258,8 +258,8 @@ class SelectorNode(LeanEntities, Node):
         values = {name: value for name, value in inputs['ivs'].items() if name in INTERNAL_VALUES}
         restarts = self.selector.clock_restarts
         try:
-            self.selector.step(stamp, values, observation_from(inputs.get('virtual'), inputs.get('contacts'),
-                                                               inputs.get('frame')))
+            self.selector.step(stamp, values, reinforcement_input_from(inputs.get('virtual'), inputs.get('contacts'),
+                                                                       inputs.get('frame')))
             if self.selector.clock_restarts != restarts:
                 self.get_logger().warning(f'time went back from {last.stamp:.3f} to {stamp:.3f} s: keeping the '
                                           'matrix, starting history, dwell and timers again')

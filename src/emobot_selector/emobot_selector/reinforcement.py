@@ -40,7 +40,7 @@ NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)
 
 
 @dataclass
-class Observation:
+class ReinforcementInput:
     """What one tick offers the learning besides the internal values; None = not available."""
     food: Optional[bool] = None
     home: Optional[bool] = None
@@ -51,13 +51,13 @@ class Observation:
     omega: Optional[float] = None           # rad/s, odometry
 
 
-def observation_from(virtual: Optional[dict], contacts: Optional[dict], frame) -> Observation:
-    """An Observation from the stamped snapshots of the graph, each None when not available.
+def reinforcement_input_from(virtual: Optional[dict], contacts: Optional[dict], frame) -> ReinforcementInput:
+    """A ReinforcementInput from the stamped snapshots of the graph, each None when not available.
 
     virtual: the `virtual/state` names → values (food, home as 0/1); contacts: the
     `contacts` snapshot (count, in_contact); frame: a SensorFrame (ranges, v, omega).
     """
-    obs = Observation()
+    obs = ReinforcementInput()
     if virtual is not None:
         if 'food' in virtual:
             obs.food = virtual['food'] > 0.5
@@ -142,7 +142,7 @@ class ReinforcementSources:
         self._valence = state.get('valence')
         self._periodic_next = state.get('periodic_next')
 
-    def update(self, t: float, dt: float, values: dict, obs: Optional[Observation], wanted=SOURCES) -> dict:
+    def update(self, t: float, dt: float, values: dict, obs: Optional[ReinforcementInput], wanted=SOURCES) -> dict:
         """{source: reinforcement} of this tick, for the sources in `wanted` that have something to say.
 
         A source left out of `wanted` (the Selector leaves out those of weight 0) is
@@ -150,7 +150,7 @@ class ReinforcementSources:
         follow their inputs, so that their edge detectors and timer are where they
         would be, whatever is wanted (for the learner's state and its checkpoints).
         """
-        obs = obs or Observation()
+        obs = obs or ReinforcementInput()
         out = {}
         if 'objective' in wanted:
             objective = self._objective(dt, obs)

@@ -4,7 +4,7 @@ One object holds the whole of issue 7's logic so that the ROS node, the
 experiments' closed loop and the benchmarks call the same code (docs/selector.md):
 
     sel = Selector(SelectorConfig(), seed=1)
-    behaviour = sel.step(t, ivs_values, Observation(food=True, ...))
+    behaviour = sel.step(t, ivs_values, ReinforcementInput(food=True, ...))
     sel.reward(t, +1.0)          # the human trainer; applied at the next step
 
 Per step (one control tick, stamp t):
@@ -43,8 +43,8 @@ from emobot_selector.neural import NeuralPolicy
 from emobot_selector.persistence import StateFileError
 from emobot_selector.reinforcement import (
     SOURCES,
-    Observation,
     ReinforcementConfig,
+    ReinforcementInput,
     ReinforcementSources,
 )
 from emobot_selector.selection import RULES, choose, probabilities, shares
@@ -262,7 +262,7 @@ class Selector:
         self.clock_restarts = 0
 
     # --- the tick --------------------------------------------------------------------
-    def step(self, t: float, values: dict, obs: Optional[Observation] = None) -> str:
+    def step(self, t: float, values: dict, obs: Optional[ReinforcementInput] = None) -> str:
         """One control tick at stamp t; returns the chosen behaviour id (see the module docstring)."""
         if not math.isfinite(t):
             raise ValueError(f'stamp {t}')
