@@ -13,9 +13,10 @@ from emobot_common.contract import (
 from emobot_common.robot_model import load_robot
 from emobot_common.sensor_frame import SensorFrame
 
-from emobot_behaviours.bank import CONTROLLERS, VARIANTS, BehaviourBank
+from emobot_behaviours.bank import CONTROLLERS, BehaviourBank
 from emobot_behaviours.gains import DEFAULTS, resolve
 from emobot_behaviours.perception import Perception, distances
+from emobot_behaviours.primitives import VARIANTS
 
 ROBOT = load_robot()
 TURN = math.radians(NOMINAL_TURN_RATE_DEG)

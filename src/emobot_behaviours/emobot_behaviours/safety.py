@@ -63,7 +63,7 @@ import math
 import numpy as np
 
 from emobot_behaviours.obstacles import ObstacleMemory
-from emobot_behaviours.primitives import clip
+from emobot_behaviours.primitives.base import clip
 
 SAMPLES = 8
 """Poses along the horizon at which the swept body is checked (a corner moves at most 2 cm between two)."""
