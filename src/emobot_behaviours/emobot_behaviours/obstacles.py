@@ -37,6 +37,8 @@ import math
 
 import numpy as np
 
+from emobot_common.angles import wrap_angle
+
 EMPTY = complex(1e9, 0.0)
 """Where an empty slot of the ring sits: farther than any radius asked for."""
 
@@ -198,7 +200,7 @@ class ObstacleMemory:
             self.reset()                                         # time went back: a new run
         if self.pose is not None:
             x, y, yaw = self.pose
-            dyaw = math.atan2(math.sin(percept.yaw - yaw), math.cos(percept.yaw - yaw))
+            dyaw = wrap_angle(percept.yaw - yaw)
             self.travel += math.hypot(percept.x - x, percept.y - y) + self.corner * abs(dyaw)
         self.pose, self.stamp = (percept.x, percept.y, percept.yaw), percept.stamp
         origin, turn = complex(percept.x, percept.y), complex(math.cos(percept.yaw), math.sin(percept.yaw))
