@@ -1,8 +1,7 @@
 """What every primitive is built from and the one protocol they all follow."""
 
-
 DONE = 'done'
-"""The phase of a finished primitive: it commands zero and stays done until it is reset."""
+"""The phase of a primitive that has finished (a move, a sequence): its command is zero."""
 
 
 def clip(value: float, lo: float, hi: float) -> float:
@@ -31,12 +30,12 @@ class Primitive:
     tick returns ``(v, omega, phase)``: the command in base_link and a short word
     for the status topic ('following', 'turning', ...). A finite primitive (a turn
     by an angle, a drive by a distance, a sequence of them) returns phase DONE
-    with a zero command once it has finished, until it is reset. `percept` is the
-    tick's perception.Perception: rangers, lights and odometry, never ground truth.
+    with a zero command once it has finished. `percept` is the tick's
+    perception.Perception: rangers, lights and odometry, never ground truth.
     """
 
     def reset(self, percept):
-        """Start afresh from this tick (the primitive has just been selected)."""
+        """Start afresh from this tick (the primitive has just become active)."""
 
     def step(self, percept):
         raise NotImplementedError
