@@ -12,7 +12,7 @@ from emobot_common.sensor_frame import SensorFrame
 from beh_scenario import world
 from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.obstacles import beam_points, surface_ends
-from emobot_behaviours.perception import Observation
+from emobot_behaviours.perception import Perception
 from emobot_behaviours.safety import body_clearance
 from emobot_sim.clearance import clearance
 from emobot_sim.generated import free_pose, random_world
@@ -237,17 +237,17 @@ def test_the_sweep_check_uses_the_observation_it_was_given():
     """apply() is a pure function of the memory and the command: the same call twice gives the same."""
     bank = BehaviourBank()
     f = frame(r2=0.2, r3=0.18)
-    obs = Observation(f, bank.sectors)
+    percept = Perception(f, bank.sectors)
     bank.step(f, {'turn_right': 1.0})
-    assert bank.safety.apply(0.0, -1.5, obs) == bank.safety.apply(0.0, -1.5, obs)
+    assert bank.safety.apply(0.0, -1.5, percept) == bank.safety.apply(0.0, -1.5, percept)
 
 
 def test_a_straight_run_beside_a_wall_end_steers_clear_instead_of_standing_for_ever():
     """A homeostasis run in an L-shaped room that is not in the repository (seed 1): escape's straight run
-    passes the end of a free-standing wall 0.13 m beside its front left corner (here in a 4 m x 3 m room). The remembered edge points of
-    the end would come nearer than they are, so the sweep stopped the straight move; nothing a beam saw there
-    changed and standing still forgets nothing, so the robot stood there for the 28 minutes left of the run,
-    under escape and then wall following. Steering clear of the end keeps it going."""
+    passes the end of a free-standing wall 0.13 m beside its front left corner (here in a 4 m x 3 m room).
+    The remembered edge points of the end would come nearer than they are, so the sweep stopped the straight
+    move; nothing a beam saw there changed and standing still forgets nothing, so the robot stood there for
+    the 28 minutes left of the run, under escape and then wall following. Steering clear keeps it going."""
     w = world(walls=[{'id': 'stub', 'points': [[1.2, 0.0], [1.2, 1.0]]}], start=(1.766, 0.812, 148.5))
     sim = Simulator(w, seed=1)
     bank = BehaviourBank(seed=1)
