@@ -20,9 +20,9 @@ def table_rows(doc):
 def test_every_parameter_is_documented_with_its_default(doc, parameters):
     rows = table_rows(doc)
     for entry in parameters:
-        default = entry['default']
+        default = entry.default
         shown = f"'{default}'" if isinstance(default, str) else f'{default:.6g}'
-        assert rows.get(entry['name']) == shown, f"{doc}: {entry['name']} should show default {shown}"
+        assert rows.get(entry.name) == shown, f"{doc}: {entry.name} should show default {shown}"
 
 
 def test_the_figure_exists():

@@ -3,22 +3,24 @@ import pytest
 
 from emobot_common.contract import INTERNAL_VALUES
 
-from emobot_ivs.parameters import BY_NAME, DEFAULTS, PARAMETERS, SIM62_VALUES, resolve
+from emobot_ivs.parameters import DEFAULTS, PARAMETERS, SIM62_VALUES, resolve
+
+BY_NAME = {spec.name: spec for spec in PARAMETERS}
 
 
 def test_the_required_parameters_exist_with_ranges():
     for name in ('fear_decay', 'anger_decay', 'boredom_decay', 'happiness_decay', 'update_rate', 'value_set'):
         assert name in BY_NAME
     for value in INTERNAL_VALUES:
-        assert BY_NAME[f'{value}_initial']['min'] == -1.0 and BY_NAME[f'{value}_initial']['max'] == 1.0
+        assert BY_NAME[f'{value}_initial'].min == -1.0 and BY_NAME[f'{value}_initial'].max == 1.0
     for value in SIM62_VALUES:
         assert f'sim62_{value}_initial' in BY_NAME
-    names = [entry['name'] for entry in PARAMETERS]
+    names = [entry.name for entry in PARAMETERS]
     assert len(names) == len(set(names))
     for entry in PARAMETERS:
-        assert entry['description']
-        if not isinstance(entry['default'], str):
-            assert entry['min'] <= entry['default'] <= entry['max'], entry['name']
+        assert entry.description
+        if not isinstance(entry.default, str):
+            assert entry.min <= entry.default <= entry.max, entry.name
 
 
 def test_the_printed_coefficients_are_the_defaults():
@@ -38,9 +40,9 @@ def test_resolve_parses_text_overrides_and_keeps_the_rest_at_defaults():
 @pytest.mark.parametrize('overrides, message', [
     ({'no_such_parameter': '1'}, "unknown parameter 'no_such_parameter'"),
     ({'fear_decay': 'fast'}, "'fear_decay' = 'fast': not a number"),
-    ({'fear_decay': '-1'}, r"'fear_decay' = -1.0: must be in \[0, 10\]"),
-    ({'fatigue_rise_time': '0'}, "'fatigue_rise_time' = 0.0: must be in"),
-    ({'fear_initial': '1.5'}, "'fear_initial' = 1.5: must be in"),
+    ({'fear_decay': '-1'}, r"'fear_decay' = -1.0: outside \[0, 10\]"),
+    ({'fatigue_rise_time': '0'}, "'fatigue_rise_time' = 0.0: outside"),
+    ({'fear_initial': '1.5'}, "'fear_initial' = 1.5: outside"),
     ({'update_rate': 'nan'}, "'update_rate' = nan: must be a finite number"),
     ({'value_set': 'happy'}, "'value_set' = 'happy': must be one of"),
 ])

@@ -143,9 +143,9 @@ def test_reset_restores_the_initial_matrix():
 
 
 def test_bad_config_is_refused_with_a_message():
-    with pytest.raises(ValueError, match="rule 'greedy'"):
+    with pytest.raises(ValueError, match="'rule' = 'greedy': must be one of"):
         Selector(SelectorConfig(rule='greedy'))
-    with pytest.raises(ValueError, match="source 'joy'"):
+    with pytest.raises(ValueError, match="weight_joy: 'joy' is not one of"):
         Selector(SelectorConfig(weights={'joy': 1.0}))
     with pytest.raises(ValueError, match='Fig. 10'):
         Selector(SelectorConfig(axes=('hunger',)))

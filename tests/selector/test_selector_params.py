@@ -1,28 +1,34 @@
-"""The node's parameters: their defaults are the core's defaults, and docs/selector.md lists every one."""
+"""The node's parameters come from the core's schema, and docs/selector.md shows exactly them."""
 import os
-import re
 
-from emobot_selector.node import PARAMS, config_from
+from emobot_common.schema import from_params, markdown_table
+
+from emobot_selector.node import PARAMS
 from emobot_selector.selector import SelectorConfig
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+REGENERATE = ("python -c 'from emobot_selector.node import PARAMS; "
+              "from emobot_common.schema import markdown_table; print(markdown_table(PARAMS))'")
 
 
-def test_parameter_defaults_are_the_core_defaults():
-    defaults = {spec.name: spec.default for spec in PARAMS}
-    assert config_from(defaults) == SelectorConfig()
+def test_the_declared_defaults_build_the_default_configuration():
+    assert from_params(SelectorConfig, {spec.name: spec.default for spec in PARAMS}) == SelectorConfig()
 
 
-def test_every_parameter_is_documented():
+def test_a_parameter_reaches_its_field_even_when_named_otherwise():
+    config = from_params(SelectorConfig, {'emotion_good_max': 0.4, 'weight_valence': 2.0,
+                                          'current_credit': None, 'hysteresis': 0.0})
+    assert config.reinforcement.good_max == 0.4
+    assert config.weights['valence'] == 2.0 and config.weights['human'] == 1.0
+    assert config.current_credit == () and config.hysteresis == 0.0
+
+
+def test_the_docs_table_is_the_declared_one():
     with open(os.path.join(ROOT, 'docs', 'selector.md')) as src:
         text = src.read()
-    table = text[text.index('| parameter | type | default |'):]
-    documented = set(re.findall(r'[a-z_]+', ' '.join(line.split('|')[1] for line in table.splitlines()
-                                                      if line.startswith('|'))))
-    missing = [spec.name for spec in PARAMS if spec.name not in documented]
-    assert not missing, f'not in the docs/selector.md parameter table: {missing}'
+    assert markdown_table(PARAMS) in text, f'docs/selector.md: paste the output of\n{REGENERATE}'
 
 
-def test_every_parameter_has_a_description():
+def test_every_parameter_is_named_once_and_described():
     assert all(spec.description for spec in PARAMS)
     assert len({spec.name for spec in PARAMS}) == len(PARAMS)

@@ -161,7 +161,7 @@ def test_snapshot_order_is_the_sensors_then_their_levels():
 
 def test_the_parameter_table_is_complete_and_consistent():
     for entry in PARAMETERS:
-        assert entry['min'] <= entry['default'] <= entry['max'] and entry['description']
+        assert entry.min <= entry.default <= entry.max and entry.description
     for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction', 'level')):
         assert DEFAULTS[f'{name}_off_{unit}'] <= DEFAULTS[f'{name}_on_{unit}']
     VirtualSensors(DEFAULTS)

@@ -8,6 +8,7 @@ import math
 
 from emobot_common.contract import NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
 from emobot_common.param_spec import ParamSpec
+from emobot_common.schema import resolve as resolve_table
 
 
 def _gain(name, default, lo, hi, description):
@@ -50,19 +51,7 @@ DEFAULTS = {g.name: g.default for g in GAINS}
 
 def resolve(overrides=None) -> dict:
     """The defaults with `overrides` applied; a bad name or value raises ValueError naming it."""
-    values = dict(DEFAULTS)
-    by_name = {g.name: g for g in GAINS}
-    for name, value in (overrides or {}).items():
-        gain = by_name.get(name)
-        if gain is None:
-            raise ValueError(f'unknown gain {name!r} (known: {", ".join(sorted(by_name))})')
-        try:
-            value = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(f'gain {name!r} = {value!r}: not a number') from None
-        if not (gain.min <= value <= gain.max):
-            raise ValueError(f'gain {name!r} = {value}: outside [{gain.min}, {gain.max}]')
-        values[name] = value
+    values = resolve_table(GAINS, overrides, kind='gain')
     if values['slow_distance'] <= values['stop_distance']:
         raise ValueError(f'gain slow_distance = {values["slow_distance"]} must exceed stop_distance = '
                          f'{values["stop_distance"]}')

@@ -10,15 +10,17 @@ that regulates itself (docs/regulation.md).
 
 `--set readings="PART.NAME=VALUE ..."` changes parameters of the cores for one
 run, space-separated: PART is `sensors` (the virtual sensors' parameters), `ivs`,
-`gains` (the behaviour bank) or `selector` (`hysteresis`, `min_dwell`), NAME the
+`gains` (the behaviour bank) or `selector` (its numeric parameters), NAME the
 parameter's name as the node declares it. docs/regulation.md measures each
 reading against its alternative this way.
 """
+from dataclasses import replace
 import os
 
 import numpy as np
 
 from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
+from emobot_common.schema import from_params, param_specs
 
 from emobot_behaviours.gains import DEFAULTS as GAIN_DEFAULTS
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
@@ -42,7 +44,8 @@ PARAMS = {
     'readings': '',                # "PART.NAME=VALUE ..." (see the module docstring)
 }
 READING_PARTS = {'sensors': SENSOR_DEFAULTS, 'ivs': IVS_DEFAULTS, 'gains': GAIN_DEFAULTS,
-                 'selector': {'hysteresis': SelectorConfig.hysteresis, 'min_dwell': SelectorConfig.min_dwell}}
+                 'selector': {spec.name: spec.default for spec in param_specs(SelectorConfig)
+                              if isinstance(spec.default, float)}}
 GOALS = (
     # (key, what, test)
     ('mean_abs_drive', '<= 0.45', lambda s: s['mean_abs_drive'] <= 0.45),
@@ -55,9 +58,10 @@ GOALS = (
 )
 
 
-def designed_selector(seed: int, **config) -> Selector:
-    """Fig. 10 as designed: winner-takes-all, every reinforcement source off."""
-    return Selector(SelectorConfig(init='file', rule='wta', weights=dict(NO_LEARNING), **config), seed=seed)
+def designed_selector(seed: int, **readings) -> Selector:
+    """Fig. 10 as designed: winner-takes-all, every reinforcement source off; `readings` are parameters."""
+    config = replace(from_params(SelectorConfig, readings), init='file', rule='wta', weights=dict(NO_LEARNING))
+    return Selector(config, seed=seed)
 
 
 def parse_readings(text: str) -> dict:

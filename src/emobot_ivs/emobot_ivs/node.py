@@ -12,7 +12,7 @@ from std_msgs.msg import Float32
 from emobot_common.contract import TOPIC_IVS_STATE, TOPIC_VIRTUAL_STATE, ivs_topic
 from emobot_common.ros.convert import internal_values_msg, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
-from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.params import declare_parameters
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.spin import main_for
 from emobot_common.tick_protocol import TickStage
@@ -26,7 +26,7 @@ from emobot_ivs.value_sets import Inputs
 class IvsNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('ivs')
-        params = declare_parameters(self, [ParamSpec(**entry, read_only=True) for entry in PARAMETERS])
+        params = declare_parameters(self, PARAMETERS)
         self._ivs = TickIntegrator(InternalValueSystem(params))
         self._value_set = params['value_set']
         self._names = self._ivs.ivs.names

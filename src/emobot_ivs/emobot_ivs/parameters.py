@@ -1,14 +1,13 @@
 """Every parameter of the IVS: one table for the node, the replay tool and the docs.
 
-Entries carry the fields of emobot_common.ros.params.ParamSpec (name, default,
-description, min, max, choices) as plain dicts, so that this module stays free of
-ROS: ivs_node turns each into a ParamSpec, ivs_replay parses its --set overrides
-against the same entries with `resolve`. Defaults of the EMOBOT set are the printed
+PARAMETERS is a table of ParamSpecs (emobot_common.param_spec, free of ROS): ivs_node
+declares it, and the core and ivs_replay check their values and --set overrides
+against it with `resolve` (emobot_common.schema). Defaults of the EMOBOT set are the printed
 numbers of equations (1)-(8); the four decays are not given in the paper.
 """
-import math
-
 from emobot_common.contract import INTERNAL_VALUES
+from emobot_common.param_spec import ParamSpec
+from emobot_common.schema import resolve as resolve_table
 
 SIM62_VALUES = ('boredom', 'curiosity', 'home_sweet_home', 'joy', 'tiredness')
 """The internal values of the paper's §6.2 simulation, in snapshot order (docs/ivs.md)."""
@@ -55,7 +54,7 @@ def _initial(prefix, value):
                 description=f'initial value of {value} (-1..1)')
 
 
-PARAMETERS = (
+_ENTRIES = (
     dict(name='value_set', default='emobot', choices=VALUE_SETS,
          description='which internal value set to run: the EMOBOT drives and emotions (paper §4) '
                      'or the five values of the §6.2 simulation'),
@@ -115,35 +114,10 @@ PARAMETERS = (
     *(_initial('sim62_', value) for value in SIM62_VALUES),
 )
 
-BY_NAME = {entry['name']: entry for entry in PARAMETERS}
-DEFAULTS = {entry['name']: entry['default'] for entry in PARAMETERS}
-
-
-def check(name: str, value):
-    """Return `value` if it is allowed for parameter `name`, else raise ValueError naming it."""
-    entry = BY_NAME.get(name)
-    if entry is None:
-        raise ValueError(f'unknown parameter {name!r}')
-    default = entry['default']
-    if isinstance(default, str):
-        if not isinstance(value, str) or ('choices' in entry and value not in entry['choices']):
-            raise ValueError(f'parameter {name!r} = {value!r}: must be one of {list(entry["choices"])}')
-        return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f'parameter {name!r} = {value!r}: must be a finite number')
-    if not entry['min'] <= value <= entry['max']:
-        raise ValueError(f'parameter {name!r} = {value!r}: must be in [{entry["min"]:g}, {entry["max"]:g}]')
-    return float(value)
+PARAMETERS = tuple(ParamSpec(**entry, read_only=True) for entry in _ENTRIES)
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
 
 
 def resolve(overrides: dict) -> dict:
     """All parameters, defaults overridden by `overrides` ({name: value or text}); every value checked."""
-    values = dict(DEFAULTS)
-    for name, value in overrides.items():
-        if isinstance(value, str) and name in BY_NAME and not isinstance(BY_NAME[name]['default'], str):
-            try:
-                value = float(value)
-            except ValueError:
-                raise ValueError(f'parameter {name!r} = {value!r}: not a number') from None
-        values[name] = value
-    return {name: check(name, value) for name, value in values.items()}
+    return resolve_table(PARAMETERS, overrides)

@@ -16,7 +16,6 @@ from std_srvs.srv import Trigger
 
 from emobot_common import contract
 from emobot_common.contract import (
-    DRIVES,
     INTERNAL_VALUES,
     LEVELS,
     TOPIC_BEHAVIOUR,
@@ -42,17 +41,14 @@ from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED_PUB, PIPELINE, SENSOR_SUB
 from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import StartupError, main_for
+from emobot_common.schema import from_params, param_specs
 from emobot_common.tick_protocol import TickStage
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
-from emobot_selector.matrix import DEFAULT_BEHAVIOURS
-from emobot_selector.reinforcement import SOURCES, ReinforcementConfig, observation_from
-from emobot_selector.selection import RULES
-from emobot_selector.selector import DEFAULT_WEIGHTS, INITS, POLICIES, Selector, SelectorConfig
+from emobot_selector.reinforcement import observation_from
+from emobot_selector.selector import Selector, SelectorConfig
 
 LEARNING_INPUTS = ('virtual', 'contacts', 'frame')
-_R = ReinforcementConfig()
-_C = SelectorConfig()
 
 PARAMS = [
     ParamSpec('seed', 0, 'seed of the selection and initialisation random generators', min=0,
@@ -60,120 +56,22 @@ PARAMS = [
     ParamSpec('lockstep', False, 'wait for every learning input of a stamp before deciding (tick protocol)',
               read_only=True),
     ParamSpec('learning_inputs', list(LEARNING_INPUTS),
-              'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame (IR + odom)',
+              'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame (IR + odom; left '
+              'out while weight_objective is 0, since only the objective function reads it)',
               read_only=True),
-    ParamSpec('axes', list(DRIVES), 'internal values spanning the matrix, outermost first', read_only=True),
-    ParamSpec('behaviours', list(DEFAULT_BEHAVIOURS), 'canonical ids the selector chooses from', read_only=True),
-    ParamSpec('policy', _C.policy, 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)', choices=POLICIES,
-              read_only=True),
-    ParamSpec('init', _C.init, 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
-              choices=INITS, read_only=True),
-    ParamSpec('matrix_file', _C.matrix_file, 'assignment CSV or priority JSON to start from ("" = Fig. 10)',
-              read_only=True),
-    ParamSpec('assigned_priority', _C.assigned_priority, 'priority of the behaviour an assignment gives a box',
-              read_only=True),
-    ParamSpec('unassigned_priority', _C.unassigned_priority, 'priority of the other behaviours of a box',
-              read_only=True),
-    ParamSpec('init_low', _C.init_low, 'lower end of the random initial priorities (Fig. 11: 95)', read_only=True),
-    ParamSpec('init_high', _C.init_high, 'upper end of the random initial priorities (Fig. 11: 100)',
-              read_only=True),
-    ParamSpec('rule', _C.rule, 'selection rule', choices=RULES, read_only=True),
-    ParamSpec('controller', _C.controller, "the behaviours' controller (paper §5.2): with mix, `selection` carries "
-              "each behaviour's share under the selection rule instead of one-hot weights",
-              choices=contract.CONTROLLERS, read_only=True),
-    ParamSpec('temperature', _C.temperature, 'softmax temperature (priority units)', min=1e-6, read_only=True),
-    ParamSpec('reward_step', _C.reward_step, 'priority increase per unit of weighted reward', min=0.0,
-              read_only=True),
-    ParamSpec('punish_step', _C.punish_step, 'priority decrease per unit of weighted punishment', min=0.0,
-              read_only=True),
-    ParamSpec('priority_min', _C.priority_min, 'priorities are clamped to [priority_min, priority_max]',
-              read_only=True),
-    ParamSpec('priority_max', _C.priority_max, 'upper clamp of the priorities', read_only=True),
-    ParamSpec('credit_delay', _C.credit_delay, 's: a reinforcement goes to the pair active this long before',
-              min=0.0, max=60.0, read_only=True),
-    ParamSpec('current_credit', list(_C.current_credit), 'sources credited to the current pair instead',
-              read_only=True),
-    ParamSpec('trace_credit', list(_C.trace_credit), 'sources credited to every pair by its eligibility trace',
-              read_only=True),
-    ParamSpec('trace_tau', _C.trace_tau, 's: time constant of the eligibility trace', min=1e-3, max=3600.0,
-              read_only=True),
-    ParamSpec('credit_spread', _C.credit_spread,
-              'level steps: a credit reaches the neighbouring boxes, weighted exp(-d^2/2 sigma^2) (0 = paper)',
-              min=0.0, max=10.0, read_only=True),
-    *[ParamSpec(f'weight_{name}', DEFAULT_WEIGHTS[name], f'weight of the {name} reinforcement source',
-                read_only=True) for name in SOURCES],
-    ParamSpec('objective_contact', _R.objective_contact, 'objective: punishment per second in contact',
-              read_only=True),
-    ParamSpec('objective_closeness', _R.objective_closeness, 'objective: punishment per second at closest',
-              read_only=True),
-    ParamSpec('objective_forward', _R.objective_forward, 'objective: reward per second of pure forward motion',
-              read_only=True),
-    ParamSpec('safe_distance', _R.safe_distance, 'm: obstacles nearer than this are punished', min=0.11, max=0.8,
-              read_only=True),
-    ParamSpec('event_food', _R.event_food, 'reinforcement of a Food discovery', read_only=True),
-    ParamSpec('event_contact', _R.event_contact, 'reinforcement of each new contact', read_only=True),
-    ParamSpec('event_home', _R.event_home, 'reinforcement of reaching Home', read_only=True),
-    ParamSpec('emotion_good_max', _R.good_max, 'good state: fear, anger, boredom below this', read_only=True),
-    ParamSpec('emotion_good_happiness_min', _R.good_happiness_min, 'good state: happiness at least this',
-              read_only=True),
-    ParamSpec('emotion_unwanted_threshold', _R.unwanted_threshold,
-              'punish when fear, anger or boredom crosses this upwards', read_only=True),
-    ParamSpec('periodic_interval', _R.periodic_interval, 's between periodic punishments (Fig. 11)', min=0.01,
-              read_only=True),
-    ParamSpec('min_dwell', _C.min_dwell, 's a decision is held before the next one', min=0.0, max=60.0,
-              read_only=True),
-    ParamSpec('hysteresis', _C.hysteresis, 'a level is kept until the value is this far beyond it (0 = paper)',
-              min=0.0, max=0.25, read_only=True),
-    ParamSpec('reward_bound', _C.reward_bound, 'human rewards are clipped to +-this', min=1e-6, read_only=True),
-    ParamSpec('hidden', _C.hidden, 'neural: hidden units (0 = perceptron)', min=0, max=1024, read_only=True),
-    ParamSpec('learning_rate', _C.learning_rate, 'neural: gradient step size', min=1e-9, read_only=True),
-    ParamSpec('discount_tau', _C.discount_tau, 'neural: s, time constant of the temporal discount', min=1e-6,
-              read_only=True),
-    ParamSpec('discount_window', _C.discount_window, 'neural: s of decisions a reinforcement reaches', min=0.0,
-              read_only=True),
-    ParamSpec('checkpoint_path', _C.checkpoint_path, 'state file; loaded at start when present ("" = none)',
-              read_only=True),
-    ParamSpec('checkpoint_interval', _C.checkpoint_interval, 's of stamp time between checkpoints', min=1e-3,
-              read_only=True),
+    *param_specs(SelectorConfig),
     SENSOR_INPUT_PARAM,
     ParamSpec('matrix_period', 1.0, 's of stamp time between selector/matrix snapshots', min=1e-3,
               read_only=True),
 ]
-
-
-def strings(p: dict, name: str) -> tuple:
-    """A string-array parameter; `name:=[]` on the command line arrives without a type, as None."""
-    return tuple(p[name] or ())
-
-
-def config_from(p: dict) -> SelectorConfig:
-    reinforcement = ReinforcementConfig(
-        objective_contact=p['objective_contact'], objective_closeness=p['objective_closeness'],
-        objective_forward=p['objective_forward'], safe_distance=p['safe_distance'],
-        event_food=p['event_food'], event_contact=p['event_contact'], event_home=p['event_home'],
-        good_max=p['emotion_good_max'], good_happiness_min=p['emotion_good_happiness_min'],
-        unwanted_threshold=p['emotion_unwanted_threshold'], periodic_interval=p['periodic_interval'])
-    return SelectorConfig(
-        axes=strings(p, 'axes'), behaviours=strings(p, 'behaviours'), policy=p['policy'], init=p['init'],
-        matrix_file=p['matrix_file'], assigned_priority=p['assigned_priority'],
-        unassigned_priority=p['unassigned_priority'], init_low=p['init_low'], init_high=p['init_high'],
-        rule=p['rule'], temperature=p['temperature'], reward_step=p['reward_step'],
-        punish_step=p['punish_step'], priority_min=p['priority_min'], priority_max=p['priority_max'],
-        credit_delay=p['credit_delay'], current_credit=strings(p, 'current_credit'),
-        trace_credit=strings(p, 'trace_credit'), trace_tau=p['trace_tau'], credit_spread=p['credit_spread'],
-        weights={name: p[f'weight_{name}'] for name in SOURCES}, reinforcement=reinforcement,
-        min_dwell=p['min_dwell'], hysteresis=p['hysteresis'], reward_bound=p['reward_bound'],
-        hidden=p['hidden'],
-        learning_rate=p['learning_rate'], discount_tau=p['discount_tau'], discount_window=p['discount_window'],
-        checkpoint_path=p['checkpoint_path'], checkpoint_interval=p['checkpoint_interval'],
-        controller=p['controller'])
+"""The node's own parameters, then the core's (SelectorConfig's schema)."""
 
 
 class SelectorNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('selector')
         p = declare_parameters(self, PARAMS)
-        inputs = strings(p, 'learning_inputs')
+        inputs = tuple(p['learning_inputs'] or ())      # `name:=[]` arrives as None
         for name in inputs:
             if name not in LEARNING_INPUTS:
                 raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
@@ -182,7 +80,7 @@ class SelectorNode(LeanEntities, Node):
             # subscription would cost a callback per tick for nothing.
             inputs = tuple(name for name in inputs if name != 'frame')
         try:
-            self.selector = Selector(config_from(p), p['seed'])
+            self.selector = Selector(from_params(SelectorConfig, p), p['seed'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         self.layout = self.selector.layout

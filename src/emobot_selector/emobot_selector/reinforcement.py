@@ -33,6 +33,7 @@ from typing import Optional
 import numpy as np
 
 from emobot_common.contract import IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
+from emobot_common.schema import check, setting
 
 SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'periodic')
 UNWANTED_EMOTIONS = ('fear', 'anger', 'boredom')
@@ -74,24 +75,24 @@ def observation_from(virtual: Optional[dict], contacts: Optional[dict], frame) -
 
 @dataclass
 class ReinforcementConfig:
-    objective_contact: float = 1.0
-    objective_closeness: float = 1.0
-    objective_forward: float = 1.0
-    safe_distance: float = 0.3              # m
-    event_food: float = 1.0
-    event_contact: float = -1.0
-    event_home: float = 1.0
-    good_max: float = 0.25
-    good_happiness_min: float = 0.0
-    unwanted_threshold: float = 0.5
-    periodic_interval: float = 30.0         # s (Fig. 11)
+    """The sources' coefficients, and their parameters on the selector node (emobot_common.schema)."""
+    objective_contact: float = setting(1.0, 'objective: punishment per second in contact')
+    objective_closeness: float = setting(1.0, 'objective: punishment per second at closest')
+    objective_forward: float = setting(1.0, 'objective: reward per second of pure forward motion')
+    safe_distance: float = setting(0.3, "m: obstacles nearer than this are punished (beyond the rangers' "
+                                   f"minimum range, {IR_MIN_RANGE} m)", min=IR_MIN_RANGE + 0.01, max=0.8)
+    event_food: float = setting(1.0, 'reinforcement of a Food discovery')
+    event_contact: float = setting(-1.0, 'reinforcement of each new contact')
+    event_home: float = setting(1.0, 'reinforcement of reaching Home')
+    good_max: float = setting(0.25, 'good state: fear, anger, boredom below this', name='emotion_good_max')
+    good_happiness_min: float = setting(0.0, 'good state: happiness at least this',
+                                        name='emotion_good_happiness_min')
+    unwanted_threshold: float = setting(0.5, 'punish when fear, anger or boredom crosses this upwards',
+                                        name='emotion_unwanted_threshold')
+    periodic_interval: float = setting(30.0, 's between periodic punishments (Fig. 11)', min=0.01)
 
     def __post_init__(self):
-        if not self.safe_distance > IR_MIN_RANGE:
-            raise ValueError(f'safe_distance must exceed the rangers\' minimum range {IR_MIN_RANGE} m, '
-                             f'got {self.safe_distance}')
-        if not self.periodic_interval > 0.0:
-            raise ValueError(f'periodic_interval must be > 0, got {self.periodic_interval}')
+        check(self)
 
 
 def closeness(ranges, safe_distance: float) -> float:

@@ -1,6 +1,6 @@
 """The selector core: internal values in, one behaviour out, learning from reinforcement.
 
-One object holds the whole of issue 7's logic so that the ROS node, the
+One object holds the whole selection and learning so that the ROS node, the
 experiments' closed loop and the benchmarks call the same code (docs/selector.md):
 
     sel = Selector(SelectorConfig(), seed=1)
@@ -27,7 +27,7 @@ nothing (the tick protocol re-sends a tick when an answer was lost). A step with
 an older stamp means the clock started again (a new run continuing a saved
 matrix, a new episode): the priorities stay, the time-bound state is dropped.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
 import os
 from typing import Optional
@@ -35,6 +35,7 @@ from typing import Optional
 import numpy as np
 
 from emobot_common.contract import CONTROLLERS, DRIVES, LEVELS
+from emobot_common.schema import check, setting, setting_map, settings_of
 
 from emobot_selector.credit import History
 from emobot_selector.layout import MatrixLayout
@@ -58,65 +59,61 @@ DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0
 
 @dataclass
 class SelectorConfig:
-    axes: tuple = DRIVES
-    behaviours: tuple = DEFAULT_BEHAVIOURS
-    policy: str = 'matrix'
-    init: str = 'file'                  # file: matrix_file (Fig. 10 if empty); random: [init_low, init_high]
-    matrix_file: str = ''
-    assigned_priority: float = 100.0
-    unassigned_priority: float = 10.0
-    init_low: float = 95.0
-    init_high: float = 100.0
-    rule: str = 'wta'
-    temperature: float = 10.0
-    reward_step: float = 1.0
-    punish_step: float = 2.0
-    priority_min: float = 0.0
-    priority_max: float = 1000.0
-    credit_delay: float = 1.5
-    current_credit: tuple = ('periodic',)
-    trace_credit: tuple = ('valence',)  # credited by the eligibility trace instead of one pair
-    trace_tau: float = 6.0              # s; the emotions' relaxation time (docs/ivs.md)
-    credit_spread: float = 0.0          # σ in level steps; 0 = the box alone (the paper)
-    weights: dict = field(default_factory=lambda: dict(DEFAULT_WEIGHTS))
-    reinforcement: ReinforcementConfig = field(default_factory=ReinforcementConfig)
-    min_dwell: float = 0.5
-    hysteresis: float = 0.15            # 0 = the paper's partition; see MatrixLayout.box_of, docs/regulation.md
-    reward_bound: float = 10.0
-    hidden: int = 8
-    learning_rate: float = 0.05
-    discount_tau: float = 0.5
-    discount_window: float = 1.0
-    checkpoint_path: str = ''
-    checkpoint_interval: float = 60.0
-    controller: str = 'switch_before'   # the bank's (paper §5.2): 'mix' makes the weights graded
+    """The selector's configuration and the node's parameters (emobot_common.schema; docs/selector.md)."""
+    axes: tuple = setting(DRIVES, 'internal values spanning the matrix, outermost first')
+    behaviours: tuple = setting(DEFAULT_BEHAVIOURS, 'canonical ids the selector chooses from')
+    policy: str = setting('matrix', 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)', choices=POLICIES)
+    init: str = setting('file', 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
+                        choices=INITS)
+    matrix_file: str = setting('', 'assignment CSV or priority JSON to start from ("" = Fig. 10)')
+    assigned_priority: float = setting(100.0, 'priority of the behaviour an assignment gives a box')
+    unassigned_priority: float = setting(10.0, 'priority of the other behaviours of a box')
+    init_low: float = setting(95.0, 'lower end of the random initial priorities (Fig. 11: 95)')
+    init_high: float = setting(100.0, 'upper end of the random initial priorities (Fig. 11: 100)')
+    rule: str = setting('wta', 'selection rule', choices=RULES)
+    controller: str = setting('switch_before', "the behaviours' controller (paper 5.2): with mix, `selection` "
+                              "carries each behaviour's share under the selection rule instead of one-hot weights (the "
+                              "behaviour node's parameter of the same name; `run --controller` sets both)",
+                              choices=CONTROLLERS)
+    temperature: float = setting(10.0, 'softmax temperature (priority units)', min=1e-6)
+    reward_step: float = setting(1.0, 'priority increase per unit of weighted reward', min=0.0)
+    punish_step: float = setting(2.0, 'priority decrease per unit of weighted punishment', min=0.0)
+    priority_min: float = setting(0.0, 'priorities are clamped to [priority_min, priority_max]')
+    priority_max: float = setting(1000.0, 'upper clamp of the priorities')
+    credit_delay: float = setting(1.5, 's: a reinforcement goes to the pair active this long before',
+                                  min=0.0, max=60.0)
+    current_credit: tuple = setting(('periodic',), 'sources credited to the current pair instead')
+    trace_credit: tuple = setting(('valence',), 'sources credited to every pair by its eligibility trace')
+    trace_tau: float = setting(6.0, "s: time constant of the eligibility trace (the emotions' relaxation time)",
+                               min=1e-3, max=3600.0)
+    credit_spread: float = setting(0.0, 'level steps: a credit reaches the neighbouring boxes, weighted '
+                                   'exp(-d^2/2 sigma^2) (0 = the box alone, the paper)', min=0.0, max=10.0)
+    weights: dict = setting_map(DEFAULT_WEIGHTS, 'weight of the {key} reinforcement source', name='weight_{key}')
+    reinforcement: ReinforcementConfig = settings_of(ReinforcementConfig)
+    min_dwell: float = setting(0.5, 's a decision is held before the next one', min=0.0, max=60.0)
+    hysteresis: float = setting(0.15, 'a level is kept until the value is this far beyond it (0 = the paper; '
+                                'docs/regulation.md)', min=0.0, max=0.25)
+    reward_bound: float = setting(10.0, 'human rewards are clipped to +-this', min=1e-6)
+    hidden: int = setting(8, 'neural: hidden units (0 = perceptron)', min=0, max=1024)
+    learning_rate: float = setting(0.05, 'neural: gradient step size', min=1e-9)
+    discount_tau: float = setting(0.5, 'neural: s, time constant of the temporal discount', min=1e-6)
+    discount_window: float = setting(1.0, 'neural: s of decisions a reinforcement reaches', min=0.0)
+    checkpoint_path: str = setting('', 'state file; loaded at start when present ("" = none)')
+    checkpoint_interval: float = setting(60.0, 's of stamp time between checkpoints', min=1e-3)
 
     def validate(self):
-        for name, value, choices in (('policy', self.policy, POLICIES), ('init', self.init, INITS),
-                                     ('rule', self.rule, RULES), ('controller', self.controller, CONTROLLERS)):
-            if value not in choices:
-                raise ValueError(f'{name} {value!r} is not one of {list(choices)}')
-        for name in list(self.weights) + list(self.current_credit) + list(self.trace_credit):
+        """The schema's ranges and choices, then the rules that tie parameters together."""
+        check(self)
+        for name in list(self.current_credit) + list(self.trace_credit):
             if name not in SOURCES:
                 raise ValueError(f'reinforcement source {name!r} is not one of {list(SOURCES)}')
         both = sorted(set(self.current_credit) & set(self.trace_credit))
         if both:
             raise ValueError(f'sources {both} are in both current_credit and trace_credit')
-        for name, value in self.weights.items():
-            if not math.isfinite(value):
-                raise ValueError(f'weight of {name!r} is {value}')
-        checks = (('temperature', self.temperature > 0.0), ('reward_step', self.reward_step >= 0.0),
-                  ('punish_step', self.punish_step >= 0.0), ('credit_delay', self.credit_delay >= 0.0),
-                  ('min_dwell', self.min_dwell >= 0.0), ('reward_bound', self.reward_bound > 0.0),
-                  ('hysteresis', 0.0 <= self.hysteresis <= 0.25),
-                  ('trace_tau', self.trace_tau > 0.0 and math.isfinite(self.trace_tau)),
-                  ('credit_spread', 0.0 <= self.credit_spread <= 10.0),
-                  ('checkpoint_interval', self.checkpoint_interval > 0.0),
-                  ('priority_max', self.priority_max > self.priority_min),
-                  ('init_high', self.init_high >= self.init_low))
-        for name, ok in checks:
-            if not ok:
-                raise ValueError(f'{name} = {getattr(self, name)} is out of range')
+        if not self.priority_max > self.priority_min:
+            raise ValueError(f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}')
+        if not self.init_high >= self.init_low:
+            raise ValueError(f'init_high = {self.init_high} must be at least init_low = {self.init_low}')
 
 
 @dataclass

@@ -18,7 +18,7 @@ from emobot_common.contract import (
 )
 from emobot_common.ros.convert import virtual_sensors_msg
 from emobot_common.ros.lean_node import LeanEntities
-from emobot_common.ros.params import ParamSpec, declare_parameters
+from emobot_common.ros.params import declare_parameters
 from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.sensors import SENSOR_INPUT_PARAM, SensorSubscriber
 from emobot_common.ros.spin import main_for
@@ -32,9 +32,8 @@ from emobot_sensors.virtual_sensors import VirtualSensors as VirtualSensorsCore
 class VirtualSensorsNode(LeanEntities, Node):
     def __init__(self):
         super().__init__('virtual_sensors')
-        params = declare_parameters(self, [ParamSpec(**entry, read_only=True) for entry in PARAMETERS]
-                                    + [SENSOR_INPUT_PARAM])
-        self._core = VirtualSensorsCore(params)
+        params = declare_parameters(self, [*PARAMETERS, SENSOR_INPUT_PARAM])
+        self._core = VirtualSensorsCore({spec.name: params[spec.name] for spec in PARAMETERS})
         self._stage = TickStage(('frame',))
         self._bool_pubs = {name: self.create_publisher(Bool, virtual_topic(name), PIPELINE)
                            for name in VIRTUAL_SENSORS}

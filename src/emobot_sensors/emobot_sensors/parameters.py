@@ -1,8 +1,8 @@
 """The parameters of the virtual sensors: one table for the node and its docs.
 
-Entries carry the fields of emobot_common.ros.params.ParamSpec (name, default,
-description, min, max) as plain dicts, so this module stays free of ROS; the node
-turns each into a ParamSpec. docs/virtual-sensors.md lists the same table.
+PARAMETERS is a table of ParamSpecs (emobot_common.param_spec, free of ROS): the node
+declares it, VirtualSensors checks its values against it (emobot_common.schema.resolve),
+and docs/virtual-sensors.md lists the same table.
 
 Defaults follow the simulator (docs/sim.md): both light sensors read 20 lux
 ambient; a food light counts as in view when it adds 50 lux (Simulator.food_in_view),
@@ -11,6 +11,7 @@ ceiling sensor reads 20 + 400 lux, and Home switches on half way, at 220 lux, an
 off at 120. The hysteresis bands and the novelty detector's settings were measured
 in the closed loop: docs/regulation.md.
 """
+from emobot_common.param_spec import ParamSpec
 
 
 def _switch(sensor, unit, on, off, top, reading_on, reading_off):
@@ -22,7 +23,7 @@ def _switch(sensor, unit, on, off, top, reading_on, reading_off):
                  description=f'{label} switches off again when {reading_off}; at most {sensor}_on_{unit}'))
 
 
-PARAMETERS = (
+_ENTRIES = (
     *_switch('active', 'level', 0.10, 0.05, 2.0,
              'the motion level (the larger of |v| / 0.2 m/s and |omega| / 96 deg/s, from odometry) reaches this',
              'the motion level falls below this'),
@@ -49,4 +50,5 @@ PARAMETERS = (
          description='The novelty of sensor noise: the habituated threshold never goes below it'),
 )
 
-DEFAULTS = {entry['name']: entry['default'] for entry in PARAMETERS}
+PARAMETERS = tuple(ParamSpec(**entry, read_only=True) for entry in _ENTRIES)
+DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}

@@ -31,7 +31,10 @@ from emobot_common.contract import (
     NUM_IR,
     VIRTUAL_SENSORS,
 )
+from emobot_common.schema import resolve
 from emobot_common.sensor_frame import SensorFrame
+
+from emobot_sensors.parameters import PARAMETERS
 
 NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)
 
@@ -168,9 +171,11 @@ class Habituation:
 
 
 class VirtualSensors:
-    """One update per SensorFrame; `params` holds the entries of parameters.PARAMETERS by name."""
+    """One update per SensorFrame; `params` holds values of parameters.PARAMETERS by name (missing ones
+    take their defaults; every one is checked against its range)."""
 
     def __init__(self, params: dict, min_range: float = IR_MIN_RANGE, max_range: float = IR_MAX_RANGE):
+        params = resolve(PARAMETERS, params)
         switches = {}
         for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction', 'level')):
             on, off = f'{name}_on_{unit}', f'{name}_off_{unit}'
