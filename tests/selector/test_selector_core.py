@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from emobot_selector.reinforcement import Observation, ReinforcementConfig
+from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
@@ -143,9 +143,9 @@ def test_reset_restores_the_initial_matrix():
 
 
 def test_bad_config_is_refused_with_a_message():
-    with pytest.raises(ValueError, match="rule 'greedy'"):
+    with pytest.raises(ValueError, match="'rule' = 'greedy': must be one of"):
         Selector(SelectorConfig(rule='greedy'))
-    with pytest.raises(ValueError, match="source 'joy'"):
+    with pytest.raises(ValueError, match="weight_joy: 'joy' is not one of"):
         Selector(SelectorConfig(weights={'joy': 1.0}))
     with pytest.raises(ValueError, match='Fig. 10'):
         Selector(SelectorConfig(axes=('hunger',)))
@@ -168,7 +168,7 @@ def learning_config(path, **extra):
 
 def drive(sel, ticks):
     for k in ticks:
-        sel.step(round(k * DT, 9), wandering_values(k), Observation(food=(k % 37) < 3))
+        sel.step(round(k * DT, 9), wandering_values(k), ReinforcementInput(food=(k % 37) < 3))
 
 
 def test_checkpoint_written_every_interval_and_restart_continues(tmp_path):
