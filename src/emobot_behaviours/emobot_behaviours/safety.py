@@ -50,7 +50,9 @@ never ground truth), so it works unchanged on the real robot:
    front (rear) limit already holds back, which would only creep on to
    `stop_distance` with the turn still blocked, and once backing off it goes on
    backing while the turn stays blocked (driving on again between, it would go
-   back and forth until the memory forgot what blocks the turn). A
+   back and forth until the memory forgot what blocks the turn). Where that way
+   is blocked too (slower than CRAWL), it backs off the other way, where that is
+   freer. A
    blocked straight command is slowed, then stopped, when what blocks it is
    ahead (`forward` means forward); when it is beside the body (a wall's end by
    a front corner), steering clear of it at half the turn rate is taken instead
@@ -59,7 +61,7 @@ never ground truth), so it works unchanged on the real robot:
 
 The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
 `straight only`, `steering away`, `steering clear`, `turn backing`, `turn forward`, `backing off`,
-`stopped`. The silence watchdog (no sensor frame for `sensor_timeout`) lives in
+`edging out` (boxed in: `_edge_out`), `stopped`. The silence watchdog (no sensor frame for `sensor_timeout`) lives in
 the bank.
 """
 import math
@@ -73,6 +75,10 @@ SAMPLES = 8
 """Poses along the horizon at which the swept body is checked (a corner moves at most 2 cm between two)."""
 INSIDE = 0.02
 """m: a remembered point this far inside the body cannot be there (drift, a moved wall): it is ignored."""
+EDGE_FLOOR = 0.115
+"""m: the clearance a boxed-in robot may come down to while edging out (the rangers' blind range + 1.5 cm)."""
+CRAWL = 0.01
+"""m/s: backing off slower than this is blocked, and the other way is taken where it is freer."""
 TOLERANCE = 1e-4
 """m: how much a clearance may shrink through rounding before it counts as shrinking."""
 
@@ -93,7 +99,7 @@ class Safety:
         self.horizon = gains['safety_horizon']
         self.times = self.horizon * np.arange(SAMPLES + 1) / SAMPLES
         self.reach = (robot.max_speed + robot.max_turn_rate * self.corner) * self.horizon
-        self.backing = False            # the last command backed off from a blocked turn
+        self.backing = 0.0              # the direction (-1 back, +1 on) the last command backed off in, or 0
 
     def observe(self, percept):
         """Take in the tick's readings; called every tick, before any command (and also when stopped)."""
@@ -144,10 +150,10 @@ class Safety:
         v, omega = self._track_limited(v, omega)
         note = ''
         if v != 0.0 or omega != 0.0:
-            v, omega, note = self._sweep(v, omega, front, rear, held or self.backing)
+            v, omega, note = self._sweep(v, omega, front, rear, held or self.backing != 0.0)
             if note:
                 notes.append(note)
-        self.backing = note == 'backing off'
+        self.backing = math.copysign(1.0, v) if note == 'backing off' else 0.0
         return v, omega, ','.join(notes)
 
     # --- the swept body ---------------------------------------------------------------
@@ -175,19 +181,21 @@ class Safety:
         if omega == 0.0:
             return self._straight(v, fraction, nearest)
         half = 0.5 * self.robot.max_speed
-        away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
+        # Backing off: on in the direction it backs off in already, else straight away from the nearest point.
+        away = self.backing or (-1.0 if nearest.real > 0.0 else 1.0)
         options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0)),
                    ('steering away', (v, -0.5 * omega) if v != 0.0 else (0.0, 0.0)),
                    ('steering clear', (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag))
                     if v != 0.0 else (0.0, 0.0)),
                    ('turn backing', self._pivot(omega, -1.0, rear)), ('turn forward', self._pivot(omega, +1.0, front)),
-                   ('backing off', (away * min(half, rear if away < 0.0 else front), 0.0))]
+                   ('backing off', (away * min(half, rear if away < 0.0 else front), 0.0)),
+                   ('backing off', (-away * min(half, front if away < 0.0 else rear), 0.0))]
         fractions = np.concatenate([[fraction], self._fractions([command for _, command in options[1:]],
                                                                 self._nearby(self.reach))])
         scaled = np.array([command for _, command in options]) * fractions[:, None]
         cost = (((scaled[:, 0] - v) / self.robot.max_speed) ** 2
                 + ((scaled[:, 1] - omega) / self.robot.max_turn_rate) ** 2)
-        best = int(np.argmin(cost[:-1]))
+        best = int(np.argmin(cost[:-2]))
         v_out, omega_out = float(scaled[best, 0]), float(scaled[best, 1])
         if abs(omega_out) < 0.1 * abs(omega) and (abs(v_out) < 0.01 or held):
             # The turn is blocked (both ways round the corners that would hit): move away from the
@@ -196,10 +204,27 @@ class Safety:
             # distance, where the turn is blocked still (wall following stood 250 s in an inner corner).
             # Nor, once backing off, is driving on again: it goes back and forth, and the travel makes the
             # memory forget what blocked the turn (a wall end in a gap between the beams) before it is past.
-            v_out, omega_out, best = float(scaled[-1, 0]), 0.0, len(options) - 1
+            # Where that way is blocked as well (between a wall's end ahead and a pillar behind), the other
+            # way: backing off at a crawl that falls towards zero, the robot stood there for 24 minutes.
+            best = len(options) - (2 if abs(scaled[-2, 0]) >= CRAWL or abs(scaled[-1, 0]) <= abs(scaled[-2, 0])
+                                   else 1)
+            v_out, omega_out = float(scaled[best, 0]), 0.0
             if abs(v_out) < 0.005:
-                return 0.0, 0.0, 'stopped'
+                return self._edge_out(omega, options[-2][1], options[-1][1])
         return v_out, omega_out, options[best][0]
+
+    def _edge_out(self, omega, away, other):
+        """Boxed in (between a wall's end ahead and a pillar behind, nearer than stop_distance to both), every
+        move brings some point nearer: the turn, or else backing off either way, is let bring points as near
+        as EDGE_FLOOR, the larger admissible move first; stopped if none is. Standing, nothing a beam sees
+        changes, and the robot stood boxed in for 24 minutes of a homeostasis run."""
+        commands = [(0.0, omega), away, other]
+        fractions = self._fractions(commands, self._nearby(self.reach), floor=EDGE_FLOOR)
+        if fractions[0] >= 0.5:
+            return 0.0, omega * fractions[0], 'edging out'
+        i = 1 + int(np.argmax(fractions[1:] * np.abs([away[0], other[0]])))
+        v = commands[i][0] * fractions[i]
+        return (v, 0.0, 'edging out') if abs(v) >= 0.005 else (0.0, 0.0, 'stopped')
 
     def _straight(self, v, fraction, nearest):
         """A straight move the sweep holds back: slowed, or stopped when what blocks it is ahead. When it
@@ -217,9 +242,9 @@ class Safety:
             return v * clear, omega * clear, 'steering clear'
         return slowed
 
-    def _fractions(self, commands, points):
+    def _fractions(self, commands, points, floor=None):
         """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the clearance
-        to each point (base_link, x + iy) at least min(stop_distance, its clearance now)."""
+        to each point (base_link, x + iy) at least min(floor, its clearance now); floor: stop_distance."""
         if len(points) == 0:
             return np.ones(len(commands))
         v = np.array([[c[0]] for c in commands])
@@ -228,7 +253,7 @@ class Safety:
         pose = (v / omega) * -1j * (turn - 1.0)                 # the body's centre along the arc
         clear = body_clearance((points - pose[:, :, None]) * turn.conj()[:, :, None],
                                self.half_length, self.half_width)          # (C, K + 1, N)
-        floor = np.minimum(clear[0, 0], self.gains['stop_distance'])
+        floor = np.minimum(clear[0, 0], self.gains['stop_distance'] if floor is None else floor)
         slack = (clear - floor).min(axis=2)                                 # (C, K + 1), slack[:, 0] >= 0
         bad = slack < -TOLERANCE
         fractions = np.ones(len(commands))
