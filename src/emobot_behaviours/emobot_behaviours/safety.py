@@ -50,9 +50,8 @@ never ground truth), so it works unchanged on the real robot:
    front (rear) limit already holds back, which would only creep on to
    `stop_distance` with the turn still blocked, and once backing off it goes on
    backing while the turn stays blocked (driving on again between, it would go
-   back and forth until the memory forgot what blocks the turn). Where that way
-   is blocked too (slower than CRAWL), it backs off the other way, where that is
-   freer. A
+   back and forth until the memory forgot what blocks the turn). Boxed in, so
+   that backing off is blocked too, it edges out (`_edge_out`). A
    blocked straight command is slowed, then stopped, when what blocks it is
    ahead (`forward` means forward); when it is beside the body (a wall's end by
    a front corner), steering clear of it at half the turn rate is taken instead
@@ -77,8 +76,6 @@ INSIDE = 0.02
 """m: a remembered point this far inside the body cannot be there (drift, a moved wall): it is ignored."""
 EDGE_FLOOR = 0.115
 """m: the clearance a boxed-in robot may come down to while edging out (the rangers' blind range + 1.5 cm)."""
-CRAWL = 0.01
-"""m/s: backing off slower than this is blocked, and the other way is taken where it is freer."""
 TOLERANCE = 1e-4
 """m: how much a clearance may shrink through rounding before it counts as shrinking."""
 
@@ -99,7 +96,7 @@ class Safety:
         self.horizon = gains['safety_horizon']
         self.times = self.horizon * np.arange(SAMPLES + 1) / SAMPLES
         self.reach = (robot.max_speed + robot.max_turn_rate * self.corner) * self.horizon
-        self.backing = 0.0              # the direction (-1 back, +1 on) the last command backed off in, or 0
+        self.backing = False            # the last command backed off from a blocked turn
 
     def observe(self, percept):
         """Take in the tick's readings; called every tick, before any command (and also when stopped)."""
@@ -150,10 +147,10 @@ class Safety:
         v, omega = self._track_limited(v, omega)
         note = ''
         if v != 0.0 or omega != 0.0:
-            v, omega, note = self._sweep(v, omega, front, rear, held or self.backing != 0.0)
+            v, omega, note = self._sweep(v, omega, front, rear, held or self.backing)
             if note:
                 notes.append(note)
-        self.backing = math.copysign(1.0, v) if note == 'backing off' else 0.0
+        self.backing = note == 'backing off'
         return v, omega, ','.join(notes)
 
     # --- the swept body ---------------------------------------------------------------
@@ -181,8 +178,7 @@ class Safety:
         if omega == 0.0:
             return self._straight(v, fraction, nearest)
         half = 0.5 * self.robot.max_speed
-        # Backing off: on in the direction it backs off in already, else straight away from the nearest point.
-        away = self.backing or (-1.0 if nearest.real > 0.0 else 1.0)
+        away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
         options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0)),
                    ('steering away', (v, -0.5 * omega) if v != 0.0 else (0.0, 0.0)),
                    ('steering clear', (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag))
@@ -204,10 +200,7 @@ class Safety:
             # distance, where the turn is blocked still (wall following stood 250 s in an inner corner).
             # Nor, once backing off, is driving on again: it goes back and forth, and the travel makes the
             # memory forget what blocked the turn (a wall end in a gap between the beams) before it is past.
-            # Where that way is blocked as well (between a wall's end ahead and a pillar behind), the other
-            # way: backing off at a crawl that falls towards zero, the robot stood there for 24 minutes.
-            best = len(options) - (2 if abs(scaled[-2, 0]) >= CRAWL or abs(scaled[-1, 0]) <= abs(scaled[-2, 0])
-                                   else 1)
+            best = len(options) - 2
             v_out, omega_out = float(scaled[best, 0]), 0.0
             if abs(v_out) < 0.005:
                 return self._edge_out(omega, options[-2][1], options[-1][1])
