@@ -44,15 +44,19 @@ class Run:
 
 
 def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, until=None, noise=True):
-    """Drive the bank on the simulator for `seconds` of simulated time (or until until(sim, status))."""
+    """Drive the bank on the simulator for `seconds` of simulated time (or until until(sim, status)).
+
+    weights: a behaviour id, {id: weight}, or a function of the tick number giving {id: weight}.
+    """
     sim = Simulator(w, seed=seed, noise=noise)
     bank = BehaviourBank(seed=seed, controller=controller, gains=gains)
     if isinstance(weights, str):
         weights = {weights: 1.0}
+    schedule = weights if callable(weights) else (lambda _: weights)
     frame = sim.observe()
     poses, statuses, commands = [sim.pose], [], []
-    for _ in range(int(round(seconds * sim.sensor_rate))):
-        cmd = bank.step(frame, weights)
+    for k in range(int(round(seconds * sim.sensor_rate))):
+        cmd = bank.step(frame, schedule(k))
         frame = sim.step(cmd.v, cmd.omega)
         poses.append(sim.pose)
         statuses.append(cmd.status)

@@ -9,7 +9,7 @@ from emobot_common.contract import NUM_IR
 from emobot_common.robot_model import load_robot
 from emobot_common.sensor_frame import SensorFrame
 
-from beh_scenario import world
+from beh_scenario import run, world
 from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.obstacles import beam_points, surface_ends
 from emobot_behaviours.perception import Perception
@@ -166,15 +166,9 @@ def test_backing_towards_a_slanted_face_keeps_the_rear_corner_clear():
     45° comes at the rear left corner through the strip beside the rear beams (without surface_ends the body
     came to 0.081 m of it)."""
     w = replace(random_world(2003), start=(0.644, 2.119, 2.304))
-    sim = Simulator(w, seed=1)
-    bank = BehaviourBank(seed=1)
-    f, poses = sim.observe(), [sim.pose]
-    for _ in range(200):
-        cmd = bank.step(f, {'backward': 1.0})
-        f = sim.step(cmd.v, cmd.omega)
-        poses.append(sim.pose)
-    assert clearance(np.array(poses), ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
-    assert math.hypot(poses[-1][0] - poses[0][0], poses[-1][1] - poses[0][1]) > 0.3     # it did back up
+    r = run(w, {'backward': 1.0}, 10, seed=1)
+    assert clearance(r.poses, ROBOT, r.sim.walls()).min() > ROBOT.ir_min_range and r.contacts == 0
+    assert math.hypot(r.poses[-1][0] - r.poses[0][0], r.poses[-1][1] - r.poses[0][1]) > 0.3     # it did back up
 
 
 def test_wall_following_past_a_wall_end_beside_its_front_corner_steers_clear_instead_of_creeping():
@@ -184,18 +178,10 @@ def test_wall_following_past_a_wall_end_beside_its_front_corner_steers_clear_ins
     the wall follower turns anyway) keeps it going. Without that it crept at 1-2 cm/s for 9 s there and
     drove 7.9 m in the minute (9.4 m without the safety layer)."""
     w = world('default', start=(1.409, 2.068, math.degrees(-1.8538)))
-    sim = Simulator(w, seed=2)
-    bank = BehaviourBank(seed=2)
-    f, poses, notes = sim.observe(), [sim.pose], []
-    for _ in range(1200):
-        cmd = bank.step(f, {'wall_follow_left': 1.0})
-        f = sim.step(cmd.v, cmd.omega)
-        poses.append(sim.pose)
-        notes.append(cmd.status)
-    poses = np.array(poses)
-    assert any('steering clear' in n for n in notes)
-    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 9.0
-    assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+    r = run(w, {'wall_follow_left': 1.0}, 60, seed=2)
+    assert any('steering clear' in n for n in r.statuses)
+    assert r.path_length > 9.0
+    assert clearance(r.poses, ROBOT, r.sim.walls()).min() > ROBOT.ir_min_range and r.contacts == 0
 
 
 def test_a_blocked_turn_in_an_inner_corner_backs_off_instead_of_creeping_on():
@@ -204,17 +190,9 @@ def test_a_blocked_turn_in_an_inner_corner_backs_off_instead_of_creeping_on():
     front limit already slows, only crept towards stop_distance with the turn still blocked: the robot stood
     in the corner (1.3 m in the minute, for 250 s of the run). Backing off gives the turn room."""
     w = world('default', start=(2.388, 2.428, 109.95))
-    sim = Simulator(w, seed=2)
-    bank = BehaviourBank(seed=2)
-    f, poses, notes = sim.observe(), [sim.pose], []
-    for _ in range(1200):
-        cmd = bank.step(f, {'wall_follow_right': 1.0})
-        f = sim.step(cmd.v, cmd.omega)
-        poses.append(sim.pose)
-        notes.append(cmd.status)
-    poses = np.array(poses)
-    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 6.0
-    assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+    r = run(w, {'wall_follow_right': 1.0}, 60, seed=2)
+    assert r.path_length > 6.0
+    assert clearance(r.poses, ROBOT, r.sim.walls()).min() > ROBOT.ir_min_range and r.contacts == 0
 
 
 def test_a_curve_held_back_by_a_wall_end_backs_off_and_keeps_clear_of_it():
@@ -223,14 +201,8 @@ def test_a_curve_held_back_by_a_wall_end_backs_off_and_keeps_clear_of_it():
     again) the end slipped between the lines of a beam that read free, the memory forgot it, and the curve
     touched it; backing on while the turn is blocked, and keeping an end's last edge point, keep it clear."""
     w = replace(random_world(3005), start=(1.694, 0.93, -0.651))
-    sim = Simulator(w, seed=1)
-    bank = BehaviourBank(seed=1)
-    f, poses = sim.observe(), [sim.pose]
-    for _ in range(1200):
-        cmd = bank.step(f, {'curve_left': 1.0})
-        f = sim.step(cmd.v, cmd.omega)
-        poses.append(sim.pose)
-    assert clearance(np.array(poses), ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+    r = run(w, {'curve_left': 1.0}, 60, seed=1)
+    assert clearance(r.poses, ROBOT, r.sim.walls()).min() > ROBOT.ir_min_range and r.contacts == 0
 
 
 def test_the_sweep_check_uses_the_observation_it_was_given():
@@ -249,15 +221,8 @@ def test_a_straight_run_beside_a_wall_end_steers_clear_instead_of_standing_for_e
     move; nothing a beam saw there changed and standing still forgets nothing, so the robot stood there for
     the 28 minutes left of the run, under escape and then wall following. Steering clear keeps it going."""
     w = world(walls=[{'id': 'stub', 'points': [[1.2, 0.0], [1.2, 1.0]]}], start=(1.766, 0.812, 148.5))
-    sim = Simulator(w, seed=1)
-    bank = BehaviourBank(seed=1)
-    f, poses, notes = sim.observe(), [sim.pose], []
-    for k in range(200):                        # escape's end of the turn (a curve to the right), its run
-        cmd = bank.step(f, {'curve_right' if k < 20 else 'forward': 1.0})
-        f = sim.step(cmd.v, cmd.omega)
-        poses.append(sim.pose)
-        notes.append(cmd.status)
-    poses = np.array(poses)
-    assert any('steering clear' in n for n in notes)
-    assert np.hypot(*np.diff(poses[:, :2], axis=0).T).sum() > 1.0
-    assert clearance(poses, ROBOT, sim.walls()).min() > ROBOT.ir_min_range and sim.contacts == 0
+    # escape's end of the turn (a curve to the right), then its straight run
+    r = run(w, lambda k: {'curve_right' if k < 20 else 'forward': 1.0}, 10, seed=1)
+    assert any('steering clear' in n for n in r.statuses)
+    assert r.path_length > 1.0
+    assert clearance(r.poses, ROBOT, r.sim.walls()).min() > ROBOT.ir_min_range and r.contacts == 0
