@@ -22,6 +22,7 @@ setup(
     entry_points={
         'console_scripts': [
             'behaviour_node = emobot_behaviours.node:main',
+            'teleop_keyboard = emobot_behaviours.teleop_keyboard_node:main',
         ],
     },
 )

@@ -43,10 +43,12 @@ class Run:
         return float(np.hypot(*np.diff(self.poses[:, :2], axis=0).T).sum())
 
 
-def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, until=None, noise=True):
+def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, until=None, noise=True,
+        override=None):
     """Drive the bank on the simulator for `seconds` of simulated time (or until until(sim, status)).
 
-    weights: a behaviour id, {id: weight}, or a function of the tick number giving {id: weight}.
+    weights: a behaviour id, {id: weight}, or a function of the tick number giving {id: weight};
+    override: a function of the tick number giving a teleoperated (v, omega) or None (the bank's).
     """
     sim = Simulator(w, seed=seed, noise=noise)
     bank = BehaviourBank(seed=seed, controller=controller, gains=gains)
@@ -56,7 +58,7 @@ def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, 
     frame = sim.observe()
     poses, statuses, commands = [sim.pose], [], []
     for k in range(int(round(seconds * sim.sensor_rate))):
-        cmd = bank.step(frame, schedule(k))
+        cmd = bank.step(frame, schedule(k), override(k) if override is not None else None)
         frame = sim.step(cmd.v, cmd.omega)
         poses.append(sim.pose)
         statuses.append(cmd.status)

@@ -9,13 +9,16 @@ warning), a re-sent tick (the cached answer) and sensor silence (stop).
 """
 import math
 import os
+import pty
 import signal
 import subprocess
+import time
 
 import numpy as np
 import pytest
 
 from support.probe import TopicProbe
+from support.terminal import Terminal
 
 rclpy = pytest.importorskip('rclpy')
 from geometry_msgs.msg import Twist, TwistStamped  # noqa: E402
@@ -36,6 +39,7 @@ from emobot_common.contract import (  # noqa: E402
     TOPIC_ODOM,
     TOPIC_SELECTION,
     TOPIC_SENSOR_FRAME,
+    TOPIC_TELEOP_CMD_VEL,
     ir_topic,
 )
 from emobot_common.ros.convert import sec_to_stamp, selection_msg, sensor_frame_msg, stamp_to_sec  # noqa: E402
@@ -45,6 +49,7 @@ from emobot_interfaces.msg import Selection, SensorFrame as SensorFrameMsg  # no
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, 'install', 'emobot_behaviours', 'lib', 'emobot_behaviours', 'behaviour_node')
+TELEOP = os.path.join(ROOT, 'install', 'emobot_behaviours', 'lib', 'emobot_behaviours', 'teleop_keyboard')
 T0, DT = 50.0, 0.05
 TURN = math.radians(NOMINAL_TURN_RATE_DEG)
 
@@ -225,3 +230,85 @@ def test_behaviour_node_refuses_a_bad_parameter_with_one_line(ros_env):
     _, err = node.communicate(timeout=60)
     assert node.returncode == 1
     assert 'controller' in err and 'Traceback' not in err
+
+
+def test_a_key_of_teleop_keyboard_takes_over_cmd_vel_and_the_bank_resumes_after_it(ros_env):
+    """In lockstep, the test plays the source and the selector (`forward` every tick); teleop_keyboard
+    runs in a pseudo-terminal. While `j` is held (pressed again and again, as a terminal repeats a held
+    key) every tick's cmd_vel is its turn on the spot, through the safety layer, instead of the bank's;
+    let go, the command lapses and the bank drives forward again. Ticks go on throughout: the teleop
+    command is never an input the lockstep waits for."""
+    topics = {TOPIC_CMD_VEL: (TwistStamped, False), TOPIC_BEHAVIOUR_STATUS: (String, False),
+              TOPIC_TELEOP_CMD_VEL: (TwistStamped, False)}
+    probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), topics, keep=topics)
+    node = start(ros_env, 'lockstep:=true', 'teleop_timeout:=0.5')
+    master, slave = pty.openpty()
+    teleop = subprocess.Popen([TELEOP, '--ros-args', '-p', 'turn:=0.8'], env=ros_env, stdin=slave, stdout=slave,
+                              stderr=slave, start_new_session=True)
+    os.close(slave)
+    term = Terminal(master)
+    cmds, statuses = probe.messages[TOPIC_CMD_VEL], probe.messages[TOPIC_BEHAVIOUR_STATUS]
+    k, answers = 0, []
+
+    def tick():
+        """Tick k with `forward` selected; its (v, omega, status)."""
+        nonlocal k
+        before, said = len(cmds), len(statuses)
+        for _ in range(5):
+            stamp = source.tick(k, {'forward': 1.0})
+            if probe.spin_until(lambda: len(cmds) > before and stamp_to_sec(cmds[-1].header.stamp) == stamp
+                                and len(statuses) > said, timeout=5.0):
+                k += 1
+                answers.append((cmds[-1].twist.linear.x, cmds[-1].twist.angular.z, statuses[-1].data))
+                return answers[-1]
+        pytest.fail(f'no cmd_vel for tick {k}; node: {node.poll()}, teleop: {teleop.poll()}')
+
+    def until(condition, what, press=None):
+        deadline = time.monotonic() + 60.0                  # only against hangs
+        pressed = 0.0
+        while time.monotonic() < deadline:
+            if press and time.monotonic() - pressed > 0.2:
+                term.write(press)
+                pressed = time.monotonic()
+            if condition(*tick()):
+                return
+        pytest.fail(f'{what} never came; the last answers: {answers[-3:]}')
+
+    try:
+        source = Source(probe.node)
+        assert probe.spin_until(lambda: source.connected() and 'currently:' in term.read()
+                                and probe.node.count_publishers(TOPIC_TELEOP_CMD_VEL) == 1
+                                and probe.node.count_subscribers(TOPIC_TELEOP_CMD_VEL) == 2
+                                and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions),
+                                timeout=60), (node.poll(), teleop.poll(), term.read())
+        assert 'u    i    o' in term.text and 'no holonomic keys' in term.text
+        until(lambda v, omega, status: status.startswith('forward'), 'the bank driving forward')
+        bank_first = len(answers) - 1
+        until(lambda v, omega, status: status.startswith('teleop'), 'the teleop taking over', press='j')
+        first = len(answers) - 1
+        while len(answers) - first < 5:                     # held for five more ticks
+            term.write('j')
+            tick()
+        held = answers[first:]
+        until(lambda v, omega, status: status.startswith('forward'), 'the bank taking back')
+        resumed = answers[-1]
+        term.write('\x03')
+        assert teleop.wait(timeout=60) == 0
+    finally:
+        stop_teleop(teleop)
+        os.close(master)
+        code, err = stop(node)
+        probe.close()
+    assert code == 0, err
+    assert answers[bank_first][:2] == pytest.approx((NOMINAL_SPEED, 0.0))
+    assert all(status == 'teleop' and (v, omega) == pytest.approx((0.0, 0.8)) for v, omega, status in held), held
+    assert resumed[:2] == pytest.approx((NOMINAL_SPEED, 0.0))
+    teleops = probe.messages[TOPIC_TELEOP_CMD_VEL]
+    assert teleops and all((m.twist.linear.x, m.twist.angular.z) == (0.0, 0.8) for m in teleops)
+    assert 'takes over' in err and 'the behaviours drive again' in err
+
+
+def stop_teleop(process):
+    if process.poll() is None:
+        process.kill()
+        process.wait()

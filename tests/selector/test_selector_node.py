@@ -7,12 +7,15 @@ import time
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import Illuminance, Range
 from std_msgs.msg import Float32, Float32MultiArray, String
 from std_srvs.srv import Trigger
 
 from emobot_common.contract import (
     INTERNAL_VALUES,
+    LEVELS,
     NUM_IR,
     TOPIC_CONTACTS,
     TOPIC_LIGHT_CEILING,
@@ -34,6 +37,7 @@ from emobot_common.ros.qos import LATCHED, PIPELINE, SENSOR_PUB
 from emobot_common.sensor_frame import SensorFrame
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
+from emobot_selector.layout import MatrixLayout
 from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 from selector_ros import Probe, start_selector, stop
@@ -338,3 +342,64 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
         assert reference.decision.priorities.min() < 100.0 - 0.1     # the objective and the contact did punish
     finally:
         stop(process)
+
+
+def set_parameters(probe, process, atomically=False, **values):
+    """Set parameters of the running selector through its parameter services, as `ros2 param set` does;
+    returns the SetParametersResult of each (atomically: one for all)."""
+    client = AsyncParameterClient(probe.node, 'selector')
+    probe.spin_until(client.services_are_ready, 'the parameter services', process)
+    method = client.set_parameters_atomically if atomically else client.set_parameters
+    future = method([Parameter(name, value=value) for name, value in values.items()])
+    probe.spin_until(future.done, 'the answer of set_parameters', process)
+    return [future.result().result] if atomically else future.result().results
+
+
+def all_escape(path, axes=('fatigue', 'hunger', 'homesickness', 'curiosity')):
+    """An assignment CSV over `axes` giving escape to every box."""
+    rows = [','.join(list(axes) + ['behaviour'])]
+    rows += [','.join(list(levels) + ['escape']) for levels in MatrixLayout(axes, LEVELS, ('escape',)).all_box_levels()]
+    path.write_text('\n'.join(rows) + '\n')
+    return str(path)
+
+
+def test_setting_matrix_file_loads_it_into_the_running_selector(ros_env, probe, tmp_path):
+    process = start_selector(ros_env, tmp_path / 'selector.log', min_dwell=0.0)
+    try:
+        d = Driver(probe, process)
+        assert d.tick(1.0, CALM) == 'braitenberg_3b'                      # Fig. 10
+        assert list(d.selections(1.0)[-1].priorities)[2] == 100.0
+        path = all_escape(tmp_path / 'escape.csv')
+        (result,) = set_parameters(probe, process, matrix_file=path)
+        assert result.successful, result.reason
+        assert d.tick(2.0, CALM) == 'escape'
+        priorities = list(d.selections(2.0)[-1].priorities)
+        escape = list(d.selections(2.0)[-1].behaviours).index('escape')
+        assert priorities[escape] == 100.0 and sorted(set(priorities)) == [10.0, 100.0]
+        probe.spin_until(lambda: any(np.array(m.data).reshape(256, 10)[:, escape].min() == 100.0
+                                     for m in probe.received['selector/matrix']), 'the loaded matrix', process)
+    finally:
+        stop(process)
+    assert f'matrix_file loaded (replace): all 256 boxes replaced from {path}' in (tmp_path / 'selector.log').read_text()
+
+
+def test_a_matrix_file_that_does_not_fit_is_refused_and_the_matrix_kept(ros_env, probe, tmp_path):
+    process = start_selector(ros_env, tmp_path / 'selector.log', min_dwell=0.0)
+    try:
+        d = Driver(probe, process)
+        assert d.tick(1.0, CALM) == 'braitenberg_3b'
+        path = all_escape(tmp_path / 'three_axes.csv', axes=('fatigue', 'hunger', 'homesickness'))
+        (result,) = set_parameters(probe, process, matrix_file=path)
+        assert not result.successful
+        assert 'differ from the configured axes' in result.reason and path in result.reason
+        (result,) = set_parameters(probe, process, atomically=True, matrix_file=all_escape(tmp_path / 'good.csv'),
+                                   reload_mode='merge')
+        assert not result.successful and 'reload_mode must be one of' in result.reason
+        assert d.tick(2.0, CALM) == 'braitenberg_3b'                      # the old matrix goes on
+        client = AsyncParameterClient(probe.node, 'selector')
+        future = client.get_parameters(['matrix_file', 'reload_mode'])
+        probe.spin_until(future.done, 'get_parameters', process)
+        assert [v.string_value for v in future.result().values] == ['', 'replace']
+    finally:
+        stop(process)
+    assert 'matrix_file refused' in (tmp_path / 'selector.log').read_text()

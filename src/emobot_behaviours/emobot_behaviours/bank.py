@@ -16,7 +16,8 @@ A primitive is reset (started afresh) on the tick it becomes active: selected,
 for the switches; weight rising from zero, for the mix. Because that reset also
 reseeds the random ones, the three controllers give the very same commands for
 a one-hot selection, although σ,Ω and μ compute the inactive primitives too.
-The safety layer (safety.py) applies to the final command in every variant.
+The safety layer (safety.py) applies to the final command in every variant, and to a
+teleoperated command, which replaces the primitives for a tick (`step`'s `override`).
 """
 import math
 
@@ -69,8 +70,14 @@ class BehaviourBank:
             return f'weight of {", ".join(bad)} is not a finite number >= 0'
         return None
 
-    def step(self, frame, weights) -> Command:
-        """One tick: the frame's sensors and the selection's weights {id: w} give the command."""
+    def step(self, frame, weights, override=None) -> Command:
+        """One tick: the frame's sensors and the selection's weights {id: w} give the command.
+
+        `override` (v, omega), a teleoperated command, replaces the primitives' output for this tick:
+        the weights are not looked at, no primitive is stepped (the next selection starts its
+        primitives afresh, as after a stop), and the command goes through the safety layer like any."""
+        if override is not None:
+            return self._override(frame, override)
         error = self._check(weights)
         if error:
             return self.stop('refused ' + error, error)
@@ -109,3 +116,14 @@ class BehaviourBank:
         if note:
             status += f' [safety: {note}]'
         return Command(v, omega, status)
+
+    def _override(self, frame, command) -> Command:
+        try:
+            percept = Perception(frame, self.sectors)
+        except ValueError as exc:
+            return self.stop(f'refused frame: {exc}', f'refused frame: {exc}')
+        self.last_stamp = percept.stamp
+        self.safety.observe(percept)
+        self.active = frozenset()
+        v, omega, note = self.safety.apply(float(command[0]), float(command[1]), percept)
+        return Command(v, omega, 'teleop' + (f' [safety: {note}]' if note else ''))

@@ -10,7 +10,14 @@ stamp; otherwise each frame uses the latest selection. A tick seen again (the
 simulator re-publishes a tick whose answer it missed) gets the same command
 again, without stepping the primitives twice. A `behaviour` message (String)
 selects by hand while no selector publishes `selection`.
+
+A TwistStamped on `teleop/cmd_vel` (teleop_keyboard, a human) takes over from the bank for
+every tick computed while the newest one is at most teleop_timeout wall seconds old
+(override.py): it replaces the primitives' output and goes through the same safety layer; the
+selection is still paired and waited for, so the tick protocol is unchanged.
 """
+import time
+
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from std_msgs.msg import String
@@ -21,6 +28,7 @@ from emobot_common.contract import (
     TOPIC_BEHAVIOUR_STATUS,
     TOPIC_CMD_VEL,
     TOPIC_SELECTION,
+    TOPIC_TELEOP_CMD_VEL,
 )
 from emobot_common.ros.convert import sec_to_stamp, selection_weights, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
@@ -33,6 +41,7 @@ from emobot_interfaces.msg import Selection
 
 from emobot_behaviours.bank import CONTROLLERS, BehaviourBank
 from emobot_behaviours.gains import GAINS
+from emobot_behaviours.override import Override
 
 PARAMS = [
     ParamSpec('controller', 'switch_before', 'controller variant of paper §5.2', choices=CONTROLLERS, read_only=True),
@@ -43,6 +52,8 @@ PARAMS = [
               'Twist, for third-party consumers at real time', read_only=True),
     ParamSpec('sensor_timeout', 0.5, 'no sensor frame for this long (s, node clock) commands zero velocity',
               min=0.05, max=10.0, read_only=True),
+    ParamSpec('teleop_timeout', 0.5, 'a teleop/cmd_vel command drives instead of the bank until it is this '
+              'old (wall s)', min=0.05, max=10.0, read_only=True),
     SENSOR_INPUT_PARAM,
 ] + list(GAINS)
 
@@ -56,6 +67,7 @@ class BehaviourNode(LeanEntities, Node):
                                       gains={g.name: p[g.name] for g in GAINS}, sensor_timeout=p['sensor_timeout'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
+        self.override = Override(p['teleop_timeout'])
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
         if self.lockstep and not self.stamped:
             raise StartupError('lockstep needs stamped:=true: the simulator knows the tick a cmd_vel answers '
@@ -70,6 +82,7 @@ class BehaviourNode(LeanEntities, Node):
         self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'])
         self.create_subscription(Selection, TOPIC_SELECTION, self.on_selection, PIPELINE)
         self.create_subscription(String, TOPIC_BEHAVIOUR, self.on_behaviour, LATCHED)
+        self.create_subscription(TwistStamped, TOPIC_TELEOP_CMD_VEL, self.on_teleop, PIPELINE)
         self.create_timer(0.1, self.on_watchdog)
         self.get_logger().info(f'controller {p["controller"]}, {len(self.bank.ids)} primitives, '
                                f'lockstep {self.lockstep}')
@@ -96,6 +109,9 @@ class BehaviourNode(LeanEntities, Node):
         if self.latest_selection is None:     # the selector's own `behaviour` echoes are not news
             self.get_logger().info(f'behaviour {msg.data!r} selected by hand')
 
+    def on_teleop(self, msg):
+        self.override.offer(msg.twist.linear.x, msg.twist.angular.z, time.monotonic())
+
     # --- one tick -------------------------------------------------------------------
     def offer(self, stream, stamp, value):
         answer = self.stage.offer(stream, stamp, value, self.step)
@@ -107,7 +123,12 @@ class BehaviourNode(LeanEntities, Node):
         weights = inputs['selection']
         if weights is None:                   # real time, no selection yet
             weights = self.manual if self.manual is not None else {}
-        cmd = self.bank.step(inputs['frame'], weights)
+        override, change = self.override.take(time.monotonic())
+        if change == 'teleop':
+            self.get_logger().info('teleop/cmd_vel takes over from the behaviours')
+        elif change == 'bank':
+            self.get_logger().info(f'no teleop/cmd_vel for {self.override.timeout:g} s: the behaviours drive again')
+        cmd = self.bank.step(inputs['frame'], weights, override)
         if cmd.error:
             self.get_logger().warning(cmd.error, throttle_duration_sec=2.0)
         return cmd

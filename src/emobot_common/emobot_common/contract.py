@@ -27,6 +27,7 @@ def ir_frame(index: int) -> str:
 # --- topics (relative names, so a namespace can hold a second robot) ------------
 TOPIC_CLOCK = '/clock'
 TOPIC_CMD_VEL = 'cmd_vel'
+TOPIC_TELEOP_CMD_VEL = 'teleop/cmd_vel'  # TwistStamped from a human (teleop_keyboard); overrides the bank
 TOPIC_ODOM = 'odom'
 TOPIC_GROUND_TRUTH = 'ground_truth/odom'
 TOPIC_CONTACTS = 'contacts'  # emobot_interfaces/Contacts: count (cumulative), in_contact

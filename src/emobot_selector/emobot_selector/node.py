@@ -3,6 +3,8 @@
 Thin ROS layer over emobot_selector.selector.Selector: it declares the parameters,
 pairs each `ivs/state` with the learning inputs of the same stamp (TickStage, the
 tick protocol), calls Selector.step and publishes the decision and the introspection topics.
+Setting `matrix_file` while it runs loads that file (Selector.reload, with `reload_mode`); a file
+that does not parse or does not fit is refused with the reason, and the matrix stays.
 docs/selector.md lists every topic and parameter.
 """
 from array import array
@@ -10,6 +12,7 @@ import json
 import time
 
 import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import Float32, Float32MultiArray, MultiArrayDimension, String
 from std_srvs.srv import Trigger
@@ -46,7 +49,7 @@ from emobot_common.tick_protocol import TickStage
 from emobot_interfaces.msg import Contacts, InternalValues, Selection, VirtualSensors
 
 from emobot_selector.reinforcement import reinforcement_input_from
-from emobot_selector.selector import Selector, SelectorConfig
+from emobot_selector.selector import RELOAD_MODES, Selector, SelectorConfig
 
 LEARNING_INPUTS = ('virtual', 'contacts', 'frame')
 
@@ -63,6 +66,8 @@ PARAMS = [
     SENSOR_INPUT_PARAM,
     ParamSpec('matrix_period', 1.0, 's of stamp time between selector/matrix snapshots', min=1e-3,
               read_only=True),
+    ParamSpec('reload_mode', 'replace', 'what setting matrix_file at run time does with the learnt priorities: '
+              'replace them all, or keep the boxes learning changed', choices=RELOAD_MODES, read_only=False),
 ]
 """The node's own parameters, then the core's (SelectorConfig's schema)."""
 
@@ -108,6 +113,7 @@ class SelectorNode(LeanEntities, Node):
         self.create_subscription(Float32, TOPIC_REWARD, self._on_reward, PIPELINE)
         self.create_service(Trigger, '~/save', self._on_save)
         self.create_service(Trigger, '~/reset', self._on_reset)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.pub_info.publish(String(data=json.dumps({
             'axes': list(self.layout.axes), 'levels': list(LEVELS), 'behaviours': list(self.layout.behaviours)})))
@@ -220,6 +226,24 @@ class SelectorNode(LeanEntities, Node):
         self._publish_matrix()
         response.success, response.message = True, 'matrix, history and timers reset to their initial state'
         return response
+
+    def _on_set_parameters(self, params):
+        """matrix_file set at run time: load it now (with reload_mode, from the same call or as it is); a
+        file that does not parse or does not match the matrix is refused and nothing changes."""
+        by_name = {param.name: param.value for param in params}
+        mode = by_name.get('reload_mode', self.get_parameter('reload_mode').value)
+        if mode not in RELOAD_MODES:
+            return SetParametersResult(successful=False, reason=f'reload_mode must be one of {list(RELOAD_MODES)}')
+        if 'matrix_file' not in by_name:
+            return SetParametersResult(successful=True)
+        try:
+            done = self.selector.reload(by_name['matrix_file'], mode)
+        except ValueError as exc:
+            self.get_logger().warning(f'matrix_file refused: {exc}')
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.get_logger().info(f'matrix_file loaded ({mode}): {done}')
+        self._publish_matrix()
+        return SetParametersResult(successful=True, reason=done)
 
     def close(self):
         """On a clean shutdown the latest learning is kept, not only the last periodic checkpoint."""

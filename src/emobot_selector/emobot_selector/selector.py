@@ -52,6 +52,8 @@ from emobot_selector.selection import RULES, choose, probabilities, shares
 
 POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
+RELOAD_MODES = ('replace', 'keep')
+"""What `Selector.reload` does with the priorities learnt so far (docs/selector.md, "Loading a matrix at run time")."""
 TRACE_FLOOR = 1e-6
 """Eligibility below this is dropped (after about 14 time constants), so a trace spans a few boxes."""
 DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'periodic': 0.0}
@@ -65,7 +67,8 @@ class SelectorConfig:
     policy: str = setting('matrix', 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)', choices=POLICIES)
     init: str = setting('file', 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
                         choices=INITS)
-    matrix_file: str = setting('', 'assignment CSV or priority JSON to start from ("" = Fig. 10)')
+    matrix_file: str = setting('', 'assignment CSV or priority JSON to start from ("" = Fig. 10); set at run time '
+                               'to load one (reload_mode)', read_only=False)
     assigned_priority: float = setting(100.0, 'priority of the behaviour an assignment gives a box')
     unassigned_priority: float = setting(10.0, 'priority of the other behaviours of a box')
     init_low: float = setting(95.0, 'lower end of the random initial priorities (Fig. 11: 95)')
@@ -215,6 +218,8 @@ class Selector:
         self.layout = MatrixLayout(self.config.axes, LEVELS, self.config.behaviours)
         self._labels = {}           # box -> its label, formatted once: the layout never changes
         self.restored_from = None
+        self.reloaded_from = None   # the file last loaded at run time (reload), which reset() goes back to
+        self._reloaded = None       # its priorities (or network weights), as loaded
         self.reset()
         path = self.config.checkpoint_path
         if path and os.path.exists(path):
@@ -225,22 +230,77 @@ class Selector:
     def _initial_policy(self):
         c = self.config
         init_rng = np.random.default_rng([self.seed, 1])
+        self._baseline = None
         if c.policy == 'neural':
             policy = NeuralPolicy(self.layout, c.hidden, c.learning_rate, c.discount_tau, c.discount_window, init_rng)
-            if c.init == 'file' and c.matrix_file:
+            if self._reloaded is not None:
+                policy.weights = [w.copy() for w in self._reloaded]
+            elif c.init == 'file' and c.matrix_file:
                 policy.load(c.matrix_file)
             return policy
-        if c.init == 'random':
+        if self._reloaded is not None:
+            matrix = PriorityMatrix(self.layout, self._reloaded.copy())
+        elif c.init == 'file':
+            matrix = self._file_matrix(c.matrix_file)
+        else:
             matrix = PriorityMatrix.uniform_random(self.layout, c.init_low, c.init_high, init_rng)
-        elif c.matrix_file.endswith('.json'):
-            matrix, _ = PriorityMatrix.load(c.matrix_file, self.layout)
-        elif not c.matrix_file and self.layout.axes != DRIVES:
+        self._baseline = matrix.priorities.copy()
+        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule, c.temperature)
+
+    def _file_matrix(self, path: str) -> PriorityMatrix:
+        """The matrix of a priority JSON or an assignment CSV ("" = Fig. 10); StateFileError (a ValueError)
+        naming the file for one that does not parse or does not match the layout."""
+        c = self.config
+        if path.endswith('.json'):
+            return PriorityMatrix.load(path, self.layout)[0]
+        if not path and self.layout.axes != DRIVES:
             raise ValueError(f'the default matrix (Fig. 10) spans the four drives; for axes {list(c.axes)} '
                              'give a matrix_file or init=random')
+        return PriorityMatrix.from_assignment(self.layout, path or FIG10_FILE, c.assigned_priority,
+                                              c.unassigned_priority)
+
+    def learned_boxes(self) -> np.ndarray:
+        """The boxes whose priorities learning has changed: those that differ from the matrix the selector
+        started from (the initial matrix, or the file last loaded at run time). Matrix policy only."""
+        return np.flatnonzero((self.policy.matrix.priorities != self._baseline).any(axis=1))
+
+    def reload(self, path: str, mode: str = 'replace') -> str:
+        """Load a matrix file while running; returns what was done, in words.
+
+        `path`: an assignment CSV or a priority JSON (its priorities only; a checkpoint's learner state
+        is not taken), "" for Fig. 10; for the neural policy a saved network. `mode`:
+        - replace: the file's priorities everywhere; what was learnt is dropped;
+        - keep: the boxes learning has changed (learned_boxes) keep their priorities, every other box
+          takes the file's (matrix policy only).
+        The file is read and checked in full first: one that does not parse or does not match the
+        axes, levels and behaviours raises ValueError (StateFileError, naming the file and the entry)
+        and changes nothing. Decision, dwell, history, eligibility trace and timers go on; the next
+        decision uses the new priorities. reset() afterwards goes back to this file."""
+        if mode not in RELOAD_MODES:
+            raise ValueError(f'reload_mode {mode!r}: must be one of {list(RELOAD_MODES)}')
+        if self.config.policy == 'neural':
+            if mode != 'replace':
+                raise ValueError('reload_mode keep is defined per box of a matrix; the neural policy can only '
+                                 'replace its network')
+            if not path:
+                raise ValueError('the neural policy needs a network file (JSON) to load')
+            self.policy.load(path)         # checks the whole file before it replaces the weights
+            self._reloaded = [w.copy() for w in self.policy.weights]
+            done = f'network replaced from {path}'
         else:
-            matrix = PriorityMatrix.from_assignment(self.layout, c.matrix_file or FIG10_FILE,
-                                                    c.assigned_priority, c.unassigned_priority)
-        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule, c.temperature)
+            loaded = self._file_matrix(path).priorities
+            current = self.policy.matrix.priorities
+            learned = self.learned_boxes() if mode == 'keep' else np.array([], dtype=int)
+            priorities = loaded.copy()
+            priorities[learned] = current[learned]
+            current[...] = priorities
+            self._baseline, self._reloaded = loaded, loaded.copy()
+            name = path or 'Fig. 10'
+            done = (f'{len(learned)} learned boxes kept, {self.layout.n_boxes - len(learned)} taken from {name}'
+                    if mode == 'keep' else f'all {self.layout.n_boxes} boxes replaced from {name}')
+        self.config.matrix_file = path
+        self.reloaded_from = path
+        return done
 
     def reset(self):
         """Back to the initial matrix (or network), forgetting history, edges, timers and queued rewards."""

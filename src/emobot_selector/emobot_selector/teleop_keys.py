@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 REWARD_KEYS = {'r': +1.0, '+': +1.0, 'p': -1.0, '-': -1.0}
 SIZE_KEYS = {'q': 1.1, 'z': 1 / 1.1}
-QUIT_KEYS = ('\x03', '\x04')      # Ctrl-C, Ctrl-D
 
 
 @dataclass

@@ -2,25 +2,19 @@
 
     scripts/emobot exec emobot_selector teleop_reward [--ros-args -p reward_size:=2.0]
 
-Runs in a terminal in raw mode, as teleop_twist_keyboard does (so Ctrl-C arrives as a key and
-quits cleanly), restored on exit; also reads keys from a pipe.
+Runs in a terminal in raw mode (emobot_common.ros.keyboard, shared with teleop_keyboard), restored
+on exit; also reads keys from a pipe.
 It echoes the behaviour being judged from the latched `behaviour` topic.
 """
-import os
-import select
-import sys
-import termios
-import tty
-
-import rclpy
 from rclpy.node import Node
 from std_msgs.msg import Float32, String
 
 from emobot_common.contract import TOPIC_BEHAVIOUR, TOPIC_REWARD
+from emobot_common.ros.keyboard import run_keyboard
 from emobot_common.ros.params import ParamSpec, declare_parameters
 from emobot_common.ros.qos import LATCHED, PIPELINE
 
-from emobot_selector.teleop_keys import QUIT_KEYS, RewardKeys, banner, judging
+from emobot_selector.teleop_keys import RewardKeys, banner, judging
 
 PARAMS = [
     ParamSpec('reward_size', 1.0, 'size of one reward or punishment at start', min=0.01, max=10.0),
@@ -46,40 +40,5 @@ class TeleopReward(Node):
             self.show(line)
 
 
-def _show(line):
-    sys.stdout.write(line.replace('\n', '\r\n') + '\r\n')
-    sys.stdout.flush()
-
-
 def main(args=None):
-    rclpy.init(args=args)
-    fd = sys.stdin.fileno()
-    saved = termios.tcgetattr(fd) if os.isatty(fd) else None
-    node = None
-    code = 0
-    try:
-        node = TeleopReward(_show)
-        _show(banner(node.keys))
-        if saved is not None:
-            tty.setraw(fd)
-        while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.0)
-            ready, _, _ = select.select([fd], [], [], 0.05)
-            if not ready:
-                continue
-            key = os.read(fd, 1).decode(errors='replace')
-            if not key or key in QUIT_KEYS:
-                break
-            node.key(key)
-    except KeyboardInterrupt:
-        pass
-    except ValueError as exc:
-        print(f'[teleop_reward] error: {exc}', file=sys.stderr, flush=True)
-        code = 1
-    finally:
-        if saved is not None:
-            termios.tcsetattr(fd, termios.TCSADRAIN, saved)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    sys.exit(code)
+    run_keyboard('teleop_reward', TeleopReward, lambda node: banner(node.keys), args)
