@@ -5,7 +5,8 @@ it publishes /clock, the sensors (one `sensors/frame`, or with sensor_input:=top
 18 Range, 2 Illuminance and odom) and a `selection`, all with one stamp, and waits for the TwistStamped `cmd_vel` of that stamp (re-sending the
 tick when none comes, as the simulator does). It checks one answer per tick and
 the right command for a one-hot selection, a mix, an unknown id (stop and a
-warning), a re-sent tick (the cached answer) and sensor silence (stop).
+warning), a re-sent tick (the cached answer) and sensor silence (stop); and, with
+teleop_keyboard in a pseudo-terminal, the teleop override of the bank and its end.
 """
 import math
 import os

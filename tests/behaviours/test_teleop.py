@@ -12,7 +12,7 @@ from emobot_behaviours.bank import BehaviourBank
 from emobot_behaviours.override import Override
 from emobot_behaviours.twist_keys import HOLONOMIC_KEYS, MOVE_KEYS, TwistKeys, banner
 from emobot_sim.clearance import clearance
-from test_bank_unit import front_wall, frame
+from test_bank_unit import frame, front_wall
 
 ROBOT = load_robot()
 GAINS = BehaviourBank().gains
