@@ -1,4 +1,5 @@
-"""A key of teleop_reward, pressed in a pseudo-terminal, changes a priority in the running graph (issue 15).
+"""Keys pressed in a pseudo-terminal steer the running graph: teleop_reward changes a priority,
+teleop_keyboard drives the robot.
 
 The whole graph runs (`scripts/emobot run`, real time, its own DDS domain) with only
 the human source learning (trigger events off by a parameter file, the other sources
@@ -6,14 +7,20 @@ are off by default). The punish key of teleop_reward publishes −1 on `reward`;
 selector node queues it, credits it to the pair of 1.5 s earlier and scales it by
 punish_step 2, so the next `selector/matrix` differs from the one before the press
 in exactly one entry, by −2.
+
+teleop_keyboard, started as the README gives it (`scripts/emobot exec`), drives a real-time run:
+while a key is held the behaviours node answers with the teleop's command (`behaviour/status`
+`teleop`), and let go, the bank drives again.
 """
 import os
 import pty
 import signal
 import subprocess
+import time
 
+from geometry_msgs.msg import TwistStamped
 import numpy as np
-from std_msgs.msg import Float32, Float32MultiArray
+from std_msgs.msg import Float32, Float32MultiArray, String
 
 from emobot_common.ros.qos import PIPELINE
 
@@ -55,6 +62,55 @@ def test_the_punish_key_lowers_one_priority_in_the_running_graph(ros_env, tmp_pa
         after = next(np.array(m.data) for m in matrices[seen:] if not np.array_equal(np.array(m.data), before))
         change = after - before
         assert np.count_nonzero(change) == 1 and change[np.flatnonzero(change)[0]] == -2.0
+        term.write('\x03')
+        assert teleop.wait(timeout=60) == 0
+        run.send_signal(signal.SIGINT)
+        _, err = run.communicate(timeout=120)
+        assert run.returncode == 0, err
+    finally:
+        stop(teleop)
+        stop(run)
+        os.close(master)
+        probe.close()
+
+
+def test_a_held_key_of_teleop_keyboard_drives_the_running_graph_and_the_bank_takes_back(ros_env, tmp_path):
+    run = subprocess.Popen([EMOBOT, 'run', '--duration', '3600', '--no-record', '--no-foxglove', '--no-status',
+                            '--run-dir', str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']],
+                           env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    probe = Probe(ros_env, 'teleop_keyboard_probe')
+    master, slave = pty.openpty()
+    teleop = subprocess.Popen([EMOBOT, 'exec', '--domain-id', ros_env['ROS_DOMAIN_ID'], 'emobot_behaviours',
+                               'teleop_keyboard'], env=ros_env, stdin=slave, stdout=slave, stderr=slave,
+                              start_new_session=True)
+    os.close(slave)
+    term = Terminal(master)
+    try:
+        probe.subscribe(String, 'behaviour/status', PIPELINE)
+        probe.subscribe(TwistStamped, 'cmd_vel', PIPELINE)
+        statuses, cmds = probe.received['behaviour/status'], probe.received['cmd_vel']
+        probe.spin_until(lambda: 'currently:' in term.read() and len(statuses) >= 20
+                         and probe.node.count_subscribers('teleop/cmd_vel') == 1
+                         and probe.node.count_publishers('teleop/cmd_vel') == 1, 'the running graph', run, TIMEOUT)
+        assert not any(m.data.startswith('teleop') for m in statuses)
+        pressed = 0.0
+
+        def held():                                 # the key held: the terminal repeats it
+            nonlocal pressed
+            if time.monotonic() - pressed > 0.2:
+                term.write('j')
+                pressed = time.monotonic()
+            return sum(m.data.startswith('teleop') for m in statuses) >= 10
+        probe.spin_until(held, 'ten ticks driven by the teleop', run, TIMEOUT)
+        driven = [(m.twist.linear.x, m.twist.angular.z) for m in cmds[-5:]]
+        released = len(statuses)
+        probe.spin_until(lambda: any(not m.data.startswith('teleop') for m in statuses[released:]),
+                         'the bank taking back', run, TIMEOUT)
+        back = len(statuses)
+        probe.spin_until(lambda: len(statuses) >= back + 20, 'twenty more ticks', run, TIMEOUT)
+        assert not any(m.data.startswith('teleop') for m in statuses[back:])
+        # j turns left on the spot; the safety layer may slow it near a wall, never reverse it
+        assert all(v == 0.0 and omega > 0.0 for v, omega in driven), driven
         term.write('\x03')
         assert teleop.wait(timeout=60) == 0
         run.send_signal(signal.SIGINT)
