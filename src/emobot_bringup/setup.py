@@ -25,6 +25,7 @@ setup(
         'console_scripts': [
             'run = emobot_bringup.run:main',
             'foxglove_node = emobot_bringup.foxglove_node:main',
+            'shell_tools = emobot_bringup.shell_tools_node:main',
         ],
     },
 )
