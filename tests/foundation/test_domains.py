@@ -70,3 +70,19 @@ def test_an_explicit_domain_held_by_another_process_is_refused_naming_it():
 def test_an_explicit_domain_out_of_range_is_refused():
     with pytest.raises(ValueError, match='0..232'):
         DomainLease(233)
+
+
+def test_the_parts_of_a_split_graph_share_a_domain_that_a_whole_run_cannot_take():
+    with DomainLease() as domain_id:
+        pass
+    with DomainLease(domain_id, shared=True) as first, DomainLease(domain_id, shared=True) as second:
+        assert first == second == domain_id
+        with pytest.raises(DomainBusy, match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run'):
+            with DomainLease(domain_id):
+                pass
+    with DomainLease(domain_id):
+        with pytest.raises(DomainBusy, match='in use by a run of the whole graph.*--nodes'):
+            with DomainLease(domain_id, shared=True):
+                pass
+    with pytest.raises(ValueError, match='explicit domain'):
+        DomainLease(shared=True)

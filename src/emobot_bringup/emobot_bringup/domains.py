@@ -18,6 +18,11 @@ file, so that a refusal can say who has the domain.
   a domain and starts a run on it): the run then takes `<id>.run.lock` too, so
   that still only one run is on the domain.
 
+- DomainLease(N, shared=True) is the claim of a run of a part of the graph
+  (`run --nodes`): the parts meet on one domain, so their locks are shared
+  (flock LOCK_SH), and a whole run, which locks exclusively, is refused while a
+  part is on the domain, as a part is while a whole run is.
+
 The lock's file descriptor can be handed to child processes (fileno()): the
 runner gives it to its nodes, so that the domain stays claimed until the last
 process of the graph is gone, even when the runner itself was killed.
@@ -49,9 +54,9 @@ def _open_lock(name: str):
     return os.fdopen(fd, 'r+')
 
 
-def _try_lock(handle) -> bool:
+def _try_lock(handle, shared=False) -> bool:
     try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(handle, (fcntl.LOCK_SH if shared else fcntl.LOCK_EX) | fcntl.LOCK_NB)
     except OSError:
         return False
     handle.seek(0)
@@ -111,10 +116,13 @@ class DomainLease:
     """`with DomainLease() as domain_id:` holds a free domain for the block;
     `with DomainLease(n) as domain_id:` holds domain n or raises DomainBusy."""
 
-    def __init__(self, domain_id=None):
+    def __init__(self, domain_id=None, shared=False):
         if domain_id is not None and not 0 <= domain_id <= MAX_ID:
             raise ValueError(f'ROS_DOMAIN_ID must be in 0..{MAX_ID}, not {domain_id}')
+        if shared and domain_id is None:
+            raise ValueError('a shared lease is of an explicit domain')
         self.requested = domain_id
+        self.shared = shared
         self.inherited = False      # held by an ancestor that started this run
         self._handles = []
         self._socket = None
@@ -143,19 +151,23 @@ class DomainLease:
 
     def _claim_explicit(self, domain_id: int) -> int:
         handle = _open_lock(f'{domain_id}.lock')
-        if _try_lock(handle):
+        if _try_lock(handle, self.shared):
             self._handles = [handle]
             self._socket = _reserve_coordinator_port(domain_id)     # best effort: the id is the user's choice
             return domain_id
         holder = _holder(handle)
         if holder is None or not is_ancestor(holder):
             handle.close()
+            if self.shared:
+                raise DomainBusy(f'ROS_DOMAIN_ID {domain_id} is in use by a run of the whole graph on this machine '
+                                 f'({describe(holder)}); a part of the graph (--nodes) would merge into it: '
+                                 'give another --domain-id')
             raise DomainBusy(f'ROS_DOMAIN_ID {domain_id} is in use by another run on this machine '
                              f'({describe(holder)}); two runs on one domain would merge into one graph: '
                              'give another --domain-id, or none to lease a free one')
         handle.close()
         run_lock = _open_lock(f'{domain_id}.run.lock')
-        if not _try_lock(run_lock):
+        if not _try_lock(run_lock, self.shared):
             other = _holder(run_lock)
             run_lock.close()
             raise DomainBusy(f'ROS_DOMAIN_ID {domain_id} (leased by {describe(holder)}) already has a run '

@@ -4,7 +4,8 @@ A run leases a DDS domain of its own (emobot_bringup.domains), so a tool started
 in another terminal (teleop_reward, a probe) would not hear it without being
 told the domain. While it runs, a run records itself in LIVE_DIR
 (`<domain>.json`: the domain, the discovery range, the run directory, the
-runner's pid and its start time) and links `runs/latest` to its run directory.
+runner's pid and its start time; a run of a part of the graph, `run --nodes`,
+writes `<domain>.<pid>.json` with its nodes) and links `runs/latest` to its run directory.
 `scripts/emobot exec` joins the newest live run through `python -m
 emobot_bringup.live_runs env`, unless a domain is chosen: `--domain-id N`, or
 ROS_DOMAIN_ID set in the environment (a ROS user's own setting, which is kept).
@@ -31,13 +32,20 @@ def live_dir() -> str:
     return os.environ.get(LIVE_DIR_ENV) or DEFAULT_LIVE_DIR
 
 
-def record(domain_id: int, discovery: str, run_dir: str) -> str:
-    """Record a starting run (this process is its runner); returns the record's path."""
+def record(domain_id: int, discovery: str, run_dir: str, nodes=None) -> str:
+    """Record a starting run (this process is its runner); returns the record's path.
+
+    A run of a part of the graph (`nodes`, `run --nodes`) shares its domain with
+    the other parts, so each part has a record of its own (`<domain>.<pid>.json`)."""
     directory = live_dir()
     os.makedirs(directory, exist_ok=True)
-    path = os.path.join(directory, f'{domain_id}.json')
-    write_json_atomic(path, {'domain_id': domain_id, 'discovery': discovery, 'run_dir': run_dir,
-                             'pid': os.getpid(), 'started': time.time()}, indent=2)
+    name = f'{domain_id}.json' if nodes is None else f'{domain_id}.{os.getpid()}.json'
+    path = os.path.join(directory, name)
+    entry = {'domain_id': domain_id, 'discovery': discovery, 'run_dir': run_dir,
+             'pid': os.getpid(), 'started': time.time()}
+    if nodes is not None:
+        entry['nodes'] = list(nodes)
+    write_json_atomic(path, entry, indent=2)
     return path
 
 

@@ -61,7 +61,12 @@ def parse_args(argv):
                         help=f'port of the live Foxglove view, ws://localhost:PORT (default {DEFAULT_PORT})')
     parser.add_argument('--no-foxglove', action='store_true', help='no live Foxglove view')
     parser.add_argument('--no-status', action='store_true', help='no status line on stdout')
+    parser.add_argument('--nodes', default=None,
+                        help='start only these nodes of the graph (comma-separated names, e.g. sim,virtual_sensors,ivs), '
+                             'the rest being started by another run on the same --domain-id (two machines: '
+                             'with --discovery subnet); every run of a split graph takes the same options')
     args = parser.parse_args(argv)
+    args.nodes = None if args.nodes is None else [name.strip() for name in args.nodes.split(',') if name.strip()]
     args.link_latest = args.run_dir is None          # runs/latest follows the default run directories
     args.run_dir = os.path.abspath(args.run_dir or default_run_dir())
     if not args.no_record:
@@ -120,12 +125,44 @@ def check_options(args) -> None:
             param_files.check_file(args.params_file, nodes)
         except ValueError as exc:
             raise ValueError(f'--params-file: {exc}') from None
-    if not args.no_record:
+    if args.nodes is not None:
+        check_nodes(args)
+    if not args.no_record and recording_here(args):
         from emobot_bag.bag import BagError, check_new_bag_dir
         try:
             check_new_bag_dir(args.bag)
         except BagError as exc:
             raise ValueError(f'--bag: {exc}') from None
+
+
+def graph_names(args) -> list:
+    """The names of the nodes a run with these options has (the live view counted in unless turned off)."""
+    options = RunOptions(driver=args.driver, record=not args.no_record,
+                         foxglove_port=None if args.no_foxglove else args.foxglove_port)
+    return [spec.name for spec in build_graph(options)]
+
+
+def check_nodes(args) -> None:
+    """--nodes: known names of this graph, at least one, and an explicit domain to meet the other part on."""
+    valid = graph_names(args)
+    unknown = [name for name in args.nodes if name not in valid]
+    if unknown or not args.nodes:
+        what = f"unknown node(s) {', '.join(unknown)}" if unknown else 'no node named'
+        raise ValueError(f"--nodes: {what}; the nodes of this graph are {','.join(valid)}"
+                         + (' (with --driver sim)' if args.driver == 'hardware' and 'sim' in unknown else '')
+                         + (' (the recorder is off: --no-record)' if 'recorder' in unknown and args.no_record else '')
+                         + (' (the view is off: --no-foxglove)' if 'foxglove_bridge' in unknown and args.no_foxglove
+                            else ''))
+    if args.domain_id is None:
+        raise ValueError('--nodes needs an explicit --domain-id: the other part of the graph must find this one')
+
+
+def started_here(args, name: str) -> bool:
+    return args.nodes is None or name in args.nodes
+
+
+def recording_here(args) -> bool:
+    return not args.no_record and started_here(args, 'recorder')
 
 
 def default_run_dir() -> str:
@@ -161,7 +198,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
         live_runs.link_latest(run_dir)
     bag = None if args.no_record else args.bag
     foxglove_port = None
-    if not args.no_foxglove:
+    if not args.no_foxglove and started_here(args, 'foxglove_bridge'):
         problem = port_problem(DEFAULT_ADDRESS, args.foxglove_port)
         if problem:
             report(problem)
@@ -171,7 +208,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
                          stamped=not args.twist, controller=args.controller, foxglove_port=foxglove_port)
     try:
-        nodes = build_graph(options)
+        nodes = [spec for spec in build_graph(options) if started_here(args, spec.name)]
         commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
                     for spec in nodes]
     except (ValueError, FileNotFoundError) as exc:
@@ -187,6 +224,11 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     env[lifeline.RUNNER_PID_ENV] = str(os.getpid())
     env[lifeline.RUNNER_GRACE_ENV] = f'{args.grace:g}'
     report(f'run directory {run_dir}; ROS_DOMAIN_ID={domain_id} ({args.discovery} discovery)')
+    if args.nodes is not None:
+        elsewhere = [name for name in graph_names(args) if name not in args.nodes]
+        report(f"a part of the graph: {', '.join(args.nodes)}; the others ({', '.join(elsewhere) or 'none'}) "
+               f'are to be started by a run with the same options and --nodes on ROS_DOMAIN_ID={domain_id}'
+               + ('; the simulator waits for them before its first tick' if started_here(args, 'sim') else ''))
 
     stop = _StopRequest()
     signal.signal(signal.SIGINT, stop)
@@ -204,7 +246,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     status = None
     if not args.no_status:
         from emobot_bringup.status_node import ConsoleStatus
-        status = ConsoleStatus(env, bag, wall_stamps=args.driver == 'hardware')
+        status = ConsoleStatus(env, bag if recording_here(args) else None, wall_stamps=args.driver == 'hardware')
     gone = set()            # optional nodes that ended
     while ended_by is None:
         time.sleep(0.1)
@@ -242,7 +284,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     summary = {
         'ended_by': ended_by,
         'domain_id': domain_id,
-        'bag': bag,
+        'bag': bag if recording_here(args) else None,
         'nodes': {p.name: {'exit_code': p.returncode, 'killed': p.killed, 'log': p.log_path}
                   for p in supervisor.processes},
         'failed': [p.name for p in failed],
@@ -252,7 +294,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     for process in supervisor.processes:
         state = 'killed' if process.killed else f'exit {process.returncode}'
         report(f'  {process.name:16s} {state:8s} {process.log_path}')
-    if bag:
+    if bag and recording_here(args):
         report(f'bag: {bag}')
     if failed:
         report('failed: ' + ', '.join(p.name for p in failed))
@@ -265,14 +307,15 @@ def main(argv=None) -> int:
     if args.domain_id is not None and args.domain_id > SAFE_MAX:
         report(f'warning: ROS 2 documents domain ids 0..{SAFE_MAX} as safe on Linux; the DDS ports of '
                f'{args.domain_id} can collide with the ephemeral ports of other programs')
-    lease = DomainLease(args.domain_id)
+    # The runs of a split graph share their domain; a whole graph has it to itself.
+    lease = DomainLease(args.domain_id, shared=args.nodes is not None)
     try:
         domain_id = lease.__enter__()
     except DomainBusy as exc:
         report(f'error: {exc}')
         return 2
     # Tools started beside the run (scripts/emobot exec) find its domain here.
-    live = live_runs.record(domain_id, args.discovery, args.run_dir)
+    live = live_runs.record(domain_id, args.discovery, args.run_dir, nodes=args.nodes)
     try:
         return supervise(args, domain_id, lease)
     finally:
