@@ -2,8 +2,8 @@
 import array
 import math
 
-import pytest
 from geometry_msgs.msg import TwistStamped
+import pytest
 from rcl_interfaces.msg import ParameterValue
 from std_msgs.msg import Float32, Float32MultiArray, String
 from visualization_msgs.msg import MarkerArray

@@ -62,8 +62,8 @@ def parse_args(argv):
     parser.add_argument('--no-foxglove', action='store_true', help='no live Foxglove view')
     parser.add_argument('--no-status', action='store_true', help='no status line on stdout')
     parser.add_argument('--nodes', default=None,
-                        help='start only these nodes of the graph (comma-separated names, e.g. sim,virtual_sensors,ivs), '
-                             'the rest being started by another run on the same --domain-id (two machines: '
+                        help='start only these nodes of the graph (comma-separated, e.g. sim,virtual_sensors,ivs), '
+                             'the others being started by another run on the same --domain-id (two machines: '
                              'with --discovery subnet); every run of a split graph takes the same options')
     args = parser.parse_args(argv)
     args.nodes = None if args.nodes is None else [name.strip() for name in args.nodes.split(',') if name.strip()]

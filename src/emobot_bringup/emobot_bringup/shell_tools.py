@@ -12,9 +12,9 @@ there.
 """
 import argparse
 import array
+from collections import deque
 import math
 import re
-from collections import deque
 
 import yaml
 

@@ -18,9 +18,20 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from emobot_bringup import shell_tools
-from emobot_bringup.shell_tools import (KIND_NUMBERS, PARAMETER_KINDS, RateWindow, fill_message, format_rate,
-                                        format_yaml, node_name, parse_values, select_field, split_type, to_plain,
-                                        type_name)
+from emobot_bringup.shell_tools import (
+    KIND_NUMBERS,
+    PARAMETER_KINDS,
+    RateWindow,
+    fill_message,
+    format_rate,
+    format_yaml,
+    node_name,
+    parse_values,
+    select_field,
+    split_type,
+    to_plain,
+    type_name,
+)
 
 
 class Failure(Exception):
