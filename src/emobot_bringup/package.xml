@@ -17,6 +17,8 @@
   <exec_depend>emobot_bag</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>emobot_interfaces</exec_depend>
   <!-- the live Foxglove view (foxglove_node.py) -->
   <exec_depend>python3-foxglove-sdk-pip</exec_depend>
