@@ -1,6 +1,8 @@
 """The core of `scripts/emobot topic|param|service` (emobot_bringup.shell_tools): command line, YAML, values."""
 import array
 import math
+import os
+import subprocess
 
 from geometry_msgs.msg import TwistStamped
 import pytest
@@ -177,3 +179,33 @@ def test_bad_command_lines_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as exit_:
         st.parse_args(argv)
     assert exit_.value.code == 2
+
+
+EMOBOT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'scripts',
+                      'emobot')
+
+
+def test_scripts_emobot_hands_over_to_a_real_ros2_in_the_chosen_domain(tmp_path):
+    fake = tmp_path / 'ros2'
+    fake.write_text('#!/bin/sh\necho "ros2 $* in $ROS_DOMAIN_ID"\n')
+    fake.chmod(0o755)
+    env = dict(os.environ, PATH=f'{tmp_path}:{os.environ["PATH"]}', EMOBOT_LIVE_DIR=str(tmp_path / 'live'))
+    env.pop('ROS_DOMAIN_ID', None)
+    done = subprocess.run([EMOBOT, 'topic', 'echo', '--domain-id', '9', 'ivs/state', '--once', '--field', 'data'],
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == 'ros2 topic echo ivs/state --once --field data in 9\n'
+    done = subprocess.run([EMOBOT, 'param', 'set', 'sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]',
+                           '--domain-id=11'], env=env, capture_output=True, text=True, timeout=120)
+    assert done.stdout == 'ros2 param set sim walls.wooden_wall.offset [0.0, -0.4, 0.0] in 11\n'
+
+
+def test_without_ros2_the_help_is_the_shell_tools_own_and_says_when_ros2_takes_over():
+    env = dict(os.environ)
+    env['PATH'] = os.pathsep.join(p for p in env['PATH'].split(os.pathsep)
+                                  if not os.path.exists(os.path.join(p, 'ros2')))
+    done = subprocess.run([EMOBOT, 'service', 'call', '--help'], env=env, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert 'usage: scripts/emobot service call' in done.stdout
+    assert 'hands over to it' in ' '.join(done.stdout.split())
