@@ -2,10 +2,15 @@
 
 Policies, each run for `duration` simulated seconds per seed in the closed loop:
 - `emotion_learned`: the selector core from uniformly random priorities [95, 100],
-  with only the emotion-based reinforcement of issue 15 (source 'valence': the
-  change of the emotional valence, credited by an eligibility trace over the last
-  `trace_tau` seconds, gain `emotion_gain`, equal reward and punishment steps),
-  selecting by `emotion_rule` (softmax at `emotion_temperature`);
+  with only the emotion-based reinforcement (source 'relief': the fall of the
+  emotions' mean distance from 0, gain `emotion_gain`, equal reward and punishment
+  steps), credited by temporal difference with the same learner settings as
+  `q_learning` (ε-greedy ε `q_epsilon`, step `q_alpha`, horizon 1/(1 − `q_gamma`)
+  decisions of `decision_period` s): the two differ only in where the reward
+  comes from, the emotions or the drives;
+- `emotion_valence`: the same start, source 'valence' (the change of the emotional
+  valence, credited by an eligibility trace over the last `trace_tau` seconds, gain
+  `valence_gain`), selecting by softmax at `valence_temperature`;
 - `emotion_state`: the same start and the paper-literal emotional-state source
   (source 'emotion': reward while in a good emotional state, punishment when Fear,
   Anger or Boredom crosses the unwanted threshold), probability-proportional
@@ -15,8 +20,8 @@ Policies, each run for `duration` simulated seconds per seed in the closed loop:
   selector core with equal priorities and proportional selection, no learning);
 - `q_learning`: tabular Q-learning over the same boxes with the homeostatic
   drive-reduction reward of Keramati & Gutkin (qlearning.py).
-Every policy decides at most every min_dwell = 0.5 s (Q-learning every
-decision_period = 1 s) and drives the same bank of behaviours.
+Every policy decides at most every min_dwell = 0.5 s (the temporal-difference
+learners every decision_period = 1 s) and drives the same bank of behaviours.
 
 Reported per policy, mean and spread over seeds: mean |drive| (the mean over
 ticks of the mean absolute value of the four drives), Food discoveries and
@@ -24,6 +29,7 @@ contact events per simulated hour, and the fraction of ticks in the selector's
 good emotional state. `late_*` are the same over the last quarter of each run,
 after most of the learning.
 """
+import math
 import os
 
 import numpy as np
@@ -37,31 +43,38 @@ from emobot_selector.selector import Selector, SelectorConfig
 NAME = 'emotion_learning'
 DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'
 DEFAULT_SEEDS = 10
-POLICIES = ('emotion_learned', 'emotion_state', 'fig10', 'random', 'q_learning')
+POLICIES = ('emotion_learned', 'emotion_valence', 'emotion_state', 'fig10', 'random', 'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
-NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'periodic': 0.0}
+NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
+               'periodic': 0.0}
 PARAMS = {
     'duration': 7200.0,            # simulated seconds a run (2 h)
-    'policies': 'emotion_learned,emotion_state,fig10,random,q_learning',
+    'policies': 'emotion_learned,emotion_valence,emotion_state,fig10,random,q_learning',
     'world': 'default',
-    'emotion_gain': 1000.0,        # priority per unit of valence change (weight of the 'valence' source)
-    'emotion_rule': 'softmax',
-    'emotion_temperature': 10.0,   # priority units
+    'emotion_gain': 100.0,         # priority per unit of relief (weight of the 'relief' source)
+    'valence_gain': 1000.0,        # priority per unit of valence change (weight of the 'valence' source)
+    'valence_temperature': 10.0,   # priority units
     'trace_tau': 6.0,              # s: the eligibility trace (the emotions relax with 6 s)
     'q_alpha': 0.1,                # Sutton & Barto's tabular settings (α 0.1, ε 0.1) ...
-    'q_gamma': 0.99,               # ... and γ for a horizon 1/(1 − γ) = 100 decisions (s), the drives' time scale
+    'q_gamma': 0.99,               # ... and γ for a horizon 1/(1 − γ) = 100 decisions, the drives' time scale
     'q_epsilon': 0.1,
+    'decision_period': 1.0,        # s a decision of the temporal-difference learners lasts
     'first_seed': 1,
 }
 
 
 def make_policy(name: str, seed: int, params: dict):
     if name == 'emotion_learned':
-        return Selector(SelectorConfig(init='random', rule=params['emotion_rule'],
-                                       temperature=params['emotion_temperature'], reward_step=1.0, punish_step=1.0,
-                                       trace_tau=params['trace_tau'],
-                                       weights=dict(NO_LEARNING, valence=params['emotion_gain'])), seed=seed)
+        period = params['decision_period']
+        return Selector(SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
+                                       reward_step=1.0, punish_step=1.0, min_dwell=period, td_rate=params['q_alpha'],
+                                       td_horizon=-period / math.log(params['q_gamma']),
+                                       weights=dict(NO_LEARNING, relief=params['emotion_gain'])), seed=seed)
+    if name == 'emotion_valence':
+        return Selector(SelectorConfig(init='random', rule='softmax', temperature=params['valence_temperature'],
+                                       reward_step=1.0, punish_step=1.0, trace_tau=params['trace_tau'],
+                                       weights=dict(NO_LEARNING, valence=params['valence_gain'])), seed=seed)
     if name == 'emotion_state':
         return Selector(SelectorConfig(init='random', rule='proportional',
                                        weights=dict(NO_LEARNING, emotion=1.0)), seed=seed)
@@ -74,7 +87,8 @@ def make_policy(name: str, seed: int, params: dict):
         c = SelectorConfig()
         layout = MatrixLayout(c.axes, behaviours=c.behaviours)
         return QLearner(layout, QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'],
-                                        epsilon=params['q_epsilon']), seed=seed)
+                                        epsilon=params['q_epsilon'], decision_period=params['decision_period']),
+                        seed=seed)
     raise ExperimentError(f'unknown policy {name!r} (one of {list(POLICIES)})')
 
 

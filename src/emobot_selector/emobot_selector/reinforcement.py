@@ -24,6 +24,14 @@ give a fixed amount once per event.
   over a stretch it is V(end) − V(start), so the signal says which stretch made
   the robot feel better, not how it felt; the Selector credits it by an
   eligibility trace over the last seconds (docs/selector.md, "Credit assignment").
+- 'relief': the fall of the emotional intensity since the last tick,
+  A(t − Δt) − A(t) with A = (|fear| + |anger| + |boredom| + |happiness|)/4 (in
+  [0, 1]) the emotions' mean distance from their neutral 0: positive while the
+  emotions calm down, negative while they grow. It treats the emotions as the
+  drives are treated, with a set point 0 (the constant parts of eq. 5–8 make each
+  emotion 0 on average over balanced drives, docs/ivs.md), and rewards their
+  reduction as Keramati & Gutkin's homeostatic reward does for drives. The Selector
+  credits it by temporal difference (docs/selector.md, "Credit assignment").
 - 'periodic': −1 every `periodic_interval` seconds.
 """
 from dataclasses import dataclass
@@ -32,10 +40,10 @@ from typing import Optional
 
 import numpy as np
 
-from emobot_common.contract import IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
+from emobot_common.contract import EMOTIONS, IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
 from emobot_common.schema import check, setting
 
-SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'periodic')
+SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic')
 UNWANTED_EMOTIONS = ('fear', 'anger', 'boredom')
 NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)
 
@@ -129,11 +137,13 @@ class ReinforcementSources:
         self._contacts = None
         self._unwanted = {}
         self._valence = None
+        self._intensity = None
         self._periodic_next = None
 
     def state(self) -> dict:
         return {'food': self._food, 'home': self._home, 'contacts': self._contacts,
-                'unwanted': dict(self._unwanted), 'valence': self._valence, 'periodic_next': self._periodic_next}
+                'unwanted': dict(self._unwanted), 'valence': self._valence, 'intensity': self._intensity,
+                'periodic_next': self._periodic_next}
 
     def restore(self, state: dict):
         self._food = state.get('food')
@@ -141,6 +151,7 @@ class ReinforcementSources:
         self._contacts = state.get('contacts')
         self._unwanted = dict(state.get('unwanted') or {})
         self._valence = state.get('valence')
+        self._intensity = state.get('intensity')
         self._periodic_next = state.get('periodic_next')
 
     def update(self, t: float, dt: float, values: dict, obs: Optional[ReinforcementInput], wanted=SOURCES) -> dict:
@@ -158,7 +169,8 @@ class ReinforcementSources:
             if objective:
                 out['objective'] = objective
         for name, value in (('events', self._events(obs)), ('emotion', self._emotion(dt, values)),
-                            ('valence', self._valence_change(values)), ('periodic', self._periodic(t))):
+                            ('valence', self._valence_change(values)), ('relief', self._relief(values)),
+                            ('periodic', self._periodic(t))):
             if value and name in wanted:
                 out[name] = value
         return out
@@ -215,6 +227,14 @@ class ReinforcementSources:
             return 0.0
         last, self._valence = self._valence, valence
         return 0.0 if last is None else valence - last
+
+    def _relief(self, values):
+        try:
+            intensity = sum(abs(values[name]) for name in EMOTIONS) / 4.0
+        except KeyError:
+            return 0.0
+        last, self._intensity = self._intensity, intensity
+        return 0.0 if last is None else last - intensity
 
     def _periodic(self, t):
         if self._periodic_next is None:

@@ -6,6 +6,9 @@
   all zero → uniform); the paper's exploration rule.
 - 'softmax': p_i ∝ exp(P_i / T); the temperature T sets how greedy it is, and
   unlike 'proportional' it depends only on differences of priorities.
+- 'epsilon' (ε-greedy, Sutton & Barto §2.2): the highest priority (the first of
+  equals, as 'wta'), or with probability ε a behaviour drawn uniformly; the rule of
+  the temporal-difference learners, whose priorities are action values.
 
 For the mixing controller (μ, paper §5.2) the selection carries graded weights
 instead of one behaviour: `shares` gives each behaviour its probability under
@@ -14,15 +17,19 @@ priorities' plain shares, P_i / sum P (what 'proportional' draws from).
 """
 import numpy as np
 
-RULES = ('wta', 'proportional', 'softmax')
+RULES = ('wta', 'proportional', 'softmax', 'epsilon')
 
 
-def probabilities(priorities, rule: str, temperature: float = 1.0) -> np.ndarray:
+def probabilities(priorities, rule: str, temperature: float = 1.0, epsilon: float = 0.1) -> np.ndarray:
     """The rule's probabilities of a priority vector, or of each row of a matrix of them."""
     p = np.asarray(priorities, dtype=float)
-    if rule == 'wta':
+    if rule in ('wta', 'epsilon'):
         out = np.zeros(p.shape)
         np.put_along_axis(out, np.argmax(p, axis=-1)[..., None], 1.0, axis=-1)
+        if rule == 'epsilon':
+            if not 0.0 <= epsilon <= 1.0:
+                raise ValueError(f'epsilon must be in [0, 1], got {epsilon}')
+            out = (1.0 - epsilon) * out + epsilon / p.shape[-1]
         return out
     if rule == 'proportional':
         w = np.clip(p, 0.0, None)
@@ -36,16 +43,18 @@ def probabilities(priorities, rule: str, temperature: float = 1.0) -> np.ndarray
     raise ValueError(f'unknown selection rule {rule!r} (one of {list(RULES)})')
 
 
-def choose(priorities, rule: str, temperature: float, rng) -> int:
+def choose(priorities, rule: str, temperature: float, rng, epsilon: float = 0.1) -> int:
     """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by the random rules."""
-    if rule == 'wta':
+    if rule == 'epsilon' and rng.random() < epsilon:
+        return int(rng.integers(len(priorities)))
+    if rule in ('wta', 'epsilon'):
         values = np.asarray(priorities, dtype=float).tolist()   # plain max over ~10 finite priorities beats np.argmax
         return values.index(max(values))                      # the first of equals, as np.argmax
     p = probabilities(priorities, rule, temperature)
     return int(rng.choice(p.size, p=p))
 
 
-def shares(priorities, rule: str, temperature: float = 1.0) -> np.ndarray:
+def shares(priorities, rule: str, temperature: float = 1.0, epsilon: float = 0.1) -> np.ndarray:
     """Graded weights over the behaviours for a mixing controller: the rule's probabilities, and for
     'wta' the priorities' proportional shares (see the module docstring). They sum to 1."""
-    return probabilities(priorities, 'proportional' if rule == 'wta' else rule, temperature)
+    return probabilities(priorities, 'proportional' if rule == 'wta' else rule, temperature, epsilon)

@@ -15,7 +15,11 @@ Per step (one control tick, stamp t):
    active `credit_delay` earlier, or to the current pair (the sources in
    `current_credit`, by default the periodic punishment, as in Fig. 11), or, for the
    sources in `trace_credit` (the valence change), to every pair by its eligibility
-   trace (the share of the last `trace_tau` seconds it was active); with
+   trace (the share of the last `trace_tau` seconds it was active), or, for the
+   sources in `td_credit` (the relief of the emotions), by temporal difference: the
+   priorities are then action values, and when a decision ends its pair moves by
+   `td_rate` towards what the decision earned plus the discounted best priority of
+   the box it ended in (Q-learning, Sutton & Barto §6.5); with
    `credit_spread` σ > 0 a matrix credit reaches the same behaviour in the
    neighbouring boxes too, weighted exp(−d²/2σ²) by the distance d in level steps;
 3. a new decision, by the selection rule, unless the current one is younger than
@@ -54,7 +58,8 @@ POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
 TRACE_FLOOR = 1e-6
 """Eligibility below this is dropped (after about 14 time constants), so a trace spans a few boxes."""
-DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'periodic': 0.0}
+DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
+                   'periodic': 0.0}
 
 
 @dataclass
@@ -76,6 +81,7 @@ class SelectorConfig:
                               "behaviour node's parameter of the same name; `run --controller` sets both)",
                               choices=CONTROLLERS)
     temperature: float = setting(10.0, 'softmax temperature (priority units)', min=1e-6)
+    epsilon: float = setting(0.1, 'epsilon rule: probability of a uniformly drawn behaviour', min=0.0, max=1.0)
     reward_step: float = setting(1.0, 'priority increase per unit of weighted reward', min=0.0)
     punish_step: float = setting(2.0, 'priority decrease per unit of weighted punishment', min=0.0)
     priority_min: float = setting(0.0, 'priorities are clamped to [priority_min, priority_max]')
@@ -84,6 +90,12 @@ class SelectorConfig:
                                   min=0.0, max=60.0)
     current_credit: tuple = setting(('periodic',), 'sources credited to the current pair instead')
     trace_credit: tuple = setting(('valence',), 'sources credited to every pair by its eligibility trace')
+    td_credit: tuple = setting(('relief',), 'sources credited by temporal difference (the priorities become '
+                               'action values around the middle of the initial range)')
+    td_horizon: float = setting(100.0, 's: temporal-difference discount, exp(-elapsed/td_horizon) per decision',
+                                min=1e-3, max=1e6)
+    td_rate: float = setting(0.1, 'temporal-difference step size (the fraction of the error applied)',
+                             min=1e-6, max=1.0)
     trace_tau: float = setting(6.0, "s: time constant of the eligibility trace (the emotions' relaxation time)",
                                min=1e-3, max=3600.0)
     credit_spread: float = setting(0.0, 'level steps: a credit reaches the neighbouring boxes, weighted '
@@ -104,12 +116,19 @@ class SelectorConfig:
     def validate(self):
         """The schema's ranges and choices, then the rules that tie parameters together."""
         check(self)
-        for name in list(self.current_credit) + list(self.trace_credit):
-            if name not in SOURCES:
-                raise ValueError(f'reinforcement source {name!r} is not one of {list(SOURCES)}')
-        both = sorted(set(self.current_credit) & set(self.trace_credit))
-        if both:
-            raise ValueError(f'sources {both} are in both current_credit and trace_credit')
+        credits = {'current_credit': self.current_credit, 'trace_credit': self.trace_credit,
+                   'td_credit': self.td_credit}
+        for field, names in credits.items():
+            for name in names:
+                if name not in SOURCES:
+                    raise ValueError(f'{field}: reinforcement source {name!r} is not one of {list(SOURCES)}')
+        for first, second in (('current_credit', 'trace_credit'), ('current_credit', 'td_credit'),
+                              ('trace_credit', 'td_credit')):
+            both = sorted(set(credits[first]) & set(credits[second]))
+            if both:
+                raise ValueError(f'sources {both} are in both {first} and {second}')
+        if self.policy == 'neural' and any(self.weights.get(name, 0.0) for name in self.td_credit):
+            raise ValueError('temporal-difference credit (td_credit) needs the matrix policy')
         if not self.priority_max > self.priority_min:
             raise ValueError(f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}')
         if not self.init_high >= self.init_low:
@@ -145,9 +164,9 @@ class _MatrixPolicy:
     """
 
     def __init__(self, matrix: PriorityMatrix, low: float, high: float, spread: float = 0.0,
-                 rule: str = 'wta', temperature: float = 1.0):
+                 rule: str = 'wta', temperature: float = 1.0, epsilon: float = 0.1):
         self.matrix, self.layout, self.low, self.high = matrix, matrix.layout, low, high
-        self.rule, self.temperature = rule, temperature
+        self.rule, self.temperature, self.epsilon = rule, temperature, epsilon
         self.kernel = self.layout.spread_kernel(spread) if spread > 0.0 else None
         self.trace = np.zeros_like(matrix.priorities)
 
@@ -179,11 +198,20 @@ class _MatrixPolicy:
         boxes = np.flatnonzero(self.trace.any(axis=1))
         share = self.trace[boxes]
         centred = np.zeros_like(self.trace)
-        centred[boxes] = share - probabilities(priorities[boxes], self.rule, self.temperature) \
+        centred[boxes] = share - probabilities(priorities[boxes], self.rule, self.temperature, self.epsilon) \
             * share.sum(axis=1, keepdims=True)
         if self.kernel is not None:
             centred = self.kernel @ centred
         np.clip(priorities + delta * centred, self.low, self.high, out=priorities)
+
+    def reinforce_td(self, pair, earned, discount, box, rate, zero):
+        """One Q-learning step of `pair` (box, behaviour), a decision that has just ended in `box`: its
+        priority moves by `rate` towards zero + earned + discount·(max priority of box − zero). `zero` is
+        the priority of an action value 0, so the priorities stay in their usual range and clamps."""
+        p = self.matrix.priorities
+        b0, a0 = pair
+        target = zero + earned + discount * (p[box].max() - zero)
+        p[b0, a0] = min(self.high, max(self.low, p[b0, a0] + rate * (target - p[b0, a0])))
 
     def winners(self):
         return self.matrix.winners()
@@ -240,7 +268,8 @@ class Selector:
         else:
             matrix = PriorityMatrix.from_assignment(self.layout, c.matrix_file or FIG10_FILE,
                                                     c.assigned_priority, c.unassigned_priority)
-        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule, c.temperature)
+        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule, c.temperature,
+                             c.epsilon)
 
     def reset(self):
         """Back to the initial matrix (or network), forgetting history, edges, timers and queued rewards."""
@@ -253,6 +282,8 @@ class Selector:
         self.decision = None
         self._decided_at = None
         self._pending_rewards = []
+        self._td_pair = None        # (box, behaviour) of the running decision, for temporal-difference credit
+        self._td_return = 0.0       # what the running decision has earned so far
         self._last_checkpoint = None
         self.resume_stamp = None
         self.updates = 0
@@ -273,19 +304,33 @@ class Selector:
         key = self.policy.key(values, box)
         dt = t - last.stamp if last is not None else 0.0
         self._learn(t, dt, values, obs)
-        priorities = np.array(self.policy.priorities(key))
         c = self.config
-        if last is not None and t - self._decided_at < c.min_dwell - 1e-9:
+        deciding = last is None or t - self._decided_at >= c.min_dwell - 1e-9
+        if deciding and self._td_pair is not None:
+            self._td_update(t, box)
+        priorities = np.array(self.policy.priorities(key))
+        if not deciding:
             index = last.index
         else:
-            index = choose(priorities, c.rule, c.temperature, self.rng)
+            index = choose(priorities, c.rule, c.temperature, self.rng, c.epsilon)
             self._decided_at = t
+            if any(c.weights.get(name, 0.0) for name in c.td_credit):
+                self._td_pair, self._td_return = (box, index), 0.0
         behaviour = self.layout.behaviours[index]
         self.decision = Decision(t, box, self._label(box), behaviour, index, priorities,
                                  last is None or behaviour != last.behaviour)
         self.history.record(t, key, index)
         self._maybe_checkpoint(t)
         return behaviour
+
+    def _td_update(self, t, box):
+        """The running decision ends at t in `box`: its temporal-difference step (Selector docstring)."""
+        c = self.config
+        discount = math.exp(-(t - self._decided_at) / c.td_horizon)
+        self.policy.reinforce_td(self._td_pair, self._td_return, discount, box, c.td_rate,
+                                 0.5 * (c.init_low + c.init_high))
+        self._td_pair, self._td_return = None, 0.0
+        self.updates += 1
 
     def _label(self, box: int) -> str:
         label = self._labels.get(box)
@@ -302,6 +347,7 @@ class Selector:
         self.history.clear()
         self.sources.reset()
         self._pending_rewards = []
+        self._td_pair, self._td_return = None, 0.0
         self._last_checkpoint = None
         self.clock_restarts += 1
 
@@ -331,6 +377,9 @@ class Selector:
             if delta == 0.0:
                 continue
             step = c.reward_step * delta if delta > 0.0 else c.punish_step * delta
+            if source in c.td_credit:
+                self._td_return += step
+                continue
             if source in c.trace_credit:
                 self.policy.reinforce_trace(self.history, t, step)
             else:
@@ -344,6 +393,7 @@ class Selector:
         return {'seed': self.seed, 'stamp': d.stamp if d else None, 'updates': self.updates,
                 'sources': self.sources.state(), 'rng': self.rng.bit_generator.state,
                 'history': [[t, _jsonable(key), b] for t, key, b in self.history.entries()],
+                'td': None if self._td_pair is None else {'pair': list(self._td_pair), 'earned': self._td_return},
                 'decision': None if d is None else {
                     'stamp': d.stamp, 'box': d.box, 'index': d.index, 'decided_at': self._decided_at,
                     'priorities': [float(p) for p in d.priorities]}}
@@ -371,6 +421,10 @@ class Selector:
                                          self.layout.behaviours[index], index, np.array(d['priorities'], float),
                                          False)
                 self._decided_at = float(d['decided_at'])
+            td = learner.get('td')
+            if td is not None:
+                self._td_pair = (int(td['pair'][0]), int(td['pair'][1]))
+                self._td_return = float(td['earned'])
             self.updates = int(learner.get('updates') or 0)
         except (TypeError, ValueError, KeyError, IndexError) as exc:
             raise StateFileError(f'{path}: field "learner" unusable: {exc!r}') from None
@@ -393,7 +447,7 @@ class Selector:
         under the selection rule (selection.shares), so the bank blends the behaviours."""
         d = decision if decision is not None else self.decision
         if self.config.controller == 'mix':
-            return shares(d.priorities, self.config.rule, self.config.temperature)
+            return shares(d.priorities, self.config.rule, self.config.temperature, self.config.epsilon)
         out = np.zeros(len(self.layout.behaviours))
         out[d.index] = 1.0
         return out
