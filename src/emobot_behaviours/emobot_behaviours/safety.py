@@ -175,23 +175,13 @@ class Safety:
         if fraction >= 1.0:
             return v, omega, ''
         nearest = points[int(np.argmin(body_clearance(points, self.half_length, self.half_width)))]
-        if omega == 0.0:
-            return self._straight(v, fraction, nearest)
-        half = 0.5 * self.robot.max_speed
-        away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
-        options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0)),
-                   ('steering away', (v, -0.5 * omega) if v != 0.0 else (0.0, 0.0)),
-                   ('steering clear', (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag))
-                    if v != 0.0 else (0.0, 0.0)),
-                   ('turn backing', self._pivot(omega, -1.0, rear)), ('turn forward', self._pivot(omega, +1.0, front)),
-                   ('backing off', (away * min(half, rear if away < 0.0 else front), 0.0)),
-                   ('backing off', (-away * min(half, front if away < 0.0 else rear), 0.0))]
-        fractions = np.concatenate([[fraction], self._fractions([command for _, command in options[1:]],
-                                                                self._nearby(self.reach))])
-        scaled = np.array([command for _, command in options]) * fractions[:, None]
+        options, retreats = self._options(v, omega, nearest, front, rear)
+        commands = [command for _, command in options] + retreats
+        others = self._fractions(commands[1:], self._nearby(self.reach)) if len(commands) > 1 else []
+        scaled = np.array(commands) * np.concatenate([[fraction], others])[:, None]
         cost = (((scaled[:, 0] - v) / self.robot.max_speed) ** 2
                 + ((scaled[:, 1] - omega) / self.robot.max_turn_rate) ** 2)
-        best = int(np.argmin(cost[:-2]))
+        best = int(np.argmin(cost[:len(options)]))             # the admissible option nearest the command
         v_out, omega_out = float(scaled[best, 0]), float(scaled[best, 1])
         if abs(omega_out) < 0.1 * abs(omega) and (abs(v_out) < 0.01 or held):
             # The turn is blocked (both ways round the corners that would hit): move away from the
@@ -200,11 +190,38 @@ class Safety:
             # distance, where the turn is blocked still (wall following stood 250 s in an inner corner).
             # Nor, once backing off, is driving on again: it goes back and forth, and the travel makes the
             # memory forget what blocked the turn (a wall end in a gap between the beams) before it is past.
-            best = len(options) - 2
-            v_out, omega_out = float(scaled[best, 0]), 0.0
+            v_out = float(scaled[len(options), 0])
             if abs(v_out) < 0.005:
-                return self._edge_out(omega, options[-2][1], options[-1][1])
+                return self._edge_out(omega, *retreats)
+            return v_out, 0.0, 'backing off'
+        if v_out == 0.0 and omega_out == 0.0:
+            return 0.0, 0.0, 'stopped'
         return v_out, omega_out, options[best][0]
+
+    def _options(self, v, omega, nearest, front, rear):
+        """What is tried when the sweep holds (v, omega) back: the options by name, the command itself
+        ('slowed') first, the one nearest the command being sent; and for a turn the two ways of backing off
+        (straight away from the nearest point, then towards it), taken only when the turn is blocked.
+
+        A straight command's option is steering clear of the nearest point at half the turn rate (the front
+        away from it going forward, the rear going back) when that point is beside the body (a wall's end by
+        a front corner): slowed alone, the approach to the floor is exponential and the robot would stand
+        beside the end for ever (nothing a beam sees there changes, and standing still forgets nothing). A
+        turn's are its turn alone, its straight motion alone, steering the other way at half the rate,
+        steering clear, and its turn about the middle of a side, backing or driving on (_pivot)."""
+        clear = ('steering clear', (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag)))
+        if omega == 0.0:
+            return [('slowed', (v, 0.0))] + ([clear] if abs(nearest.imag) >= self.half_width else []), []
+        options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0))]
+        if v != 0.0:                                            # without straight motion these stand still
+            options += [('steering away', (v, -0.5 * omega)), clear]
+        options += [('turn backing', self._pivot(omega, -1.0, rear)),
+                    ('turn forward', self._pivot(omega, +1.0, front))]
+        half = 0.5 * self.robot.max_speed
+        away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
+        retreats = [(away * min(half, rear if away < 0.0 else front), 0.0),
+                    (-away * min(half, front if away < 0.0 else rear), 0.0)]
+        return options, retreats
 
     def _edge_out(self, omega, away, other):
         """Boxed in (between a wall's end ahead and a pillar behind, nearer than stop_distance to both), every
@@ -218,22 +235,6 @@ class Safety:
         i = 1 + int(np.argmax(fractions[1:] * np.abs([away[0], other[0]])))
         v = commands[i][0] * fractions[i]
         return (v, 0.0, 'edging out') if abs(v) >= 0.005 else (0.0, 0.0, 'stopped')
-
-    def _straight(self, v, fraction, nearest):
-        """A straight move the sweep holds back: slowed, or stopped when what blocks it is ahead. When it
-        is beside the body (a wall's end by a front corner), steering clear of it at half the turn rate is
-        tried too, and taken where it is nearer the command than the slowed move: slowed alone, the approach
-        to the floor is exponential and the robot would stand beside the end for ever (nothing a beam sees
-        there changes, and standing still forgets nothing)."""
-        slowed = (v * fraction, 0.0, 'slowed') if fraction > 0.0 else (0.0, 0.0, 'stopped')
-        if abs(nearest.imag) < self.half_width:
-            return slowed
-        omega = math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag)
-        clear = self._fractions([(v, omega)], self._nearby(self.reach))[0]
-        speed = v / self.robot.max_speed                        # the cost of _sweep: distance to the command
-        if clear > 0.0 and ((1.0 - clear) * speed) ** 2 + (0.5 * clear) ** 2 < ((1.0 - fraction) * speed) ** 2:
-            return v * clear, omega * clear, 'steering clear'
-        return slowed
 
     def _fractions(self, commands, points, floor=None):
         """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the clearance
