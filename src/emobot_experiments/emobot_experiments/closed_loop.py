@@ -31,7 +31,6 @@ from emobot_selector.reinforcement import (
     ReinforcementConfig,
     reinforcement_input_from,
 )
-from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 from emobot_sensors.virtual_sensors import SNAPSHOT_NAMES, VirtualSensors
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
@@ -56,7 +55,7 @@ class ClosedLoop:
                  sensor_params: dict = None, gains: dict = None, controller: str = 'switch_before',
                  noise: bool = True, as_graph: bool = False):
         self.sim = Simulator(load_world(world), seed=seed, noise=noise)
-        self.virtual = VirtualSensors(dict(SENSOR_DEFAULTS, **(sensor_params or {})))
+        self.virtual = VirtualSensors(sensor_params)
         self.ivs = TickIntegrator(InternalValueSystem(ivs_params))
         self.names = self.ivs.ivs.names
         if tuple(self.names) != INTERNAL_VALUES:
