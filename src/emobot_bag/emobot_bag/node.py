@@ -87,8 +87,17 @@ class _Recording:
 
 
 class RecorderNode(Node):
-    def __init__(self):
-        super().__init__('recorder')
+    def __init__(self, handle_signals: bool = True, message_info: bool = True, **node_options):
+        """For a process that holds other nodes too (emobot_bringup.compose):
+
+        handle_signals=False: no signal handlers and no guard condition; that process handles the
+        signals and calls request_stop(). message_info=False: the callbacks take no MessageInfo
+        (rclpy's EventsExecutor in Jazzy fails on one that does), so the tally counts no gaps
+        in the publishers' sequence numbers and a message's publish time in the bag is its
+        receive time.
+        """
+        super().__init__('recorder', **node_options)
+        self._message_info = message_info
         p = declare_parameters(self, PARAMS)
         bag_dir = p['bag'] or time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self._wanted = {t for t in p['topics'] if t}
@@ -109,7 +118,9 @@ class RecorderNode(Node):
         self._drain = None
         self._drain_idle, self._drain_timeout = p['drain_idle'], max(p['drain_idle'], p['drain_timeout'])
         self._failure = None            # why writing failed (a full disk): the recorder stops
-        self._install_stop_handlers()
+        self._stop_signal, self._stop_guard = None, None
+        if handle_signals:
+            self._install_stop_handlers()
         self.get_logger().info(f'recording into {os.path.abspath(bag_dir)}')
         if p['contract_topics']:
             for name, type_name in contract_topics.run_topics().items():
@@ -141,7 +152,6 @@ class RecorderNode(Node):
         """
         uninstall_signal_handlers()
         self._stop_guard = self.create_guard_condition(self._start_drain)
-        self._stop_signal = None
         signal.signal(signal.SIGINT, self._on_signal)
         signal.signal(signal.SIGTERM, self._on_signal)
 
@@ -149,8 +159,21 @@ class RecorderNode(Node):
         if self._stop_signal is not None:       # a second signal: close now
             self.context.try_shutdown()
             return
-        self._stop_signal = signal.Signals(signum).name
-        self._stop_guard.trigger()
+        self.request_stop(signal.Signals(signum).name)
+
+    def request_stop(self, reason: str):
+        """Take what is queued, then close the bag and shut the context down, as on SIGINT.
+
+        From the signal handler through the guard condition; without handle_signals, by the
+        process that holds the node, between two spins of its executor, with the drain
+        starting at once. `reason` is named in the log.
+        """
+        if self._stop_signal is None:
+            self._stop_signal = reason
+            if self._stop_guard is not None:
+                self._stop_guard.trigger()
+            else:
+                self._start_drain()
 
     def _start_drain(self):
         if self._drain is not None:
@@ -219,7 +242,8 @@ class RecorderNode(Node):
             self.destroy_subscription(current.subscription)
         try:
             subscription = raw_subscription(self, name, type_name, chosen, QUEUE_DEPTH,
-                                            partial(self._on_message, name))
+                                            partial(self._on_message, name) if self._message_info
+                                            else partial(self._on_message_only, name))
         except TypeNotLoadable as exc:
             self._refuse(name, str(exc))
             return
@@ -241,6 +265,9 @@ class RecorderNode(Node):
         hashes = [str(e.topic_type_hash) for e in endpoints if e.topic_type == type_name]
         self._writer.add_topic(topic, type_name, [offered(e) for e in endpoints],
                                hashes[0] if hashes else '')
+
+    def _on_message_only(self, topic, data):
+        self._on_message(topic, data, {})
 
     def _on_message(self, topic, data, info):
         log_time = self.get_clock().now().nanoseconds

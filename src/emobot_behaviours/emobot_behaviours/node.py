@@ -48,8 +48,8 @@ PARAMS = [
 
 
 class BehaviourNode(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('behaviours')
+    def __init__(self, **node_options):
+        super().__init__('behaviours', **node_options)
         p = declare_parameters(self, PARAMS)
         try:
             self.bank = BehaviourBank(seed=p['seed'], controller=p['controller'],

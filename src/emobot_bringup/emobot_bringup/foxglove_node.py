@@ -61,8 +61,11 @@ class _Listener:
 
 
 class FoxgloveBridge(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('foxglove_bridge')
+    def __init__(self, request_poll=None, **node_options):
+        """request_poll: wall seconds between looks at the server's requests, instead of a guard
+        condition that wakes the executor (for an executor without guard conditions, such as
+        rclpy's EventsExecutor in emobot_bringup.compose)."""
+        super().__init__('foxglove_bridge', **node_options)
         p = declare_parameters(self, PARAMS)
         self._depth = p['queue_depth']
         self._table = ChannelTable()
@@ -73,7 +76,11 @@ class FoxgloveBridge(LeanEntities, Node):
         self._readers = {}              # topic -> (subscription, QoS it was made with)
         self._requests = queue.SimpleQueue()    # (subscribe?, client id, channel id) from the server
         self._closing = False
-        self._wake = self.create_guard_condition(self._apply_requests)
+        if request_poll is None:
+            self._wake = self.create_guard_condition(self._apply_requests)
+        else:
+            self._wake = None
+            self.create_timer(request_poll, self._apply_requests, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._view = foxglove.Context()
         try:
             self._server = foxglove.start_server(name='EMOBOT', host=p['address'], port=p['port'],
@@ -90,7 +97,8 @@ class FoxgloveBridge(LeanEntities, Node):
         if self._closing:               # the server unsubscribes every client as it stops
             return
         self._requests.put((subscribe, client, channel))
-        self._wake.trigger()
+        if self._wake is not None:
+            self._wake.trigger()
 
     # --- in the executor -------------------------------------------------------------------
     def _apply_requests(self):

@@ -5,7 +5,8 @@ A live Foxglove view (foxglove_node.py) and a status line on stdout
 duration is over (the simulator shuts itself down at `end_time`), when the
 wall-clock duration is over (hardware driver),
 or on Ctrl-C / SIGTERM / SIGHUP (a closed terminal). Then every node gets
-SIGINT, SIGKILL after a grace period. The exit code is 0 for a clean run, 1 when
+SIGINT, SIGKILL after a grace period. With --compose the nodes are rclpy nodes of
+one process (compose.py) that the runner starts and stops in the same way. The exit code is 0 for a clean run, 1 when
 a node died or had to be killed, and 2 for bad options, which are all checked
 before any node starts; each node's output is in <run dir>/logs/<node>.log.
 """
@@ -30,6 +31,8 @@ SOURCE_NODES = ('sim', 'driver')
 STOP_ORDER = ('sim', 'driver', 'virtual_sensors', 'ivs', 'selector', 'behaviours', 'recorder')
 OPTIONAL_NODES = ('foxglove_bridge',)
 """Nodes the run goes on without: when one ends, it is told and the others keep running."""
+COMPOSED = 'compose'
+"""The one process of a --compose run (its log: logs/compose.log)."""
 
 
 def parse_args(argv):
@@ -61,6 +64,9 @@ def parse_args(argv):
                         help=f'port of the live Foxglove view, ws://localhost:PORT (default {DEFAULT_PORT})')
     parser.add_argument('--no-foxglove', action='store_true', help='no live Foxglove view')
     parser.add_argument('--no-status', action='store_true', help='no status line on stdout')
+    parser.add_argument('--compose', action='store_true',
+                        help='every node as an rclpy node of one process on one executor (ROS 2 composition), '
+                             'instead of a process per node; same nodes, topics and parameters')
     args = parser.parse_args(argv)
     args.link_latest = args.run_dir is None          # runs/latest follows the default run directories
     args.run_dir = os.path.abspath(args.run_dir or default_run_dir())
@@ -172,8 +178,13 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
                          stamped=not args.twist, controller=args.controller, foxglove_port=foxglove_port)
     try:
         nodes = build_graph(options)
-        commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
-                    for spec in nodes]
+        if args.compose:
+            from emobot_bringup.compose import composed_arguments
+            commands = [(COMPOSED, command_for('emobot_bringup', 'compose',
+                                               composed_arguments(nodes, args.params_file)))]
+        else:
+            commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
+                        for spec in nodes]
     except (ValueError, FileNotFoundError) as exc:
         report(f'error: {exc}')
         return 2
@@ -225,7 +236,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
                 status.end_line()
             report(f'{exited.name} ended (exit code {exited.returncode}); the run goes on without it; '
                    f'last lines of {exited.log_path}:\n' + exited.log_tail())
-        elif exited.name in SOURCE_NODES and exited.returncode == 0 and args.duration is not None:
+        elif exited.name in SOURCE_NODES + (COMPOSED,) and exited.returncode == 0 and args.duration is not None:
             ended_by = 'duration'
         else:
             died.append(exited)

@@ -60,8 +60,8 @@ PARAMS = (
 
 
 class DriverNode(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('driver')
+    def __init__(self, **node_options):
+        super().__init__('driver', **node_options)
         p = declare_parameters(self, PARAMS)
         if self.get_parameter('use_sim_time').value:
             raise StartupError('the driver stamps with the wall clock of the robot: use_sim_time must be false')

@@ -7,9 +7,13 @@
 - lockstep_rtf: the real node graph, one process per node over DDS, `scripts/emobot run
   --speed max --no-record`, timed from start to exit; two runs (D/6 and D simulated
   seconds) are timed and the factor is their difference, so that the start-up of the
-  processes cancels out (lockstep_rtf_incl_startup is D over the long run's wall time);
-  pingpong_rtt_ms: two bare rclpy processes bouncing one message
-  at a time in the same run, the floor of one lockstep tick's hops.
+  processes cancels out (lockstep_rtf_incl_startup is D over the long run's wall time).
+- composed_lockstep_rtf: the same graph with `--compose`, every node an rclpy node of one
+  process on one executor (emobot_bringup.compose), measured the same way.
+- pingpong_rtt_ms: two bare rclpy processes bouncing one message at a time in the same
+  run; a lockstep tick is five such one-way hops, so pingpong_floor_tick_ms = 2.5 x its
+  p50 is the floor of a tick over DDS between processes, and lockstep_tick_over_floor /
+  composed_lockstep_tick_over_floor say how many times that floor a tick of each graph takes.
 - realtime_latency_p50_ms / _p99_ms: at real time (`--speed 1`), from the
   arrival of a tick's sensor message to the arrival of the cmd_vel stamped with it
   (latency_probe_node.py).
@@ -37,8 +41,13 @@ from emobot_common.files import write_json_atomic
 
 from emobot_experiments.framework import machine_info
 
-GOALS = {'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0),
+GOALS = {'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0), 'composed_lockstep_rtf': ('>=', 50.0),
          'realtime_latency_p99_ms': ('<=', 5.0), 'recorder_dropped': ('<=', 0)}
+HOPS_PER_TICK = 5
+"""One lockstep tick: sim -> virtual_sensors -> ivs -> selector -> behaviours -> sim (cmd_vel)."""
+PARTS = ('headless', 'physics', 'simulator', 'profile', 'lockstep', 'composed_lockstep', 'pingpong', 'realtime',
+         'recorder')
+GRAPH_PARTS = PARTS[4:]
 PACKAGES = ('emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours',
             'emobot_experiments', 'emobot_common', 'pymunk', 'numpy')
 
@@ -169,22 +178,44 @@ def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: flo
     return wall
 
 
-def lockstep_rtf(duration: float, work: str, timeout: float) -> dict:
-    """Steady-state factor from two runs of different length, so start-up and shutdown cancel out."""
+def lockstep_rtf(duration: float, work: str, timeout: float, compose: bool = False) -> dict:
+    """Steady-state factor from two runs of different length, so start-up and shutdown cancel out.
+
+    compose: the graph as one process (`run --compose`); its keys are then composed_lockstep_*.
+    The live view is off in both, so that the graph alone is timed.
+    """
     from emobot_bringup.domains import DomainLease
     short = max(duration / 6.0, 2.0)
     if not duration > short:
         raise BenchError(f'--graph-duration must exceed {short:g} s to separate start-up from running')
+    key = 'composed_lockstep' if compose else 'lockstep'
     walls = []
     for length in (short, duration):
         with DomainLease() as domain_id:
-            walls.append(_run_graph(['--speed', 'max', '--no-record'], length, domain_id,
-                                    os.path.join(work, f'lockstep_{length:g}'), timeout))
+            walls.append(_run_graph(['--speed', 'max', '--no-record', '--no-foxglove'] + (['--compose'] * compose),
+                                    length, domain_id, os.path.join(work, f'{key}_{length:g}'), timeout))
     if not walls[1] > walls[0]:
         raise BenchError(f'the {duration:g} s run took no longer than the {short:g} s one: too noisy to measure')
     rtf = (duration - short) / (walls[1] - walls[0])
-    return {'lockstep_rtf': round(rtf, 1), 'lockstep_rtf_incl_startup': round(duration / walls[1], 1),
-            'lockstep_startup_s': round(walls[1] - duration / rtf, 2)}
+    return {f'{key}_rtf': round(rtf, 1), f'{key}_rtf_incl_startup': round(duration / walls[1], 1),
+            f'{key}_startup_s': round(walls[1] - duration / rtf, 2)}
+
+
+def floor_ratios(results: dict, sensor_rate: float = 20.0) -> dict:
+    """Each lockstep graph's wall time a tick, and that as a multiple of the ping-pong floor of a tick."""
+    out = {}
+    rtt = (results.get('pingpong_rtt_ms') or {}).get('p50')
+    floor = HOPS_PER_TICK / 2.0 * rtt if rtt else None
+    if floor:
+        out['pingpong_floor_tick_ms'] = round(floor, 3)
+    for key in ('lockstep', 'composed_lockstep'):
+        rtf = results.get(f'{key}_rtf')
+        if rtf:
+            tick_ms = 1000.0 / (rtf * sensor_rate)
+            out[f'{key}_tick_ms'] = round(tick_ms, 3)
+            if floor:
+                out[f'{key}_tick_over_floor'] = round(tick_ms / floor, 1)
+    return out
 
 
 def recorder(duration: float, work: str, timeout: float) -> dict:
@@ -252,6 +283,8 @@ def build_parser():
                         help='seconds of the real-time latency run (default 20)')
     parser.add_argument('--pings', type=int, default=500, help='ping-pong round trips (default 500)')
     parser.add_argument('--skip-graph', action='store_true', help='only the in-process measurements')
+    parser.add_argument('--only', default=None,
+                        help=f'comma-separated parts to measure, of: {",".join(PARTS)} (default: all)')
     return parser
 
 
@@ -261,10 +294,18 @@ def main(argv=None):
         if not getattr(args, name) > 0:
             print(f'bench: --{name.replace("_", "-")} must be > 0', file=sys.stderr)
             return 2
+    chosen = set(PARTS) if args.only is None else {p.strip() for p in args.only.split(',') if p.strip()}
+    if chosen - set(PARTS) or not chosen:
+        print(f'bench: --only takes parts of {",".join(PARTS)}, not {args.only!r}', file=sys.stderr)
+        return 2
+    if args.skip_graph:
+        chosen -= set(GRAPH_PARTS)
     results, errors = {}, {}
     load_at_start = round(os.getloadavg()[0], 2)    # other work on the machine slows every number
 
-    def part(name, func, *func_args):
+    def part(which, name, func, *func_args):
+        if which not in chosen:
+            return
         print(f'bench: {name} ...', file=sys.stderr, flush=True)
         try:
             value = func(*func_args)
@@ -277,24 +318,32 @@ def main(argv=None):
         else:
             results[name] = round(value, 1) if isinstance(value, float) else value
 
-    part('headless_rtf', headless_rtf, args.headless_duration)
-    part('physics_only_rtf', physics_only_rtf, args.headless_duration)
-    part('simulator_rtf', simulator_rtf, args.headless_duration)
-    part('headless_profile', headless_profile, min(args.headless_duration, 60.0))
-    if not args.skip_graph:
+    part('headless', 'headless_rtf', headless_rtf, args.headless_duration)
+    part('physics', 'physics_only_rtf', physics_only_rtf, args.headless_duration)
+    part('simulator', 'simulator_rtf', simulator_rtf, args.headless_duration)
+    part('profile', 'headless_profile', headless_profile, min(args.headless_duration, 60.0))
+    if chosen & set(GRAPH_PARTS):
         timeout = 120.0 + 20.0 * args.graph_duration
         with tempfile.TemporaryDirectory(prefix='emobot-bench-') as work:
-            part('lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout)
-            part('pingpong_rtt_ms', pingpong_rtt_ms, args.pings)
-            part('realtime_latency', realtime_latency, args.realtime_duration, work,
+            # The ping-pong floor between the two lockstep graphs, so that all three see the same machine.
+            part('lockstep', 'lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout)
+            part('pingpong', 'pingpong_rtt_ms', pingpong_rtt_ms, args.pings)
+            part('composed_lockstep', 'composed_lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout, True)
+            results.update(floor_ratios(results))
+            part('realtime', 'realtime_latency', realtime_latency, args.realtime_duration, work,
                  args.realtime_duration + 120.0)
-            part('recorder', recorder, args.graph_duration, work, timeout)
+            part('recorder', 'recorder', recorder, args.graph_duration, work, timeout)
     machine = machine_info()
     machine['load_average_1m_at_start'] = load_at_start
+    machine['load_average_1m_at_end'] = round(os.getloadavg()[0], 2)
     document = {'machine': machine, 'results': results, 'goals': goals(results), 'errors': errors,
                 'settings': {'headless_duration_s': args.headless_duration,
                              'graph_duration_s': args.graph_duration,
-                             'realtime_duration_s': args.realtime_duration, 'pings': args.pings}}
+                             'realtime_duration_s': args.realtime_duration, 'pings': args.pings,
+                             'parts': [p for p in PARTS if p in chosen]}}
+    for key, goal in document['goals'].items():
+        verdict = {True: 'met', False: 'missed', None: 'not measured'}[goal['met']]
+        print(f'bench: goal {key} {goal["goal"]}: {goal["value"]} ({verdict})', file=sys.stderr)
     text = json.dumps(document, indent=2)
     print(text)
     if args.json:

@@ -24,8 +24,8 @@ from emobot_ivs.value_sets import Inputs
 
 
 class IvsNode(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('ivs')
+    def __init__(self, **node_options):
+        super().__init__('ivs', **node_options)
         params = declare_parameters(self, PARAMETERS)
         self._ivs = TickIntegrator(InternalValueSystem(params))
         self._value_set = params['value_set']

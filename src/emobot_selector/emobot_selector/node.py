@@ -68,8 +68,8 @@ PARAMS = [
 
 
 class SelectorNode(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('selector')
+    def __init__(self, **node_options):
+        super().__init__('selector', **node_options)
         p = declare_parameters(self, PARAMS)
         inputs = tuple(p['learning_inputs'] or ())      # `name:=[]` arrives as None
         for name in inputs:

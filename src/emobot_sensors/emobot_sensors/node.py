@@ -30,8 +30,8 @@ from emobot_sensors.virtual_sensors import VirtualSensors as VirtualSensorsCore
 
 
 class VirtualSensorsNode(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('virtual_sensors')
+    def __init__(self, **node_options):
+        super().__init__('virtual_sensors', **node_options)
         params = declare_parameters(self, [*PARAMETERS, SENSOR_INPUT_PARAM])
         self._core = VirtualSensorsCore({spec.name: params[spec.name] for spec in PARAMETERS})
         self._stage = TickStage(('frame',))

@@ -43,8 +43,8 @@ STAGE_TOPICS = ((contract.TOPIC_VIRTUAL_STATE, VirtualSensors), (contract.TOPIC_
 
 
 class SimNode(LeanEntities, Node):
-    def __init__(self):
-        super().__init__('sim')
+    def __init__(self, **node_options):
+        super().__init__('sim', **node_options)
         p = declare_parameters(self, PARAMS)
         try:
             world = load_world(p['world'])
@@ -63,6 +63,9 @@ class SimNode(LeanEntities, Node):
         self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
         self.ticks = 0
         self.finished = False
+        # What ends the run once end_time is reached: this process's context, which ends its spin;
+        # in a composed graph (emobot_bringup.compose) the composition's orderly stop instead.
+        self.end_run = self.context.try_shutdown
         max_recorder_lag = p['max_recorder_lag'] if self.lockstep else 0
         # The tick protocol's source side (lockstep): await each answer, repeat a tick, pace.
         self.ticker = LockstepSource(self.sim.sensor_rate, p['lockstep_timeout'], max_recorder_lag,
@@ -137,8 +140,13 @@ class SimNode(LeanEntities, Node):
         if self.ticker is not None:
             self.ticker.stop()
         self.get_logger().info(f'end_time {self.end_time:g} s reached after {self.ticks} ticks: shutting down')
-        # Leave a moment for the reliable publishers to deliver the last tick, then end spin().
-        self.create_timer(0.2, lambda: self.context.try_shutdown(), clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # Leave a moment for the reliable publishers to deliver the last tick (and the rest of the
+        # graph to answer it), then end the run.
+        self._end_timer = self.create_timer(0.2, self._on_end_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _on_end_timer(self):
+        self._end_timer.cancel()
+        self.end_run()
 
     # --- real time ---------------------------------------------------------------
     def start_real_time(self):

@@ -42,28 +42,34 @@ def _is_failed_take(exc: BaseException) -> bool:
     return last.name.startswith('_take_') and f'{os.sep}rclpy{os.sep}' in last.filename
 
 
-def _spin(node) -> None:
-    """rclpy.spin, except that a message rclpy fails to take is dropped with an error, not fatal.
+def spin_until(executor, logger, done=None, timeout_sec=None) -> None:
+    """executor.spin_once() until its context is shut down (or `done()` is true), except that a
+    message rclpy fails to take is dropped with an error, not fatal.
 
     One bad message must not stop the graph; MAX_FAILED_TAKES in a row still do.
-    Any other exception ends the spin.
+    Any other exception ends the spin. `timeout_sec` bounds each wait, so that `done`
+    is looked at even when nothing happens.
     """
+    failed_in_a_row = 0
+    while executor.context.ok() and not (done is not None and done()):
+        try:
+            executor.spin_once(timeout_sec=timeout_sec)
+            failed_in_a_row = 0
+        except RuntimeError as exc:
+            if not _is_failed_take(exc):
+                raise
+            failed_in_a_row += 1
+            logger.error(f'dropped a message rclpy could not take ({failed_in_a_row} in a row): {exc}')
+            if failed_in_a_row >= MAX_FAILED_TAKES:
+                raise
+
+
+def _spin(node) -> None:
+    """rclpy.spin of one node, through spin_until."""
     executor = rclpy.get_global_executor()
     executor.add_node(node)
-    failed_in_a_row = 0
     try:
-        while rclpy.ok():
-            try:
-                executor.spin_once()
-                failed_in_a_row = 0
-            except RuntimeError as exc:
-                if not _is_failed_take(exc):
-                    raise
-                failed_in_a_row += 1
-                node.get_logger().error(f'dropped a message rclpy could not take ({failed_in_a_row} in a row): '
-                                        f'{exc}')
-                if failed_in_a_row >= MAX_FAILED_TAKES:
-                    raise
+        spin_until(executor, node.get_logger())
     finally:
         executor.remove_node(node)
 
