@@ -24,7 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'run = emobot_bringup.run:main',
-            'compose = emobot_bringup.compose:main',
+            'compose = emobot_bringup.compose_node:main',
             'foxglove_node = emobot_bringup.foxglove_node:main',
         ],
     },

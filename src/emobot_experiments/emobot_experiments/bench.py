@@ -5,9 +5,10 @@
   (Simulator.step_physics, no sensing); simulator_rtf: physics plus the sensors.
   headless_profile: where the headless loop's time goes, by package (cProfile).
 - lockstep_rtf: the real node graph, one process per node over DDS, `scripts/emobot run
-  --speed max --no-record`, timed from start to exit; two runs (D/6 and D simulated
-  seconds) are timed and the factor is their difference, so that the start-up of the
-  processes cancels out (lockstep_rtf_incl_startup is D over the long run's wall time).
+  --speed max --no-record --no-foxglove` for D simulated seconds, timed from the
+  simulator's first tick to its end_time by the stamps of its log lines, so that the
+  start-up of the processes is left out (lockstep_rtf_incl_startup is D over the wall
+  time of the whole run, lockstep_startup_s the rest of it: start-up and shutdown).
 - composed_lockstep_rtf: the same graph with `--compose`, every node an rclpy node of one
   process on one executor (emobot_bringup.compose), measured the same way.
 - pingpong_rtt_ms: two bare rclpy processes bouncing one message at a time in the same
@@ -30,6 +31,7 @@ import cProfile
 import json
 import os
 import pstats
+import re
 import subprocess
 import sys
 import tempfile
@@ -178,27 +180,45 @@ def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: flo
     return wall
 
 
+TICKING = re.compile(r'^\[INFO\] \[(\d+\.\d+)\] \[sim\]: (lockstep: starting|end_time \S+ s reached after (\d+) ticks)')
+"""The simulator's log lines of its first tick and of end_time (ROS log stamps: wall seconds)."""
+
+
+def ticking_time(log_path: str) -> tuple:
+    """(wall seconds from the first tick to end_time, ticks) from the simulator's log."""
+    start = end = ticks = None
+    try:
+        with open(log_path, errors='replace') as stream:
+            for line in stream:
+                match = TICKING.match(line)
+                if match and match.group(3) is None:
+                    start = float(match.group(1))
+                elif match:
+                    end, ticks = float(match.group(1)), int(match.group(3))
+    except OSError as error:
+        raise BenchError(f'cannot read {log_path}: {error}') from None
+    if start is None or end is None or not end > start:
+        raise BenchError(f'{log_path}: no first tick and end_time of the simulator in the log')
+    return end - start, ticks
+
+
 def lockstep_rtf(duration: float, work: str, timeout: float, compose: bool = False) -> dict:
-    """Steady-state factor from two runs of different length, so start-up and shutdown cancel out.
+    """The real-time factor while the graph ticks: from the simulator's first tick to its end_time,
+    by the stamps of its own log lines, so that start-up and shutdown are left out.
 
     compose: the graph as one process (`run --compose`); its keys are then composed_lockstep_*.
     The live view is off in both, so that the graph alone is timed.
     """
     from emobot_bringup.domains import DomainLease
-    short = max(duration / 6.0, 2.0)
-    if not duration > short:
-        raise BenchError(f'--graph-duration must exceed {short:g} s to separate start-up from running')
     key = 'composed_lockstep' if compose else 'lockstep'
-    walls = []
-    for length in (short, duration):
-        with DomainLease() as domain_id:
-            walls.append(_run_graph(['--speed', 'max', '--no-record', '--no-foxglove'] + (['--compose'] * compose),
-                                    length, domain_id, os.path.join(work, f'{key}_{length:g}'), timeout))
-    if not walls[1] > walls[0]:
-        raise BenchError(f'the {duration:g} s run took no longer than the {short:g} s one: too noisy to measure')
-    rtf = (duration - short) / (walls[1] - walls[0])
-    return {f'{key}_rtf': round(rtf, 1), f'{key}_rtf_incl_startup': round(duration / walls[1], 1),
-            f'{key}_startup_s': round(walls[1] - duration / rtf, 2)}
+    run_dir = os.path.join(work, key)
+    with DomainLease() as domain_id:
+        wall = _run_graph(['--speed', 'max', '--no-record', '--no-foxglove'] + (['--compose'] * compose),
+                          duration, domain_id, run_dir, timeout)
+    # "starting" comes with the tick of t = 0, "end_time" with the one of t = D.
+    ticking, _ = ticking_time(os.path.join(run_dir, 'logs', 'compose.log' if compose else 'sim.log'))
+    return {f'{key}_rtf': round(duration / ticking, 1), f'{key}_rtf_incl_startup': round(duration / wall, 1),
+            f'{key}_startup_s': round(wall - ticking, 2)}
 
 
 def floor_ratios(results: dict, sensor_rate: float = 20.0) -> dict:
