@@ -5,6 +5,7 @@ import re
 import signal
 import subprocess
 import sys
+import time
 
 from emobot_common import contract
 
@@ -129,3 +130,27 @@ def test_a_misspelled_parameter_stops_a_composed_run_naming_the_key_and_the_node
     assert "[selector] error: node 'selector' has no parameter 'checkpoint_pth'" in log and str(params) in log
     assert 'Traceback' not in log
     assert leftovers(tmp_path / 'run') == []
+
+
+def test_a_composed_graph_stops_by_itself_when_its_runner_is_killed_and_closes_its_bag(ros_env, tmp_path):
+    run_dir, bag = tmp_path / 'run', tmp_path / 'bag'
+    probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {'cmd_vel': run_topics('sim')['cmd_vel']})
+    try:
+        run = start_run(ros_env, run_dir, '--compose', '--speed', '1', '--bag', str(bag), '--no-foxglove')
+        assert probe.spin_until(lambda: probe.counts['cmd_vel'] > 10, timeout=120), 'the graph never ran'
+    finally:
+        probe.close()
+    try:
+        run.kill()                                  # SIGKILL: the runner cannot stop anything itself
+        run.communicate(timeout=30)
+        deadline = time.monotonic() + 60.0
+        while leftovers(run_dir) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert leftovers(run_dir) == []
+    finally:
+        for pid in leftovers(run_dir):
+            os.kill(pid, signal.SIGKILL)
+    log = (run_dir / 'logs' / 'compose.log').read_text()
+    assert 'the runner (pid' in log and '[compose] stopping (SIGINT)' in log
+    tally = harness.read_tally(str(bag))
+    assert tally['closed'] and tally['totals']['written'] == harness.metadata(str(bag))['message_count'] > 0
