@@ -73,6 +73,7 @@ def test_a_composed_lockstep_run_records_what_the_separate_processes_do(ros_env,
     log = (composed_dir / 'logs' / 'compose.log').read_text()
     assert ('[compose] recorder, behaviours, selector, ivs, virtual_sensors, sim, foxglove_bridge in one process '
             'on a EventsExecutor') in log
+    assert 'taking messages without their MessageInfo' in log          # said, since the tally cannot count gaps
     ticks = int(re.search(r'reached after (\d+) ticks', log).group(1))
     separate_ticks = int(re.search(r'reached after (\d+) ticks',
                                    (separate_dir / 'logs' / 'sim.log').read_text()).group(1))

@@ -122,6 +122,9 @@ class RecorderNode(Node):
         if handle_signals:
             self._install_stop_handlers()
         self.get_logger().info(f'recording into {os.path.abspath(bag_dir)}')
+        if not message_info:
+            self.get_logger().info('taking messages without their MessageInfo: the tally counts no gaps in the '
+                                   "publishers' sequence numbers, and a message's publish time is its receive time")
         if p['contract_topics']:
             for name, type_name in contract_topics.run_topics().items():
                 resolved = self.resolve_topic_name(name)

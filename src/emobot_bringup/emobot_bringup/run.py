@@ -5,10 +5,11 @@ A live Foxglove view (foxglove_node.py) and a status line on stdout
 duration is over (the simulator shuts itself down at `end_time`), when the
 wall-clock duration is over (hardware driver),
 or on Ctrl-C / SIGTERM / SIGHUP (a closed terminal). Then every node gets
-SIGINT, SIGKILL after a grace period. With --compose the nodes are rclpy nodes of
-one process (compose.py) that the runner starts and stops in the same way. The exit code is 0 for a clean run, 1 when
+SIGINT, SIGKILL after a grace period. The exit code is 0 for a clean run, 1 when
 a node died or had to be killed, and 2 for bad options, which are all checked
 before any node starts; each node's output is in <run dir>/logs/<node>.log.
+With --compose the nodes are rclpy nodes of one process (compose.py), which the
+runner starts, watches and stops as it does a node (logs/compose.log).
 """
 import argparse
 import datetime
