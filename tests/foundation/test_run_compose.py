@@ -7,10 +7,13 @@ import subprocess
 import sys
 import time
 
+from rclpy.serialization import deserialize_message
+
 from emobot_common import contract
+from emobot_interfaces.msg import InternalValues
 
 from support.contract_topics import run_topics
-from support.foxglove_client import free_port
+from support.foxglove_client import FoxgloveClient, free_port
 from support.probe import TopicProbe
 from support.processes import leftovers
 
@@ -97,16 +100,23 @@ def test_a_composed_lockstep_run_records_what_the_separate_processes_do(ros_env,
 
 
 def test_ctrl_c_stops_a_composed_run_cleanly_and_closes_its_bag(ros_env, tmp_path):
-    run_dir, bag = tmp_path / 'run', tmp_path / 'bag'
-    probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {'cmd_vel': run_topics('sim')['cmd_vel']})
+    """With a Foxglove client served from the same process (its requests are polled, not woken)."""
+    run_dir, bag, port = tmp_path / 'run', tmp_path / 'bag', free_port()
+    run = start_run(ros_env, run_dir, '--compose', '--speed', '1', '--bag', str(bag), '--foxglove-port', str(port))
     try:
-        run = start_run(ros_env, run_dir, '--compose', '--speed', '1', '--bag', str(bag),
-                        '--foxglove-port', str(free_port()))
-        assert probe.spin_until(lambda: probe.counts['cmd_vel'] > 10, timeout=120), 'the graph never ran'
-        run.send_signal(signal.SIGINT)
+        client = FoxgloveClient(port, timeout=120)
+        assert client.wait_for(lambda: '/ivs/state' in client.channels, 120), sorted(client.channels)
+        values = client.subscribe('/ivs/state')
+        assert client.wait_for(lambda: len(client.data.get(values, [])) >= 5, 120), client.statuses
+        msg = deserialize_message(client.data[values][-1][1], InternalValues)
+        assert list(msg.names) == list(contract.INTERNAL_VALUES)
+        run.send_signal(signal.SIGINT)          # Ctrl-C while a client is connected and served
         out, err = run.communicate(timeout=120)
+        client.close()
     finally:
-        probe.close()
+        if run.poll() is None:
+            run.kill()
+            run.communicate()
     assert run.returncode == 0, err
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'SIGINT'
