@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'run = emobot_bringup.run:main',
+            'compose = emobot_bringup.compose_node:main',
             'foxglove_node = emobot_bringup.foxglove_node:main',
             'shell_tools = emobot_bringup.shell_tools_node:main',
         ],

@@ -8,6 +8,8 @@ or on Ctrl-C / SIGTERM / SIGHUP (a closed terminal). Then every node gets
 SIGINT, SIGKILL after a grace period. The exit code is 0 for a clean run, 1 when
 a node died or had to be killed, and 2 for bad options, which are all checked
 before any node starts; each node's output is in <run dir>/logs/<node>.log.
+With --compose the nodes are rclpy nodes of one process (compose.py), which the
+runner starts, watches and stops as it does a node (logs/compose.log).
 """
 import argparse
 import datetime
@@ -30,6 +32,8 @@ SOURCE_NODES = ('sim', 'driver')
 STOP_ORDER = ('sim', 'driver', 'virtual_sensors', 'ivs', 'selector', 'behaviours', 'recorder')
 OPTIONAL_NODES = ('foxglove_bridge',)
 """Nodes the run goes on without: when one ends, it is told and the others keep running."""
+COMPOSED = 'compose'
+"""The one process of a --compose run (its log: logs/compose.log)."""
 
 
 def parse_args(argv):
@@ -65,6 +69,9 @@ def parse_args(argv):
                         help='start only these nodes of the graph (comma-separated, e.g. sim,virtual_sensors,ivs), '
                              'the others being started by another run on the same --domain-id (two machines: '
                              'with --discovery subnet); every run of a split graph takes the same options')
+    parser.add_argument('--compose', action='store_true',
+                        help='every node as an rclpy node of one process on one executor (ROS 2 composition), '
+                             'instead of a process per node; same nodes, topics and parameters')
     args = parser.parse_args(argv)
     args.nodes = None if args.nodes is None else [name.strip() for name in args.nodes.split(',') if name.strip()]
     args.link_latest = args.run_dir is None          # runs/latest follows the default run directories
@@ -209,8 +216,13 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
                          stamped=not args.twist, controller=args.controller, foxglove_port=foxglove_port)
     try:
         nodes = [spec for spec in build_graph(options) if started_here(args, spec.name)]
-        commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
-                    for spec in nodes]
+        if args.compose:
+            from emobot_bringup.compose import composed_arguments
+            commands = [(COMPOSED, command_for('emobot_bringup', 'compose',
+                                               composed_arguments(nodes, args.params_file)))]
+        else:
+            commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))
+                        for spec in nodes]
     except (ValueError, FileNotFoundError) as exc:
         report(f'error: {exc}')
         return 2
@@ -267,7 +279,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
                 status.end_line()
             report(f'{exited.name} ended (exit code {exited.returncode}); the run goes on without it; '
                    f'last lines of {exited.log_path}:\n' + exited.log_tail())
-        elif exited.name in SOURCE_NODES and exited.returncode == 0 and args.duration is not None:
+        elif exited.name in SOURCE_NODES + (COMPOSED,) and exited.returncode == 0 and args.duration is not None:
             ended_by = 'duration'
         else:
             died.append(exited)
