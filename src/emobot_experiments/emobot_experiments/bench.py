@@ -18,6 +18,12 @@
   waits for the recorder in such a run (max_recorder_lag), so the rate is the
   recorder's own throughput, per wall second of the whole run, start-up included
   (a lower bound).
+- sweep_seeds_per_minute_pool / _ray: seeds of a short experiment (homeostasis,
+  --headless-duration simulated s a seed, 6 seeds) finished per wall minute through the experiment
+  framework's local process pool and as Ray tasks on a local Ray instance, both with one
+  worker per core (framework.PoolExecutor, RayExecutor). Ray's instance is started
+  before the clock starts (a cluster runs already); its workers start inside the timing,
+  as the pool's processes do.
 A part that cannot run (no graph, a node failing) is reported under `errors` with
 its reason and the others still run; the exit code is then 1.
 """
@@ -96,6 +102,25 @@ def simulator_rtf(duration: float, seed: int = 1) -> float:
     for _ in range(ticks):
         sim.step(0.1, 0.3)
     return duration / (time.perf_counter() - start)
+
+
+def sweep_seeds_per_minute(duration: float = 300.0, seeds: int = 6) -> dict:
+    """Seeds a minute of homeostasis through the process pool and through a local Ray instance."""
+    from emobot_experiments import homeostasis
+    from emobot_experiments.framework import ExperimentError, PoolExecutor, Progress, RayExecutor
+    tasks = homeostasis.tasks(dict(homeostasis.PARAMS, duration=duration), seeds)
+    jobs = os.cpu_count() or 1
+    rates = {}
+    for key, executor in (('pool', PoolExecutor(jobs)), ('ray', RayExecutor('local', num_cpus=jobs))):
+        try:
+            with executor:
+                start = time.perf_counter()
+                executor.map(homeostasis.run_task, tasks, Progress(seeds, key, enabled=False))
+                wall = time.perf_counter() - start
+        except ExperimentError as error:
+            raise BenchError(f'sweep on {key}: {error}') from None
+        rates[f'sweep_seeds_per_minute_{key}'] = round(seeds * 60.0 / wall, 1)
+    return rates
 
 
 # --- the node graph -----------------------------------------------------------------
@@ -281,6 +306,7 @@ def main(argv=None):
     part('physics_only_rtf', physics_only_rtf, args.headless_duration)
     part('simulator_rtf', simulator_rtf, args.headless_duration)
     part('headless_profile', headless_profile, min(args.headless_duration, 60.0))
+    part('sweep_seeds_per_minute', sweep_seeds_per_minute, args.headless_duration)
     if not args.skip_graph:
         timeout = 120.0 + 20.0 * args.graph_duration
         with tempfile.TemporaryDirectory(prefix='emobot-bench-') as work:
