@@ -16,7 +16,7 @@ import ray
 
 from emobot_experiments import bench
 from emobot_experiments.experiment import main as experiment_main
-from emobot_experiments.framework import Progress, RayExecutor
+from emobot_experiments.framework import ExperimentError, Progress, RayExecutor
 
 WHERE_AND_HOW_FAST = ('executor', 'wall_seconds', 'machine')    # not what was computed
 
@@ -30,16 +30,33 @@ def _numbers(document):
     return {key: value for key, value in document.items() if key not in WHERE_AND_HOW_FAST}
 
 
+def _names(pid: str, marker: str) -> bool:
+    """Whether the process's command line, environment or an open file names `marker`."""
+    for name in ('cmdline', 'environ'):
+        with open(f'/proc/{pid}/{name}', 'rb') as handle:
+            if marker.encode() in handle.read():
+                return True
+    for fd in os.listdir(f'/proc/{pid}/fd'):
+        try:
+            if marker in os.readlink(f'/proc/{pid}/fd/{fd}'):
+                return True
+        except OSError:
+            continue
+    return False
+
+
 def _processes_of(marker: str) -> list:
-    """Live processes (not this one) whose command line or environment names `marker`."""
-    pids, needle = [], marker.encode()
+    """Live processes (not this one, not zombies) that name `marker` (Ray's renamed `ray::` ones too)."""
+    pids = []
     for entry in os.listdir('/proc'):
         if not entry.isdigit() or int(entry) == os.getpid():
             continue
         try:
-            with open(f'/proc/{entry}/cmdline', 'rb') as cmdline, open(f'/proc/{entry}/environ', 'rb') as environ:
-                if needle in cmdline.read() or needle in environ.read():
-                    pids.append(int(entry))
+            with open(f'/proc/{entry}/stat') as stat:
+                if stat.read().rpartition(')')[2].split()[0] == 'Z':
+                    continue
+            if _names(entry, marker):
+                pids.append(int(entry))
         except OSError:                                   # gone meanwhile, or not ours to read
             continue
     return pids
@@ -137,4 +154,23 @@ def test_bench_reports_seeds_per_minute_on_the_pool_and_on_local_ray(ray_tmp):
     rates = bench.sweep_seeds_per_minute(duration=2.0, seeds=2)
     assert set(rates) == {'sweep_seeds_per_minute_pool', 'sweep_seeds_per_minute_ray'}
     assert all(rate > 0 for rate in rates.values())
+    _assert_ray_is_gone(ray_tmp)
+
+
+def test_workers_that_cannot_import_the_experiment_are_a_one_line_error(tmp_path, ray_tmp, monkeypatch):
+    """An open connection is used and left open; its workers lack the driver's module: the error says so."""
+    (tmp_path / 'only_the_driver_has_it.py').write_text('def task(x):\n    return x\n')
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import only_the_driver_has_it
+    ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False,
+             runtime_env={'env_vars': {'PYTHONPATH': os.path.dirname(ray.__path__[0])}})
+    try:
+        with RayExecutor('auto') as executor:
+            with pytest.raises(ExperimentError, match='cannot import the experiment') as caught:
+                executor.map(only_the_driver_has_it.task, [1], Progress(1, 't', enabled=False))
+        assert "No module named 'only_the_driver_has_it'" in str(caught.value)
+        assert '\n' not in str(caught.value)
+        assert ray.is_initialized()                       # not this executor's to end
+    finally:
+        ray.shutdown()
     _assert_ray_is_gone(ray_tmp)

@@ -184,11 +184,17 @@ class RayExecutor:
             if isinstance(cause, ImportError) or 'No module named' in str(error):
                 raise ExperimentError('the Ray workers cannot import the experiment: start every node of the '
                                       'cluster with `scripts/emobot ray start` from the same checkout, built '
-                                      f'({cause or error})') from None
+                                      f'({_last_line(error, "No module named")})') from None
             if isinstance(cause, Exception):                  # the task's own error, as the pool raises it
                 raise cause from None
-            raise ExperimentError(f'a Ray task failed: {str(error).strip().splitlines()[-1]}') from None
+            raise ExperimentError(f'a Ray task failed: {_last_line(error, "Error")}') from None
         return results
+
+
+def _last_line(error, word: str) -> str:
+    """The last line of a Ray error (its text holds the remote traceback) that has `word`, else its last."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip() not in ('', ')')]
+    return next((line for line in reversed(lines) if word in line), lines[-1] if lines else type(error).__name__)
 
 
 def _reachable(address: str, timeout: float = 10.0):
