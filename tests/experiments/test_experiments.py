@@ -1,5 +1,6 @@
 """Each closed-loop experiment in a reduced size: its JSON keys, its figures, its own checks."""
 import json
+import math
 import os
 
 import pytest
@@ -91,7 +92,8 @@ def test_human_training_refuses_a_matrix_where_fig10_does_not_win(tmp_path, caps
 
 def test_emotion_learning_reduced(tmp_path):
     doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--jobs', '2')
-    assert set(doc['policies']) == {'emotion_learned', 'emotion_state', 'fig10', 'random', 'q_learning'}
+    assert set(doc['policies']) == {'emotion_learned', 'emotion_valence', 'emotion_state', 'fig10', 'random',
+                                    'q_learning'}
     for entry in doc['policies'].values():
         assert entry['seeds'] == 2
         for metric in ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction'):
@@ -102,6 +104,17 @@ def test_emotion_learning_reduced(tmp_path):
     assert set(doc['policies']['fig10']['behaviour_fraction']) <= {
         'braitenberg_3b', 'wall_follow_left', 'wall_follow_right', 'position_at_object', 'random_move',
         'escape', 'sit_and_rest'}                         # the 7 primitives Fig. 10 uses
+
+
+def test_the_emotion_learner_and_q_learning_differ_only_in_the_reward():
+    """Same boxes, decisions, ε, α and discount per decision: emotion_learned's selector and the Q baseline."""
+    from emobot_experiments.emotion_learning import PARAMS, make_policy
+    learned, q = make_policy('emotion_learned', 1, PARAMS), make_policy('q_learning', 1, PARAMS)
+    c = learned.config
+    assert c.rule == 'epsilon' and c.epsilon == q.config.epsilon and c.td_rate == q.config.alpha
+    assert c.min_dwell == q.config.decision_period
+    assert math.exp(-c.min_dwell / c.td_horizon) == pytest.approx(q.config.gamma)
+    assert [name for name, weight in c.weights.items() if weight] == ['relief'] and 'relief' in c.td_credit
 
 
 def test_homeostasis_reduced(tmp_path):
