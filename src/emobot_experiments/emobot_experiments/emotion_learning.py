@@ -8,6 +8,9 @@ Policies, each run for `duration` simulated seconds per seed in the closed loop:
   `q_learning` (ε-greedy ε `q_epsilon`, step `q_alpha`, horizon 1/(1 − `q_gamma`)
   decisions of `decision_period` s): the two differ only in where the reward
   comes from, the emotions or the drives;
+- `emotion_learned_som`: `emotion_learned` over an adaptive partition (paper §5.7):
+  the boxes are the `som_units` units of a self-organising map of the drives,
+  adapted each tick from the states visited (selector partition 'som', som.py);
 - `emotion_valence`: the same start, source 'valence' (the change of the emotional
   valence, credited by an eligibility trace over the last `trace_tau` seconds, gain
   `valence_gain`), selecting by softmax at `valence_temperature`;
@@ -43,14 +46,14 @@ from emobot_selector.selector import Selector, SelectorConfig
 NAME = 'emotion_learning'
 DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'
 DEFAULT_SEEDS = 10
-POLICIES = ('emotion_learned', 'emotion_valence', 'emotion_state', 'fig10', 'random', 'q_learning')
+POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state', 'fig10', 'random', 'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
 NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
                'periodic': 0.0}
 PARAMS = {
     'duration': 7200.0,            # simulated seconds a run (2 h)
-    'policies': 'emotion_learned,emotion_valence,emotion_state,fig10,random,q_learning',
+    'policies': 'emotion_learned,emotion_learned_som,emotion_valence,emotion_state,fig10,random,q_learning',
     'world': 'default',
     'emotion_gain': 100.0,         # priority per unit of relief (weight of the 'relief' source)
     'valence_gain': 1000.0,        # priority per unit of valence change (weight of the 'valence' source)
@@ -60,17 +63,20 @@ PARAMS = {
     'q_gamma': 0.99,               # ... and γ for a horizon 1/(1 − γ) = 100 decisions, the drives' time scale
     'q_epsilon': 0.1,
     'decision_period': 1.0,        # s a decision of the temporal-difference learners lasts
+    'som_units': 64,               # emotion_learned_som: units of the map (8 x 8), the rows of its matrix
     'first_seed': 1,
 }
 
 
 def make_policy(name: str, seed: int, params: dict):
-    if name == 'emotion_learned':
+    if name in ('emotion_learned', 'emotion_learned_som'):
         period = params['decision_period']
+        partition = dict(partition='som', som_units=int(params['som_units'])) if name.endswith('_som') else {}
         return Selector(SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
                                        reward_step=1.0, punish_step=1.0, min_dwell=period, td_rate=params['q_alpha'],
                                        td_horizon=-period / math.log(params['q_gamma']),
-                                       weights=dict(NO_LEARNING, relief=params['emotion_gain'])), seed=seed)
+                                       weights=dict(NO_LEARNING, relief=params['emotion_gain']), **partition),
+                        seed=seed)
     if name == 'emotion_valence':
         return Selector(SelectorConfig(init='random', rule='softmax', temperature=params['valence_temperature'],
                                        reward_step=1.0, punish_step=1.0, trace_tau=params['trace_tau'],

@@ -15,6 +15,7 @@ import numpy as np
 
 from emobot_common.contract import CANONICAL_BEHAVIOURS, INTERNAL_VALUES, LEVELS
 
+from emobot_selector.persistence import StateFileError
 from emobot_selector.quantise import level_edges, level_index
 
 
@@ -23,6 +24,8 @@ class MatrixLayout:
     axes: tuple
     levels: tuple = LEVELS
     behaviours: tuple = ()
+    partition = 'tiling'        # class attributes, not fields: the fixed partition (som.SomLayout adapts)
+    adaptive = False
 
     def __post_init__(self):
         object.__setattr__(self, 'axes', tuple(self.axes))
@@ -133,3 +136,17 @@ class MatrixLayout:
             if mine != theirs:
                 out.append(f'{field}: configured {list(mine)}, file has {list(theirs)}')
         return out
+
+    # --- the partition in a saved file (the tiling has none; som.SomLayout has its prototypes) ------------
+    def partition_state(self):
+        return None
+
+    def read_partition(self, state, path: str):
+        if state is not None:
+            kind = state.get('kind') if isinstance(state, dict) else state
+            raise StateFileError(f'{path}: the file is a matrix over a {kind!r} partition (field "partition"); the '
+                                 'configured partition is the 4 x 4 x 4 x 4 tiling (partition: tiling)')
+        return None
+
+    def apply_partition(self, parsed):
+        pass

@@ -150,25 +150,37 @@ class PriorityMatrix:
 
     # --- files -----------------------------------------------------------------------
     def to_json(self, learner: dict = None) -> dict:
-        return {'format': PRIORITY_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
-                'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
-                'priorities': self.priorities.tolist(), 'learner': learner or {}}
+        out = {'format': PRIORITY_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
+               'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
+               'priorities': self.priorities.tolist(), 'learner': learner or {}}
+        partition = self.layout.partition_state()
+        if partition is not None:
+            out['partition'] = partition          # an adaptive partition (som.SomLayout): its prototypes
+        return out
 
     def save(self, path: str, learner: dict = None):
         write_json_atomic(path, self.to_json(learner), separators=(',', ':'))
 
     @classmethod
     def load(cls, path: str, layout: MatrixLayout = None):
-        """Load a priority file; with `layout`, refuse one that does not match it.
+        """Load a priority file; with `layout`, refuse one that does not match it (axes, levels, behaviours
+        and partition); a SOM `layout` takes the file's prototypes.
 
         Returns (matrix, learner state dict).
         """
         content = read_json(path, PRIORITY_FORMAT)
         found = layout_of(content, path, MatrixLayout)
-        if layout is not None:
-            differences = layout.differences(found)
-            if differences:
-                raise StateFileError(f'{path}: does not match the configured matrix: ' + '; '.join(differences))
-        rows = finite_rows(content.get('priorities'), found.n_boxes, len(found.behaviours), path, 'priorities',
-                           found.box_label)
-        return cls(found, rows), learner_of(content, path)
+        state = content.get('partition')
+        if layout is None:
+            if state is not None:
+                raise StateFileError(f'{path}: a matrix over an adaptive partition (field "partition") has no '
+                                     'tiling boxes; load it with the partition it was saved with')
+            layout = found
+        differences = layout.differences(found)
+        if differences:
+            raise StateFileError(f'{path}: does not match the configured matrix: ' + '; '.join(differences))
+        parsed = layout.read_partition(state, path)
+        rows = finite_rows(content.get('priorities'), layout.n_boxes, len(layout.behaviours), path, 'priorities',
+                           layout.box_label if state is None else (lambda u: f'unit {u}'))
+        layout.apply_partition(parsed)
+        return cls(layout, rows), learner_of(content, path)

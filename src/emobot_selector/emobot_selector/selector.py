@@ -8,7 +8,9 @@ experiments' closed loop and the benchmarks call the same code (docs/selector.md
     sel.reward(t, +1.0)          # the human trainer; applied at the next step
 
 Per step (one control tick, stamp t):
-1. the box of the internal values (paper §5.4; optionally with hysteresis);
+1. the box of the internal values (paper §5.4; optionally with hysteresis): a box of
+   the tiling, or with `partition = som` the winning unit of a self-organising map,
+   which then adapts towards the values (§5.7, som.py);
 2. the reinforcements of this tick (§5.5: objective, events, emotion, periodic) and
    the human rewards queued since the last step, each weighted, scaled by the
    reward or punishment step size (§5.6), and credited to the (box, behaviour)
@@ -53,6 +55,7 @@ from emobot_selector.reinforcement import (
     ReinforcementSources,
 )
 from emobot_selector.selection import RULES, choose, probabilities, shares
+from emobot_selector.som import PARTITIONS, SomLayout
 
 POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
@@ -105,6 +108,19 @@ class SelectorConfig:
     min_dwell: float = setting(0.5, 's a decision is held before the next one', min=0.0, max=60.0)
     hysteresis: float = setting(0.15, 'a level is kept until the value is this far beyond it (0 = the paper; '
                                 'docs/regulation.md)', min=0.0, max=0.25)
+    partition: str = setting('tiling', 'boxes of the matrix: tiling (4 levels per axis, paper 5.4) or som (a '
+                             'self-organising map adapted online from the states visited, paper 5.7)',
+                             choices=PARTITIONS)
+    som_units: int = setting(64, 'som: units (rows of the matrix), on a near-square map (64: 8 x 8)',
+                             min=2, max=4096)
+    som_rate: float = setting(0.2, 'som: learning rate of the first update', min=1e-6, max=1.0)
+    som_rate_end: float = setting(0.001, 'som: learning rate from som_decay updates on', min=1e-6, max=1.0)
+    som_width: float = setting(4.0, 'som: neighbourhood width (map steps) of the first update', min=1e-3,
+                               max=1000.0)
+    som_width_end: float = setting(0.5, 'som: neighbourhood width from som_decay updates on', min=1e-3,
+                                   max=1000.0)
+    som_decay: int = setting(36000, 'som: updates (one a tick) over which rate and width fall exponentially '
+                             'to their end values', min=1, max=1000000000)
     reward_bound: float = setting(10.0, 'human rewards are clipped to +-this', min=1e-6)
     hidden: int = setting(8, 'neural: hidden units (0 = perceptron)', min=0, max=1024)
     learning_rate: float = setting(0.05, 'neural: gradient step size', min=1e-9)
@@ -129,6 +145,15 @@ class SelectorConfig:
                 raise ValueError(f'sources {both} are in both {first} and {second}')
         if self.policy == 'neural' and any(self.weights.get(name, 0.0) for name in self.td_credit):
             raise ValueError('temporal-difference credit (td_credit) needs the matrix policy')
+        if self.partition == 'som':
+            if self.policy == 'neural':
+                raise ValueError('partition=som partitions the matrix; the neural policy has no boxes '
+                                 '(policy=matrix)')
+            if self.init == 'file' and not self.matrix_file.endswith('.json'):
+                what = f'the assignment {self.matrix_file}' if self.matrix_file else 'Fig. 10 (matrix_file "")'
+                raise ValueError(f'partition=som cannot start from {what}: an assignment is defined box by box on '
+                                 'the 4 x 4 x 4 x 4 tiling, which a SOM does not have; use init=random, or a '
+                                 'priority JSON saved with partition=som')
         if not self.priority_max > self.priority_min:
             raise ValueError(f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}')
         if not self.init_high >= self.init_low:
@@ -240,7 +265,12 @@ class Selector:
         self.config = config or SelectorConfig()
         self.config.validate()
         self.seed = int(seed)
-        self.layout = MatrixLayout(self.config.axes, LEVELS, self.config.behaviours)
+        c = self.config
+        if c.partition == 'som':
+            self.layout = SomLayout(c.axes, c.behaviours, c.som_units, self.seed, c.som_rate, c.som_rate_end,
+                                    c.som_width, c.som_width_end, c.som_decay)
+        else:
+            self.layout = MatrixLayout(c.axes, LEVELS, c.behaviours)
         self._labels = {}           # box -> its label, formatted once: the layout never changes
         self.restored_from = None
         self.reset()
@@ -274,6 +304,8 @@ class Selector:
     def reset(self):
         """Back to the initial matrix (or network), forgetting history, edges, timers and queued rewards."""
         c = self.config
+        if self.layout.adaptive:
+            self.layout.initialise()        # the map's start (a priority JSON of init=file replaces it)
         self.policy = self._initial_policy()
         self.rng = np.random.default_rng([self.seed, 2])
         self.sources = ReinforcementSources(c.reinforcement)
@@ -301,6 +333,8 @@ class Selector:
             self._restart_clock()
             last = None
         box = self.layout.box_of(values, last.box if last is not None else None, self.config.hysteresis)
+        if self.layout.adaptive:
+            self.layout.adapt(values)       # the map learns from every state visited, after it gave the box
         key = self.policy.key(values, box)
         dt = t - last.stamp if last is not None else 0.0
         self._learn(t, dt, values, obs)
@@ -333,6 +367,8 @@ class Selector:
         self.updates += 1
 
     def _label(self, box: int) -> str:
+        if self.layout.adaptive:
+            return self.layout.box_label(box)       # a unit's prototype moves: its label too
         label = self._labels.get(box)
         if label is None:
             label = self._labels[box] = self.layout.box_label(box)
