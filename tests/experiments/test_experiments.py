@@ -91,7 +91,8 @@ def test_human_training_refuses_a_matrix_where_fig10_does_not_win(tmp_path, caps
 
 def test_emotion_learning_reduced(tmp_path):
     doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--jobs', '2')
-    assert set(doc['policies']) == {'emotion_learned', 'emotion_state', 'fig10', 'random', 'q_learning'}
+    assert set(doc['policies']) == {'emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state',
+                                    'fig10', 'random', 'q_learning'}
     for entry in doc['policies'].values():
         assert entry['seeds'] == 2
         for metric in ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction'):
@@ -102,6 +103,24 @@ def test_emotion_learning_reduced(tmp_path):
     assert set(doc['policies']['fig10']['behaviour_fraction']) <= {
         'braitenberg_3b', 'wall_follow_left', 'wall_follow_right', 'position_at_object', 'random_move',
         'escape', 'sit_and_rest'}                         # the 7 primitives Fig. 10 uses
+
+
+def test_emotion_learning_som_reduced(tmp_path):
+    """The SOM row alone: a map of som_units units gives the boxes, and it is adapted while the robot lives."""
+    from emobot_experiments.closed_loop import ClosedLoop
+    from emobot_experiments.emotion_learning import PARAMS, make_policy
+
+    doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--set',
+               'policies=emotion_learned_som', '--set', 'som_units=16', '--jobs', '1')
+    assert set(doc['policies']) == {'emotion_learned_som'} and doc['policies']['emotion_learned_som']['seeds'] == 2
+    assert 0.0 < doc['policies']['emotion_learned_som']['mean_abs_drive']['mean'] <= 1.0
+    policy = make_policy('emotion_learned_som', 1, dict(PARAMS, som_units=16))
+    start = policy.layout.prototypes.copy()
+    assert policy.matrix().shape == (16, len(policy.layout.behaviours))
+    loop = ClosedLoop(policy, world='default', seed=1)
+    loop.run(5.0)
+    assert policy.layout.updates == loop.ticks and policy.decision.box_label.startswith('unit ')
+    assert not (policy.layout.prototypes == start).all()
 
 
 def test_homeostasis_reduced(tmp_path):
