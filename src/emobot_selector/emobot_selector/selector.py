@@ -332,9 +332,11 @@ class Selector:
         if last is not None and t < last.stamp:
             self._restart_clock()
             last = None
-        box = self.layout.box_of(values, last.box if last is not None else None, self.config.hysteresis)
-        if self.layout.adaptive:
-            self.layout.adapt(values)       # the map learns from every state visited, after it gave the box
+        previous = last.box if last is not None else None
+        if self.layout.adaptive:            # the box, then the map learns from the state (som.py)
+            box = self.layout.visit(values, previous, self.config.hysteresis)
+        else:
+            box = self.layout.box_of(values, previous, self.config.hysteresis)
         key = self.policy.key(values, box)
         dt = t - last.stamp if last is not None else 0.0
         self._learn(t, dt, values, obs)

@@ -84,6 +84,7 @@ class SomLayout:
         self._grid_sq = ((grid[:, None, :] - grid[None, :, :]) ** 2).sum(axis=2)
         self._edges = level_edges(len(self.levels))
         self._short = _abbreviations(self.axes)
+        self._final = None
         self.initialise()
 
     def initialise(self):
@@ -109,14 +110,22 @@ class SomLayout:
                 raise ValueError(f'internal value {name!r} is {out[i]}')
         return out
 
-    def distances(self, x) -> np.ndarray:
-        return np.sqrt(((self.prototypes - np.asarray(x, dtype=float)) ** 2).sum(axis=1))
-
     def box_of(self, values: dict, previous: Optional[int] = None, hysteresis: float = 0.0) -> int:
         """The winning unit of a state (the first of equals), or `previous` while the state is less than
         2·hysteresis·|p − w| beyond their boundary (module docstring)."""
-        squared = ((self.prototypes - self.vector(values)) ** 2).sum(axis=1)
-        winner = int(np.argmin(squared))
+        diff = self.vector(values) - self.prototypes
+        return self._box(np.einsum('ij,ij->i', diff, diff), previous, hysteresis)
+
+    def visit(self, values: dict, previous: Optional[int] = None, hysteresis: float = 0.0) -> int:
+        """box_of, then one Kohonen step towards the state (what the selector does each tick)."""
+        diff = self.vector(values) - self.prototypes
+        squared = np.einsum('ij,ij->i', diff, diff)
+        box = self._box(squared, previous, hysteresis)
+        self._step(diff, int(squared.argmin()))
+        return box
+
+    def _box(self, squared, previous, hysteresis):
+        winner = int(squared.argmin())
         if previous is not None and hysteresis > 0.0 and previous != winner:
             if not 0 <= previous < self.units:
                 raise ValueError(f'unit {previous} outside 0..{self.units - 1}')
@@ -134,22 +143,32 @@ class SomLayout:
     def adapt(self, values) -> int:
         """One Kohonen step towards a state (a dict of values or a vector over the axes); returns the winner."""
         x = self.vector(values) if isinstance(values, dict) else np.asarray(values, dtype=float)
-        winner = int(np.argmin(((self.prototypes - x) ** 2).sum(axis=1)))
-        rate, width = self.schedule()
-        pull = rate * np.exp(-self._grid_sq[winner] / (2.0 * width * width))
-        self.prototypes += pull[:, None] * (x - self.prototypes)
-        self.updates += 1
+        diff = x - self.prototypes
+        winner = int(np.einsum('ij,ij->i', diff, diff).argmin())
+        self._step(diff, winner)
         return winner
+
+    def _step(self, diff, winner):
+        """w_u += η·h(u, winner)·(x − w_u), diff = x − w."""
+        if self.updates >= self.decay:          # the schedule is over: the pulls of every winner, computed once
+            if self._final is None:
+                self._final = self.rate_end * np.exp(-self._grid_sq / (2.0 * self.width_end ** 2))
+            pull = self._final[winner]
+        else:
+            rate, width = self.schedule()
+            pull = rate * np.exp(self._grid_sq[winner] * (-0.5 / (width * width)))
+        self.prototypes += pull[:, None] * diff
+        self.updates += 1
 
     # --- views -------------------------------------------------------------------------
     def box_label(self, unit: int) -> str:
         """'unit 17 (fa=+0.31,hu=-0.52,ho=+0.05,cu=-0.10)': the unit and its prototype now."""
-        w = self.prototypes[unit]
+        w = self.prototypes[unit].tolist()
         return f'unit {unit} (' + ','.join(f'{a}={v:+.2f}' for a, v in zip(self._short, w)) + ')'
 
     def box_levels(self, unit: int) -> tuple:
         """The tiling's level names of the unit's prototype, one per axis (for `selection`'s box levels)."""
-        return tuple(self.levels[level_index(float(v), self._edges)] for v in self.prototypes[unit])
+        return tuple(self.levels[level_index(v, self._edges)] for v in self.prototypes[unit].tolist())
 
     def spread_kernel(self, sigma: float) -> np.ndarray:
         """kernel[u, v] = exp(−g²/2σ²), g the distance of the units on the map in grid steps (σ = 0: identity)."""
