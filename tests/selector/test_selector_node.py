@@ -338,3 +338,36 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
         assert reference.decision.priorities.min() < 100.0 - 0.1     # the objective and the contact did punish
     finally:
         stop(process)
+
+
+def test_a_som_partition_in_the_node_answers_as_the_core(ros_env, probe, tmp_path):
+    """partition:=som reaches the core through the node's parameters: the same units, labels and behaviours."""
+    params = dict(lockstep='true', learning_inputs="['virtual']", seed=5, init='random', rule='proportional',
+                  min_dwell=0.0, partition='som', som_units=16, weight_events=1.0, credit_delay=0.0)
+    process = start_selector(ros_env, tmp_path / 'som.log', **params)
+    config = SelectorConfig(init='random', rule='proportional', min_dwell=0.0, partition='som', som_units=16,
+                            credit_delay=0.0)
+    reference = Selector(config, seed=5)
+    try:
+        d = Driver(probe, process)
+        for k in range(20):
+            values = dict(CALM, fatigue=0.9 * math.sin(0.3 * k), hunger=0.5 * math.cos(0.2 * k))
+            stamp = round(1.0 + DT * k, 6)
+            expected = reference.step(stamp, values, ReinforcementInput(food=k % 7 == 3))
+            assert d.tick(stamp, values, food=k % 7 == 3) == expected
+            assert probe.received['selector/box'][-1].data == reference.decision.box_label
+        assert reference.decision.box_label.startswith('unit ')
+        last = probe.received['selection'][-1]
+        assert list(last.priorities) == pytest.approx(reference.decision.priorities.tolist())
+        probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)
+        assert [(dim.label, dim.size) for dim in probe.received['selector/matrix'][-1].layout.dim] == [
+            ('box', 16), ('behaviour', 10)]
+    finally:
+        stop(process)
+
+
+def test_a_som_partition_refuses_fig10_and_stops_the_node(ros_env, tmp_path):
+    process = start_selector(ros_env, tmp_path / 'som.log', partition='som')
+    assert process.wait(timeout=60) == 1
+    text = (tmp_path / 'som.log').read_text()
+    assert 'partition=som cannot start from Fig. 10' in text and 'Traceback' not in text

@@ -81,6 +81,15 @@ def test_a_kohonen_step_moves_the_winner_by_the_rate_and_its_neighbours_less():
     assert som.updates == 1
 
 
+def test_after_the_decay_the_step_uses_the_end_rate_and_width():
+    som = three_units(rate=0.5, rate_end=0.1, width=2.0, width_end=0.5, decay=1)
+    som.adapt(np.array([0.0, 0.0]))                                    # update 0: rate 0.5, width 2
+    before, x = som.prototypes.copy(), np.array([0.7, -0.3])          # nearest: unit 2, a map end
+    assert som.adapt(x) == 2
+    pulls = 0.1 * np.exp(-np.array([4.0, 1.0, 0.0]) / (2.0 * 0.25))
+    assert np.allclose(som.prototypes, before + pulls[:, None] * (x - before))
+
+
 def test_rate_and_width_fall_exponentially_to_their_end_values():
     som = SomLayout(AXES, BEHAVIOURS, units=4, rate=0.4, rate_end=0.004, width=2.0, width_end=0.5, decay=100)
     assert som.schedule(0) == pytest.approx((0.4, 2.0))
