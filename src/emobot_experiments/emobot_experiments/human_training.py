@@ -2,8 +2,8 @@
 
 The robot runs the designed Fig. 10 matrix with winner-takes-all selection; the
 only reinforcement is the human one (the selector's 'human' source, weight 1),
-spread to the neighbouring boxes by `credit_spread` (the selector's parameter;
-0 gives the paper's one box).
+spread over drive space by `credit_spread` (the selector's parameter; 0 gives the
+paper's one box).
 The trainer watches the selected behaviour and, whenever the chosen one is
 active, decides to press "punish" (at most once every `press_interval` seconds);
 the press comes `reaction` seconds after what it judges and calls the selector
@@ -38,10 +38,13 @@ PARAMS = {
     'hold': 300.0,                  # s the behaviour must stay unselected to count as avoided
     'press_interval': 2.0,          # s between the trainer's key presses while it is active
     'reaction': 1.5,                # s from seeing the behaviour to the press (the selector's credit_delay)
-    'punishment': -1.0,             # the value the trainer sends (the selector scales it by punish_step)
+    'punishment': -5.0,             # the value the trainer sends (the selector scales it by punish_step);
+                                    # teleop_reward's size keys reach 10
     'assigned_priority': 100.0,     # Fig. 10: priority of a box's designed behaviour (the selector's default)
     'unassigned_priority': 10.0,    # Fig. 10: priority of the others (the selector's default)
-    'credit_spread': 1.0,           # σ in level steps: a press reaches the neighbouring boxes (0 = the paper's box)
+    'credit_spread': 6.0,           # σ in level steps (0 = the paper's box): the trainer judges what the robot
+                                    # does, not its drives, which it cannot see; with 6 a press reaches every
+                                    # box of the 4-level drive space with >= 61 % of its weight
     'world': 'default',
     'first_seed': 1,
 }
