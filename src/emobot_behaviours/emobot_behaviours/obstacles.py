@@ -64,17 +64,21 @@ def _axis_points(rangers, distances) -> dict:
     return {i: rangers[i][0] + d * rangers[i][1] for i, d in enumerate(distances) if d < math.inf}   # nan: False
 
 
-def _surface_neighbours(axis_points, distances, i) -> tuple:
-    """The neighbours of beam i (the one before, the one after; None where not) whose readings see the same
-    surface as i's: their axis points lie within SURFACE_GAP + SURFACE_SPREAD x the longer reading."""
+def _neighbourhood(rangers, distances):
+    """The axis points of the valid readings (_axis_points) and, for each, its surface neighbours: the
+    neighbours (the one before, the one after; None where not) whose readings see the same surface, their
+    axis points within SURFACE_GAP + SURFACE_SPREAD x the longer reading. Found once for a tick, and each
+    pair of adjacent beams is looked at once (the test is symmetric in the two)."""
+    axis_points = _axis_points(rangers, distances)
     n = len(distances)
-    out = []
-    for j in ((i - 1) % n, (i + 1) % n):
+    same = [False] * n                      # same[i]: beams i and i + 1 (mod n) see the same surface
+    for i, point in axis_points.items():
+        j = (i + 1) % n
         other = axis_points.get(j)
-        same = other is not None and (abs(other - axis_points[i])
-                                      <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j]))
-        out.append(j if same else None)
-    return tuple(out)
+        if other is not None:
+            same[i] = (abs(other - point) <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j]))
+    neighbours = {i: ((i - 1) % n if same[i - 1] else None, (i + 1) % n if same[i] else None) for i in axis_points}
+    return axis_points, neighbours
 
 
 def beam_points(rangers, distances, reach: float) -> dict:
@@ -93,7 +97,10 @@ def beam_points(rangers, distances, reach: float) -> dict:
     - No neighbour, a reading that sticks out in front of its neighbours' line (an end, a corner, a post
       alone in a beam), or a surface met at a graze: both edges.
     """
-    axis_points = _axis_points(rangers, distances)
+    return _beam_points(rangers, distances, reach, *_neighbourhood(rangers, distances))
+
+
+def _beam_points(rangers, distances, reach, axis_points, neighbours) -> dict:
     out = {}
     for i, centre in axis_points.items():
         d = distances[i]
@@ -101,7 +108,9 @@ def beam_points(rangers, distances, reach: float) -> dict:
             continue
         sensor, axis, across = rangers[i]
         edges = (centre - across, centre + across)
-        before, after = (None if j is None else axis_points[j] for j in _surface_neighbours(axis_points, distances, i))
+        j, k = neighbours[i]
+        before = None if j is None else axis_points[j]
+        after = None if k is None else axis_points[k]
         if before is None and after is None:
             out[i] = edges
             continue
@@ -133,20 +142,23 @@ def surface_ends(rangers, distances, reach: float, half_width: float) -> list:
     The three rear rangers are parallel, so they leave blind strips within the body's width that backing
     straight never brings into a beam: the 5 cm beside each rear corner and 2 cm beside the middle beam. A
     wall or a pillar's face slanting into such a strip comes nearer to a corner than any reading. Where a
-    beam facing within 45° of behind sees the end of a surface (one neighbour on it, _surface_neighbours),
+    beam facing within 45° of behind sees the end of a surface (one neighbour on it, _neighbourhood),
     the surface is taken to go on along the line through the two axis points, away from the neighbour, up
     to the body's side line (|y| = half_width) or the near edge of the next beam (which does not see it),
     whichever comes first: that point is kept. Readings up to min(reach, FAR) only, where the line's
     direction is good to a few degrees. The front rangers diverge, so an object ahead inside the body's
     width comes into a beam before the body reaches it; they need no such guess (and guessing there held
     wall following back at the ends of faces it was about to turn along)."""
-    axis_points = _axis_points(rangers, distances)
+    return _surface_ends(rangers, distances, reach, half_width, *_neighbourhood(rangers, distances))
+
+
+def _surface_ends(rangers, distances, reach, half_width, axis_points, neighbours) -> list:
     n, out = len(distances), []
     for i, centre in axis_points.items():
         axis = rangers[i][1]
         if distances[i] > min(reach, FAR) or axis.real > -math.cos(math.pi / 4.0) or abs(centre.imag) >= half_width:
             continue
-        before, after = _surface_neighbours(axis_points, distances, i)
+        before, after = neighbours[i]
         if (before is None) == (after is None):
             continue
         neighbour, following = (before, (i + 1) % n) if after is None else (after, (i - 1) % n)
@@ -193,6 +205,7 @@ class ObstacleMemory:
         self.pose = None                                         # odometry (x, y, yaw) of the last update
         self.guessed = np.zeros(0, dtype=complex)               # this tick's surface_ends, base_link
         self.stamp = None
+        self._relative = None                                    # _relative_now() until the points change
 
     def update(self, percept):
         """Take in one tick's readings (call once per tick, before the points are used)."""
@@ -203,23 +216,26 @@ class ObstacleMemory:
             dyaw = wrap_angle(percept.yaw - yaw)
             self.travel += math.hypot(percept.x - x, percept.y - y) + self.corner * abs(dyaw)
         self.pose, self.stamp = (percept.x, percept.y, percept.yaw), percept.stamp
+        self._relative = None
         origin, turn = complex(percept.x, percept.y), complex(math.cos(percept.yaw), math.sin(percept.yaw))
         reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
+        floor = math.floor
         distances = percept.distance_list
         # A guess is good for this tick's readings only: kept, it would outlive the readings it came from (the
         # robot turns, and the guess lies where a beam now sees nothing, though on none of its lines)
-        self.guessed = np.array(surface_ends(self.rangers, distances, reach, self.half_width), dtype=complex)
-        seen = beam_points(self.rangers, distances, reach)
+        near = _neighbourhood(self.rangers, distances)
+        self.guessed = np.array(_surface_ends(self.rangers, distances, reach, self.half_width, *near), dtype=complex)
+        seen = _beam_points(self.rangers, distances, reach, *near)
         for i in sorted(seen, key=lambda i: -distances[i]):     # far first: a near reading supersedes them
             first, second = seen[i]
             centre = origin + first * turn
+            cx, cy = centre.real, centre.imag
+            key = (FAR_CELL, floor(cx / FAR_CELL), floor(cy / FAR_CELL))
             if distances[i] < FAR:
-                key = (CELL, math.floor(centre.real / CELL), math.floor(centre.imag / CELL))
-                coarse = cells.get((FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL)))
+                coarse = cells.get(key)
+                key = (CELL, floor(cx / CELL), floor(cy / CELL))
                 if coarse is not None:                          # a far, noisier reading of this spot
                     points[2 * coarse] = points[2 * coarse + 1] = EMPTY
-            else:
-                key = (FAR_CELL, math.floor(centre.real / FAR_CELL), math.floor(centre.imag / FAR_CELL))
             reading = cells.get(key)
             if reading is None:
                 reading = self.head
@@ -239,10 +255,18 @@ class ObstacleMemory:
     def _around(self, radius):
         if self.pose is None:
             return np.zeros(0, dtype=complex), np.zeros(0, dtype=int)
+        relative, distance, recent, rotation = self._relative or self._relative_now()
+        keep = np.flatnonzero((distance <= radius) & recent)
+        return relative[keep] * rotation, keep
+
+    def _relative_now(self):
+        """(points - position, their distances, taken within max_travel, the rotation into base_link): what
+        every _around of a tick shares, until update() or clear_seen_through() changes the points."""
         x, y, yaw = self.pose
         relative = self.points - complex(x, y)
-        keep = np.flatnonzero((np.abs(relative) <= radius) & (self.travel_at >= self.travel - self.max_travel))
-        return relative[keep] * complex(math.cos(yaw), -math.sin(yaw)), keep
+        self._relative = (relative, np.abs(relative), self.travel_at >= self.travel - self.max_travel,
+                          complex(math.cos(yaw), -math.sin(yaw)))
+        return self._relative
 
     def clear_seen_through(self, distances, radius: float) -> int:
         """Forget the remembered points within `radius` that a beam of this tick sees through: a point on one
@@ -266,4 +290,5 @@ class ObstacleMemory:
         gone = np.array([slot for slot in through if self.points[slot] == self.points[slot ^ 1]
                          or (slot ^ 1 not in through and self.points[slot ^ 1] != EMPTY)], dtype=int)
         self.points[gone] = EMPTY
+        self._relative = None
         return len(gone)

@@ -85,9 +85,12 @@ class WallEdges:
         with np.errstate(divide='ignore', invalid='ignore'):
             t = t_num / denom
         # both conditions in one comparison; a NaN t (0 / 0: a ray along the edge's line) compares false,
-        # and D = 0 (parallel) passes S (D - S) >= 0 only with S = 0, where t is +-inf or NaN: no finite hit
-        hit = np.minimum(s_num * rest, t) >= 0.0
-        return np.where(hit, t, np.inf).min(axis=0)
+        # and D = 0 (parallel) passes S (D - S) >= 0 only with S = 0, where t is +-inf or NaN: no finite hit.
+        # In place in the product's rows, and the misses left out of the minimum rather than set to inf:
+        # two passes fewer, the same minimum.
+        np.multiply(s_num, rest, out=s_num)
+        np.minimum(s_num, t, out=s_num)
+        return np.minimum.reduce(t, axis=0, where=s_num >= 0.0, initial=np.inf)
 
 
 class RayFan:

@@ -57,6 +57,7 @@ class Simulator:
             raise ValueError(f'physics_rate ({physics_rate}) must be a whole multiple of sensor_rate ({sensor_rate})')
         self.substeps = int(round(ratio))
         self.dt = 1.0 / self.physics_rate
+        self._accel_step = self.robot.max_track_accel * self.dt    # the most a track's speed changes in a step
         self.period = 1.0 / self.sensor_rate
         self.noise = bool(noise)
         self._rng = np.random.Generator(np.random.PCG64(seed))
@@ -199,21 +200,23 @@ class Simulator:
         if self._targets_for != (v, omega):
             self._targets = self.track_targets(v, omega)
             self._targets_for = (v, omega)
-        limit = self.robot.max_track_accel * self.dt
-        track = self._track
-        turning_changed = False
-        for i in (0, 1):
-            change = self._targets[i] - track[i]
-            if change:
-                track[i] += limit if change > limit else (-limit if change < -limit else change)
-                turning_changed = True
-            self._travelled[i] += track[i] * self.dt
-        speed = (track[0] + track[1]) / 2.0
+        limit, dt = self._accel_step, self.dt
+        left, right = self._track
+        change_left, change_right = self._targets[0] - left, self._targets[1] - right
+        if change_left:
+            left += limit if change_left > limit else (-limit if change_left < -limit else change_left)
+        if change_right:
+            right += limit if change_right > limit else (-limit if change_right < -limit else change_right)
+        self._track[0], self._track[1] = left, right
+        travelled = self._travelled
+        travelled[0] += left * dt
+        travelled[1] += right * dt
+        speed = (left + right) / 2.0
         angle = self.body.angle
         self.control.velocity = (speed * math.cos(angle), speed * math.sin(angle))   # follows the heading
-        if turning_changed:     # the kinematic body keeps its angular velocity until set again
-            self.control.angular_velocity = (track[1] - track[0]) / self.robot.track_width
-        self.space.step(self.dt)
+        if change_left or change_right:     # the kinematic body keeps its angular velocity until set again
+            self.control.angular_velocity = (right - left) / self.robot.track_width
+        self.space.step(dt)
         self._steps += 1
 
     def step(self, v: float, omega: float) -> SensorFrame:
