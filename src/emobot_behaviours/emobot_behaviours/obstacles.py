@@ -249,6 +249,8 @@ class ObstacleMemory:
     def around(self, radius: float) -> np.ndarray:
         """The remembered points within `radius` of the body's centre, and this tick's guesses of surfaces
         going on into the blind strips behind (surface_ends), in base_link, as x + iy."""
+        if len(self.guessed) == 0:                               # most ticks: no guess to filter
+            return self._around(radius)[0]
         guessed = self.guessed[np.abs(self.guessed) <= radius]
         return np.concatenate([self._around(radius)[0], guessed]) if len(guessed) else self._around(radius)[0]
 

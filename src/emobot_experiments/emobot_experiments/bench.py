@@ -3,7 +3,8 @@
 - headless_rtf: the closed loop of all cores in one process (closed_loop.py), default
   world, Fig. 10 selector; physics_only_rtf: the simulator's bare physics step alone
   (Simulator.step_physics, no sensing); simulator_rtf: physics plus the sensors.
-  headless_profile: where the headless loop's time goes, by package (cProfile).
+  headless_profile: where the headless loop's time goes, by package (cProfile);
+  headless_stage_us: CPU µs per tick of each stage of the loop (headless_stages).
 - lockstep_rtf: the real node graph, one process per node over DDS, `scripts/emobot run
   --speed max --no-record`, timed from start to exit; two runs (D/6 and D simulated
   seconds) are timed and the factor is their difference, so that the start-up of the
@@ -72,6 +73,49 @@ def headless_profile(duration: float, seed: int = 1) -> dict:
         owner = next((pkg for pkg in PACKAGES if f'/{pkg}/' in path), 'other (builtins, C)')
         shares[owner] = shares.get(owner, 0.0) + tottime
     return {k: round(v / total, 3) for k, v in sorted(shares.items(), key=lambda kv: -kv[1])}
+
+
+STAGES = (('sim_physics', 'sim', 'step_physics'), ('sim_sensing', 'sim', '_sense'),
+          ('virtual_sensors', 'virtual', 'update'), ('ivs', 'ivs', 'on_input'), ('selector', 'selector', 'step'),
+          ('bank', 'bank', 'step'), ('safety_memory', 'bank.safety.memory', 'update'),
+          ('safety_apply', 'bank.safety', 'apply'))
+"""The stages of headless_stages: (name, the loop's attribute holding the core, the core's method)."""
+
+
+def headless_stages(duration: float, seed: int = 1) -> dict:
+    """CPU µs per tick of each stage of the headless loop: every stage's method is wrapped, on the loop's own
+    objects, in a thread-time clock. `bank_primitives` is the bank less the safety layer (memory update and
+    apply), `loop` the tick less its stages (building the selector's observation, the weights, the Tick);
+    `tick` is the whole tick. The clocks add about 1 µs a stage to `tick`."""
+    loop = _closed_loop(seed)
+    spent = dict.fromkeys([name for name, _, _ in STAGES] + ['tick'], 0.0)
+
+    def timed(key, method):
+        def call(*args, **kwargs):
+            start = time.thread_time()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                spent[key] += time.thread_time() - start
+        return call
+    for key, path, name in STAGES:
+        owner = loop
+        for attr in path.split('.'):
+            owner = getattr(owner, attr)
+        setattr(owner, name, timed(key, getattr(owner, name)))     # an instance attribute shadows the method
+    tick = timed('tick', loop.tick)
+    end = loop.sim.time + duration - 1e-9
+    ticks = 0
+    while loop.sim.time < end:
+        tick()
+        ticks += 1
+    us = {key: value / ticks * 1e6 for key, value in spent.items()}
+    us['bank_primitives'] = us['bank'] - us['safety_memory'] - us['safety_apply']
+    us['loop'] = us['tick'] - sum(us[key] for key in ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs',
+                                                        'selector', 'bank'))
+    order = ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank_primitives',
+             'safety_memory', 'safety_apply', 'loop', 'tick')
+    return {key: round(us[key], 1) for key in order}
 
 
 def _simulator(seed: int):
@@ -272,7 +316,7 @@ def main(argv=None):
             errors[name] = str(error)
             print(f'bench: {name} failed: {error}', file=sys.stderr, flush=True)
             return
-        if isinstance(value, dict) and name not in ('headless_profile', 'pingpong_rtt_ms'):
+        if isinstance(value, dict) and name not in ('headless_profile', 'headless_stage_us', 'pingpong_rtt_ms'):
             results.update(value)
         else:
             results[name] = round(value, 1) if isinstance(value, float) else value
@@ -281,6 +325,7 @@ def main(argv=None):
     part('physics_only_rtf', physics_only_rtf, args.headless_duration)
     part('simulator_rtf', simulator_rtf, args.headless_duration)
     part('headless_profile', headless_profile, min(args.headless_duration, 60.0))
+    part('headless_stage_us', headless_stages, min(args.headless_duration, 60.0))
     if not args.skip_graph:
         timeout = 120.0 + 20.0 * args.graph_duration
         with tempfile.TemporaryDirectory(prefix='emobot-bench-') as work:
