@@ -17,6 +17,10 @@ def test_in_process_part_reports_every_rate_and_the_goals(tmp_path, capsys):
     for key in ('headless_rtf', 'physics_only_rtf', 'simulator_rtf'):
         assert results[key] > 0
     assert abs(sum(results['headless_profile'].values()) - 1.0) < 0.01
+    stages = results['headless_stage_us']
+    assert list(stages) == ['sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank_primitives',
+                            'safety_memory', 'safety_apply', 'loop', 'tick']
+    assert all(stages[key] > 0 for key in stages if key != 'loop')     # every stage's clock ran
     assert document['goals']['headless_rtf']['met'] == (results['headless_rtf'] >= 500)
     assert document['goals']['lockstep_rtf']['met'] is None and document['errors'] == {}
     assert json.loads(capsys.readouterr().out) == document
