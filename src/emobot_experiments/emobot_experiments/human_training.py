@@ -42,9 +42,9 @@ PARAMS = {
                                     # teleop_reward's size keys reach 10
     'assigned_priority': 100.0,     # Fig. 10: priority of a box's designed behaviour (the selector's default)
     'unassigned_priority': 10.0,    # Fig. 10: priority of the others (the selector's default)
-    'credit_spread': 6.0,           # σ in level steps (0 = the paper's box): the trainer judges what the robot
-                                    # does, not its drives, which it cannot see; with 6 a press reaches every
-                                    # box of the 4-level drive space with >= 61 % of its weight
+    'credit_spread': 10.0,          # σ in level steps (0 = the paper's box): the trainer judges what the robot
+                                    # does, not its drives, which it cannot see; with 10 a press reaches every
+                                    # box of the 4-level drive space with >= 83 % of its weight
     'world': 'default',
     'first_seed': 1,
 }
