@@ -11,7 +11,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['setuptools'],
-    package_data={'emobot_common': ['robot.yaml']},
+    package_data={'emobot_common': ['robot.yaml', 'robot_five_sensor.yaml']},
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',

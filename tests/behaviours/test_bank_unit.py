@@ -120,10 +120,10 @@ def test_gains_are_validated():
 
 
 def test_rep117_ranges_become_distances():
-    d = distances([math.inf, -math.inf, math.nan] + [0.5] * (NUM_IR - 3))
+    d = distances([math.inf, -math.inf, math.nan] + [0.5] * (NUM_IR - 3), NUM_IR)
     assert d[0] == math.inf and d[1] == 0.0 and math.isnan(d[2]) and d[3] == 0.5
     with pytest.raises(ValueError):
-        distances([1.0] * 3)
+        distances([1.0] * 3, NUM_IR)
 
 
 # --- the safety layer -----------------------------------------------------------------

@@ -32,7 +32,6 @@ from emobot_interfaces.msg import (
     Contacts,
     InternalValues,
     Selection,
-    SensorFrame as SensorFrameMsg,
     VirtualSensors,
 )
 
@@ -81,8 +80,13 @@ def test_the_given_stamp_is_used_as_is():
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (99, 950_000_000)
 
 
-def test_a_frame_message_has_exactly_the_contracts_rangers():
-    assert len(SensorFrameMsg().ranges) == contract.NUM_IR
+def test_a_frame_message_carries_the_rangers_of_its_robot():
+    """float32[]: 18 on the EMOBOT robot, 5 on the five-sensor robot, each value as float32."""
+    for count in (contract.NUM_IR, 5):
+        ranges = np.linspace(0.1, 0.8, count)
+        back = sensor_frame_from_msg(wire(sensor_frame_msg(SensorFrame(stamp=1.0, ranges=ranges))))
+        assert back.ranges.shape == (count,)
+        assert np.array_equal(back.ranges, ranges.astype(np.float32).astype(float))
 
 
 def test_the_virtual_sensors_keep_their_values():

@@ -56,7 +56,7 @@ def test_mismatch_says_what_differs(tmp_path):
 
 
 @pytest.mark.parametrize('change, message', [
-    (lambda c: c['behaviours'].__setitem__(1, 'moonwalk'), "behaviour 'moonwalk' is not a canonical id"),
+    (lambda c: c['behaviours'].__setitem__(1, 'moonwalk'), "behaviour 'moonwalk' is not a behaviour id"),
     (lambda c: c['priorities'].pop(), "'priorities' has 3 rows, expected 4"),
     (lambda c: c['priorities'][2].append(1.0), r'priorities row 2 \(hunger=H\) has 3 entries, expected 2'),
     (lambda c: c['priorities'][3].__setitem__(0, 'high'), r"row 3 \(hunger=vH\) entry 0 is 'high'"),

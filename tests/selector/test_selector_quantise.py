@@ -61,7 +61,7 @@ def test_bad_inputs_and_layouts():
         layout.box_of({'hunger': math.inf})
     with pytest.raises(ValueError, match='not an internal value'):
         MatrixLayout(('hungry',), behaviours=BEHAVIOURS)
-    with pytest.raises(ValueError, match='not a canonical id'):
+    with pytest.raises(ValueError, match='not a behaviour id'):
         MatrixLayout(('hunger',), behaviours=('dance',))
     with pytest.raises(ValueError, match='repeat'):
         MatrixLayout(('hunger', 'hunger'), behaviours=BEHAVIOURS)

@@ -22,6 +22,7 @@ from emobot_common.contract import (
     TOPIC_CMD_VEL,
     TOPIC_SELECTION,
 )
+from emobot_common.robot_model import ROBOT_PARAM, load_robot
 from emobot_common.ros.convert import sec_to_stamp, selection_weights, stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_common.ros.params import ParamSpec, declare_parameters
@@ -35,6 +36,7 @@ from emobot_behaviours.bank import CONTROLLERS, BehaviourBank
 from emobot_behaviours.gains import GAINS
 
 PARAMS = [
+    ROBOT_PARAM,
     ParamSpec('controller', 'switch_before', 'controller variant of paper §5.2', choices=CONTROLLERS, read_only=True),
     ParamSpec('seed', 0, 'seed of the random primitives', min=0, max=2**31 - 1, read_only=True),
     ParamSpec('lockstep', False, 'compute tick k only with both the sensors and the selection of stamp t_k',
@@ -52,7 +54,7 @@ class BehaviourNode(LeanEntities, Node):
         super().__init__('behaviours')
         p = declare_parameters(self, PARAMS)
         try:
-            self.bank = BehaviourBank(seed=p['seed'], controller=p['controller'],
+            self.bank = BehaviourBank(robot=load_robot(p['robot']), seed=p['seed'], controller=p['controller'],
                                       gains={g.name: p[g.name] for g in GAINS}, sensor_timeout=p['sensor_timeout'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
@@ -67,7 +69,7 @@ class BehaviourNode(LeanEntities, Node):
         self.silence_reported = False
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
         self.status_pub = self.create_publisher(String, TOPIC_BEHAVIOUR_STATUS, PIPELINE)
-        self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'])
+        self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'], num_ir=len(self.bank.robot.ir))
         self.create_subscription(Selection, TOPIC_SELECTION, self.on_selection, PIPELINE)
         self.create_subscription(String, TOPIC_BEHAVIOUR, self.on_behaviour, LATCHED)
         self.create_timer(0.1, self.on_watchdog)

@@ -15,8 +15,6 @@ import math
 
 import numpy as np
 
-from emobot_common.contract import NUM_IR
-
 
 @dataclass(frozen=True)
 class Command:
@@ -28,13 +26,20 @@ class Command:
     """Set when the bank refused its input (an unknown id, bad weights): the node logs it as a warning."""
 
 
+SIDE_SECTORS = ('left', 'right')
+"""Sectors a robot may lack (the five-ranger robot has none to the sides): the primitives that follow
+a wall beside the robot are then left out of its bank (primitives.build_primitives)."""
+
+
 class Sectors:
-    """Groups of rangers by the direction they face, from the robot model (CCW from the front)."""
+    """Groups of rangers by the direction they face, from the robot model (CCW from the front).
+
+    Every robot needs rangers to the front, front left, front right and rear; one without rangers
+    to the sides has empty `left` and `right` (`has_sides` False): nearest() of them is +inf."""
 
     def __init__(self, robot):
-        if len(robot.ir) != NUM_IR:
-            raise ValueError(f'robot model has {len(robot.ir)} rangers, expected {NUM_IR}')
         self.robot = robot
+        self.count = len(robot.ir)
         self.front = robot.sensors_facing(-35.0, 35.0)
         self.front_left = robot.sensors_facing(5.0, 60.0)
         self.front_right = robot.sensors_facing(-60.0, -5.0)
@@ -45,8 +50,9 @@ class Sectors:
         self.y = np.array([p.y for p in robot.ir])
         self.heading = np.array([p.heading for p in robot.ir])
         for name in ('front', 'front_left', 'front_right', 'left', 'right', 'rear'):
-            if not getattr(self, name):
+            if not getattr(self, name) and name not in SIDE_SECTORS:
                 raise ValueError(f'robot model has no ranger in the {name} sector')
+        self.has_sides = bool(self.left and self.right)
 
     def side(self, sign: int) -> tuple:
         """The side rangers: +1 left, -1 right."""
@@ -56,11 +62,11 @@ class Sectors:
         return self.front_left if sign > 0 else self.front_right
 
 
-def distances(ranges) -> np.ndarray:
-    """REP 117 ranges as distances for the controllers (see the module docstring)."""
+def distances(ranges, count: int) -> np.ndarray:
+    """REP 117 ranges as distances for the controllers (see the module docstring); `count` rangers."""
     d = np.array(ranges, dtype=float)
-    if d.shape != (NUM_IR,):
-        raise ValueError(f'expected {NUM_IR} ranges, got shape {d.shape}')
+    if d.shape != (count,):
+        raise ValueError(f'expected {count} ranges, got shape {d.shape}')
     d[d == -math.inf] = 0.0
     return d
 
@@ -70,7 +76,7 @@ class Perception:
 
     def __init__(self, frame, sectors: Sectors):
         self.stamp = float(frame.stamp)
-        self.distances = distances(frame.ranges)
+        self.distances = distances(frame.ranges, sectors.count)
         """The rangers' distances (module docstring), m, as an array for vector arithmetic."""
         self.distance_list = self.distances.tolist()
         """The same as Python floats: the primitives' loops read single values, faster from a list."""

@@ -10,6 +10,7 @@ from typing import Optional
 
 from emobot_common import contract
 
+from emobot_selector.selector import PRESETS
 from emobot_sim.parameters import spec as sim_parameter
 
 
@@ -34,6 +35,8 @@ class RunOptions:
     stamped: bool = True               # cmd_vel as TwistStamped (False: plain Twist, real time only)
     controller: Optional[str] = None   # the behaviours' and the selector's controller (contract.CONTROLLERS)
     foxglove_port: Optional[int] = None    # the live Foxglove view's port (None: no view)
+    robot: Optional[str] = None        # robot description (contract.ROBOTS or a path; None: the nodes' own, emobot)
+    value_set: Optional[str] = None    # the IVS's value set and its selector (selector PRESETS; None: emobot)
 
     @property
     def lockstep(self) -> bool:
@@ -68,20 +71,26 @@ def build_graph(options: RunOptions) -> list:
         if options.controller not in contract.CONTROLLERS:
             raise ValueError(f'--controller must be one of {list(contract.CONTROLLERS)}, not {options.controller!r}')
         stepped['controller'] = options.controller       # both: with mix the selection carries graded weights
+    robot = {} if options.robot is None else {'robot': options.robot}
+    ivs, selector = {}, {}
+    if options.value_set is not None:
+        if options.value_set not in PRESETS:
+            raise ValueError(f'--value-set must be one of {list(PRESETS)}, not {options.value_set!r}')
+        ivs, selector = {'value_set': options.value_set}, dict(PRESETS[options.value_set])
     nodes = []
     if options.record:
         nodes.append(NodeSpec('recorder', 'emobot_bag', 'recorder_node', dict(clocked, bag=options.bag)))
     nodes += [
         NodeSpec('behaviours', 'emobot_behaviours', 'behaviour_node',
-                 dict(clocked, **stepped, stamped=options.stamped)),
-        NodeSpec('selector', 'emobot_selector', 'selector_node', dict(stepped)),
-        NodeSpec('ivs', 'emobot_ivs', 'ivs_node', {}),
+                 dict(clocked, **stepped, stamped=options.stamped, **robot)),
+        NodeSpec('selector', 'emobot_selector', 'selector_node', dict(stepped, **selector)),
+        NodeSpec('ivs', 'emobot_ivs', 'ivs_node', ivs),
         NodeSpec('virtual_sensors', 'emobot_sensors', 'virtual_sensors_node', {}),
     ]
     if sim:
         # The simulator keeps its own clock (it is the source of /clock), so no use_sim_time for it.
         sim_params = dict(seed=options.seed, lockstep=options.lockstep, world=options.world,
-                          speed=options.speed_factor(), stamped=options.stamped)
+                          speed=options.speed_factor(), stamped=options.stamped, **robot)
         if options.duration is not None:
             sim_params['end_time'] = float(options.duration)
         # At every speed the first tick waits for the rest of the graph, the recorder included,
@@ -110,6 +119,8 @@ def ros_args(spec: NodeSpec, params_file: Optional[str] = None) -> list:
             continue
         if isinstance(value, bool):
             text = 'true' if value else 'false'
+        elif isinstance(value, (list, tuple)):
+            text = '[' + ','.join(str(item) for item in value) + ']'     # a string array (YAML flow sequence)
         else:
             text = str(value)
         args += ['-p', f'{key}:={text}']

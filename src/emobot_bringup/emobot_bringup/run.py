@@ -38,6 +38,10 @@ def parse_args(argv):
                         help='simulated seconds to run (wall seconds with --driver hardware); default: until Ctrl-C')
     parser.add_argument('--speed', default='1', help="real-time factor, or 'max' for lockstep (default 1)")
     parser.add_argument('--world', default='default', help="simulator world: a name or a YAML path (default 'default')")
+    parser.add_argument('--robot', default=None,
+                        help=f"robot description: {', '.join(contract.ROBOTS)} or a YAML path (default emobot)")
+    parser.add_argument('--value-set', default=None, choices=tuple(contract.VALUE_SET_NAMES),
+                        help='internal value set of the IVS, and the selector that goes with it (default emobot)')
     parser.add_argument('--seed', type=int, default=0, help='seed of every random generator (default 0)')
     parser.add_argument('--bag', default=None, help='bag directory to record into (default <run dir>/bag)')
     parser.add_argument('--no-record', action='store_true', help='do not start the recorder')
@@ -108,10 +112,16 @@ def check_options(args) -> None:
         raise ValueError('--twist cannot be used with --speed max: lockstep needs the stamp of cmd_vel')
     if args.driver == 'sim':
         # The simulator's own loading: a missing or malformed world, or a start pose in a wall.
+        from emobot_common.robot_model import load_robot
+
         from emobot_sim.simulator import Simulator
         from emobot_sim.world import load_world
         try:
-            Simulator(load_world(args.world))
+            robot = load_robot(args.robot)
+        except ValueError as exc:
+            raise ValueError(f'--robot: {exc}') from None
+        try:
+            Simulator(load_world(args.world), robot=robot)
         except ValueError as exc:
             raise ValueError(f'--world: {exc}') from None
     if args.params_file is not None:
@@ -169,7 +179,8 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
             foxglove_port = args.foxglove_port
     options = RunOptions(duration=args.duration, speed=args.speed, world=args.world, seed=args.seed,
                          driver=args.driver, port=args.port, record=not args.no_record, bag=bag,
-                         stamped=not args.twist, controller=args.controller, foxglove_port=foxglove_port)
+                         stamped=not args.twist, controller=args.controller, foxglove_port=foxglove_port,
+                         robot=args.robot, value_set=args.value_set)
     try:
         nodes = build_graph(options)
         commands = [(spec.name, command_for(spec.package, spec.executable, ros_args(spec, args.params_file)))

@@ -6,7 +6,12 @@ drift apart. docs/interfaces.md explains each of them; this module holds no logi
 """
 
 NUM_IR = 18
-"""Infrared distance sensors around the body (paper §6.2, Fig. 8)."""
+"""Infrared distance sensors around the body of the EMOBOT robot (paper §6.2, Fig. 8); a robot
+description may have fewer (the five-sensor robot of the real-valued simulation, Fig. 7), never more."""
+
+ROBOTS = ('emobot', 'five_sensor')
+"""The robot descriptions shipped in emobot_common (emobot_common.robot_model.load_robot by name):
+the six-wheel EMOBOT robot with 18 rangers, and the five-ranger robot of the real-valued simulation."""
 
 IR_MIN_RANGE = 0.10
 IR_MAX_RANGE = 0.80
@@ -76,6 +81,12 @@ DRIVES = ('fatigue', 'hunger', 'homesickness', 'curiosity')
 EMOTIONS = ('fear', 'anger', 'boredom', 'happiness')
 INTERNAL_VALUES = DRIVES + EMOTIONS
 """The order of the IVS snapshot (paper §4.2-4.3)."""
+SIM62_VALUES = ('boredom', 'curiosity', 'home_sweet_home', 'joy', 'tiredness')
+"""The internal values of the real-valued simulation (paper §6.2), in snapshot order (docs/ivs.md)."""
+VALUE_SET_NAMES = {'emobot': INTERNAL_VALUES, 'sim62': SIM62_VALUES}
+"""The IVS's value sets (its `value_set` parameter) and the names each publishes on ivs/state."""
+ALL_INTERNAL_VALUES = tuple(dict.fromkeys(INTERNAL_VALUES + SIM62_VALUES))
+"""Every name an internal value can have, whatever the set: what the selector's axes may be."""
 TOPIC_IVS_STATE = 'ivs/state'
 
 
@@ -98,7 +109,16 @@ LOW_LEVEL = ('forward', 'backward', 'turn_left', 'turn_right', 'curve_left', 'cu
 MID_LEVEL_1 = ('wall_follow_left', 'wall_follow_right', 'braitenberg_3b', 'position_at_object')
 MID_LEVEL_2 = ('random_move', 'escape', 'search_passage', 'round_trip', 'orbit')
 CANONICAL_BEHAVIOURS = LOW_LEVEL + MID_LEVEL_1 + MID_LEVEL_2
-"""Canonical behaviour ids; the bank may add parameterised variants (its own list)."""
+"""Canonical behaviour ids."""
+VARIANTS = ('turn_left_20', 'turn_right_20', 'forward_4', 'step_back', 'side_step_right',
+            'search_exit', 'search_object', 'wander')
+"""The further primitives of the §6.2 list that are not one of the canonical ones (random walk,
+escape, sit and rest and Braitenberg 3b are), parameterised steps of the bank."""
+BEHAVIOURS = CANONICAL_BEHAVIOURS + VARIANTS
+"""Every id of the bank (of a robot that has every sector of rangers): what a selector may choose."""
+SIM62_BEHAVIOURS = ('sit_and_rest', 'turn_left_20', 'forward_4', 'escape', 'step_back', 'search_exit',
+                    'random_move', 'side_step_right', 'turn_right_20', 'search_object', 'wander', 'braitenberg_3b')
+"""The 12 primitives of the real-valued simulation, in the paper's order (§6.2)."""
 CONTROLLERS = ('switch_before', 'switch_after', 'mix')
 """How the bank turns a selection into one command (paper §5.2): the behaviours' and the selector's
 `controller` parameter; with 'mix' the selector's `selection` carries graded weights, not one-hot ones."""

@@ -1,14 +1,17 @@
-"""The robot description (config/robot.yaml) as plain data.
+"""The robot description (robot.yaml, or another description by name) as plain data.
 
 The simulator, the hardware driver and the behaviour primitives all read the same
-file, so that "sensor 4 looks left" means the same thing everywhere.
+file, so that "sensor 4 looks left" means the same thing everywhere. The shipped
+descriptions are named in contract.ROBOTS: `emobot` (robot.yaml, 18 rangers) and
+`five_sensor` (robot_five_sensor.yaml, the five rangers of paper §6.2, Fig. 7).
 """
 from dataclasses import dataclass
 import math
 import os
 
-from emobot_common.contract import NUM_IR
+from emobot_common.contract import NUM_IR, ROBOTS
 from emobot_common.files import read_yaml
+from emobot_common.param_spec import ParamSpec
 
 
 @dataclass(frozen=True)
@@ -48,8 +51,29 @@ class RobotModel:
         return tuple(out)
 
 
+ROBOT_PARAM = ParamSpec('robot', ROBOTS[0], f'robot description: a shipped name ({", ".join(ROBOTS)}) or a '
+                        'path to a YAML file', read_only=True)
+"""The `robot` parameter of the nodes that need the robot's body and rangers (sim, behaviours)."""
+
+
 def default_robot_path() -> str:
     return os.path.join(os.path.dirname(__file__), 'robot.yaml')
+
+
+_FILES = {'emobot': 'robot.yaml', 'five_sensor': 'robot_five_sensor.yaml'}
+assert tuple(_FILES) == ROBOTS
+
+
+def robot_path(name_or_path: str = None) -> str:
+    """The file of a shipped robot description by name (contract.ROBOTS), or a path as given;
+    None or '' is the EMOBOT robot."""
+    if not name_or_path:
+        return default_robot_path()
+    if name_or_path in _FILES:
+        return os.path.join(os.path.dirname(__file__), _FILES[name_or_path])
+    if name_or_path.endswith(('.yaml', '.yml')) or os.sep in name_or_path:
+        return name_or_path
+    raise ValueError(f'robot {name_or_path!r}: not a shipped robot (one of {list(ROBOTS)}) nor a .yaml path')
 
 
 def _pose(entry, where):
@@ -60,14 +84,15 @@ def _pose(entry, where):
 
 
 def load_robot(path: str = None) -> RobotModel:
-    """Load and validate a robot description; errors name the file and the field."""
-    path = path or default_robot_path()
+    """Load and validate a robot description (a name of contract.ROBOTS or a path; None: the
+    EMOBOT robot); errors name the file and the field."""
+    path = robot_path(path)
     doc = read_yaml(path, 'robot description')
     try:
         body, drive, ir, light = doc['body'], doc['drive'], doc['infrared'], doc['light']
         sensors = ir['sensors']
-        if len(sensors) != NUM_IR:
-            raise ValueError(f'infrared.sensors: expected {NUM_IR} sensors, found {len(sensors)}')
+        if not 1 <= len(sensors) <= NUM_IR:
+            raise ValueError(f'infrared.sensors: expected 1 to {NUM_IR} sensors, found {len(sensors)}')
         return RobotModel(
             length=float(body['length']), width=float(body['width']), height=float(body['height']),
             mass=float(body['mass']), track_width=float(drive['track_width']),

@@ -1,7 +1,7 @@
 """One control tick of raw sensor data, and its assembly from separate messages.
 
 The simulator (and the hardware driver) publish every sensor of a tick with the
-same header stamp: 18 Range, 2 Illuminance, 1 Odometry. Consumers that need them
+same header stamp: one Range per ranger (18 on the EMOBOT robot), 2 Illuminance, 1 Odometry. Consumers that need them
 together (the virtual sensors, the behaviour primitives) collect them by stamp,
 like message_filters' exact-time policy. This is what keeps a lockstep run
 deterministic: a node computes on a complete tick, never on a mix of two.
@@ -18,7 +18,8 @@ from emobot_common.contract import NUM_IR
 class SensorFrame:
     stamp: float                        # s (simulated time under the simulator)
     ranges: np.ndarray = field(default_factory=lambda: np.full(NUM_IR, math.inf))
-    """Metres, REP 117: +inf nothing within max_range, -inf too close, nan invalid."""
+    """Metres, REP 117: +inf nothing within max_range, -inf too close, nan invalid; one per ranger of
+    the robot description (18 on the EMOBOT robot, the default)."""
     light_right: float = 0.0            # lux
     light_ceiling: float = 0.0          # lux
     x: float = 0.0                      # odometry pose in the odom frame
@@ -52,9 +53,6 @@ def as_carried(frame: SensorFrame) -> SensorFrame:
                        x=frame.x, y=frame.y, yaw=frame.yaw, v=frame.v, omega=frame.omega)
 
 
-_PARTS = NUM_IR + 3
-
-
 class FrameAssembler:
     """Collects the parts of each stamp; returns a SensorFrame once all have come.
 
@@ -62,21 +60,23 @@ class FrameAssembler:
     link) are dropped when a newer stamp completes, so memory stays bounded.
     """
 
-    def __init__(self, max_pending: int = 8):
+    def __init__(self, max_pending: int = 8, num_ir: int = NUM_IR):
         self._pending = {}
         self._max_pending = max_pending
+        self._num_ir = num_ir
+        self._parts = num_ir + 3
 
     def _slot(self, stamp):
         slot = self._pending.get(stamp)
         if slot is None:
-            slot = self._pending[stamp] = [SensorFrame(stamp=stamp), set()]
+            slot = self._pending[stamp] = [SensorFrame(stamp=stamp, ranges=np.full(self._num_ir, math.inf)), set()]
             while len(self._pending) > self._max_pending:
                 del self._pending[min(self._pending)]
         return slot
 
     def _complete(self, stamp, slot, part):
         slot[1].add(part)
-        if len(slot[1]) < _PARTS:
+        if len(slot[1]) < self._parts:
             return None
         for old in [s for s in self._pending if s <= stamp]:
             del self._pending[old]

@@ -20,7 +20,8 @@ of the node graph (tests/integration/test_graph_matches_closed_loop.py).
 from dataclasses import dataclass
 import math
 
-from emobot_common.contract import DRIVES, EMOTIONS, INTERNAL_VALUES
+from emobot_common.contract import DRIVES, EMOTIONS
+from emobot_common.robot_model import load_robot
 from emobot_common.sensor_frame import as_carried
 
 from emobot_behaviours.bank import BehaviourBank
@@ -49,18 +50,25 @@ class Tick:
     omega: float
     active: bool = True     # the virtual sensors of the tick
     distraction: bool = False
+    x: float = 0.0          # ground truth position of the tick (world frame, m), for coverage
+    y: float = 0.0
 
 
 class ClosedLoop:
+    """`robot`: a robot description (contract.ROBOTS name, path or RobotModel; None: the EMOBOT robot);
+    `value_set`: the IVS's value set (None: the `value_set` of ivs_params, by default emobot). The
+    selector gets the internal values of that set by name."""
+
     def __init__(self, selector, world: str = 'default', seed: int = 0, ivs_params: dict = None,
                  sensor_params: dict = None, gains: dict = None, controller: str = 'switch_before',
-                 noise: bool = True, as_graph: bool = False):
-        self.sim = Simulator(load_world(world), seed=seed, noise=noise)
+                 noise: bool = True, as_graph: bool = False, robot=None, value_set: str = None):
+        robot = robot if robot is not None and not isinstance(robot, str) else load_robot(robot)
+        self.sim = Simulator(load_world(world), robot=robot, seed=seed, noise=noise)
         self.virtual = VirtualSensors(dict(SENSOR_DEFAULTS, **(sensor_params or {})))
+        if value_set is not None:
+            ivs_params = dict(ivs_params or {}, value_set=value_set)
         self.ivs = TickIntegrator(InternalValueSystem(ivs_params))
         self.names = self.ivs.ivs.names
-        if tuple(self.names) != INTERNAL_VALUES:
-            raise ValueError(f'the closed loop runs the EMOBOT value set, not {self.names}')
         self.selector = selector
         mixes = getattr(getattr(selector, 'config', None), 'controller', None)
         if mixes is not None and (mixes == 'mix') != (controller == 'mix'):
@@ -86,8 +94,9 @@ class ClosedLoop:
                                  dict(zip(self.selector.layout.behaviours, weights().tolist())))
         self.frame = self.sim.step(command.v, command.omega)
         self.ticks += 1
+        x, y, _ = self.sim.pose
         return Tick(frame.stamp, named, behaviour, reading.food, reading.home, self.sim.contacts,
-                    command.v, command.omega, reading.active, reading.distraction)
+                    command.v, command.omega, reading.active, reading.distraction, x, y)
 
     def run(self, duration: float, on_tick=None):
         """Tick until `duration` simulated seconds have passed; on_tick(tick) after each."""

@@ -18,6 +18,7 @@ EXPERIMENTS = {
     'emotion_learning': 'emobot_experiments.emotion_learning',
     'homeostasis': 'emobot_experiments.homeostasis',
     'clearance': 'emobot_experiments.clearance',
+    'realvalued': 'emobot_experiments.realvalued',
 }
 """Imported lazily: an experiment's module imports the cores it needs, and only those."""
 

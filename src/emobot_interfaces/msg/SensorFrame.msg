@@ -6,10 +6,11 @@
 # stamp: t_k, the tick's time (simulated time under the simulator); frame_id: base_link.
 std_msgs/Header header
 
-# m. The 18 infrared rangers ir_00 ... ir_17 (frames ir_NN_link, counter-clockwise from the
-# front), float32 as sensor_msgs/Range carries them. REP 117: +inf nothing within the maximum
+# m. The infrared rangers ir_00 ... ir_NN of the robot description (frames ir_NN_link,
+# counter-clockwise from the front): 18 on the EMOBOT robot, 5 on the five-sensor robot;
+# float32 as sensor_msgs/Range carries them. REP 117: +inf nothing within the maximum
 # range (0.80 m), -inf too close, NaN an invalid reading.
-float32[18] ranges
+float32[] ranges
 
 # lux. The right-facing light sensor (light_right_link) and the upward one (light_ceiling_link).
 float64 light_right

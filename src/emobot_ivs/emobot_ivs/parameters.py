@@ -5,14 +5,11 @@ declares it, and the core and ivs_replay check their values and --set overrides
 against it with `resolve` (emobot_common.schema). Defaults of the EMOBOT set are the printed
 numbers of equations (1)-(8); the four decays are not given in the paper.
 """
-from emobot_common.contract import INTERNAL_VALUES
+from emobot_common.contract import INTERNAL_VALUES, SIM62_VALUES, VALUE_SET_NAMES
 from emobot_common.param_spec import ParamSpec
 from emobot_common.schema import resolve as resolve_table
 
-SIM62_VALUES = ('boredom', 'curiosity', 'home_sweet_home', 'joy', 'tiredness')
-"""The internal values of the paper's §6.2 simulation, in snapshot order (docs/ivs.md)."""
-
-VALUE_SETS = ('emobot', 'sim62')
+VALUE_SETS = tuple(VALUE_SET_NAMES)
 
 _TIME = dict(min=1e-3, max=1e6)      # seconds; a time constant of 0 would divide by zero
 _DIVISOR = dict(min=1e-3, max=1e6)

@@ -13,7 +13,7 @@ from typing import Optional
 
 import numpy as np
 
-from emobot_common.contract import CANONICAL_BEHAVIOURS, INTERNAL_VALUES, LEVELS
+from emobot_common.contract import ALL_INTERNAL_VALUES, BEHAVIOURS, LEVELS
 
 from emobot_selector.quantise import level_edges, level_index
 
@@ -31,8 +31,8 @@ class MatrixLayout:
         if not self.axes:
             raise ValueError('a matrix needs at least one axis')
         for name in self.axes:
-            if name not in INTERNAL_VALUES:
-                raise ValueError(f'axis {name!r} is not an internal value (one of {list(INTERNAL_VALUES)})')
+            if name not in ALL_INTERNAL_VALUES:
+                raise ValueError(f'axis {name!r} is not an internal value (one of {list(ALL_INTERNAL_VALUES)})')
         if len(set(self.axes)) != len(self.axes):
             raise ValueError(f'axes repeat a value: {list(self.axes)}')
         if len(set(self.levels)) != len(self.levels) or not self.levels:
@@ -40,8 +40,8 @@ class MatrixLayout:
         if not self.behaviours:
             raise ValueError('a matrix needs at least one behaviour')
         for name in self.behaviours:
-            if name not in CANONICAL_BEHAVIOURS:
-                raise ValueError(f'behaviour {name!r} is not a canonical id (one of {list(CANONICAL_BEHAVIOURS)})')
+            if name not in BEHAVIOURS:
+                raise ValueError(f'behaviour {name!r} is not a behaviour id (one of {list(BEHAVIOURS)})')
         if len(set(self.behaviours)) != len(self.behaviours):
             raise ValueError(f'behaviours repeat an id: {list(self.behaviours)}')
         object.__setattr__(self, '_edges', level_edges(len(self.levels)))

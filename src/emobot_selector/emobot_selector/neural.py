@@ -10,8 +10,18 @@ away from it (δ < 0), discounted in time,
 
     T_i = clip(Y(X_i) + δ · exp(−(t_ref − t_i)/τ) · DV_i, −1, 1)   for t_ref − window < t_i ≤ t_ref,
 
-and one gradient step on ½‖Y(X_i) − T_i‖² per decision. `hidden = 0` is the
+and one gradient step on ½‖Y(X_i) − T_i‖² per decision (`teacher = 'decision'`). With `teacher =
+'winner'` only the chosen component moves, T_i = Y(X_i) + δ·exp(−(t_ref − t_i)/τ)·e_w (clipped): with
+many outputs and a reinforcement every tick, the whole decision vector lifts the n − 1 others on every
+punishment, and the outputs drift together into tanh's saturation, where they no longer differ (the
+toy task of tests/realvalued/test_sim62_selector.py shows it). `hidden = 0` is the
 single-layer perceptron. The selection rules see (Y + 1)/2 as priorities in [0, 1].
+
+A reinforcement credited by trace (the valence change, every tick) can be mostly of one sign
+whatever the robot does (the §6.2 values rise in time): it would push every output down together.
+With `baseline_tau` > 0 such a reinforcement is taken relative to its own running mean
+(exponential, time constant baseline_tau seconds): δ − δ̄, reinforcement comparison (Sutton &
+Barto, §2.8), so only what is better or worse than usual teaches.
 """
 import math
 
@@ -30,10 +40,12 @@ from emobot_selector.persistence import (
 )
 
 MLP_FORMAT = 'emobot_selector.mlp'
+TEACHERS = ('decision', 'winner')
 
 
 class NeuralPolicy:
-    def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float, window: float, rng):
+    def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float, window: float, rng,
+                 baseline_tau: float = 0.0, teacher: str = 'decision'):
         if hidden < 0:
             raise ValueError(f'hidden units must be >= 0, got {hidden}')
         if not (tau > 0.0 and window >= 0.0 and learning_rate > 0.0):
@@ -43,6 +55,14 @@ class NeuralPolicy:
         self.learning_rate = learning_rate
         self.tau = tau
         self.window = window
+        if not (math.isfinite(baseline_tau) and baseline_tau >= 0.0):
+            raise ValueError(f'baseline_tau must be a finite number >= 0, got {baseline_tau}')
+        self.baseline_tau = baseline_tau
+        if teacher not in TEACHERS:
+            raise ValueError(f'teacher {teacher!r}: must be one of {list(TEACHERS)}')
+        self.teacher = teacher
+        self.baseline = 0.0          # running mean of the trace reinforcement (baseline_tau > 0)
+        self._dt = 0.0
         n_in, n_out = len(layout.axes), len(layout.behaviours)
         sizes = [n_in] + ([hidden] if hidden else []) + [n_out]
         self.weights = [rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1)) for a, b in zip(sizes, sizes[1:])]
@@ -80,15 +100,22 @@ class NeuralPolicy:
             entry = history.at(t_ref)
             entries = [entry] if entry is not None else []
         for t_i, x, behaviour in entries:
-            decision = -np.ones(len(self.layout.behaviours))
+            decision = -np.ones(len(self.layout.behaviours)) if self.teacher == 'decision' \
+                else np.zeros(len(self.layout.behaviours))
             decision[behaviour] = 1.0
             gain = delta * math.exp(-(t_ref - t_i) / self.tau)
             self._train(x, np.clip(self.outputs(x) + gain * decision, -1.0, 1.0))
 
     def track(self, dt: float, entry, tau: float):
-        """No trace of its own: the discount over the history above is the network's eligibility."""
+        """No trace of its own: the discount over the history above is the network's eligibility.
+        The tick's dt is kept for the baseline."""
+        self._dt = dt
 
     def reinforce_trace(self, history, t: float, delta: float):
+        if self.baseline_tau > 0.0:
+            advantage = delta - self.baseline
+            self.baseline += (1.0 - math.exp(-self._dt / self.baseline_tau)) * advantage
+            delta = advantage
         self.reinforce(history, t, delta)
 
     def winners(self) -> list:
@@ -105,7 +132,8 @@ class NeuralPolicy:
         write_json_atomic(path, {
             'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
             'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
-            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'learner': learner or {}},
+            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'baseline': self.baseline,
+            'learner': learner or {}},
             separators=(',', ':'))
 
     @classmethod
@@ -133,4 +161,8 @@ class NeuralPolicy:
             raise StateFileError(f'{path}: {len(layers)} weight layers, expected {len(self.weights)}')
         self.weights = [np.array(finite_rows(rows, w.shape[0], w.shape[1], path, f'weights[{i}]'))
                         for i, (rows, w) in enumerate(zip(layers, self.weights))]
+        baseline = content.get('baseline', 0.0)
+        if isinstance(baseline, bool) or not isinstance(baseline, (int, float)) or not math.isfinite(baseline):
+            raise StateFileError(f'{path}: field "baseline" must be a finite number, got {baseline!r}')
+        self.baseline = float(baseline)
         return learner_of(content, path)

@@ -16,7 +16,7 @@ from std_srvs.srv import Trigger
 
 from emobot_common import contract
 from emobot_common.contract import (
-    INTERNAL_VALUES,
+    ALL_INTERNAL_VALUES,
     LEVELS,
     TOPIC_BEHAVIOUR,
     TOPIC_CONTACTS,
@@ -153,7 +153,7 @@ class SelectorNode(LeanEntities, Node):
     def _tick(self, stamp, inputs):
         """Tick `stamp` (called once per stamp by the TickStage): decide, publish, return the Decision."""
         last = self.selector.decision
-        values = {name: value for name, value in inputs['ivs'].items() if name in INTERNAL_VALUES}
+        values = {name: value for name, value in inputs['ivs'].items() if name in ALL_INTERNAL_VALUES}
         restarts = self.selector.clock_restarts
         try:
             self.selector.step(stamp, values, reinforcement_input_from(inputs.get('virtual'), inputs.get('contacts'),

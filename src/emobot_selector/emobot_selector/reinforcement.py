@@ -19,7 +19,9 @@ give a fixed amount once per event.
   and happiness at least `good_happiness_min`; −1 each time fear, anger or boredom
   crosses `unwanted_threshold` upwards.
 - 'valence': the change of the emotional valence since the last tick,
-  V(t) − V(t − Δt) with V = (happiness − fear − anger − boredom)/4 (in [−1, 1]):
+  V(t) − V(t − Δt) with V = (happiness − fear − anger − boredom)/4 (in [−1, 1]),
+  or, for the §6.2 value set (no happiness; every value a need, high = unmet),
+  V = −(boredom + curiosity + home_sweet_home + joy + tiredness)/5 (valence()):
   positive while the emotions get better, negative while they get worse. Summed
   over a stretch it is V(end) − V(start), so the signal says which stretch made
   the robot feel better, not how it felt; the Selector credits it by an
@@ -32,7 +34,7 @@ from typing import Optional
 
 import numpy as np
 
-from emobot_common.contract import IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG
+from emobot_common.contract import IR_MIN_RANGE, NOMINAL_SPEED, NOMINAL_TURN_RATE_DEG, SIM62_VALUES
 from emobot_common.schema import check, setting
 
 SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'periodic')
@@ -93,6 +95,18 @@ class ReinforcementConfig:
 
     def __post_init__(self):
         check(self)
+
+
+def valence(values: dict) -> Optional[float]:
+    """How good the internal state is, in [−1, 1]; None when `values` are of neither value set.
+
+    EMOBOT: (happiness − fear − anger − boredom)/4. The §6.2 set: −(the mean of its five values),
+    since each of them is a need that rises in time and falls when met (docs/ivs.md)."""
+    if 'happiness' in values and all(name in values for name in UNWANTED_EMOTIONS):
+        return (values['happiness'] - sum(values[name] for name in UNWANTED_EMOTIONS)) / 4.0
+    if all(name in values for name in SIM62_VALUES):
+        return -sum(values[name] for name in SIM62_VALUES) / len(SIM62_VALUES)
+    return None
 
 
 def closeness(ranges, safe_distance: float) -> float:
@@ -209,12 +223,11 @@ class ReinforcementSources:
         return total
 
     def _valence_change(self, values):
-        try:
-            valence = (values['happiness'] - sum(values[name] for name in UNWANTED_EMOTIONS)) / 4.0
-        except KeyError:
+        now = valence(values)
+        if now is None:
             return 0.0
-        last, self._valence = self._valence, valence
-        return 0.0 if last is None else valence - last
+        last, self._valence = self._valence, now
+        return 0.0 if last is None else now - last
 
     def _periodic(self, t):
         if self._periodic_next is None:

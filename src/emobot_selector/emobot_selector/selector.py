@@ -20,7 +20,9 @@ Per step (one control tick, stamp t):
    neighbouring boxes too, weighted exp(−d²/2σ²) by the distance d in level steps;
 3. a new decision, by the selection rule, unless the current one is younger than
    `min_dwell` (so exploration does not switch at 20 Hz);
-4. the decision is recorded in the history; a checkpoint is written when due.
+4. the decision is recorded in the history (every tick's pair for the matrix; for the neural
+   selector only the ticks that decided, so that its discounted credit reaches its last
+   decisions, not the last ticks); a checkpoint is written when due.
 
 A step with the stamp of the last step returns the same decision and learns
 nothing (the tick protocol re-sends a tick when an answer was lost). A step with
@@ -34,13 +36,13 @@ from typing import Optional
 
 import numpy as np
 
-from emobot_common.contract import CONTROLLERS, DRIVES, LEVELS
+from emobot_common.contract import CONTROLLERS, DRIVES, LEVELS, SIM62_BEHAVIOURS, SIM62_VALUES
 from emobot_common.schema import check, setting, setting_map, settings_of
 
 from emobot_selector.credit import History
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.matrix import DEFAULT_BEHAVIOURS, FIG10_FILE, PriorityMatrix
-from emobot_selector.neural import NeuralPolicy
+from emobot_selector.neural import TEACHERS, NeuralPolicy
 from emobot_selector.persistence import StateFileError
 from emobot_selector.reinforcement import (
     SOURCES,
@@ -98,6 +100,10 @@ class SelectorConfig:
     learning_rate: float = setting(0.05, 'neural: gradient step size', min=1e-9)
     discount_tau: float = setting(0.5, 'neural: s, time constant of the temporal discount', min=1e-6)
     discount_window: float = setting(1.0, 'neural: s of decisions a reinforcement reaches', min=0.0)
+    teacher: str = setting('decision', 'neural: the teacher moves the whole decision vector (+1 winner, -1 '
+                           'the others) or only the winner', choices=TEACHERS)
+    baseline_tau: float = setting(0.0, 'neural: s, time constant of the running mean a trace reinforcement is '
+                                  'taken relative to (0 = none)', min=0.0, max=3600.0)
     checkpoint_path: str = setting('', 'state file; loaded at start when present ("" = none)')
     checkpoint_interval: float = setting(60.0, 's of stamp time between checkpoints', min=1e-3)
 
@@ -114,6 +120,20 @@ class SelectorConfig:
             raise ValueError(f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}')
         if not self.init_high >= self.init_low:
             raise ValueError(f'init_high = {self.init_high} must be at least init_low = {self.init_low}')
+
+
+SIM62_PRESET = {
+    'axes': SIM62_VALUES, 'behaviours': SIM62_BEHAVIOURS, 'policy': 'neural', 'hidden': 8, 'learning_rate': 0.05,
+    'discount_tau': 10.0, 'discount_window': 20.0, 'baseline_tau': 30.0, 'teacher': 'winner', 'rule': 'softmax',
+    'temperature': 0.05,
+    'reward_step': 1.0, 'punish_step': 1.0, 'min_dwell': 3.0, 'weight_events': 0.0, 'weight_valence': 200.0,
+}
+"""The selector of the real-valued simulation (paper §5.8, §6.2; docs/selector.md): the MLP over the five
+§6.2 values choosing among its 12 primitives, trained from the change of the §6.2 valence (minus the mean
+of the five values) through the discounted teacher vector, a human trainer's reward still heard."""
+PRESETS = {'emobot': {}, 'sim62': SIM62_PRESET}
+"""The selector's parameters (node names, emobot_common.schema) that go with each IVS value set:
+`scripts/emobot run --value-set NAME` starts the selector with them, the experiments build theirs from them."""
 
 
 @dataclass
@@ -226,7 +246,8 @@ class Selector:
         c = self.config
         init_rng = np.random.default_rng([self.seed, 1])
         if c.policy == 'neural':
-            policy = NeuralPolicy(self.layout, c.hidden, c.learning_rate, c.discount_tau, c.discount_window, init_rng)
+            policy = NeuralPolicy(self.layout, c.hidden, c.learning_rate, c.discount_tau, c.discount_window, init_rng,
+                                  c.baseline_tau, c.teacher)
             if c.init == 'file' and c.matrix_file:
                 policy.load(c.matrix_file)
             return policy
@@ -275,15 +296,19 @@ class Selector:
         self._learn(t, dt, values, obs)
         priorities = np.array(self.policy.priorities(key))
         c = self.config
-        if last is not None and t - self._decided_at < c.min_dwell - 1e-9:
-            index = last.index
-        else:
+        decided = not (last is not None and t - self._decided_at < c.min_dwell - 1e-9)
+        if decided:
             index = choose(priorities, c.rule, c.temperature, self.rng)
             self._decided_at = t
+        else:
+            index = last.index
         behaviour = self.layout.behaviours[index]
         self.decision = Decision(t, box, self._label(box), behaviour, index, priorities,
                                  last is None or behaviour != last.behaviour)
-        self.history.record(t, key, index)
+        if decided or c.policy != 'neural':
+            # the network's credit goes to its decisions (the situations it chose in), the matrix's
+            # to the (box, behaviour) pair active at each tick (a box changes within a dwell)
+            self.history.record(t, key, index)
         self._maybe_checkpoint(t)
         return behaviour
 

@@ -28,7 +28,6 @@ from emobot_common.contract import (
     IR_MIN_RANGE,
     NOMINAL_SPEED,
     NOMINAL_TURN_RATE_DEG,
-    NUM_IR,
     VIRTUAL_SENSORS,
 )
 from emobot_common.schema import resolve
@@ -104,6 +103,8 @@ class SensoryMemory:
     """
 
     def __init__(self, span: float, interval: float, weights=None):
+        """`weights` of the sensors in the mean (None: equal), or a function of the pattern's size
+        that gives them (the number of rangers is the robot's, known with the first frame)."""
         if not (span > 0 and interval > 0 and interval <= span):
             raise ValueError(f'distraction memory: need 0 < interval ({interval}) <= span ({span})')
         self.span, self.interval = float(span), float(interval)
@@ -112,7 +113,12 @@ class SensoryMemory:
         self._stamps = np.full(self._capacity, -math.inf)
         self._next = 0               # ring index the next stored pattern goes to
         self._last_stored = -math.inf
-        self._weights = None if weights is None else np.asarray(weights, dtype=float) / float(np.sum(weights))
+        self._weights_for = weights if callable(weights) else None
+        self._weights = None if weights is None or callable(weights) else self._normalised(weights)
+
+    @staticmethod
+    def _normalised(weights):
+        return np.asarray(weights, dtype=float) / float(np.sum(weights))
 
     def clear(self):
         self._stamps[:] = -math.inf
@@ -123,6 +129,8 @@ class SensoryMemory:
         pattern = np.asarray(pattern, dtype=float)
         if self._rows is None or self._rows.shape[1] != pattern.size:
             self._rows = np.zeros((self._capacity, pattern.size))
+            if self._weights_for is not None:
+                self._weights = self._normalised(self._weights_for(pattern.size))
             self.clear()
         if stamp < self._last_stored:
             self.clear()            # time went back (a restarted source): start afresh
@@ -186,8 +194,9 @@ class VirtualSensors:
         self.min_range, self.max_range = min_range, max_range
         self._active, self._food, self._home, self._distraction = (switches[name] for name in VIRTUAL_SENSORS)
         light = params['distraction_light_weight']
+        # the rangers share 1 − 2·light equally, whatever their number; each light sensor has `light`
         self._memory = SensoryMemory(params['distraction_memory'], params['distraction_interval'],
-                                     [(1.0 - 2.0 * light) / NUM_IR] * NUM_IR + [light, light])
+                                     lambda size: [(1.0 - 2.0 * light) / (size - 2)] * (size - 2) + [light, light])
         self._habit = Habituation(params['distraction_share'], params['distraction_habituation'],
                                   params['distraction_floor'])
 

@@ -48,7 +48,7 @@ class SimNode(LeanEntities, Node):
         p = declare_parameters(self, PARAMS)
         try:
             world = load_world(p['world'])
-            self.sim = Simulator(world, seed=p['seed'], physics_rate=p['physics_rate'], sensor_rate=p['sensor_rate'])
+            self.sim = Simulator(world, robot=p['robot'], seed=p['seed'], physics_rate=p['physics_rate'], sensor_rate=p['sensor_rate'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         robot = self.sim.robot

@@ -6,8 +6,10 @@ ranges before it starts any node.
 """
 from emobot_common import contract
 from emobot_common.param_spec import ParamSpec
+from emobot_common.robot_model import ROBOT_PARAM
 
 PARAMS = (
+    ROBOT_PARAM,
     ParamSpec('world', 'default', "world: a shipped name ('default', 'open_room') or a path to a YAML file",
               read_only=True),
     ParamSpec('seed', 0, 'seed of every noise generator: the same seed gives the same run', min=0,

@@ -12,8 +12,6 @@ import math
 
 import numpy as np
 
-from emobot_common.contract import NUM_IR
-
 NOISE_REFERENCE_RANGE = 0.5  # m: the robot model's noise_std holds here, growing with the square of the distance
 LIGHT_ACCEPTANCE_POWER = 4   # right sensor's response cos^k of the incidence angle: half power at 33°
 NOISE_CEILING = 2.0          # readings beyond this many max_range are +inf whatever the noise (8 sigma away)
@@ -138,7 +136,7 @@ def fold_back(distance, min_range):
 
 
 class IrModel:
-    """The 18 infrared rangers: each beam is rays_per_beam parallel rays spread over
+    """The infrared rangers of the robot description: each beam is rays_per_beam parallel rays spread over
     beam_width; a beam reads the nearest of its rays (REP 117 values)."""
 
     def __init__(self, robot):
@@ -147,21 +145,22 @@ class IrModel:
         n = robot.ir_rays_per_beam
         spread = np.linspace(-robot.ir_beam_width / 2, robot.ir_beam_width / 2, n) if n > 1 else np.zeros(1)
         origins, directions = [], []
-        for lateral in spread:              # ray-major: row j of (rays_per_beam, NUM_IR) is offset j of every beam
+        for lateral in spread:              # ray-major: row j of (rays_per_beam, count) is offset j of every beam
             for pose in robot.ir:
                 c, s = math.cos(pose.heading), math.sin(pose.heading)
                 origins.append((pose.x - s * lateral, pose.y + c * lateral))
                 directions.append((c, s))
         self.rays_per_beam = len(spread)
+        self.count = len(robot.ir)
         self.fan = RayFan(np.array(origins), np.array(directions))
 
     def rays(self, x, y, yaw) -> np.ndarray:
-        """The terms of all rays (rays_per_beam x NUM_IR of them, ray-major) at pose (x, y, yaw)."""
+        """The terms of all rays (rays_per_beam x count of them, ray-major) at pose (x, y, yaw)."""
         return self.fan.rays(x, y, yaw)
 
     def true_distances(self, hits) -> np.ndarray:
         """Noise-free distance of each beam to the nearest wall (m, inf if none), from the rays' hits."""
-        return hits.reshape(self.rays_per_beam, NUM_IR).min(axis=0)
+        return hits.reshape(self.rays_per_beam, self.count).min(axis=0)
 
     def readings(self, hits, noise=None) -> np.ndarray:
         """Readings in m from the rays' hits: fold-back below min_range, Gaussian noise

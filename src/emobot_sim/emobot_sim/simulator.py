@@ -17,7 +17,6 @@ import numpy as np
 import pymunk
 
 from emobot_common.angles import wrap_angle
-from emobot_common.contract import NUM_IR
 from emobot_common.drive import track_speeds
 from emobot_common.robot_model import load_robot
 from emobot_common.sensor_frame import SensorFrame
@@ -49,7 +48,8 @@ class Simulator:
         many physics steps. noise=False gives exact sensors and odometry (tests).
         """
         self.world = world
-        self.robot = robot if robot is not None else load_robot()
+        self.robot = load_robot(robot) if robot is None or isinstance(robot, str) else robot
+        self._num_ir = len(self.robot.ir)
         self.physics_rate = _finite_positive('physics_rate', physics_rate)
         self.sensor_rate = _finite_positive('sensor_rate', sensor_rate)
         ratio = self.physics_rate / self.sensor_rate
@@ -232,9 +232,10 @@ class Simulator:
     # --- sensors -------------------------------------------------------------
     def _sense(self) -> SensorFrame:
         x, y, yaw = self.pose
-        noise = self._rng.standard_normal(NUM_IR + 4) if self.noise else None
-        ranges, right, ceiling = self._sensors.read(self._edges, x, y, yaw, None if noise is None else noise[:NUM_IR])
-        scalars = None if noise is None else noise[NUM_IR:].tolist()    # Python floats: cheaper than numpy scalars
+        n = self._num_ir
+        noise = self._rng.standard_normal(n + 4) if self.noise else None
+        ranges, right, ceiling = self._sensors.read(self._edges, x, y, yaw, None if noise is None else noise[:n])
+        scalars = None if noise is None else noise[n:].tolist()    # Python floats: cheaper than numpy scalars
         odom = self._odometry(None if scalars is None else scalars[:2])
         if scalars is not None:
             right *= 1.0 + self._light.noise * scalars[2]

@@ -23,7 +23,7 @@ build_primitives is the registry: every primitive of the bank by id.
 """
 import math
 
-from emobot_common.contract import CANONICAL_BEHAVIOURS
+from emobot_common.contract import CANONICAL_BEHAVIOURS, VARIANTS
 
 from emobot_behaviours.primitives.approach import PositionAtObject
 from emobot_behaviours.primitives.base import Context
@@ -34,14 +34,16 @@ from emobot_behaviours.primitives.round_trip import RoundTrip
 from emobot_behaviours.primitives.sequence import Run, Sequence
 from emobot_behaviours.primitives.wall_following import WallFollow
 
-VARIANTS = ('turn_left_20', 'turn_right_20', 'forward_4', 'step_back', 'side_step_right',
-            'search_exit', 'search_object', 'wander')
-"""The further primitives of the §6.2 list that are not one of the canonical ones
-(random walk, escape, sit and rest and Braitenberg 3b are), as parameterised steps."""
+NEEDS_SIDES = ('wall_follow_left', 'wall_follow_right', 'search_passage', 'round_trip', 'orbit')
+"""The primitives that follow a wall beside the robot (round_trip does on its detours): a robot without
+side rangers has none of them."""
 
 
 def build_primitives(ctx: Context) -> dict:
-    """Every primitive of the bank by id: the canonical ones first, then the §6.2 variants."""
+    """Every primitive of the bank by id: the canonical ones first, then the §6.2 variants.
+
+    For a robot without side rangers (Sectors.has_sides False) the wall followers are left out
+    (NEEDS_SIDES), and escape is the paper's "180° turn and run" without the wall following after it."""
     gains, length = ctx.gains, ctx.robot.length
     speed, rate = gains['speed'], gains['turn_rate']
     front = ctx.sectors.front
@@ -56,6 +58,8 @@ def build_primitives(ctx: Context) -> dict:
     # obstacle beside a front corner, which the front rangers do not see): then it turns right, by
     # at least 30° in the second case
     wander = Drive(ctx, math.inf, until=front_nearer(gains['reflex_distance'] + 0.05))
+    sides = ctx.sectors.has_sides
+    side = (lambda make: make()) if sides else (lambda make: None)
     bank = {
         'forward': Constant(speed, 0.0),
         'backward': Constant(-speed, 0.0),
@@ -64,8 +68,8 @@ def build_primitives(ctx: Context) -> dict:
         'curve_left': Constant(speed, speed / gains['curve_radius']),
         'curve_right': Constant(speed, -speed / gains['curve_radius']),
         'sit_and_rest': Constant(0.0, 0.0, 'resting'),
-        'wall_follow_left': WallFollow(ctx, +1),
-        'wall_follow_right': WallFollow(ctx, -1),
+        'wall_follow_left': side(lambda: WallFollow(ctx, +1)),
+        'wall_follow_right': side(lambda: WallFollow(ctx, -1)),
         'braitenberg_3b': Braitenberg3b(ctx),
         'position_at_object': PositionAtObject(ctx),
         'random_move': RandomMove(ctx, Braitenberg3b(ctx)),
@@ -75,10 +79,11 @@ def build_primitives(ctx: Context) -> dict:
         'escape': Sequence(
             [Turn(ctx, math.pi, away=True), Run(ctx, Braitenberg3b(ctx), 'escape_run'),
              Run(ctx, WallFollow(ctx, -1))],
-            ['turning', 'running', 'following']),
-        'search_passage': SearchPassage(ctx, +1),
-        'round_trip': RoundTrip(ctx),
-        'orbit': WallFollow(ctx, +1, 'orbit_distance', leave_islands=False),
+            ['turning', 'running', 'following']) if sides else Sequence(
+            [Turn(ctx, math.pi, away=True), Run(ctx, Braitenberg3b(ctx), 'escape_run')], ['turning', 'running']),
+        'search_passage': side(lambda: SearchPassage(ctx, +1)),
+        'round_trip': side(lambda: RoundTrip(ctx)),
+        'orbit': side(lambda: WallFollow(ctx, +1, 'orbit_distance', leave_islands=False)),
         # §6.2: 20° turns, forward 4 body lengths, step back 3, side step right
         # (90° right, 2 forward, 90° left), search exit (turn right until free
         # ahead), search object (forward until something ahead, at most 10
@@ -99,6 +104,5 @@ def build_primitives(ctx: Context) -> dict:
                                at_least=lambda: math.radians(30.0) if wander.blocked else 0.0)],
             ['driving', 'turning'], repeat=True),
     }
-    assert tuple(bank)[:len(CANONICAL_BEHAVIOURS)] == CANONICAL_BEHAVIOURS
-    assert tuple(bank)[len(CANONICAL_BEHAVIOURS):] == VARIANTS
-    return bank
+    assert tuple(bank) == CANONICAL_BEHAVIOURS + VARIANTS
+    return {name: primitive for name, primitive in bank.items() if primitive is not None}

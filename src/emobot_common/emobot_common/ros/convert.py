@@ -133,7 +133,7 @@ def sensor_frame_msg(frame: SensorFrame, stamp: Time = None) -> SensorFrameMsg:
     msg = SensorFrameMsg()
     msg.header.stamp = sec_to_stamp(frame.stamp) if stamp is None else stamp
     msg.header.frame_id = FRAME_BASE
-    msg.ranges = np.asarray(frame.ranges, dtype=np.float32)
+    msg.ranges = array('f', np.asarray(frame.ranges, dtype=np.float32).tobytes())
     msg.light_right, msg.light_ceiling = float(frame.light_right), float(frame.light_ceiling)
     msg.x, msg.y, msg.yaw, msg.v, msg.omega = (float(frame.x), float(frame.y), float(frame.yaw), float(frame.v),
                                                float(frame.omega))

@@ -55,13 +55,14 @@ class SensorPublisher:
 
     def __init__(self, node, robot, qos=SENSOR_PUB):
         self.frame_pub = node.create_publisher(SensorFrameMsg, TOPIC_SENSOR_FRAME, qos)
-        self.range_pubs = [node.create_publisher(Range, ir_topic(i), qos) for i in range(NUM_IR)]
+        count = len(robot.ir)     # one Range topic per ranger of the robot description
+        self.range_pubs = [node.create_publisher(Range, ir_topic(i), qos) for i in range(count)]
         self.light_pubs = ((node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, qos), FRAME_LIGHT_RIGHT),
                            (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, qos), FRAME_LIGHT_CEILING))
         self.odom_pub = node.create_publisher(Odometry, TOPIC_ODOM, qos)
         fov = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
         self._ranges = [Range(radiation_type=Range.INFRARED, field_of_view=fov, min_range=robot.ir_min_range,
-                              max_range=robot.ir_max_range) for _ in range(NUM_IR)]
+                              max_range=robot.ir_max_range) for _ in range(count)]
         for i, msg in enumerate(self._ranges):
             msg.header.frame_id = ir_frame(i)
 
@@ -83,9 +84,11 @@ class SensorPublisher:
 
 
 class SensorSubscriber:
-    """Subscribes `node` to one sensor source; calls on_frame(SensorFrame) per complete tick."""
+    """Subscribes `node` to one sensor source; calls on_frame(SensorFrame) per complete tick.
 
-    def __init__(self, node, on_frame, qos=SENSOR_SUB, source: str = SENSOR_INPUTS[0]):
+    `num_ir`: the rangers of the robot (the topics source subscribes to that many Range topics)."""
+
+    def __init__(self, node, on_frame, qos=SENSOR_SUB, source: str = SENSOR_INPUTS[0], num_ir: int = NUM_IR):
         if source not in SENSOR_INPUTS:
             raise ValueError(f'sensor_input {source!r}: must be one of {list(SENSOR_INPUTS)}')
         self._node = node
@@ -94,9 +97,9 @@ class SensorSubscriber:
         if source == 'frame':
             self.subscriptions = [node.create_subscription(SensorFrameMsg, TOPIC_SENSOR_FRAME, self._bundle, qos)]
             return
-        self._assembler = FrameAssembler()
+        self._assembler = FrameAssembler(num_ir=num_ir)
         self.subscriptions = [
-            node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos) for i in range(NUM_IR)]
+            node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos) for i in range(num_ir)]
         self.subscriptions.append(node.create_subscription(Illuminance, TOPIC_LIGHT_RIGHT, partial(self._light, 'right'), qos))
         self.subscriptions.append(node.create_subscription(Illuminance, TOPIC_LIGHT_CEILING, partial(self._light, 'ceiling'), qos))
         self.subscriptions.append(node.create_subscription(Odometry, TOPIC_ODOM, self._odom, qos))
