@@ -165,3 +165,19 @@ def test_clearance_reduced_and_its_goal_can_fail(tmp_path, capsys):
     for bad, message in (('primitives=dance', "unknown primitives ['dance']"), ('worlds=nowhere', 'nowhere')):
         assert experiment_main(['clearance', '--out', str(tmp_path / 'bad'), '--set', bad]) == 1
         assert message in capsys.readouterr().err
+
+
+def test_realvalued_reduced(tmp_path):
+    doc = _run(tmp_path, 'realvalued', '--seeds', '2', '--set', 'duration=40', '--set', 'bins=2', '--jobs', '2')
+    assert set(doc['policies']) == {'trained', 'untrained', 'random'}
+    for name, entry in doc['policies'].items():
+        assert entry['seeds'] == 2
+        for metric in ('coverage', 'home_visits_per_hour', 'food_per_hour', 'mean_valence', 'effective_behaviours'):
+            spread = entry[metric]
+            assert spread['min'] <= spread['mean'] <= spread['max'] and spread['std'] >= 0.0
+        assert 0.0 < entry['coverage']['mean'] < 1.0
+        assert set(entry['mean_value']) == {'boredom', 'curiosity', 'home_sweet_home', 'joy', 'tiredness'}
+        assert len(entry['behaviour_fraction_by_bin']) == 2
+        assert sum(entry['behaviour_fraction'].values()) == pytest.approx(1.0, abs=1e-3)
+        assert (entry['updates']['min'] > 0) == (name == 'trained')     # only the trained network learns
+    assert doc['policies']['random']['effective_behaviours']['mean'] > 5    # 13 decisions over 12 primitives

@@ -76,3 +76,17 @@ def test_the_foxglove_view_comes_after_the_source_which_does_not_wait_for_it():
     assert by_name(nodes)['foxglove_bridge'].params == {'port': 8765}
     assert 'foxglove_bridge' not in by_name(nodes)['sim'].params['wait_for_nodes']
     assert 'foxglove_bridge' not in [n.name for n in build_graph(RunOptions(bag='/tmp/b'))]
+
+
+def test_the_robot_and_the_value_set_go_to_the_nodes_that_use_them():
+    nodes = by_name(build_graph(RunOptions(robot='five_sensor', value_set='sim62', speed='max')))
+    assert nodes['sim'].params['robot'] == nodes['behaviours'].params['robot'] == 'five_sensor'
+    assert nodes['ivs'].params == {'value_set': 'sim62'}
+    selector = nodes['selector'].params
+    assert selector['policy'] == 'neural' and selector['axes'][2] == 'home_sweet_home' and len(selector['behaviours']) == 12
+    assert '-p' in ros_args(nodes['selector']) and \
+        'axes:=[boredom,curiosity,home_sweet_home,joy,tiredness]' in ros_args(nodes['selector'])
+    default = by_name(build_graph(RunOptions()))
+    assert not any('robot' in n.params or 'value_set' in n.params or 'axes' in n.params for n in default.values())
+    with pytest.raises(ValueError, match='--value-set'):
+        build_graph(RunOptions(value_set='sim63'))

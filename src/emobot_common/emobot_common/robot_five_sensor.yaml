@@ -1,7 +1,7 @@
 # The five-ranger robot of the paper's real-valued simulation (paper §6.2, Fig. 7): three
 # distance sensors at the front, two at the rear; it moves forward and turns. The paper gives
 # no body, drive or sensor figures for it, so it is the EMOBOT robot's body, drive and light
-# sensors (robot.yaml) with five of its rangers' kind (docs/robots.md).
+# sensors (robot.yaml) with five of its rangers' kind (docs/sim.md, "Robot descriptions").
 # Coordinates in base_link (REP 103: x forward, y left, z up), metres and degrees;
 # base_link is the centre of the footprint on the floor.
 body:

@@ -125,7 +125,7 @@ class SelectorConfig:
 SIM62_PRESET = {
     'axes': SIM62_VALUES, 'behaviours': SIM62_BEHAVIOURS, 'policy': 'neural', 'hidden': 8, 'learning_rate': 0.05,
     'discount_tau': 10.0, 'discount_window': 20.0, 'baseline_tau': 30.0, 'teacher': 'winner', 'rule': 'softmax',
-    'temperature': 0.05,
+    'temperature': 0.15,
     'reward_step': 1.0, 'punish_step': 1.0, 'min_dwell': 3.0, 'weight_events': 0.0, 'weight_valence': 200.0,
 }
 """The selector of the real-valued simulation (paper §5.8, §6.2; docs/selector.md): the MLP over the five

@@ -4,7 +4,7 @@
 # 5 m x 4 m, the obstacles are a triangle, an L, a pentagon, a slanted bar, a small octagon and
 # a wedge standing out of the east wall, each at least 0.7 m from the next (the robot is 0.45 m
 # long). Three food lights in the walls are the "special sensory pattern" that lowers Joy
-# (docs/ivs.md); the home spot is in the north-west corner (docs/worlds.md).
+# (docs/ivs.md); the home spot is in the north-west corner (docs/sim.md, "Worlds").
 name: obstacles
 description: 5 x 4 m room with six arbitrarily shaped obstacles and a home spot (paper Fig. 7)
 size: [5.0, 4.0]
