@@ -20,7 +20,8 @@ single-layer perceptron. The selection rules see (Y + 1)/2 as priorities in [0, 
 A reinforcement credited by trace (the valence change, every tick) can be mostly of one sign
 whatever the robot does (the §6.2 values rise in time): it would push every output down together.
 With `baseline_tau` > 0 such a reinforcement is taken relative to its own running mean
-(exponential, time constant baseline_tau seconds): δ − δ̄, reinforcement comparison (Sutton &
+(exponential, time constant baseline_tau seconds, over the ticks that bring one: a tick with no
+change teaches nothing and leaves the mean): δ − δ̄, reinforcement comparison (Sutton &
 Barto, §2.8), so only what is better or worse than usual teaches.
 """
 import math
