@@ -1,13 +1,17 @@
 """The second realisation as a node graph: `scripts/emobot run --robot five_sensor --world obstacles
 --value-set sim62 --speed max` runs, and its bag shows five rangers, the five §6.2 values and the selector
-choosing among the 12 primitives of §6.2."""
+choosing among the 12 primitives of §6.2, each choice the one the headless closed loop of the
+`realvalued` experiment makes for the same seed (the trained network, learning as it goes)."""
 import json
 import os
 import subprocess
 
 from emobot_common.contract import SIM62_BEHAVIOURS, SIM62_VALUES
+from emobot_common.schema import from_params
 
 from emobot_bag.reading import read_messages
+from emobot_experiments.closed_loop import ClosedLoop
+from emobot_selector.selector import SIM62_PRESET, Selector, SelectorConfig
 from support.processes import leftovers
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -40,3 +44,23 @@ def test_the_realvalued_graph_runs_and_chooses_among_the_twelve_primitives(ros_e
     assert set(chosen) <= set(SIM62_BEHAVIOURS)
     switches = sum(a != b for a, b in zip(chosen, chosen[1:]))
     assert len(set(chosen)) >= 3 and switches >= 3, (set(chosen), switches)
+
+    # the same choices and the same path as the cores in one process (seed 0, the run's default); by
+    # stamp, since a lockstep tick may be sent again
+    chosen_at = {_stamp(msg): msg.behaviour for _, _, msg in messages['/selection']}
+    truth_at = {_stamp(msg): (msg.pose.pose.position.x, msg.pose.pose.position.y)
+                for _, _, msg in read_messages(str(bag), ['/ground_truth/odom'])['/ground_truth/odom']}
+    selector = Selector(from_params(SelectorConfig, SIM62_PRESET), seed=0)
+    loop = ClosedLoop(selector, world='obstacles', seed=0, robot='five_sensor', value_set='sim62', as_graph=True)
+    expected_choice, expected_path = {}, {}
+    for _ in range(len(chosen_at)):
+        expected_path[round(loop.sim.time, 6)] = loop.sim.pose[:2]
+        tick = loop.tick()
+        expected_choice[round(tick.stamp, 6)] = tick.behaviour
+    assert chosen_at == expected_choice
+    assert {t: truth_at[t] for t in expected_path} == expected_path
+    assert selector.updates > 0                                 # the network learnt on the way
+
+
+def _stamp(msg):
+    return round(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, 6)

@@ -59,7 +59,11 @@ def build_primitives(ctx: Context) -> dict:
     # at least 30° in the second case
     wander = Drive(ctx, math.inf, until=front_nearer(gains['reflex_distance'] + 0.05))
     sides = ctx.sectors.has_sides
-    side = (lambda make: make()) if sides else (lambda make: None)
+
+    def side(make):
+        """A primitive that needs side rangers (NEEDS_SIDES), or None for a robot without them."""
+        return make() if sides else None
+
     bank = {
         'forward': Constant(speed, 0.0),
         'backward': Constant(-speed, 0.0),
