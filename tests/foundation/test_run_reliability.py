@@ -164,6 +164,8 @@ BAD_OPTIONS = [
     (['--grace', '-1'], '--grace'),
     (['--world', 'no_such_world'], 'no_such_world'),
     (['--world', '/nonexistent/world.yaml'], '/nonexistent/world.yaml'),
+    (['--robot', 'six_sensor'], "--robot: robot 'six_sensor': not a shipped robot"),
+    (['--value-set', 'sim63'], '--value-set'),
     (['--params-file', '/nonexistent/params.yaml'], '/nonexistent/params.yaml'),
     (['--bag', '/'], '--bag: /: exists and is not an empty directory'),
 ]
