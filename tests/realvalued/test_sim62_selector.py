@@ -135,3 +135,40 @@ def test_the_baseline_is_saved_and_restored(tmp_path):
     again.load(path)
     assert again.baseline == net.baseline
     assert all(np.array_equal(a, b) for a, b in zip(again.weights, net.weights))
+
+
+def test_the_rangers_can_be_inputs_besides_the_values():
+    from emobot_selector.neural import nearness
+    from emobot_selector.reinforcement import ReinforcementInput
+    assert nearness([0.1, 0.45, 0.8, np.inf, np.nan], 5) == (1.0, 0.5, 0.0, 0.0, 0.0)
+    assert nearness([-np.inf, 0.05], 2) == (1.0, 1.0)
+    net = NeuralPolicy(LAYOUT, 4, 0.05, 1.0, 1.0, np.random.default_rng(0), rangers=5)
+    assert net.weights[0].shape == (4, 5 + 5 + 1)
+    obs = ReinforcementInput(ranges=np.array([0.45, np.inf, np.inf, np.inf, 0.1]))
+    assert net.key(values(joy=0.5), 0, obs)[5:] == (0.5, 0.0, 0.0, 0.0, 1.0)
+    with pytest.raises(ValueError, match='takes 5 ranges as input, the observation has none'):
+        net.key(values(), 0, None)
+    assert net.box_priorities().shape == (LAYOUT.n_boxes, 12)
+
+
+def test_with_ranger_inputs_the_network_learns_a_sensor_dependent_choice():
+    """Reward search_exit while something is near ahead, wander otherwise, the values alike: the 1-of-n
+    decision follows the front ranger (a human trainer's reward, credited to the current decision)."""
+    from emobot_selector.reinforcement import ReinforcementInput
+    config = from_params(SelectorConfig, dict(SIM62_PRESET, neural_rangers=5, min_dwell=0.0, credit_delay=0.0,
+                                              weight_valence=0.0, teacher='decision', temperature=0.05,
+                                              discount_window=0.0, learning_rate=0.1))
+    sel = Selector(config, seed=2)
+    rng = np.random.default_rng(0)
+    state = values(boredom=0.3, tiredness=-0.2)
+    for k in range(3000):
+        front = rng.uniform(0.1, 1.2)
+        obs = ReinforcementInput(ranges=np.array([front if front < 0.8 else np.inf] + [np.inf] * 4))
+        behaviour = sel.step(k * DT, state, obs)
+        good = 'search_exit' if front < 0.5 else 'wander'
+        sel.reward(k * DT, 0.5 if behaviour == good else -0.5)
+    x = tuple(state[n] for n in SIM62_VALUES)
+    near = sel.policy.outputs(x + (1.0, 0, 0, 0, 0))
+    far = sel.policy.outputs(x + (0.0, 0, 0, 0, 0))
+    assert SIM62_BEHAVIOURS[int(np.argmax(near))] == 'search_exit'
+    assert SIM62_BEHAVIOURS[int(np.argmax(far))] == 'wander'

@@ -12,6 +12,8 @@ Home, Joy, Tiredness) and the selector over those five values choosing among the
   emobot_selector.reinforcement.valence) each tick, gain `gain`, and every decision of the last
   `window` seconds gets the teacher vector Y + δ·exp(−age/τ)·DV (τ = `tau`) and one
   backpropagation step; selection by softmax at `temperature` over the priorities (Y + 1)/2;
+  With `sensors` = 1 the network's input is the five values and the nearness of the robot's rangers
+  (§5.8: "with respect to the sensor and internal values");
 - `untrained`: the same network from the same initial weights and the same selection rule, no
   learning;
 - `random`: every decision uniformly at random over the 12 primitives.
@@ -32,6 +34,7 @@ import os
 import numpy as np
 
 from emobot_common.contract import SIM62_BEHAVIOURS, SIM62_VALUES
+from emobot_common.robot_model import load_robot
 from emobot_common.schema import from_params
 
 from emobot_experiments.closed_loop import ClosedLoop
@@ -61,6 +64,7 @@ PARAMS = {
     'temperature': SIM62_PRESET['temperature'],        # softmax over priorities in [0, 1]
     'baseline_tau': SIM62_PRESET['baseline_tau'],      # s: the valence change relative to its running mean
     'dwell': SIM62_PRESET['min_dwell'],                # s a decision is held, so that the finite primitives act
+    'sensors': 0,                # 1: the network's input is the values and the nearness of the robot's rangers
     'distraction_share': 0.05,   # the virtual sensors' distraction_share (default 0.02: see the module docstring)
     'cell': 0.25,                # m: coverage grid
     'bins': 4,                   # stretches of the run for the behaviour mix over time
@@ -75,6 +79,8 @@ def make_policy(name: str, seed: int, params: dict) -> Selector:
                     discount_tau=params['tau'], discount_window=params['window'], temperature=params['temperature'],
                     baseline_tau=params['baseline_tau'], min_dwell=params['dwell'],
                     **{f'weight_{source}': 0.0 for source in SOURCES})
+    if params['sensors']:
+        settings['neural_rangers'] = len(load_robot(params['robot']).ir)
     if name == 'trained':
         settings['weight_valence'] = params['gain']
     if name == 'random':

@@ -17,6 +17,10 @@ punishment, and the outputs drift together into tanh's saturation, where they no
 toy task of tests/realvalued/test_sim62_selector.py shows it). `hidden = 0` is the
 single-layer perceptron. The selection rules see (Y + 1)/2 as priorities in [0, 1].
 
+With `rangers` = n > 0 the input is the axes' values followed by the nearness of the robot's n
+rangers (§5.8: "with respect to the sensor and internal values"): 1 at the rangers' minimum range
+(or too close), 0 at the maximum range, nothing seen or an invalid reading.
+
 A reinforcement credited by trace (the valence change, every tick) can be mostly of one sign
 whatever the robot does (the §6.2 values rise in time): it would push every output down together.
 With `baseline_tau` > 0 such a reinforcement is taken relative to its own running mean
@@ -28,6 +32,7 @@ import math
 
 import numpy as np
 
+from emobot_common.contract import IR_MAX_RANGE, IR_MIN_RANGE
 from emobot_common.files import write_json_atomic
 
 from emobot_selector.layout import MatrixLayout
@@ -44,9 +49,24 @@ MLP_FORMAT = 'emobot_selector.mlp'
 TEACHERS = ('decision', 'winner')
 
 
+def nearness(ranges, count: int) -> tuple:
+    """The `count` ranges (m, REP 117) as inputs in [0, 1]: 1 at IR_MIN_RANGE or nearer, 0 at IR_MAX_RANGE,
+    beyond it (+inf) or invalid (nan)."""
+    if ranges is None or len(ranges) != count:
+        raise ValueError(f'the neural selector takes {count} ranges as input, the observation has '
+                         f'{"none" if ranges is None else len(ranges)}')
+    out = []
+    for r in np.asarray(ranges, dtype=float).tolist():
+        if r != r or r == math.inf:
+            out.append(0.0)
+        else:
+            out.append(min(1.0, max(0.0, (IR_MAX_RANGE - r) / (IR_MAX_RANGE - IR_MIN_RANGE))))
+    return tuple(out)
+
+
 class NeuralPolicy:
     def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float, window: float, rng,
-                 baseline_tau: float = 0.0, teacher: str = 'decision'):
+                 baseline_tau: float = 0.0, teacher: str = 'decision', rangers: int = 0):
         if hidden < 0:
             raise ValueError(f'hidden units must be >= 0, got {hidden}')
         if not (tau > 0.0 and window >= 0.0 and learning_rate > 0.0):
@@ -62,9 +82,12 @@ class NeuralPolicy:
         if teacher not in TEACHERS:
             raise ValueError(f'teacher {teacher!r}: must be one of {list(TEACHERS)}')
         self.teacher = teacher
+        if rangers < 0:
+            raise ValueError(f'rangers must be >= 0, got {rangers}')
+        self.rangers = rangers
         self.baseline = 0.0          # running mean of the trace reinforcement (baseline_tau > 0)
         self._dt = 0.0
-        n_in, n_out = len(layout.axes), len(layout.behaviours)
+        n_in, n_out = len(layout.axes) + rangers, len(layout.behaviours)
         sizes = [n_in] + ([hidden] if hidden else []) + [n_out]
         self.weights = [rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1)) for a, b in zip(sizes, sizes[1:])]
 
@@ -89,8 +112,11 @@ class NeuralPolicy:
             self.weights[layer] -= self.learning_rate * grad
 
     # --- the policy interface of the Selector ----------------------------------------
-    def key(self, values: dict, box: int):
-        return tuple(float(values[name]) for name in self.layout.axes)
+    def key(self, values: dict, box: int, obs=None):
+        x = tuple(float(values[name]) for name in self.layout.axes)
+        if self.rangers:
+            x += nearness(None if obs is None else obs.ranges, self.rangers)
+        return x
 
     def priorities(self, key) -> np.ndarray:
         return (self.outputs(key) + 1.0) / 2.0
@@ -126,14 +152,16 @@ class NeuralPolicy:
     def box_priorities(self) -> np.ndarray:
         n = len(self.layout.levels)
         centres = {level: -1.0 + (2 * i + 1) / n for i, level in enumerate(self.layout.levels)}
-        return np.array([self.priorities([centres[level] for level in levels])
+        nothing = [0.0] * self.rangers          # the rangers seeing nothing
+        return np.array([self.priorities([centres[level] for level in levels] + nothing)
                          for levels in self.layout.all_box_levels()])
 
     def save(self, path: str, learner: dict = None):
         write_json_atomic(path, {
             'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
             'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
-            'hidden': self.hidden, 'weights': [w.tolist() for w in self.weights], 'baseline': self.baseline,
+            'hidden': self.hidden, 'rangers': self.rangers, 'weights': [w.tolist() for w in self.weights],
+            'baseline': self.baseline,
             'learner': learner or {}},
             separators=(',', ':'))
 
@@ -144,7 +172,11 @@ class NeuralPolicy:
         hidden = content.get('hidden')
         if isinstance(hidden, bool) or not isinstance(hidden, int):
             raise StateFileError(f'{path}: field "hidden" must be an integer, got {hidden!r}')
-        net = cls(layout_of(content, path, MatrixLayout), hidden, 0.05, 1.0, 1.0, np.random.default_rng(0))
+        rangers = content.get('rangers', 0)
+        if isinstance(rangers, bool) or not isinstance(rangers, int) or rangers < 0:
+            raise StateFileError(f'{path}: field "rangers" must be an integer >= 0, got {rangers!r}')
+        net = cls(layout_of(content, path, MatrixLayout), hidden, 0.05, 1.0, 1.0, np.random.default_rng(0),
+                  rangers=rangers)
         net.load(path)
         return net
 
@@ -155,6 +187,8 @@ class NeuralPolicy:
         differences = self.layout.differences(found)
         if content.get('hidden') != self.hidden:
             differences.append(f'hidden: configured {self.hidden}, file has {content.get("hidden")!r}')
+        if content.get('rangers', 0) != self.rangers:
+            differences.append(f'rangers: configured {self.rangers}, file has {content.get("rangers")!r}')
         if differences:
             raise StateFileError(f'{path}: does not match the configured selector: ' + '; '.join(differences))
         layers = field(content, 'weights', path)

@@ -75,9 +75,9 @@ class SelectorNode(LeanEntities, Node):
         for name in inputs:
             if name not in LEARNING_INPUTS:
                 raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
-        if p['weight_objective'] == 0.0:
-            # The sensor frame feeds only the objective function: with its weight 0 its
-            # subscription would cost a callback per tick for nothing.
+        if p['weight_objective'] == 0.0 and p['neural_rangers'] == 0:
+            # The sensor frame feeds only the objective function and a network with ranger inputs:
+            # without them its subscription would cost a callback per tick for nothing.
             inputs = tuple(name for name in inputs if name != 'frame')
         try:
             self.selector = Selector(from_params(SelectorConfig, p), p['seed'])

@@ -36,7 +36,14 @@ from typing import Optional
 
 import numpy as np
 
-from emobot_common.contract import CONTROLLERS, DRIVES, LEVELS, SIM62_BEHAVIOURS, SIM62_VALUES
+from emobot_common.contract import (
+    CONTROLLERS,
+    DRIVES,
+    LEVELS,
+    NUM_IR,
+    SIM62_BEHAVIOURS,
+    SIM62_VALUES,
+)
 from emobot_common.schema import check, setting, setting_map, settings_of
 
 from emobot_selector.credit import History
@@ -100,6 +107,8 @@ class SelectorConfig:
     learning_rate: float = setting(0.05, 'neural: gradient step size', min=1e-9)
     discount_tau: float = setting(0.5, 'neural: s, time constant of the temporal discount', min=1e-6)
     discount_window: float = setting(1.0, 'neural: s of decisions a reinforcement reaches', min=0.0)
+    neural_rangers: int = setting(0, "neural: the robot's rangers whose nearness are inputs besides the axes "
+                                  '(0 = the internal values alone; 5 for the five-sensor robot)', min=0, max=NUM_IR)
     teacher: str = setting('decision', 'neural: the teacher moves the whole decision vector (+1 winner, -1 '
                            'the others) or only the winner', choices=TEACHERS)
     baseline_tau: float = setting(0.0, 'neural: s, time constant of the running mean a trace reinforcement is '
@@ -171,7 +180,7 @@ class _MatrixPolicy:
         self.kernel = self.layout.spread_kernel(spread) if spread > 0.0 else None
         self.trace = np.zeros_like(matrix.priorities)
 
-    def key(self, values, box):
+    def key(self, values, box, obs=None):
         return box
 
     def priorities(self, key):
@@ -247,7 +256,7 @@ class Selector:
         init_rng = np.random.default_rng([self.seed, 1])
         if c.policy == 'neural':
             policy = NeuralPolicy(self.layout, c.hidden, c.learning_rate, c.discount_tau, c.discount_window, init_rng,
-                                  c.baseline_tau, c.teacher)
+                                  c.baseline_tau, c.teacher, c.neural_rangers)
             if c.init == 'file' and c.matrix_file:
                 policy.load(c.matrix_file)
             return policy
@@ -291,7 +300,7 @@ class Selector:
             self._restart_clock()
             last = None
         box = self.layout.box_of(values, last.box if last is not None else None, self.config.hysteresis)
-        key = self.policy.key(values, box)
+        key = self.policy.key(values, box, obs)
         dt = t - last.stamp if last is not None else 0.0
         self._learn(t, dt, values, obs)
         priorities = np.array(self.policy.priorities(key))
