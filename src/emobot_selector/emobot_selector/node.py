@@ -19,7 +19,7 @@ from std_srvs.srv import Trigger
 
 from emobot_common import contract
 from emobot_common.contract import (
-    INTERNAL_VALUES,
+    ALL_INTERNAL_VALUES,
     LEVELS,
     TOPIC_BEHAVIOUR,
     TOPIC_CONTACTS,
@@ -80,9 +80,9 @@ class SelectorNode(LeanEntities, Node):
         for name in inputs:
             if name not in LEARNING_INPUTS:
                 raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
-        if p['weight_objective'] == 0.0:
-            # The sensor frame feeds only the objective function: with its weight 0 its
-            # subscription would cost a callback per tick for nothing.
+        if p['weight_objective'] == 0.0 and p['neural_rangers'] == 0:
+            # The sensor frame feeds only the objective function and a network with ranger inputs:
+            # without them its subscription would cost a callback per tick for nothing.
             inputs = tuple(name for name in inputs if name != 'frame')
         try:
             self.selector = Selector(from_params(SelectorConfig, p), p['seed'])
@@ -159,7 +159,7 @@ class SelectorNode(LeanEntities, Node):
     def _tick(self, stamp, inputs):
         """Tick `stamp` (called once per stamp by the TickStage): decide, publish, return the Decision."""
         last = self.selector.decision
-        values = {name: value for name, value in inputs['ivs'].items() if name in INTERNAL_VALUES}
+        values = {name: value for name, value in inputs['ivs'].items() if name in ALL_INTERNAL_VALUES}
         restarts = self.selector.clock_restarts
         try:
             self.selector.step(stamp, values, reinforcement_input_from(inputs.get('virtual'), inputs.get('contacts'),
