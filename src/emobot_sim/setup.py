@@ -18,7 +18,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description='The six-wheel EMOBOT robot in its arena, simulated with pymunk; publishes the sensor topics and /clock.',
+    description='The six-wheel EMOBOT robot in its arena, simulated with pymunk; '
+                'publishes the sensor topics and /clock.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

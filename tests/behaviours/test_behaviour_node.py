@@ -2,8 +2,9 @@
 
 The test plays the sensor source and the selector of the tick protocol: per tick
 it publishes /clock, the sensors (one `sensors/frame`, or with sensor_input:=topics
-18 Range, 2 Illuminance and odom) and a `selection`, all with one stamp, and waits for the TwistStamped `cmd_vel` of that stamp (re-sending the
-tick when none comes, as the simulator does). It checks one answer per tick and
+18 Range, 2 Illuminance and odom) and a `selection`, all with one stamp, and waits
+for the TwistStamped `cmd_vel` of that stamp (re-sending the tick when none comes,
+as the simulator does). It checks one answer per tick and
 the right command for a one-hot selection, a mix, an unknown id (stop and a
 warning), a re-sent tick (the cached answer) and sensor silence (stop); and, with
 teleop_keyboard in a pseudo-terminal, the teleop override of the bank and its end.
@@ -78,7 +79,8 @@ class Source:
             self.all = [self.frame, self.selection]
             return
         self.ranges = [node.create_publisher(Range, ir_topic(i), SENSOR_PUB) for i in range(NUM_IR)]
-        self.lights = [node.create_publisher(Illuminance, t, SENSOR_PUB) for t in (TOPIC_LIGHT_RIGHT, TOPIC_LIGHT_CEILING)]
+        self.lights = [node.create_publisher(Illuminance, t, SENSOR_PUB)
+                       for t in (TOPIC_LIGHT_RIGHT, TOPIC_LIGHT_CEILING)]
         self.odom = node.create_publisher(Odometry, TOPIC_ODOM, SENSOR_PUB)
         self.all = [*self.ranges, *self.lights, self.odom, self.selection]
 
@@ -98,7 +100,8 @@ class Source:
         else:
             self._standard_topics(stamp)
         if weights is not None:
-            self.selection.publish(selection_msg(t, weights.keys(), weights.values(), max(weights, key=weights.get) if weights else ''))
+            chosen = max(weights, key=weights.get) if weights else ''
+            self.selection.publish(selection_msg(t, weights.keys(), weights.values(), chosen))
         return stamp_to_sec(stamp)
 
     def _standard_topics(self, stamp):
@@ -195,7 +198,8 @@ def test_behaviour_node_follows_a_behaviour_chosen_by_hand(ros_env):
         source = Source(probe.node, bundle=False)
         by_hand = probe.node.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED)
         assert probe.spin_until(lambda: all(p.get_subscription_count() > 0 for p in source.all[:-1] + [by_hand])
-                                and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions), timeout=60), node.poll()
+                                and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions),
+                                timeout=60), node.poll()
         expected = {'turn_right': (0.0, -TURN), 'moonwalk': (0.0, 0.0), 'backward': (-0.15, 0.0)}
         k, answers = 0, []
 

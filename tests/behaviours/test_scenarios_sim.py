@@ -69,7 +69,8 @@ def test_turns_turn_their_angle_on_the_spot(name, sign):
     assert math.hypot(along, across) < 0.01 and r.contacts == 0
 
 
-@pytest.mark.parametrize('name, start, sign', [('curve_left', (3.0, 0.6, 0.0), 1), ('curve_right', (3.0, 2.4, 0.0), -1)])
+@pytest.mark.parametrize('name, start, sign', [('curve_left', (3.0, 0.6, 0.0), 1),
+                                               ('curve_right', (3.0, 2.4, 0.0), -1)])
 def test_curves_turn_their_angle_on_their_radius(name, start, sign):
     """4 s at 0.2 m/s on curve_radius 0.5 m: 0.4 rad/s, 90° less the ramp, within 2 %; the path's radius
     (path length over the turn, after the ramp) within 5 % of 0.5 m (the simulator's skid steer gives 0.48)."""
@@ -220,7 +221,7 @@ def test_search_passage_finds_the_gap_and_goes_through(start):
     assert r.statuses[-1] == 'search_passage: done'
     assert r.contacts == 0
     x, y, _ = r.poses[-1]
-    assert y > 1.5 + ROBOT.length / 2.0 + 0.1 and 2.0 < x < 2.8    # the whole body is beyond the wall, in the gap's lane
+    assert y > 1.5 + ROBOT.length / 2.0 + 0.1 and 2.0 < x < 2.8    # the whole body beyond the wall, in the gap's lane
     assert clearances(r).min() > 0.05
 
 

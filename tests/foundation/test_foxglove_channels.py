@@ -22,7 +22,8 @@ def definition(type_name):
 
 def test_every_published_topic_becomes_a_cdr_channel_with_its_ros2msg_schema():
     table = ChannelTable(definition)
-    changes = table.update({'/clock': ('rosgraph_msgs/msg/Clock',), '/ivs/state': ('emobot_interfaces/msg/InternalValues',)})
+    changes = table.update({'/clock': ('rosgraph_msgs/msg/Clock',),
+                            '/ivs/state': ('emobot_interfaces/msg/InternalValues',)})
     assert [(c.topic, c.type_name, c.schema) for c in changes.added] == [
         ('/clock', 'rosgraph_msgs/msg/Clock', '# the text of rosgraph_msgs/msg/Clock\n'),
         ('/ivs/state', 'emobot_interfaces/msg/InternalValues', '# the text of emobot_interfaces/msg/InternalValues\n')]

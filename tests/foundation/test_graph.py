@@ -83,7 +83,8 @@ def test_the_robot_and_the_value_set_go_to_the_nodes_that_use_them():
     assert nodes['sim'].params['robot'] == nodes['behaviours'].params['robot'] == 'five_sensor'
     assert nodes['ivs'].params == {'value_set': 'sim62'}
     selector = nodes['selector'].params
-    assert selector['policy'] == 'neural' and selector['axes'][2] == 'home_sweet_home' and len(selector['behaviours']) == 12
+    assert selector['policy'] == 'neural' and selector['axes'][2] == 'home_sweet_home'
+    assert len(selector['behaviours']) == 12
     assert '-p' in ros_args(nodes['selector']) and \
         'axes:=[boredom,curiosity,home_sweet_home,joy,tiredness]' in ros_args(nodes['selector'])
     default = by_name(build_graph(RunOptions()))

@@ -11,8 +11,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SCRIPT = os.path.join(ROOT, 'scripts', 'wheel_cmake_paths.py')
 tool = runpy.run_path(SCRIPT)
 
-EXPORT = '''set_target_properties(std_msgs::std_msgs__rosidl_generator_py PROPERTIES
-  INTERFACE_INCLUDE_DIRECTORIES "/opt/python/cp311-cp311/include/python3.11;/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include"
+BUILT_ON = ('/opt/python/cp311-cp311/include/python3.11;'
+            '/opt/python/cp311-cp311/lib/python3.11/site-packages/numpy/_core/include')
+EXPORT = f'''set_target_properties(std_msgs::std_msgs__rosidl_generator_py PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "{BUILT_ON}"
   INTERFACE_LINK_LIBRARIES "std_msgs::std_msgs__rosidl_generator_c"
 )
 '''

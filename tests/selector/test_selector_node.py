@@ -380,7 +380,8 @@ def test_setting_matrix_file_loads_it_into_the_running_selector(ros_env, probe, 
                                      for m in probe.received['selector/matrix']), 'the loaded matrix', process)
     finally:
         stop(process)
-    assert f'matrix_file loaded (replace): all 256 boxes replaced from {path}' in (tmp_path / 'selector.log').read_text()
+    log = (tmp_path / 'selector.log').read_text()
+    assert f'matrix_file loaded (replace): all 256 boxes replaced from {path}' in log
 
 
 def test_a_matrix_file_that_does_not_fit_is_refused_and_the_matrix_kept(ros_env, probe, tmp_path):

@@ -46,7 +46,8 @@ def test_forward_ratio():
 
 def test_objective_is_a_rate_times_dt():
     sources = ReinforcementSources(ReinforcementConfig())
-    free = sources.update(0.0, DT, {}, ReinforcementInput(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED, omega=0.0))
+    free = sources.update(0.0, DT, {}, ReinforcementInput(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED,
+                                                          omega=0.0))
     assert free == {'objective': pytest.approx(DT)}
     stuck = sources.update(DT, DT, {}, ReinforcementInput(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
     assert stuck['objective'] == pytest.approx(-3 * DT)         # contact, closest, pure turning

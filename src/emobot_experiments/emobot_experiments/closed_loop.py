@@ -86,7 +86,8 @@ class ClosedLoop:
         named = dict(zip(self.names, values))
         # The observation as the selector node builds it from virtual/state, contacts and the frame.
         obs = reinforcement_input_from(dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
-                                       {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)}, frame)
+                                       {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)},
+                                       frame)
         behaviour = self.selector.step(frame.stamp, named, obs)
         weights = getattr(self.selector, 'weights', None)
         command = self.bank.step(frame, {behaviour: 1.0} if weights is None else

@@ -46,7 +46,8 @@ from emobot_selector.selector import Selector, SelectorConfig
 NAME = 'emotion_learning'
 DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'
 DEFAULT_SEEDS = 10
-POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state', 'fig10', 'random', 'q_learning')
+POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state', 'fig10', 'random',
+            'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
 NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,

@@ -125,8 +125,9 @@ class RayExecutor:
     ``address`` is ``local`` (start a Ray instance in this process with ``num_cpus``
     CPUs, stopped again on exit; its workers get this process's sys.path), ``auto``
     (the cluster this machine has joined, or RAY_ADDRESS) or ``HOST:PORT`` of a
-    cluster's head (``ray://HOST:10001`` for Ray Client). If this process is connected to Ray already, that connection is used and
-    left open. Ray is imported only here: it is heavy, and the pool does not need it.
+    cluster's head (``ray://HOST:10001`` for Ray Client). If this process is connected to
+    Ray already, that connection is used and left open. Ray is imported only here: it is
+    heavy, and the pool does not need it.
     The workers import the experiment's modules by name, so every node of the cluster
     needs the same checkout built (README: experiments on a Ray cluster).
     """

@@ -43,7 +43,8 @@ class VirtualSensorsNode(LeanEntities, Node):
         self._sensors = SensorSubscriber(self, self._on_frame, source=params['sensor_input'])
 
     def _on_frame(self, frame):
-        answer = self._stage.offer('frame', frame.stamp, frame, lambda _stamp, inputs: self._core.update(inputs['frame']))
+        answer = self._stage.offer('frame', frame.stamp, frame,
+                                   lambda _stamp, inputs: self._core.update(inputs['frame']))
         reading = answer.value
         self._state_pub.publish(virtual_sensors_msg(frame.stamp, vars(reading)))
         for name in VIRTUAL_SENSORS:

@@ -48,7 +48,8 @@ class SimNode(LeanEntities, Node):
         p = declare_parameters(self, PARAMS)
         try:
             world = load_world(p['world'])
-            self.sim = Simulator(world, robot=p['robot'], seed=p['seed'], physics_rate=p['physics_rate'], sensor_rate=p['sensor_rate'])
+            self.sim = Simulator(world, robot=p['robot'], seed=p['seed'], physics_rate=p['physics_rate'],
+                                 sensor_rate=p['sensor_rate'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         robot = self.sim.robot
@@ -58,7 +59,8 @@ class SimNode(LeanEntities, Node):
             raise StartupError('lockstep needs stamped:=true: only the stamp of a cmd_vel tells which tick it '
                                'answers (plain Twist is for third-party tools at real time)')
         self.wait_for_nodes = node_names(p['wait_for_nodes'])
-        self.start_gate = StartGate(self, self.wait_for_nodes, p['start_delay'], 'lockstep' if p['lockstep'] else 'start')
+        self.start_gate = StartGate(self, self.wait_for_nodes, p['start_delay'],
+                                    'lockstep' if p['lockstep'] else 'start')
         self.end_time = p['end_time']
         self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
         self.ticks = 0

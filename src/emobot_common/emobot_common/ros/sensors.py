@@ -100,8 +100,8 @@ class SensorSubscriber:
         self._assembler = FrameAssembler(num_ir=num_ir)
         self.subscriptions = [
             node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos) for i in range(num_ir)]
-        self.subscriptions.append(node.create_subscription(Illuminance, TOPIC_LIGHT_RIGHT, partial(self._light, 'right'), qos))
-        self.subscriptions.append(node.create_subscription(Illuminance, TOPIC_LIGHT_CEILING, partial(self._light, 'ceiling'), qos))
+        for topic, side in ((TOPIC_LIGHT_RIGHT, 'right'), (TOPIC_LIGHT_CEILING, 'ceiling')):
+            self.subscriptions.append(node.create_subscription(Illuminance, topic, partial(self._light, side), qos))
         self.subscriptions.append(node.create_subscription(Odometry, TOPIC_ODOM, self._odom, qos))
 
     def _bundle(self, msg):
