@@ -81,12 +81,9 @@ class BehaviourBank:
         error = self._check(weights)
         if error:
             return self.stop('refused ' + error, error)
-        try:
-            percept = Perception(frame, self.sectors)
-        except ValueError as exc:
-            return self.stop(f'refused frame: {exc}', f'refused frame: {exc}')
-        self.last_stamp = percept.stamp
-        self.safety.observe(percept)
+        percept, refused = self._perceive(frame)
+        if refused is not None:
+            return refused
         positive = {k: float(w) for k, w in weights.items() if w > 0.0}
         if not positive:
             return self.stop('no behaviour selected')
@@ -117,13 +114,20 @@ class BehaviourBank:
             status += f' [safety: {note}]'
         return Command(v, omega, status)
 
-    def _override(self, frame, command) -> Command:
+    def _perceive(self, frame):
+        """(the frame's Perception, observed by the safety layer, None), or (None, the stop) for a bad frame."""
         try:
             percept = Perception(frame, self.sectors)
         except ValueError as exc:
-            return self.stop(f'refused frame: {exc}', f'refused frame: {exc}')
+            return None, self.stop(f'refused frame: {exc}', f'refused frame: {exc}')
         self.last_stamp = percept.stamp
         self.safety.observe(percept)
+        return percept, None
+
+    def _override(self, frame, command) -> Command:
+        percept, refused = self._perceive(frame)
+        if refused is not None:
+            return refused
         self.active = frozenset()
         v, omega, note = self.safety.apply(float(command[0]), float(command[1]), percept)
         return Command(v, omega, 'teleop' + (f' [safety: {note}]' if note else ''))

@@ -38,7 +38,7 @@ import os
 import numpy as np
 
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
-from emobot_experiments.framework import ExperimentError, save_figure
+from emobot_experiments.framework import ExperimentError, save_figure, spread
 from emobot_experiments.qlearning import QConfig, QLearner
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.selector import Selector, SelectorConfig
@@ -137,11 +137,6 @@ def run_task(task):
             'late': late.summary(period)}
 
 
-def _spread(values):
-    values = np.asarray(values, dtype=float)
-    return {'mean': round(float(values.mean()), 4), 'std': round(float(values.std(ddof=1)) if len(values) > 1
-                                                                 else 0.0, 4),
-            'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
 
 
 def summarise(params, seeds, results):
@@ -150,8 +145,8 @@ def summarise(params, seeds, results):
         runs = [r for r in results if r['policy'] == name]
         entry = {'seeds': len(runs)}
         for metric in METRICS:
-            entry[metric] = _spread([r['whole'][metric] for r in runs])
-            entry['late_' + metric] = _spread([r['late'][metric] for r in runs])
+            entry[metric] = spread([r['whole'][metric] for r in runs])
+            entry['late_' + metric] = spread([r['late'][metric] for r in runs])
         share = {}
         for r in runs:
             for behaviour, fraction in r['whole']['behaviour_fraction'].items():

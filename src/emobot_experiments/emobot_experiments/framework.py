@@ -268,6 +268,16 @@ def point_label(point: dict) -> str:
     return re.sub(r'[^A-Za-z0-9._=,;+-]', '_', text)
 
 
+def spread(values) -> dict:
+    """Mean, sample standard deviation (0 for one value), min and max of per-seed values, rounded to 4 places."""
+    import numpy as np
+
+    values = np.asarray(values, dtype=float)
+    return {'mean': round(float(values.mean()), 4), 'std': round(float(values.std(ddof=1)) if len(values) > 1
+                                                                 else 0.0, 4),
+            'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
+
+
 def save_figure(fig, path: str) -> str:
     """Save a matplotlib figure atomically and close it."""
     import matplotlib.pyplot as plt

@@ -38,7 +38,7 @@ from emobot_common.robot_model import load_robot
 from emobot_common.schema import from_params
 
 from emobot_experiments.closed_loop import ClosedLoop
-from emobot_experiments.framework import ExperimentError, save_figure
+from emobot_experiments.framework import ExperimentError, save_figure, spread
 from emobot_selector.reinforcement import SOURCES, valence
 from emobot_selector.selector import SIM62_PRESET, Selector, SelectorConfig
 from emobot_sim.world import load_world
@@ -209,21 +209,16 @@ def run_task(task):
             'updates': policy.updates}
 
 
-def _spread(values):
-    values = np.asarray(values, dtype=float)
-    return {'mean': round(float(values.mean()), 4), 'std': round(float(values.std(ddof=1)) if len(values) > 1
-                                                                 else 0.0, 4),
-            'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
 
 
 def summarise(params, seeds, results):
     policies = {}
     for name in _policies(params):
         runs = [r for r in results if r['policy'] == name]
-        entry = {'seeds': len(runs), 'updates': _spread([r['updates'] for r in runs])}
+        entry = {'seeds': len(runs), 'updates': spread([r['updates'] for r in runs])}
         for metric in METRICS:
-            entry[metric] = _spread([r['whole'][metric] for r in runs])
-        entry['mean_value'] = {k: _spread([r['whole']['mean_value'][k] for r in runs]) for k in SIM62_VALUES}
+            entry[metric] = spread([r['whole'][metric] for r in runs])
+        entry['mean_value'] = {k: spread([r['whole']['mean_value'][k] for r in runs]) for k in SIM62_VALUES}
         entry['behaviour_fraction'] = {k: round(float(np.mean([r['whole']['behaviour_fraction'][k] for r in runs])), 4)
                                        for k in SIM62_BEHAVIOURS}
         entry['behaviour_fraction_by_bin'] = [
