@@ -1,4 +1,4 @@
-"""Credit spread to neighbouring boxes, the valence-change source and its eligibility trace (issue 15)."""
+"""Credit spread to neighbouring boxes, the valence-change source and its eligibility trace."""
 import json
 import math
 
