@@ -5,7 +5,7 @@ import subprocess
 
 import pytest
 
-from emobot_experiments import bench
+from emobot_experiments import bench, stalls
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PINGPONG = os.path.join(ROOT, 'install', 'emobot_experiments', 'lib', 'emobot_experiments', 'bench_pingpong')
@@ -101,3 +101,61 @@ def test_the_bench_reports_both_lockstep_graphs_against_the_floor_of_the_same_ru
 def test_an_unknown_part_is_refused(capsys):
     assert bench.main(['--only', 'lockstep,warp']) == 2
     assert '--only' in capsys.readouterr().err
+
+
+def test_the_stall_rule_puts_each_tick_above_the_threshold_down_to_what_the_evidence_shows():
+    # Ticks 50 ms apart; median latency 2 ms. Run-queue wait of the tick's path: 1 ms per 20 ms interval
+    # (the median rate, 50 ms/s), except 30 ms in the interval of the tick at 1.0 s.
+    sensed = [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.5, 1.0, 1.5, 2.0, 9.0]
+    latency = [2.0] * 7 + [20.0, 30.0, 12.0, 4.9, 15.0]
+    gc_spans = [(0.505, 0.520), (1.5001, 1.5002)]           # 15 ms inside the tick at 0.5; 0.1 ms at 1.5
+    waits = [(t / 50.0, (t + 1) / 50.0, 30.0 if t == 50 else 1.0) for t in range(200)]     # up to 4 s
+    found = stalls.attribute_stalls(sensed, latency, gc_spans, waits, threshold_ms=5.0)
+    assert found['count'] == 4 and found['baseline_ms'] == 2.0 and found['threshold_ms'] == 5.0
+    assert found['by_cause'] == {'gc': 1, 'scheduling': 1, 'unknown': 2}
+    by_time = {s['at_s']: s for s in found['worst']}
+    assert by_time[0.5]['cause'] == 'gc' and by_time[0.5]['gc_ms'] == pytest.approx(15.0)
+    assert by_time[0.5]['sched_wait_ms'] == pytest.approx(0.0, abs=1e-9)    # the median wait is taken off
+    assert by_time[1.0]['cause'] == 'scheduling' and by_time[1.0]['sched_wait_ms'] == pytest.approx(29.0)
+    assert by_time[1.5]['cause'] == 'unknown'                 # neither explains half of the 10 ms excess
+    assert by_time[9.0]['cause'] == 'unknown' and not by_time[9.0]['sampled']      # no sample covers it
+    assert [s['latency_ms'] for s in found['worst']] == [30.0, 20.0, 15.0, 12.0]
+    assert stalls.attribute_stalls([], [], [], [])['count'] == 0
+
+
+def test_the_samples_become_the_wait_of_the_tick_path_per_interval():
+    # (monotonic s, {pid: (cpu ns, wait ns)}, (busy, total) jiffies); pid 3 comes late, pid 2 is off the path.
+    samples = [(0.0, {1: (0, 0), 2: (0, 0)}, (0, 100)),
+               (0.02, {1: (5_000_000, 2_000_000), 2: (1_000_000, 7_000_000), 3: (0, 0)}, (50, 200)),
+               (0.04, {1: (6_000_000, 2_500_000), 3: (2_000_000, 1_000_000)}, (150, 300))]
+    spans = stalls.intervals(samples, path={1, 3})
+    assert [s[:5] for s in spans] == [(0.0, 0.02, 2.0, 5.0, 0.5), (0.02, 0.04, 1.5, 3.0, 1.0)]
+    assert spans[0][5] == {1: 2.0, 2: 7.0} and spans[1][5] == {1: 0.5, 3: 1.0}
+    described = stalls.describe({'at_s': 0.025, 'latency_ms': 10.0, 'cause': 'scheduling'}, spans,
+                                {1: 'sim_node', 3: 'ivs_node'}, origin=0.005)
+    assert described['at_s'] == 0.02 and described['machine_busy'] == 1.0
+    assert described['wait_ms_by_process'] == {'ivs_node[3]': 1.0, 'sim_node[1]': 0.5}
+
+
+def test_the_real_time_part_reports_the_latency_its_worst_case_and_the_stalls(tmp_path):
+    out = tmp_path / 'bench.json'
+    assert bench.main(['--only', 'realtime', '--realtime-duration', '5', '--json', str(out)]) == 0
+    document = json.loads(out.read_text())
+    results = document['results']
+    assert document['errors'] == {} and document['settings']['realtime_duration_s'] == 5.0
+    p50, p99, worst = (results[f'realtime_latency_{k}_ms'] for k in ('p50', 'p99', 'max'))
+    assert all(isinstance(v, float) for v in (p50, p99, worst)) and 0 < p50 <= p99 <= worst
+    assert isinstance(results['realtime_ticks'], int)
+    assert results['realtime_ticks'] >= results['realtime_latency_samples'] > 0
+    found = results['realtime_stalls']
+    assert set(found['by_cause']) == {'gc', 'scheduling', 'unknown'}
+    assert sum(found['by_cause'].values()) == found['count'] >= len(found['worst'])
+    if found['count']:
+        assert found['worst'][0]['latency_ms'] == worst
+    for stall in found['worst']:
+        assert stall['latency_ms'] > found['threshold_ms'] and stall['cause'] in found['by_cause']
+    machine = results['realtime_machine']
+    assert machine['samples'] > 0 and 0.0 <= machine['busy_share'] <= 1.0 and machine['sampler_cpu_s'] > 0
+    assert {'sim_node', 'behaviour_node', 'bench_latency_p'} <= set(machine['sampled_processes'])
+    assert len(results['realtime_probe_gc']['collections']) == 3
+    assert document['goals']['realtime_latency_p99_ms']['met'] == (p99 <= 5.0)

@@ -16,9 +16,10 @@
   run; a lockstep tick is five such one-way hops, so pingpong_floor_tick_ms = 2.5 x its
   p50 is the floor of a tick over DDS between processes, and lockstep_tick_over_floor /
   composed_lockstep_tick_over_floor say how many times that floor a tick of each graph takes.
-- realtime_latency_p50_ms / _p99_ms: at real time (`--speed 1`), from the
+- realtime_latency_p50_ms / _p99_ms / _max_ms: at real time (`--speed 1`), from the
   arrival of a tick's sensor message to the arrival of the cmd_vel stamped with it
-  (latency_probe_node.py).
+  (latency_probe_node.py); realtime_stalls: the ticks above 5 ms, each put down to the
+  probe's garbage collection, scheduling, or unknown by the evidence (stalls.py).
 - recorder_msgs_per_s, recorder_dropped: a lockstep run with the recorder on; its
   tally (recorder_tally.json) says what it wrote and what it missed. The simulator
   waits for the recorder in such a run (max_recorder_lag), so the rate is the
@@ -327,18 +328,23 @@ def recorder(duration: float, work: str, timeout: float) -> dict:
             'recorder_closed': bool(tally.get('closed'))}
 
 
-def realtime_latency(duration: float, work: str, timeout: float) -> dict:
+def realtime_latency(duration: float, work: str, timeout: float, threshold_ms: float = 5.0) -> dict:
+    """Latency at real time over the run, and what its stalls were (emobot_experiments.stalls): while the run
+    lasts, a thread samples the scheduler's accounting of every process started here (the graph, the probe)."""
     from emobot_bringup.domains import DomainLease
+    from emobot_experiments import stalls
+    load_at_start = os.getloadavg()[0]
     with DomainLease() as domain_id:
         env = _graph_env(domain_id)
-        # The probe listens a little less than the run lasts: start-up comes first.
-        probe = subprocess.Popen([_executable('bench_latency_probe'), '--ros-args', '-p',
-                                  f'duration:={max(duration - 2.0, 1.0)}'],
+        # The probe listens from the first frame for a little less than the run ticks.
+        probe = subprocess.Popen([_executable('bench_latency_probe'), '--ros-args',
+                                  '-p', f'duration:={max(duration - 1.0, 1.0)}', '-p', f'timeout:={timeout}'],
                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            _run_graph(['--speed', '1', '--no-record'], duration, domain_id,
-                       os.path.join(work, 'realtime'), timeout)
-            out, err = probe.communicate(timeout=30.0)
+            with stalls.ProcSampler(os.getpid()) as sampler:
+                _run_graph(['--speed', '1', '--no-record'], duration, domain_id,
+                           os.path.join(work, 'realtime'), timeout)
+                out, err = probe.communicate(timeout=30.0)
         finally:
             if probe.poll() is None:
                 probe.kill()
@@ -347,10 +353,27 @@ def realtime_latency(duration: float, work: str, timeout: float) -> dict:
     latency = np.array(result['latency_ms'])
     if latency.size == 0:
         raise BenchError('the latency probe saw no cmd_vel answering a sensor tick (is cmd_vel stamped?)')
+    path = {pid for pid, name in sampler.names.items() if name in stalls.TICK_PATH}
+    spans = stalls.intervals(sampler.samples, path)
+    found = stalls.attribute_stalls(result['sensed_s'], latency, [(g[0], g[1]) for g in result['gc']],
+                                    [(t0, t1, wait) for t0, t1, wait, *_ in spans], threshold_ms)
+    origin = result['sensed_s'][0]
+    found['worst'] = [stalls.describe(s, spans, sampler.names, origin) for s in found['worst']]
+    busy = [s[4] for s in spans if s[4] is not None]
     return {'realtime_latency_p50_ms': round(float(np.percentile(latency, 50)), 3),
             'realtime_latency_p99_ms': round(float(np.percentile(latency, 99)), 3),
+            'realtime_latency_max_ms': round(float(latency.max()), 3),
+            'realtime_ticks': int(result['frames']),
             'realtime_latency_samples': int(latency.size),
-            'realtime_unanswered_ticks': int(result['unanswered'])}
+            'realtime_unanswered_ticks': int(result['unanswered']),
+            'realtime_stalls': found,
+            'realtime_probe_gc': {'collections': result['gc_counts'],
+                                  'listed_ms': round(sum(g[1] - g[0] for g in result['gc']) * 1000.0, 3)},
+            'realtime_machine': {'load_average_1m_at_start': round(load_at_start, 2),
+                                 'load_average_1m_at_end': round(os.getloadavg()[0], 2),
+                                 'busy_share': round(float(np.mean(busy)), 3) if busy else None,
+                                 'sampled_processes': sorted(set(sampler.names.values())),
+                                 'samples': len(sampler.samples), 'sampler_cpu_s': round(sampler.cpu_s, 2)}}
 
 
 def goals(results: dict) -> dict:
@@ -368,8 +391,8 @@ def build_parser():
     parser.add_argument('--headless-duration', type=float, default=300.0, help='simulated s (default 300)')
     parser.add_argument('--graph-duration', type=float, default=60.0,
                         help='simulated s of each lockstep run (default 60)')
-    parser.add_argument('--realtime-duration', type=float, default=20.0,
-                        help='seconds of the real-time latency run (default 20)')
+    parser.add_argument('--realtime-duration', type=float, default=60.0,
+                        help='seconds of the real-time latency run (default 60)')
     parser.add_argument('--pings', type=int, default=500, help='ping-pong round trips (default 500)')
     parser.add_argument('--skip-graph', action='store_true', help='only the in-process measurements')
     parser.add_argument('--only', default=None,
