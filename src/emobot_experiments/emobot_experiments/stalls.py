@@ -53,38 +53,25 @@ def descendants(root: int) -> dict:
     return found
 
 
-def process_schedstat(pid: int):
-    """(ns on a CPU, ns waiting on a run queue) summed over the process's threads, or None if it is gone."""
-    cpu = wait = 0
-    try:
-        tids = os.listdir(f'/proc/{pid}/task')
-    except OSError:
-        return None
-    for tid in tids:
-        try:
-            with open(f'/proc/{pid}/task/{tid}/schedstat') as stream:
-                fields = stream.read().split()
-        except OSError:
-            continue
-        cpu += int(fields[0])
-        wait += int(fields[1])
-    return cpu, wait
-
-
-def machine_cpu():
-    """(busy, total) jiffies of all CPUs from /proc/stat."""
-    with open('/proc/stat') as stream:
-        fields = [int(v) for v in stream.readline().split()[1:]]
+def machine_cpu(fd: int):
+    """(busy, total) jiffies of all CPUs from /proc/stat (opened as `fd`)."""
+    fields = [int(v) for v in os.pread(fd, 512, 0).split(b'\n', 1)[0].split()[1:]]
     idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
     return sum(fields) - idle, sum(fields)
 
 
 class ProcSampler:
-    """A thread sampling the scheduler's accounting of the process tree below `root` (and `extra` pids)."""
+    """A thread sampling the scheduler's accounting of the process tree below `root` (and `extra` pids).
+
+    Every `rescan` s it looks for the tree's processes and their threads and opens each thread's
+    schedstat; every `period` s it reads them again through the open files (pread), which costs
+    about a microsecond a thread instead of the tens an open and a read take."""
 
     def __init__(self, root: int, extra=(), period: float = 0.02, rescan: float = 1.0):
         self.root, self.extra, self.period, self.rescan = root, dict(extra), period, rescan
         self.samples, self.names, self.cpu_s = [], {}, 0.0
+        self._files, self._last = {}, {}    # (pid, tid) -> fd, its last (cpu, wait) ns
+        self._ended = {}                    # pid -> (cpu, wait) ns of its threads that have ended
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name='proc-sampler', daemon=True)
 
@@ -96,23 +83,63 @@ class ProcSampler:
         self._stop.set()
         self._thread.join()
 
+    def _open_threads(self, pids):
+        for pid in pids:
+            try:
+                tids = os.listdir(f'/proc/{pid}/task')
+            except OSError:
+                continue
+            for tid in tids:
+                if (pid, tid) not in self._files:
+                    try:
+                        self._files[(pid, tid)] = os.open(f'/proc/{pid}/task/{tid}/schedstat', os.O_RDONLY)
+                    except OSError:
+                        pass
+
+    def _read(self) -> dict:
+        """{pid: (cpu, wait) ns} summed over its threads; an ended thread's last reading stays in the sum."""
+        stats, gone = dict(self._ended), []
+        for key, fd in self._files.items():
+            try:
+                fields = os.pread(fd, 128, 0).split()
+            except OSError:
+                fields = None
+            if not fields:          # the thread has ended
+                gone.append(key)
+                continue
+            self._last[key] = reading = (int(fields[0]), int(fields[1]))
+            cpu, wait = stats.get(key[0], (0, 0))
+            stats[key[0]] = (cpu + reading[0], wait + reading[1])
+        for key in gone:
+            os.close(self._files.pop(key))
+            last = self._last.pop(key, (0, 0))
+            cpu, wait = self._ended.get(key[0], (0, 0))
+            self._ended[key[0]] = (cpu + last[0], wait + last[1])
+            cpu, wait = stats.get(key[0], (0, 0))
+            stats[key[0]] = (cpu + last[0], wait + last[1])
+        return stats
+
     def _run(self):
-        me, pids, scanned = os.getpid(), {}, -1e9
-        while not self._stop.is_set():
-            now = time.monotonic()
-            if now - scanned >= self.rescan:
-                pids = {pid: name for pid, name in descendants(self.root).items() if pid != me}
-                pids.update(self.extra)
-                self.names.update(pids)
-                scanned = now
-            stats = {}
-            for pid in pids:
-                stat = process_schedstat(pid)
-                if stat is not None:
-                    stats[pid] = stat
-            self.samples.append((time.monotonic(), stats, machine_cpu()))
-            self.cpu_s = time.thread_time()         # what the sampling itself costs
-            self._stop.wait(self.period)
+        me, scanned = os.getpid(), -1e9
+        machine = os.open('/proc/stat', os.O_RDONLY)
+        try:
+            while not self._stop.is_set():
+                now = time.monotonic()
+                if now - scanned >= self.rescan:
+                    pids = {pid: name for pid, name in descendants(self.root).items() if pid != me}
+                    pids.update(self.extra)
+                    self.names.update(pids)
+                    self._open_threads(pids)
+                    scanned = now
+                stats = self._read()
+                self.samples.append((time.monotonic(), stats, machine_cpu(machine)))
+                self.cpu_s = time.thread_time()         # what the sampling itself costs
+                self._stop.wait(self.period)
+        finally:
+            os.close(machine)
+            for fd in self._files.values():
+                os.close(fd)
+            self._files.clear()
 
 
 def intervals(samples, path=None) -> list:
