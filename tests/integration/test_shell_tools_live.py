@@ -80,8 +80,10 @@ def test_the_shell_tools_watch_and_steer_a_live_run(live_run):
     listener = subprocess.Popen([EMOBOT, 'topic', 'echo', 'shell_test', 'std_msgs/msg/Float32', '--once'],
                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
+        # the listener is a process of its own: on a loaded machine it may take longer than the
+        # default 10 s to start and be matched, and a message published before that is lost
         pub = tool(env, 'topic', 'pub', 'shell_test', 'std_msgs/msg/Float32', '{data: 2.5}', '--once',
-                   '--wait-matching-subscriptions', '1')
+                   '--wait-matching-subscriptions', '1', '--max-wait-time-secs', '150')
         assert pub.returncode == 0, pub.stderr
         assert 'publishing #1: std_msgs.msg.Float32(data=2.5)' in pub.stdout
         out, err = listener.communicate(timeout=TIMEOUT)

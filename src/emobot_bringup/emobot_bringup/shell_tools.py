@@ -324,6 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
     pub.add_argument('--times', '-t', type=int, default=0, help='publish this many and exit (0: until Ctrl-C)')
     pub.add_argument('--wait-matching-subscriptions', '-w', type=int, default=None,
                      help='wait for this many subscriptions first (default 1 with --once, else 0)')
+    pub.add_argument('--max-wait-time-secs', type=float, default=10.0,
+                     help='wait at most this long for them, then publish anyway (default 10)')
 
     param = verbs.add_parser('param', help="get and set a node's parameters", epilog=EPILOG)
     params = param.add_subparsers(dest='command', required=True, metavar='{list,get,set}')

@@ -154,8 +154,9 @@ class Shell:
         publisher = self.node.create_publisher(cls, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         wanted = args.wait_matching_subscriptions
         wanted = (1 if args.once else 0) if wanted is None else wanted
-        if wanted and not self.spin_until(lambda: publisher.get_subscription_count() >= wanted, timeout=10.0):
-            print(f'waited 10 s for {wanted} subscription(s) of {topic}: publishing anyway', file=sys.stderr)
+        wait = args.max_wait_time_secs
+        if wanted and not self.spin_until(lambda: publisher.get_subscription_count() >= wanted, timeout=wait):
+            print(f'waited {wait:g} s for {wanted} subscription(s) of {topic}: publishing anyway', file=sys.stderr)
         times = 1 if args.once else args.times
         sent = 0
         while not times or sent < times:
