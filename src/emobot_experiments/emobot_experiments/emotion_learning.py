@@ -35,10 +35,8 @@ after most of the learning.
 import math
 import os
 
-import numpy as np
-
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
-from emobot_experiments.framework import ExperimentError, save_figure, spread
+from emobot_experiments.framework import ExperimentError, plot_policies, save_figure, spread
 from emobot_experiments.qlearning import QConfig, QLearner
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.selector import Selector, SelectorConfig
@@ -162,17 +160,8 @@ def figures(params, summary, results, out_dir):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    names = list(summary['policies'])
     fig, axes = plt.subplots(1, len(METRICS), figsize=(15, 3.8))
-    for ax, metric in zip(axes, METRICS):
-        for i, name in enumerate(names):
-            values = [r['whole'][metric] for r in results if r['policy'] == name]
-            ax.scatter(np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
-                       color='gray', zorder=3)
-            spread = summary['policies'][name][metric]
-            ax.bar(i, spread['mean'], yerr=spread['std'], color=plt.get_cmap('tab10')(i), alpha=0.7, capsize=4)
-        ax.set_xticks(range(len(names)), names, rotation=30, ha='right', fontsize=8)
-        ax.set_title(metric, fontsize=9)
+    plot_policies(axes, METRICS, summary, results)
     fig.suptitle(f'Policies over {params["duration"] / 3600.0:g} simulated h per seed '
                  f'(bars: mean ± std over seeds; dots: seeds)')
     return [save_figure(fig, os.path.join(out_dir, 'emotion_learning.png'))]

@@ -278,6 +278,24 @@ def spread(values) -> dict:
             'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
 
 
+def plot_policies(axes, metrics, summary: dict, results: list):
+    """One panel per metric: each policy's mean ± std over seeds as a bar, its seeds as dots (the
+    `policies` of a summary, the per-seed `whole` of the results)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    names = list(summary['policies'])
+    for ax, metric in zip(axes, metrics):
+        for i, name in enumerate(names):
+            values = [r['whole'][metric] for r in results if r['policy'] == name]
+            ax.scatter(np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
+                       color='gray', zorder=3)
+            entry = summary['policies'][name][metric]
+            ax.bar(i, entry['mean'], yerr=entry['std'], color=plt.get_cmap('tab10')(i), alpha=0.7, capsize=4)
+        ax.set_xticks(range(len(names)), names, rotation=30, ha='right', fontsize=8)
+        ax.set_title(metric, fontsize=9)
+
+
 def save_figure(fig, path: str) -> str:
     """Save a matplotlib figure atomically and close it."""
     import matplotlib.pyplot as plt

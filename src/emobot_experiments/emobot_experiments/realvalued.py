@@ -38,7 +38,7 @@ from emobot_common.robot_model import load_robot
 from emobot_common.schema import from_params
 
 from emobot_experiments.closed_loop import ClosedLoop
-from emobot_experiments.framework import ExperimentError, save_figure, spread
+from emobot_experiments.framework import ExperimentError, plot_policies, save_figure, spread
 from emobot_selector.reinforcement import SOURCES, valence
 from emobot_selector.selector import SIM62_PRESET, Selector, SelectorConfig
 from emobot_sim.world import load_world
@@ -237,15 +237,7 @@ def figures(params, summary, results, out_dir):
     names = list(summary['policies'])
     paths = []
     fig, axes = plt.subplots(1, len(METRICS), figsize=(18, 3.6))
-    for ax, metric in zip(axes, METRICS):
-        for i, name in enumerate(names):
-            values = [r['whole'][metric] for r in results if r['policy'] == name]
-            ax.scatter(np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
-                       color='gray', zorder=3)
-            spread = summary['policies'][name][metric]
-            ax.bar(i, spread['mean'], yerr=spread['std'], color=plt.get_cmap('tab10')(i), alpha=0.7, capsize=4)
-        ax.set_xticks(range(len(names)), names, rotation=30, ha='right', fontsize=8)
-        ax.set_title(metric, fontsize=9)
+    plot_policies(axes, METRICS, summary, results)
     fig.suptitle(f'§6.2 realisation, {params["duration"] / 60.0:g} simulated min per seed '
                  '(bars: mean ± std over seeds; dots: seeds)')
     paths.append(save_figure(fig, os.path.join(out_dir, 'realvalued_metrics.png')))
