@@ -36,7 +36,7 @@ import math
 import os
 
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
-from emobot_experiments.framework import ExperimentError, plot_policies, save_figure, spread
+from emobot_experiments.framework import ExperimentError, plot_policies, policy_names, save_figure, spread
 from emobot_experiments.qlearning import QConfig, QLearner
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.selector import Selector, SelectorConfig
@@ -98,12 +98,7 @@ def make_policy(name: str, seed: int, params: dict):
 
 
 def _policies(params):
-    names = [name.strip() for name in params['policies'].split(',') if name.strip()]
-    unknown = [name for name in names if name not in POLICIES]
-    if not names or unknown:
-        raise ExperimentError(f'policies must be a comma-separated subset of {list(POLICIES)}, got '
-                              f"{params['policies']!r}")
-    return names
+    return policy_names(params['policies'], POLICIES)
 
 
 def tasks(params, seeds):

@@ -268,6 +268,14 @@ def point_label(point: dict) -> str:
     return re.sub(r'[^A-Za-z0-9._=,;+-]', '_', text)
 
 
+def policy_names(text: str, allowed) -> list:
+    """The policies of a comma-separated `policies` parameter; ExperimentError unless a non-empty subset of allowed."""
+    names = [name.strip() for name in text.split(',') if name.strip()]
+    if not names or any(name not in allowed for name in names):
+        raise ExperimentError(f'policies must be a comma-separated subset of {list(allowed)}, got {text!r}')
+    return names
+
+
 def spread(values) -> dict:
     """Mean, sample standard deviation (0 for one value), min and max of per-seed values, rounded to 4 places."""
     import numpy as np

@@ -38,7 +38,7 @@ from emobot_common.robot_model import load_robot
 from emobot_common.schema import from_params
 
 from emobot_experiments.closed_loop import ClosedLoop
-from emobot_experiments.framework import ExperimentError, plot_policies, save_figure, spread
+from emobot_experiments.framework import ExperimentError, plot_policies, policy_names, save_figure, spread
 from emobot_selector.reinforcement import SOURCES, valence
 from emobot_selector.selector import SIM62_PRESET, Selector, SelectorConfig
 from emobot_sim.world import load_world
@@ -89,12 +89,7 @@ def make_policy(name: str, seed: int, params: dict) -> Selector:
 
 
 def _policies(params):
-    names = [name.strip() for name in params['policies'].split(',') if name.strip()]
-    unknown = [name for name in names if name not in POLICIES]
-    if not names or unknown:
-        raise ExperimentError(f'policies must be a comma-separated subset of {list(POLICIES)}, got '
-                              f"{params['policies']!r}")
-    return names
+    return policy_names(params['policies'], POLICIES)
 
 
 def free_cells(world, cell: float) -> np.ndarray:
