@@ -26,8 +26,8 @@ def start_recorder(env, bag, preexec_fn=None, **params):
     args = [str(RECORDER), '--ros-args', '-p', f'bag:={bag}', '-p', 'discovery_period:=0.1']
     for name, value in params.items():
         args += ['-p', f'{name}:={value}']
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            preexec_fn=preexec_fn)
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, preexec_fn=preexec_fn)
 
 
 def start_publisher(env, ticks, require=(), twist=False):
@@ -41,7 +41,8 @@ def start_publisher(env, ticks, require=(), twist=False):
 
 def wait_done(publisher):
     line = publisher.stdout.readline().strip()
-    assert line == 'DONE', f'publisher said {line!r}: {publisher.stderr.read() if line == "" else ""}'
+    assert (line == 'DONE'
+            ), f'publisher said {line!r}: {publisher.stderr.read() if line == "" else ""}'
 
 
 def read_tally(bag):
@@ -61,7 +62,8 @@ def wait_for_tally(bag, expected, recorder, key='received'):
         if tally and all(tally['topics'].get(t, {}).get(key, 0) >= n for t, n in expected.items()):
             return tally
         time.sleep(0.1)
-    raise AssertionError(f'recorder did not receive {expected} in {TIMEOUT} s; tally: {read_tally(bag)}')
+    raise AssertionError(
+        f'recorder did not receive {expected} in {TIMEOUT} s; tally: {read_tally(bag)}')
 
 
 def stop(process, sig):
@@ -91,12 +93,14 @@ def read_with_rosbags(bag):
     with AnyReader([Path(bag)]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
         for connection, _, raw in reader.messages():
-            decoded.setdefault(connection.topic, []).append(reader.deserialize(raw, connection.msgtype))
+            decoded.setdefault(connection.topic,
+                               []).append(reader.deserialize(raw, connection.msgtype))
     return decoded, counts
 
 
 def read_with_mcap(bag):
-    """{topic: [decoded messages]}, {topic: count from the summaries}, [(schema, channel)], headers."""
+    """{topic: [decoded messages]}, {topic: count from the summaries}, [(schema, channel)],
+    headers."""
     decoded, counts, channels, headers = {}, {}, [], []
     for path in sorted(glob.glob(os.path.join(bag, '*.mcap'))):
         with open(path, 'rb') as handle:
@@ -105,8 +109,9 @@ def read_with_mcap(bag):
             summary = reader.get_summary()
             assert summary is not None and summary.statistics is not None, f'{path}: no summary'
             for channel_id, channel in summary.channels.items():
-                counts[channel.topic] = (counts.get(channel.topic, 0)
-                                         + summary.statistics.channel_message_counts.get(channel_id, 0))
+                counts[channel.topic] = (
+                    counts.get(channel.topic, 0)
+                    + summary.statistics.channel_message_counts.get(channel_id, 0))
                 channels.append((summary.schemas[channel.schema_id], channel))
             for _, channel, _, message in reader.iter_decoded_messages(log_time_order=False):
                 decoded.setdefault(channel.topic, []).append(message)

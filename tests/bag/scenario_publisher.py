@@ -36,7 +36,8 @@ def to_time(t):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument('--ticks', type=int, required=True)
-    parser.add_argument('--twist', action='store_true', help='cmd_vel as plain Twist (default TwistStamped)')
+    parser.add_argument('--twist', action='store_true',
+                        help='cmd_vel as plain Twist (default TwistStamped)')
     parser.add_argument('--require', action='append', default=[], metavar='TOPIC=N',
                         help='wait for N subscribers on TOPIC (default 1 on every topic)')
     args = parser.parse_args()
@@ -87,8 +88,10 @@ def main():
     matrix_info.publish(String(data=scenario.matrix_info_json()))
     layout = Float32MultiArray()
     layout.layout.dim = [
-        MultiArrayDimension(label='box', size=len(scenario.MATRIX), stride=len(scenario.MATRIX) * 2),
-        MultiArrayDimension(label='behaviour', size=2, stride=2)]
+        MultiArrayDimension(label='box', size=len(scenario.MATRIX),
+                            stride=len(scenario.MATRIX) * 2),
+        MultiArrayDimension(label='behaviour', size=2, stride=2)
+    ]
     layout.data = [v for row in scenario.MATRIX for v in row]
     matrix.publish(layout)
 
@@ -128,7 +131,8 @@ def main():
         active = scenario.behaviour(k, ticks)
         if k == 0 or active != scenario.behaviour(k - 1, ticks):
             behaviour.publish(String(data=active))
-        selection.publish(selection_msg(t, behaviours, [float(b == active) for b in behaviours], active))
+        selection.publish(
+            selection_msg(t, behaviours, [float(b == active) for b in behaviours], active))
         twist = Twist()
         twist.linear.x = scenario.SPEED
         if not args.twist:

@@ -18,12 +18,14 @@ def test_path_length():
 def test_time_per_behaviour_holds_each_choice_until_the_next():
     timeline = [(0.0, 'a'), (1.5, 'b'), (2.0, 'a')]
     assert analyze.time_per_behaviour(timeline, 5.0) == {'a': 4.5, 'b': 0.5}
-    assert analyze.time_per_behaviour(timeline, 1.0) == {'a': 1.5, 'b': 0.5}   # ends at its last point
+    # ends at its last point
+    assert analyze.time_per_behaviour(timeline, 1.0) == {'a': 1.5, 'b': 0.5}
 
 
 def test_segments_merge_consecutive_ticks_of_one_behaviour():
     timeline = [(0.0, 'a'), (0.05, 'a'), (0.1, 'b'), (0.15, 'a')]
-    assert analyze.segments(timeline, 0.15) == [('a', 0.0, 0.1), ('b', 0.1, 0.15), ('a', 0.15, 0.15)]
+    assert (analyze.segments(timeline, 0.15) == [('a', 0.0, 0.1), ('b', 0.1, 0.15),
+                                                 ('a', 0.15, 0.15)])
 
 
 def test_behaviours_at():
@@ -60,13 +62,15 @@ def test_summarize_uses_the_fallback_topics_and_skips_non_finite_poses():
     messages = {
         'odom': [(0.0, 0, _pose(0.0, 0.0)), (1.0, 0, _pose(nan, 1.0)), (2.0, 0, _pose(3.0, 4.0))],
         'behaviour': [(0.0, 0, N(data='forward')), (1.5, 0, N(data='sit_and_rest'))],
-        'virtual/food': [(t, 0, N(data=v)) for t, v in ((0, False), (1, True), (2, True), (3, False), (4, True))],
+        'virtual/food': [(t, 0, N(data=v))
+                         for t, v in ((0, False), (1, True), (2, True), (3, False), (4, True))],
         'ivs/hunger': [(0.0, 0, N(data=-0.5)), (1.0, 0, N(data=0.25))],
     }
     summary = analyze.summarize(messages, (0.0, 4.0))
     assert summary['distance_travelled'] == pytest.approx(5.0)
     assert summary['duration'] == 2.0
-    assert summary['food_found'] == 2 and summary['home_visits'] is None and summary['contacts'] is None
+    assert (summary['food_found'] == 2 and summary['home_visits'] is None
+            and summary['contacts'] is None)
     assert summary['time_per_behaviour'] == {'forward': 1.5, 'sit_and_rest': 2.5}
     assert summary['mean_abs_drive_each']['hunger'] == pytest.approx(0.375)
     assert summary['mean_abs_drive'] == pytest.approx(0.375)

@@ -19,9 +19,11 @@ def test_dependencies_follow_once_each_in_rosbag2_order():
     text = msgdefs.full_definition('nav_msgs/msg/Odometry')
     names = re.findall(r'^MSG: (\S+)$', text, re.M)
     # Depth first over the sorted field types of each definition, each type once.
-    assert names == ['geometry_msgs/PoseWithCovariance', 'geometry_msgs/Pose', 'geometry_msgs/Point',
-                     'geometry_msgs/Quaternion', 'geometry_msgs/TwistWithCovariance', 'geometry_msgs/Twist',
-                     'geometry_msgs/Vector3', 'std_msgs/Header', 'builtin_interfaces/Time']
+    assert names == [
+        'geometry_msgs/PoseWithCovariance', 'geometry_msgs/Pose', 'geometry_msgs/Point',
+        'geometry_msgs/Quaternion', 'geometry_msgs/TwistWithCovariance', 'geometry_msgs/Twist',
+        'geometry_msgs/Vector3', 'std_msgs/Header', 'builtin_interfaces/Time'
+    ]
     for block in text.split(DELIMITER)[1:]:
         assert block.split('\n', 1)[0] in names
 
@@ -33,10 +35,12 @@ def test_the_top_level_text_comes_first_unchanged():
         assert text.startswith(handle.read() + DELIMITER)
 
 
-@pytest.mark.parametrize('type_name', ['visualization_msgs/msg/MarkerArray', 'std_msgs/msg/Float32MultiArray',
-                                       'rosgraph_msgs/msg/Clock', 'emobot_interfaces/msg/SensorFrame',
-                                       'emobot_interfaces/msg/VirtualSensors', 'emobot_interfaces/msg/InternalValues',
-                                       'emobot_interfaces/msg/Selection', 'emobot_interfaces/msg/Contacts'])
+@pytest.mark.parametrize('type_name', [
+    'visualization_msgs/msg/MarkerArray', 'std_msgs/msg/Float32MultiArray',
+    'rosgraph_msgs/msg/Clock', 'emobot_interfaces/msg/SensorFrame',
+    'emobot_interfaces/msg/VirtualSensors', 'emobot_interfaces/msg/InternalValues',
+    'emobot_interfaces/msg/Selection', 'emobot_interfaces/msg/Contacts'
+])
 def test_an_independent_parser_reads_every_definition_of_the_run(type_name):
     """rosbags parses the concatenated text into the type and all its dependencies."""
     text = msgdefs.full_definition(type_name)

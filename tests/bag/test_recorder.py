@@ -17,7 +17,10 @@ from emobot_bag.analyze import analyze  # noqa: E402
 import harness  # noqa: E402
 import scenario  # noqa: E402
 
-pytestmark = [pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built'), pytest.mark.slow]
+pytestmark = [
+    pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built'),
+    pytest.mark.slow
+]
 
 TICKS = 120
 
@@ -37,8 +40,9 @@ def recorded(tmp_path_factory):
     from emobot_bringup.domains import DomainLease
     tmp = tmp_path_factory.mktemp('recorded')
     with DomainLease() as domain_id:
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-                   ROS_LOG_DIR=str(tmp / 'ros_log'), PYTHONUNBUFFERED='1')
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
+                   ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_LOG_DIR=str(tmp / 'ros_log'),
+                   PYTHONUNBUFFERED='1')
         bag = str(tmp / 'run')
         # Small chunks and files, so that chunking and splitting are exercised on a short run.
         recorder, publisher, _ = record(env, bag, TICKS, use_sim_time='true', chunk_size=4096,
@@ -55,7 +59,8 @@ def test_sigint_closes_the_bag_and_logs_the_tally(recorded):
     assert tally['closed'] is True
     assert tally['totals']['received'] == tally['totals']['written']
     assert tally['totals']['dropped'] == 0
-    assert f'total: received {tally["totals"]["received"]}, written {tally["totals"]["written"]}' in log
+    assert (f'total: received {tally["totals"]["received"]}, written {tally["totals"]["written"]}'
+            in log)
 
 
 def test_every_topic_is_recorded_with_the_published_count(recorded):
@@ -68,7 +73,10 @@ def test_every_topic_is_recorded_with_the_published_count(recorded):
 def test_counts_agree_between_metadata_summary_tally_and_both_readers(recorded):
     bag = recorded[0]
     meta = harness.metadata(bag)
-    from_metadata = {t['topic_metadata']['name']: t['message_count'] for t in meta['topics_with_message_count']}
+    from_metadata = {
+        t['topic_metadata']['name']: t['message_count']
+        for t in meta['topics_with_message_count']
+    }
     tally = {name: t['written'] for name, t in harness.read_tally(bag)['topics'].items()}
     by_rosbags, rosbags_counts = harness.read_with_rosbags(bag)
     by_mcap, summary_counts, _, _ = harness.read_with_mcap(bag)
@@ -77,8 +85,8 @@ def test_counts_agree_between_metadata_summary_tally_and_both_readers(recorded):
     recorded_topics = {t for t, n in from_metadata.items() if n}
     assert recorded_topics == set(tally) == set(decoded_rosbags) == set(decoded_mcap)
     for topic in recorded_topics:
-        assert (from_metadata[topic] == tally[topic] == rosbags_counts[topic] == summary_counts[topic]
-                == decoded_rosbags[topic] == decoded_mcap[topic]), topic
+        assert (from_metadata[topic] == tally[topic] == rosbags_counts[topic] ==
+                summary_counts[topic] == decoded_rosbags[topic] == decoded_mcap[topic]), topic
     assert meta['message_count'] == sum(from_metadata.values())
     assert sum(f['message_count'] for f in meta['files']) == meta['message_count']
 
@@ -86,10 +94,13 @@ def test_counts_agree_between_metadata_summary_tally_and_both_readers(recorded):
 def test_the_bag_has_the_rosbag2_jazzy_form(recorded):
     bag = recorded[0]
     meta = harness.metadata(bag)
-    assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap' and meta['ros_distro'] == 'jazzy'
+    assert (meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
+            and meta['ros_distro'] == 'jazzy')
     name = os.path.basename(bag)
     assert len(meta['relative_file_paths']) > 1, 'split_size should have split the run'
-    assert meta['relative_file_paths'] == [f'{name}_{i}.mcap' for i in range(len(meta['relative_file_paths']))]
+    assert (meta['relative_file_paths'] == [
+        f'{name}_{i}.mcap' for i in range(len(meta['relative_file_paths']))
+    ])
     assert sorted(os.listdir(bag)) == sorted(meta['relative_file_paths'] + ['metadata.yaml',
                                                                            'recorder_tally.json'])
     _, _, channels, headers = harness.read_with_mcap(bag)
@@ -104,7 +115,8 @@ def test_the_bag_has_the_rosbag2_jazzy_form(recorded):
         with open(os.path.join(bag, path), 'rb') as handle:
             reader = make_reader(handle)
             summary = reader.get_summary()
-            assert summary.chunk_indexes and all(c.compression == 'zstd' for c in summary.chunk_indexes)
+            assert (summary.chunk_indexes
+                    and all(c.compression == 'zstd' for c in summary.chunk_indexes))
             records = [m for m in reader.iter_metadata() if m.name == 'rosbag2']
             assert len(records) == 1
             assert yaml.safe_load(records[0].metadata['serialized_metadata'])['version'] == 9
@@ -136,10 +148,11 @@ def test_analyze_summary_matches_the_published_run(recorded, tmp_path):
     summary, written, notes = analyze(recorded[0], str(tmp_path / 'analysis'))
     expected = scenario.expected_summary(TICKS)
     assert notes == []
-    for name in ('trajectory.png', 'internal_values.png', 'behaviour_timeline.png', 'priority_matrix.png',
-                 'summary.json'):
+    for name in ('trajectory.png', 'internal_values.png', 'behaviour_timeline.png',
+                 'priority_matrix.png', 'summary.json'):
         path = tmp_path / 'analysis' / name
-        assert str(path) in written and path.stat().st_size > (1000 if name.endswith('.png') else 100)
+        assert (str(path) in written
+                and path.stat().st_size > (1000 if name.endswith('.png') else 100))
     for key in ('food_found', 'home_visits', 'contacts'):
         assert summary[key] == expected[key], key
     for key in ('mean_abs_drive', 'distance_travelled', 'duration'):
@@ -191,12 +204,16 @@ def test_sigkill_leaves_complete_chunks_that_bag_recover_makes_a_complete_bag(ro
     by_rosbags, counts = harness.read_with_rosbags(bag)
     by_mcap, summary_counts, _, _ = harness.read_with_mcap(bag)
     meta = harness.metadata(bag)
-    assert meta['message_count'] == in_chunks == sum(counts.values()) == sum(summary_counts.values())
-    # The tally the killed recorder left, corrected by bag_recover, says exactly what the bag holds.
+    assert (meta['message_count'] == in_chunks == sum(counts.values()) == sum(
+        summary_counts.values()))
+    # The tally the killed recorder left, corrected by bag_recover, says exactly what the bag
+    # holds.
     after = harness.read_tally(bag)
     assert after['recovered'] is True and after['totals']['written'] == in_chunks
     assert {t: e['written'] for t, e in after['topics'].items() if e['written']} == counts
-    assert sum(len(m) for m in by_rosbags.values()) == sum(len(m) for m in by_mcap.values()) == in_chunks
+    assert (sum(len(m)
+                for m in by_rosbags.values()) == sum(len(m)
+                                                     for m in by_mcap.values()) == in_chunks)
     kept = [m.range for m in by_mcap['/ir/range_00']]
     assert kept == [float(k) for k in range(len(kept))] and len(kept) > ticks // 2
 
@@ -218,7 +235,8 @@ def test_topics_parameter_limits_the_recording(ros_env, tmp_path):
     assert counts == {'/clock': 20, '/ir/range_00': 20}
 
 
-def test_a_publisher_of_another_type_than_the_contract_is_recorded_with_its_type(ros_env, tmp_path):
+def test_a_publisher_of_another_type_than_the_contract_is_recorded_with_its_type(
+        ros_env, tmp_path):
     """cmd_vel as plain Twist: the TwistStamped subscription made before discovery is replaced."""
     bag = str(tmp_path / 'twist')
     recorder = harness.start_recorder(ros_env, bag)

@@ -15,8 +15,8 @@ BAG_RECOVER = harness.RECORDER.with_name('bag_recover')
 
 
 def recover(env, *args):
-    return subprocess.run([str(BAG_RECOVER), *map(str, args)], env=env, capture_output=True, text=True,
-                          timeout=harness.TIMEOUT)
+    return subprocess.run([str(BAG_RECOVER), *map(str, args)], env=env, capture_output=True,
+                          text=True, timeout=harness.TIMEOUT)
 
 
 def test_a_killed_recorder_loses_at_most_the_last_chunk_period(ros_env, tmp_path):
@@ -46,12 +46,13 @@ def _limit_file_size(limit):
     return apply
 
 
-def test_a_full_disk_stops_the_recorder_naming_the_file_and_the_bag_is_recovered_elsewhere(ros_env, tmp_path):
+def test_a_full_disk_stops_the_recorder_naming_the_file_and_the_bag_is_recovered_elsewhere(
+        ros_env, tmp_path):
     """A file-size limit makes every write past it fail as a full disk does (EFBIG for ENOSPC)."""
     bag = tmp_path / 'full'
     ros_env = dict(ros_env, RCUTILS_LOGGING_USE_STDOUT='1')
-    recorder = harness.start_recorder(ros_env, bag, preexec_fn=_limit_file_size(60_000), chunk_size=4096,
-                                      use_sim_time='true')
+    recorder = harness.start_recorder(ros_env, bag, preexec_fn=_limit_file_size(60_000),
+                                      chunk_size=4096, use_sim_time='true')
     publisher = harness.start_publisher(ros_env, 400)
     try:
         out, _ = recorder.communicate(timeout=120)

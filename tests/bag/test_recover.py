@@ -37,7 +37,8 @@ def expected_messages(chunks, size):
     if not complete:
         return 0
     last = max(c.message_end_time for c in complete)
-    return sum(1 for k in range(N) for t in (1_000_000_000 + k * 50_000_000, 1_000_000_000 + k * 50_000_000 + 1)
+    return sum(1 for k in range(N)
+               for t in (1_000_000_000 + k * 50_000_000, 1_000_000_000 + k * 50_000_000 + 1)
                if t <= last)
 
 
@@ -80,7 +81,8 @@ def test_only_the_broken_file_of_a_split_bag_is_rewritten(tmp_path):
     recovered, rewritten = recover.recover(str(bag))
     assert rewritten == [last]
     assert recovered['relative_file_paths'] == meta['relative_file_paths']
-    assert [f['message_count'] for f in recovered['files'][:-1]] == [f['message_count'] for f in meta['files'][:-1]]
+    assert ([f['message_count']
+             for f in recovered['files'][:-1]] == [f['message_count'] for f in meta['files'][:-1]])
     _, counts = w.harness.read_with_rosbags(bag)
     assert sum(counts.values()) == recovered['message_count'] < meta['message_count']
 

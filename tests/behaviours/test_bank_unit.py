@@ -33,7 +33,8 @@ def frame(stamp=0.0, **ranges):
 
 
 def front_wall(d, stamp=0.0):
-    """A wall across the front at distance d from the front face (what the front rangers would read)."""
+    """A wall across the front at distance d from the front face (what the front rangers would
+    read)."""
     r = np.full(NUM_IR, math.inf)
     for i in FRONT:
         r[i] = d / math.cos(ROBOT.ir[i].heading)
@@ -45,8 +46,9 @@ def drive(bank, weights, seconds, ranges=None, dt=0.05):
     x = y = yaw = 0.0
     statuses = []
     for k in range(int(round(seconds / dt))):
-        f = SensorFrame(stamp=k * dt, ranges=np.full(NUM_IR, math.inf) if ranges is None else ranges,
-                        x=x, y=y, yaw=yaw)
+        f = SensorFrame(stamp=k * dt,
+                        ranges=np.full(NUM_IR, math.inf) if ranges is None else ranges, x=x, y=y,
+                        yaw=yaw)
         cmd = bank.step(f, weights)
         statuses.append(cmd.status)
         x += cmd.v * math.cos(yaw) * dt
@@ -81,7 +83,8 @@ def test_an_unknown_id_is_refused_and_stops_the_robot():
     assert 'moonwalk' in cmd.error and 'unknown behaviour' in cmd.status
 
 
-@pytest.mark.parametrize('weights', [{'forward': math.nan}, {'forward': -1.0}, {'forward': math.inf}, {'forward': '1'}])
+@pytest.mark.parametrize(
+    'weights', [{'forward': math.nan}, {'forward': -1.0}, {'forward': math.inf}, {'forward': '1'}])
 def test_bad_weights_are_refused(weights):
     cmd = BehaviourBank(controller='mix').step(frame(), weights)
     assert (cmd.v, cmd.omega) == (0.0, 0.0) and 'forward' in cmd.error
@@ -89,7 +92,8 @@ def test_bad_weights_are_refused(weights):
 
 def test_no_selection_stops():
     cmd = BehaviourBank().step(frame(), {'forward': 0.0})
-    assert (cmd.v, cmd.omega) == (0.0, 0.0) and 'no behaviour selected' in cmd.status and cmd.error is None
+    assert ((cmd.v, cmd.omega) == (0.0, 0.0) and 'no behaviour selected' in cmd.status
+            and cmd.error is None)
 
 
 def test_a_frame_with_non_finite_odometry_is_refused():
@@ -130,7 +134,7 @@ def test_rep117_ranges_become_distances():
 
 @pytest.mark.parametrize('controller', CONTROLLERS)
 def test_forward_motion_is_limited_by_the_front_rangers(controller):
-    def step(f, name):                   # each situation on a bank of its own: the bank remembers what it saw
+    def step(f, name):  # each situation on a bank of its own: the bank remembers what it saw
         return BehaviourBank(controller=controller).step(f, {name: 1.0})
     stop, slow = DEFAULTS['stop_distance'], DEFAULTS['slow_distance']
     assert step(front_wall(0.12), 'forward').v == 0.0
@@ -143,16 +147,19 @@ def test_forward_motion_is_limited_by_the_front_rangers(controller):
 
 def test_backward_motion_is_limited_by_the_rear_rangers():
     assert BehaviourBank().step(frame(r8=0.11, r9=0.11, r10=0.11), {'backward': 1.0}).v == 0.0
-    assert BehaviourBank().step(front_wall(0.11), {'backward': 1.0}).v == pytest.approx(-NOMINAL_SPEED)
+    assert (BehaviourBank().step(front_wall(0.11),
+                                 {'backward': 1.0}).v == pytest.approx(-NOMINAL_SPEED))
 
 
 def corners_advance(cmd):
-    """Whether the command moves a front corner forward: the x velocity of (L/2, -+W/2) is v +- W/2 omega."""
+    """Whether the command moves a front corner forward: the x velocity of (L/2, -+W/2) is v +- W/2
+    omega."""
     return cmd.v + ROBOT.width / 2.0 * abs(cmd.omega) > 1e-9
 
 
 def test_a_turn_on_the_spot_is_free_with_room_for_its_corners():
-    cmd = BehaviourBank().step(front_wall(0.30), {'turn_left': 1.0})      # the corners swing out to 0.24 m
+    # the corners swing out to 0.24 m
+    cmd = BehaviourBank().step(front_wall(0.30), {'turn_left': 1.0})
     assert (cmd.v, cmd.omega) == (0.0, pytest.approx(TURN)) and 'safety' not in cmd.status
 
 
@@ -165,7 +172,8 @@ def test_a_turn_that_would_sweep_a_front_corner_into_a_wall_is_made_while_backin
 
 
 def test_a_turn_blocked_both_ways_is_refused_not_reversed():
-    walls = {f'r{i}': 0.11 / math.cos(ROBOT.ir[i].heading) for i in FRONT}      # a wall ahead, one behind
+    # a wall ahead, one behind
+    walls = {f'r{i}': 0.11 / math.cos(ROBOT.ir[i].heading) for i in FRONT}
     walls.update(r8=0.11, r9=0.11, r10=0.11)
     for name in ('turn_left', 'turn_right'):
         cmd = BehaviourBank().step(frame(**walls), {name: 1.0})
@@ -173,7 +181,8 @@ def test_a_turn_blocked_both_ways_is_refused_not_reversed():
 
 
 def test_only_the_turn_that_sweeps_into_an_obstacle_is_limited():
-    # Something just ahead of the front-left corner (the 30° ranger): a right turn swings that corner into it.
+    # Something just ahead of the front-left corner (the 30° ranger): a right turn swings that
+    # corner into it.
     left = BehaviourBank().step(frame(r2=0.12), {'turn_left': 1.0})
     right = BehaviourBank().step(frame(r2=0.12), {'turn_right': 1.0})
     assert (left.v, left.omega) == (0.0, pytest.approx(TURN))
@@ -197,7 +206,8 @@ def test_track_limit_scales_v_and_omega_together():
 
 def test_a_non_finite_command_becomes_zero():
     bank = BehaviourBank()
-    assert bank.safety.apply(math.nan, 0.3, Perception(frame(), bank.sectors)) == (0.0, 0.0, 'invalid command')
+    assert (bank.safety.apply(math.nan, 0.3,
+                              Perception(frame(), bank.sectors)) == (0.0, 0.0, 'invalid command'))
 
 
 # --- the controllers --------------------------------------------------------------------
@@ -213,12 +223,14 @@ def test_mix_is_the_weighted_linear_combination():
 
 def test_switching_controllers_take_the_highest_weight():
     for controller in ('switch_before', 'switch_after'):
-        cmd = BehaviourBank(controller=controller).step(frame(), {'forward': 0.25, 'turn_left': 0.75})
+        cmd = BehaviourBank(controller=controller).step(frame(),
+                                                        {'forward': 0.25, 'turn_left': 0.75})
         assert (cmd.v, cmd.omega) == pytest.approx((0.0, TURN)), controller
 
 
 def test_switch_before_computes_only_the_selected_switch_after_all():
-    before, after = BehaviourBank(controller='switch_before'), BehaviourBank(controller='switch_after')
+    before, after = BehaviourBank(controller='switch_before'), BehaviourBank(
+        controller='switch_after')
     before.step(frame(), {'wall_follow_left': 1.0})
     after.step(frame(), {'wall_follow_left': 1.0})
     assert list(before.last_outputs) == ['wall_follow_left']
@@ -228,7 +240,8 @@ def test_switch_before_computes_only_the_selected_switch_after_all():
 def test_random_move_is_seeded():
     def commands(seed):
         bank = BehaviourBank(seed=seed)
-        return [(c.v, c.omega) for c in (bank.step(frame(stamp=k * 0.05), {'random_move': 1.0}) for k in range(200))]
+        return [(c.v, c.omega) for c in (bank.step(frame(stamp=k * 0.05), {'random_move': 1.0})
+                                         for k in range(200))]
     assert commands(3) == commands(3)
     assert commands(3) != commands(4)
 
@@ -244,7 +257,7 @@ def test_braitenberg_turns_away_from_obstacles_and_runs_free():
     assert left.omega < -0.1 and right.omega > 0.1 and left.v < NOMINAL_SPEED
     head_on_bank = BehaviourBank()
     head_on_bank.step(front_wall(0.15), {'braitenberg_3b': 1.0})
-    v, omega, phase = head_on_bank.last_outputs['braitenberg_3b']           # the control law, before safety
+    v, omega, phase = head_on_bank.last_outputs['braitenberg_3b']  # the control law, before safety
     assert v == 0.0 and abs(omega) == pytest.approx(TURN) and phase == 'turning away'
 
 
@@ -291,8 +304,10 @@ def test_the_finite_moves_of_section_6_2_end_where_they_should(name, expected):
 
 def test_search_object_stops_when_something_is_ahead_or_after_ten_lengths():
     (x, _, _), statuses = drive(BehaviourBank(), {'search_object': 1.0}, 30.0)
-    assert x == pytest.approx(10 * ROBOT.length, abs=0.03) and statuses[-1] == 'search_object: done'
-    _, statuses = drive(BehaviourBank(), {'search_object': 1.0}, 1.0, ranges=front_wall(0.6).ranges)
+    assert (x == pytest.approx(10 * ROBOT.length, abs=0.03)
+            and statuses[-1] == 'search_object: done')
+    _, statuses = drive(BehaviourBank(), {'search_object': 1.0}, 1.0,
+                        ranges=front_wall(0.6).ranges)
     assert statuses[-1] == 'search_object: done'
 
 
@@ -313,8 +328,9 @@ def test_wander_drives_and_turns_right_before_bumping():
 
 @pytest.mark.parametrize('name, phase', [('forward_4', 'driving'), ('turn_left_20', 'turning')])
 def test_a_step_that_makes_no_progress_ends(name, phase):
-    """Odometry that does not move while the step commands motion (the safety layer holds it back, a
-    wheel against a wall): the step gives up after a second instead of holding the robot there."""
+    """Odometry that does not move while the step commands motion (the safety layer holds it back,
+    a wheel against a wall): the step gives up after a second instead of holding the robot there.
+    """
     bank = BehaviourBank()
     statuses = [bank.step(frame(stamp=0.05 * k), {name: 1.0}).status for k in range(40)]
     assert statuses[0] == f'{name}: {phase}' and statuses[-1] == f'{name}: done'
@@ -324,7 +340,8 @@ def test_a_step_that_makes_no_progress_ends(name, phase):
 def test_wander_turns_right_at_least_30_degrees_when_its_drive_is_held_back():
     bank = BehaviourBank()
     k, cmd = 0, None
-    while cmd is None or cmd.status != 'wander: turning':          # the front is free, the robot does not move
+    # the front is free, the robot does not move
+    while cmd is None or cmd.status != 'wander: turning':
         cmd = bank.step(frame(stamp=0.05 * k), {'wander': 1.0})
         k += 1
     assert 20 < k < 30
@@ -332,7 +349,8 @@ def test_wander_turns_right_at_least_30_degrees_when_its_drive_is_held_back():
     while cmd.status == 'wander: turning':                           # now it turns as commanded
         yaw += cmd.omega * 0.05
         k += 1
-        cmd = bank.step(SensorFrame(stamp=0.05 * k, ranges=np.full(NUM_IR, math.inf), yaw=yaw), {'wander': 1.0})
+        cmd = bank.step(SensorFrame(stamp=0.05 * k, ranges=np.full(NUM_IR, math.inf), yaw=yaw),
+                        {'wander': 1.0})
     assert math.degrees(yaw) <= -30.0 and cmd.status == 'wander: driving' and cmd.v > 0.0
 
 

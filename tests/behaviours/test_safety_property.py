@@ -1,13 +1,15 @@
-"""Property: in generated worlds, under random sequences of primitives and every controller, the body keeps
-more than 0.10 m from every wall and never touches one (paper §6.2; the safety layer's promise).
+"""Property: in generated worlds, under random sequences of primitives and every controller, the
+body keeps more than 0.10 m from every wall and never touches one (paper §6.2; the safety layer's
+promise).
 
-Each case is drawn from its seed: a world of emobot_sim.generated (a room with wall stubs, free walls,
-pillars, 2-5 cm posts and a passage of 0.5-0.9 m), a controller, and 60 s of segments of 2-10 s, each
-one behaviour of the bank (for the mix: one to three, with random weights). Measured on the simulator's
-ground truth (emobot_sim.clearance), which the controller never sees. A failure names the seed, the
-controller, the segment and the world, so that it can be run again alone:
+Each case is drawn from its seed: a world of emobot_sim.generated (a room with wall stubs, free
+walls, pillars, 2-5 cm posts and a passage of 0.5-0.9 m), a controller, and 60 s of segments of
+2-10 s, each one behaviour of the bank (for the mix: one to three, with random weights). Measured
+on the simulator's ground truth (emobot_sim.clearance), which the controller never sees. A failure
+names the seed, the controller, the segment and the world, so that it can be run again alone:
     scripts/emobot test tests/behaviours/test_safety_property.py -k 'case_17'
-The default suite runs CASES cases; EMOBOT_SLOW=1 runs SLOW_CASES more (about 10 minutes: 12 cases take 30 s).
+The default suite runs CASES cases; EMOBOT_SLOW=1 runs SLOW_CASES more (about 10 minutes: 12 cases
+take 30 s).
 """
 import json
 import os
@@ -40,7 +42,9 @@ def schedule(seed, ids):
         count = int(rng.integers(1, 4)) if controller == 'mix' else 1
         names = rng.choice(len(ids), size=count, replace=False)
         weights = rng.dirichlet(np.ones(count))
-        segments.append((tick, min(end, tick + length), {ids[i]: float(w) for i, w in zip(names, weights)}))
+        segments.append(
+            (tick, min(end, tick + length), {ids[i]: float(w)
+                                             for i, w in zip(names, weights)}))
         tick += length
     return controller, segments
 
@@ -56,18 +60,22 @@ def run_case(seed):
             cmd = bank.step(frame, weights)
             frame = sim.step(cmd.v, cmd.omega)
             poses.append(sim.pose)
-    return world, controller, segments, clearance(np.array(poses), ROBOT, sim.walls()), sim.contacts
+    return world, controller, segments, clearance(np.array(poses), ROBOT,
+                                                  sim.walls()), sim.contacts
 
 
 def check(seed):
     world, controller, segments, cl, contacts = run_case(seed)
     worst = int(np.argmin(cl))
     segment = next(s for s in segments if s[0] <= max(worst - 1, 0) < s[1])
-    where = (f'case {seed}: {controller}, worst clearance {cl[worst]:.3f} m at t={worst / 20:.2f} s during '
-             f'{segment[2]} ({segment[0] / 20:.1f}-{segment[1] / 20:.1f} s), {contacts} contacts; world '
-             f'random_world({WORLD_SEEDS + seed}): ' +
-             json.dumps({'start': [round(v, 3) for v in world.start],
-                         'walls': {w.id: w.points.round(3).tolist() for w in world.walls}}))
+    where = (
+        f'case {seed}: {controller}, worst clearance {cl[worst]:.3f} m at t={worst / 20:.2f} s during '
+        f'{segment[2]} ({segment[0] / 20:.1f}-{segment[1] / 20:.1f} s), {contacts} contacts; world '
+        f'random_world({WORLD_SEEDS + seed}): ' + json.dumps({
+            'start': [round(v, 3) for v in world.start],
+            'walls': {w.id: w.points.round(3).tolist()
+                      for w in world.walls}
+        }))
     assert contacts == 0 and cl[worst] > IR_MIN_RANGE, where
 
 

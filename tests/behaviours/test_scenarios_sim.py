@@ -1,4 +1,5 @@
-"""Scenario tests: each primitive in closed loop with the simulator's headless core (issue 6, Acceptance).
+"""Scenario tests: each primitive in closed loop with the simulator's headless core (issue 6,
+Acceptance).
 
 The primitives get only the simulated sensors; every measure here is taken on
 the simulator's ground truth (pose, walls, contacts), which they never see.
@@ -21,8 +22,9 @@ from emobot_sim.simulator import Simulator
 ROBOT = load_robot()
 HALF_W = ROBOT.width / 2.0
 WALL_GAP = [{'id': 'divider_west', 'points': [[0.0, 1.5], [2.0, 1.5]]},
-            {'id': 'divider_east', 'points': [[2.8, 1.5], [4.0, 1.5]]}]       # a 0.8 m gap at x 2.0-2.8
-FREE_WALL = [{'id': 'free_wall', 'points': [[1.0, 1.5], [3.0, 1.5]]}]          # a wall standing in the room
+            {'id': 'divider_east', 'points': [[2.8, 1.5], [4.0, 1.5]]}]  # a 0.8 m gap at x 2.0-2.8
+# a wall standing in the room
+FREE_WALL = [{'id': 'free_wall', 'points': [[1.0, 1.5], [3.0, 1.5]]}]
 
 
 def clearances(r, walls=None):
@@ -33,7 +35,8 @@ def unwrapped_yaw(r):
     return np.unwrap(r.poses[:, 2])
 
 
-# --- the low-level primitives and the finite moves of §6.2, in the open ---------------------------
+# --- the low-level primitives and the finite moves of §6.2, in the open
+# ---------------------------
 
 def ramped(rate, track_speed, seconds):
     """What a constant command achieves in `seconds` from rest: each track reaches its speed at the
@@ -49,9 +52,11 @@ def along_and_across(r):
     return c * dx + s * dy, -s * dx + c * dy, float(unwrapped_yaw(r)[-1] - unwrapped_yaw(r)[0])
 
 
-@pytest.mark.parametrize('name, start, sign', [('forward', (0.8, 0.8, 0.0), 1), ('backward', (3.0, 0.8, 0.0), -1)])
+@pytest.mark.parametrize('name, start, sign', [('forward', (0.8, 0.8, 0.0), 1),
+                                               ('backward', (3.0, 0.8, 0.0), -1)])
 def test_forward_and_backward_drive_their_distance_straight(name, start, sign):
-    """5 s at 0.2 m/s: 1 m less the acceleration ramp (0.987 m), within 2 %, straight within 1 cm and 1°."""
+    """5 s at 0.2 m/s: 1 m less the acceleration ramp (0.987 m), within 2 %, straight within 1 cm
+    and 1°."""
     speed = BehaviourBank().gains['speed']
     r = run(world('open_room', start=start), name, 5.0)
     along, across, turned = along_and_across(r)
@@ -65,23 +70,27 @@ def test_turns_turn_their_angle_on_the_spot(name, sign):
     rate = BehaviourBank().gains['turn_rate']
     r = run(world('open_room', start=(1.0, 1.0, 0.0)), name, 2.0)
     along, across, turned = along_and_across(r)
-    assert sign * turned == pytest.approx(ramped(rate, rate * ROBOT.track_width / 2.0, 2.0), rel=0.02)
+    assert (sign * turned == pytest.approx(ramped(rate, rate * ROBOT.track_width / 2.0, 2.0),
+                                           rel=0.02))
     assert math.hypot(along, across) < 0.01 and r.contacts == 0
 
 
 @pytest.mark.parametrize('name, start, sign', [('curve_left', (3.0, 0.6, 0.0), 1),
                                                ('curve_right', (3.0, 2.4, 0.0), -1)])
 def test_curves_turn_their_angle_on_their_radius(name, start, sign):
-    """4 s at 0.2 m/s on curve_radius 0.5 m: 0.4 rad/s, 90° less the ramp, within 2 %; the path's radius
-    (path length over the turn, after the ramp) within 5 % of 0.5 m (the simulator's skid steer gives 0.48)."""
+    """4 s at 0.2 m/s on curve_radius 0.5 m: 0.4 rad/s, 90° less the ramp, within 2 %; the path's
+    radius (path length over the turn, after the ramp) within 5 % of 0.5 m (the simulator's skid
+    steer gives 0.48)."""
     g = BehaviourBank().gains
     rate = g['speed'] / g['curve_radius']
     r = run(world('open_room', start=start), name, 4.0)
     _, across, turned = along_and_across(r)
-    assert sign * turned == pytest.approx(ramped(rate, g['speed'] + rate * ROBOT.track_width / 2.0, 4.0), rel=0.02)
+    assert (sign * turned == pytest.approx(
+        ramped(rate, g['speed'] + rate * ROBOT.track_width / 2.0, 4.0), rel=0.02))
     assert sign * across > 0.3                                      # to the side it curves to
     steps = np.hypot(*np.diff(r.poses[10:, :2], axis=0).T).sum()
-    assert steps / abs(np.diff(unwrapped_yaw(r)[10:]).sum()) == pytest.approx(g['curve_radius'], rel=0.05)
+    assert (steps / abs(np.diff(unwrapped_yaw(r)[10:]).sum()) == pytest.approx(
+        g['curve_radius'], rel=0.05))
     assert r.contacts == 0
 
 
@@ -92,9 +101,10 @@ def test_curves_turn_their_angle_on_their_radius(name, start, sign):
     ('turn_right_20', (1.0, 1.0, 0.0), (0.0, 0.0, -20.0)),
     ('side_step_right', (1.0, 2.3, 0.0), (0.0, -2 * ROBOT.length, 0.0)),
 ])
-def test_the_finite_moves_of_section_6_2_end_where_they_should_in_the_simulator(name, start, expected):
-    """Measured on odometry by the primitive, on ground truth here: within 4 cm and 4° (the odometry's
-    drift and the steps' 1 cm / 2° end tolerance), then done."""
+def test_the_finite_moves_of_section_6_2_end_where_they_should_in_the_simulator(
+        name, start, expected):
+    """Measured on odometry by the primitive, on ground truth here: within 4 cm and 4° (the
+    odometry's drift and the steps' 1 cm / 2° end tolerance), then done."""
     for seed in (0, 1):
         r = run(world('open_room', start=start), name, 15.0, seed=seed)
         along, across, turned = along_and_across(r)
@@ -130,7 +140,7 @@ def test_braitenberg_3b_drives_ten_minutes_in_the_default_arena_without_contact(
     r = run(world('default'), 'braitenberg_3b', 600.0)
     assert r.contacts == 0
     assert r.path_length > 30.0                                    # it drives, it does not stall
-    assert clearances(r).min() > ROBOT.ir_min_range               # the safety layer's promise (paper §6.2)
+    assert clearances(r).min() > ROBOT.ir_min_range  # the safety layer's promise (paper §6.2)
 
 
 @pytest.mark.parametrize('name', ['random_move', 'wander'])
@@ -139,24 +149,28 @@ def test_random_move_and_wander_roam_the_default_arena_without_contact(name):
     assert r.contacts == 0
     assert r.path_length > 20.0
     cells = {tuple(c) for c in np.floor(r.poses[:, :2] / 0.5).astype(int)}
-    assert len(cells) >= 12                                        # it gets about, it does not circle on the spot
+    assert len(cells) >= 12  # it gets about, it does not circle on the spot
 
 
 # --- escape ---------------------------------------------------------------------------------
 
-@pytest.mark.parametrize('start', [(3.4, 1.5, 0.0), (3.4, 0.5, -30.0), (0.6, 0.6, -135.0), (2.0, 2.6, 90.0)])
+
+@pytest.mark.parametrize('start', [(3.4, 1.5, 0.0), (3.4, 0.5, -30.0), (0.6, 0.6, -135.0),
+                                   (2.0, 2.6, 90.0)])
 def test_escape_turns_about_180_degrees_then_moves_away(start):
     r = run(world(start=start, walls=[]), 'escape', 12.0)
     assert r.contacts == 0
     phases = [s.split(':')[1].split('[')[0].strip() for s in r.statuses]
-    assert 'running' in phases and phases[-1] in ('running', 'following')  # it goes on while selected
+    # it goes on while selected
+    assert 'running' in phases and phases[-1] in ('running', 'following')
     end_turn = phases.index('running')
     yaw = unwrapped_yaw(r)
     assert abs(math.degrees(yaw[end_turn] - yaw[0])) == pytest.approx(180.0, abs=30.0)
     start_xy = r.poses[0, :2]
     assert np.hypot(*(r.poses[end_turn, :2] - start_xy)) < 0.1    # the turn is on the spot
-    run_path = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(r.poses[end_turn:, :2], axis=0).T))])
-    away = end_turn + int(np.argmax(run_path >= 0.8))             # after the first 0.8 m of the run
+    run_path = np.concatenate([[0.0],
+                               np.cumsum(np.hypot(*np.diff(r.poses[end_turn:, :2], axis=0).T))])
+    away = end_turn + int(np.argmax(run_path >= 0.8))  # after the first 0.8 m of the run
     assert run_path[-1] >= 0.8
     assert np.hypot(*(r.poses[away, :2] - start_xy)) > 0.5        # then away
     room = clearances(r)
@@ -191,14 +205,15 @@ def test_orbit_goes_once_round_a_free_standing_object_at_a_constant_distance():
 
 @pytest.mark.parametrize('seed', [0, 1, 2])
 def test_orbit_circles_the_pillar_at_its_orbit_distance_and_closes_its_path(seed):
-    """Started beside open_room's pillar at orbit_distance (0.35 m, not wall following's 0.25 m): one lap
-    keeps the body 0.35 +- 0.03 m from the pillar on average (never nearer than 0.25 m), the centre 0.76-0.83 m
-    from the pillar's centre (0.2 m half side + 0.35 + 0.175 half width on the faces, more round the corners),
-    and comes back within 8 cm of where it started."""
+    """Started beside open_room's pillar at orbit_distance (0.35 m, not wall following's 0.25 m):
+    one lap keeps the body 0.35 +- 0.03 m from the pillar on average (never nearer than 0.25 m),
+    the centre 0.76-0.83 m from the pillar's centre (0.2 m half side + 0.35 + 0.175 half width on
+    the faces, more round the corners), and comes back within 8 cm of where it started."""
     gains = BehaviourBank().gains
     distance = gains['orbit_distance']
     assert distance >= gains['wall_distance'] + 0.08
-    start = (1.7, 1.3 - 0.01 - HALF_W - distance, 0.0)             # the pillar on the left, below its south face
+    # the pillar on the left, below its south face
+    start = (1.7, 1.3 - 0.01 - HALF_W - distance, 0.0)
     r = run(world('open_room', start=start), 'orbit', 45.0, seed=seed)
     pillar = pillar_of(r)
     centre = pillar.points.mean(axis=0)
@@ -217,26 +232,31 @@ def test_orbit_circles_the_pillar_at_its_orbit_distance_and_closes_its_path(seed
 
 @pytest.mark.parametrize('start', [(0.8, 1.075, 0.0), (0.8, 0.9, 0.0), (1.0, 0.5, 60.0)])
 def test_search_passage_finds_the_gap_and_goes_through(start):
-    r = run(world(start=start, walls=WALL_GAP), 'search_passage', 60.0, until=lambda sim, status: 'done' in status)
+    r = run(world(start=start, walls=WALL_GAP), 'search_passage', 60.0,
+            until=lambda sim, status: 'done' in status)
     assert r.statuses[-1] == 'search_passage: done'
     assert r.contacts == 0
     x, y, _ = r.poses[-1]
-    assert y > 1.5 + ROBOT.length / 2.0 + 0.1 and 2.0 < x < 2.8    # the whole body beyond the wall, in the gap's lane
+    # the whole body beyond the wall, in the gap's lane
+    assert y > 1.5 + ROBOT.length / 2.0 + 0.1 and 2.0 < x < 2.8
     assert clearances(r).min() > 0.05
 
 
 def test_search_passage_does_not_take_a_gap_narrower_than_passage_width():
     narrow = [{'id': 'divider_west', 'points': [[0.0, 1.5], [2.0, 1.5]]},
-              {'id': 'divider_east', 'points': [[2.45, 1.5], [4.0, 1.5]]}]     # 0.45 m: the body is 0.35 m wide
+              # 0.45 m: the body is 0.35 m wide
+              {'id': 'divider_east', 'points': [[2.45, 1.5], [4.0, 1.5]]}]
     r = run(world(start=(0.8, 1.075, 0.0), walls=narrow), 'search_passage', 40.0)
     assert any('measuring gap' in s for s in r.statuses)            # it found the gap ...
-    assert r.poses[:, 1].max() < 1.5 - HALF_W                      # ... and did not squeeze into it
+    assert r.poses[:, 1].max() < 1.5 - HALF_W  # ... and did not squeeze into it
     assert r.contacts == 0 and r.statuses[-1] == 'search_passage: following'
 
 
 # --- position_at_object ---------------------------------------------------------------------
 
-@pytest.mark.parametrize('start', [(1.0, 1.5, 0.0), (1.0, 1.2, 35.0), (2.0, 0.6, 60.0), (2.9, 1.9, 150.0)])
+
+@pytest.mark.parametrize('start', [(1.0, 1.5, 0.0), (1.0, 1.2, 35.0), (2.0, 0.6, 60.0),
+                                   (2.9, 1.9, 150.0)])
 def test_position_at_object_ends_facing_the_object_at_the_set_distance(start):
     target = BehaviourBank().gains['object_distance']
     r = run(world('open_room', start=start), 'position_at_object', 20.0)
@@ -252,9 +272,12 @@ def test_position_at_object_ends_facing_the_object_at_the_set_distance(start):
 
 # --- round_trip -------------------------------------------------------------------------------
 
-@pytest.mark.parametrize('start', [(1.0, 1.0, 0.0), (3.0, 2.0, 90.0), (2.8, 1.5, 180.0), (1.0, 2.5, -20.0)])
+
+@pytest.mark.parametrize('start', [(1.0, 1.0, 0.0), (3.0, 2.0, 90.0), (2.8, 1.5, 180.0),
+                                   (1.0, 2.5, -20.0)])
 def test_round_trip_returns_to_its_start(start):
-    r = run(world('open_room', start=start), 'round_trip', 90.0, until=lambda sim, status: 'done' in status)
+    r = run(world('open_room', start=start), 'round_trip', 90.0,
+            until=lambda sim, status: 'done' in status)
     assert r.statuses[-1] == 'round_trip: done'
     assert r.contacts == 0
     away = np.hypot(r.poses[:, 0] - start[0], r.poses[:, 1] - start[1])
@@ -282,8 +305,9 @@ def test_sit_and_rest_holds_still_so_active_reads_false():
 
 # --- the three controllers -----------------------------------------------------------------------
 
-SCHEDULE = [('braitenberg_3b', 4.0), ('escape', 5.0), ('random_move', 6.0), ('wall_follow_right', 5.0),
-            ('round_trip', 6.0), ('position_at_object', 3.0), ('random_move', 4.0)]
+SCHEDULE = [('braitenberg_3b', 4.0), ('escape', 5.0), ('random_move', 6.0),
+            ('wall_follow_right', 5.0), ('round_trip', 6.0), ('position_at_object', 3.0),
+            ('random_move', 4.0)]
 
 
 def scheduled(controller, seed=7):
@@ -300,7 +324,7 @@ def scheduled(controller, seed=7):
 
 def test_the_three_controllers_agree_on_a_one_hot_selection():
     before = scheduled('switch_before')
-    assert scheduled('switch_after') == before                    # bit for bit, a whole closed-loop run
+    assert scheduled('switch_after') == before  # bit for bit, a whole closed-loop run
     assert scheduled('mix') == before
     assert len({s for _, _, s in before}) > 5
 
@@ -309,7 +333,7 @@ def test_mix_combines_the_outputs_of_the_primitives_with_their_weights():
     weights = {'braitenberg_3b': 0.7, 'wall_follow_right': 0.3}
     sim = Simulator(world('default'), seed=3)
     mix = BehaviourBank(controller='mix')
-    alone = {name: BehaviourBank() for name in weights}            # each primitive in a bank of its own
+    alone = {name: BehaviourBank() for name in weights}  # each primitive in a bank of its own
     frame = sim.observe()
     mixed_any = False
     for _ in range(400):
@@ -324,12 +348,13 @@ def test_mix_combines_the_outputs_of_the_primitives_with_their_weights():
         assert (cmd.v, cmd.omega) == pytest.approx(expected[:2], abs=1e-9)
         mixed_any |= abs(raw['braitenberg_3b'][1] - raw['wall_follow_right'][1]) > 0.2
         frame = sim.step(cmd.v, cmd.omega)
-    assert mixed_any                                               # the two really disagreed somewhere
+    assert mixed_any  # the two really disagreed somewhere
     assert sim.contacts == 0
 
 
 def test_wall_following_copes_with_a_wall_taken_away_during_the_run():
-    """The paper moves walls during a run: the primitives rely on no map, only on what they sense now."""
+    """The paper moves walls during a run: the primitives rely on no map, only on what they sense
+    now."""
     w = world(start=(1.2, 1.925, 0.0), walls=[dict(FREE_WALL[0], movable=True)])
     sim, bank = Simulator(w, seed=0), BehaviourBank()
     frame, statuses = sim.observe(), []
@@ -343,5 +368,5 @@ def test_wall_following_copes_with_a_wall_taken_away_during_the_run():
     after = statuses[int(6.0 * sim.sensor_rate):]
     lost = next(i for i, s in enumerate(after) if 'following' not in s)
     assert lost < 10                                               # it noticed at once
-    assert 'wall_follow_right: following' in after[lost:]          # and found another wall (the room's)
+    assert 'wall_follow_right: following' in after[lost:]  # and found another wall (the room's)
     assert sim.contacts == 0

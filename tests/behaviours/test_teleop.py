@@ -1,5 +1,6 @@
-"""Teleoperation without DDS: the keys of teleop_keyboard, the override's freshness, and the safety layer
-holding a teleoperated command back from a wall (synthetic frames and the simulator's headless core)."""
+"""Teleoperation without DDS: the keys of teleop_keyboard, the override's freshness, and the safety
+layer holding a teleoperated command back from a wall (synthetic frames and the simulator's
+headless core)."""
 import math
 
 import numpy as np
@@ -22,8 +23,10 @@ GAINS = BehaviourBank().gains
 
 def test_the_move_keys_are_teleop_twist_keyboards_without_the_holonomic_ones():
     keys = TwistKeys(speed=0.2, turn=1.0)
-    expected = {'i': (0.2, 0.0), 'o': (0.2, -1.0), 'j': (0.0, 1.0), 'l': (0.0, -1.0), 'u': (0.2, 1.0),
-                ',': (-0.2, 0.0), '.': (-0.2, 1.0), 'm': (-0.2, -1.0)}
+    expected = {
+        'i': (0.2, 0.0), 'o': (0.2, -1.0), 'j': (0.0, 1.0), 'l': (0.0, -1.0), 'u': (0.2, 1.0),
+        ',': (-0.2, 0.0), '.': (-0.2, 1.0), 'm': (-0.2, -1.0)
+    }
     assert set(MOVE_KEYS) == set(expected)
     for key, command in expected.items():
         assert keys.handle(key, 0.0) == (pytest.approx(command), None), key
@@ -42,10 +45,12 @@ def test_the_speed_keys_scale_by_ten_percent():
     keys.handle('z', 0.0)
     assert (keys.speed, keys.turn) == pytest.approx((0.2 * 1.1 * 0.9, 1.1 * 0.9))
     keys = TwistKeys(speed=0.2, turn=1.0)
-    for key, expected in (('w', (0.22, 1.0)), ('x', (0.198, 1.0)), ('e', (0.198, 1.1)), ('c', (0.198, 0.99))):
+    for key, expected in (('w', (0.22, 1.0)), ('x', (0.198, 1.0)), ('e', (0.198, 1.1)),
+                          ('c', (0.198, 0.99))):
         keys.handle(key, 0.0)
         assert (keys.speed, keys.turn) == pytest.approx(expected), key
-    assert keys.handle('u', 0.0)[0] == pytest.approx((0.198, 0.99))   # the next move key uses the new sizes
+    # the next move key uses the new sizes
+    assert keys.handle('u', 0.0)[0] == pytest.approx((0.198, 0.99))
 
 
 def test_a_key_holds_its_command_for_key_timeout_and_a_repeat_renews_it():
@@ -53,11 +58,11 @@ def test_a_key_holds_its_command_for_key_timeout_and_a_repeat_renews_it():
     assert keys.repeat(0.0) is None                                 # no key yet
     keys.handle('i', 10.0)
     assert keys.repeat(10.3) == (0.2, 0.0) and keys.repeat(10.6) == (0.2, 0.0)
-    keys.handle('i', 10.5)                                          # the terminal repeats the held key
+    keys.handle('i', 10.5)  # the terminal repeats the held key
     assert keys.repeat(11.0) == (0.2, 0.0)
     assert keys.repeat(11.2) is None and keys.repeat(11.0) is None  # let go: lapsed, and stays so
     keys.handle('k', 20.0)
-    assert keys.repeat(20.5) == (0.0, 0.0)                          # k held: standing still is held too
+    assert keys.repeat(20.5) == (0.0, 0.0)  # k held: standing still is held too
     keys.handle('q', 30.0)
     assert keys.repeat(30.1) is None                                # a speed key does not drive
 
@@ -87,9 +92,9 @@ def test_an_override_replaces_the_primitives_and_they_start_afresh_after_it():
     assert bank.step(frame(stamp=0.0), {'forward': 1.0}).v == pytest.approx(0.2)
     cmd = bank.step(frame(stamp=0.05), {'forward': 1.0}, override=(0.0, 0.8))
     assert (cmd.v, cmd.omega, cmd.status) == (0.0, 0.8, 'teleop')
-    assert bank.active == frozenset()                               # the next selection resets its primitive
+    assert bank.active == frozenset()  # the next selection resets its primitive
     cmd = bank.step(frame(stamp=0.10), {'moonwalk': 1.0}, override=(-0.1, 0.0))
-    assert (cmd.v, cmd.status) == (-0.1, 'teleop')                  # a refused selection does not matter
+    assert (cmd.v, cmd.status) == (-0.1, 'teleop')  # a refused selection does not matter
     assert bank.step(frame(stamp=0.15), {'forward': 1.0}).v == pytest.approx(0.2)
     assert bank.step(frame(stamp=0.2), {}, override=(math.nan, 0.0)).v == 0.0
 
@@ -98,7 +103,8 @@ def test_an_override_replaces_the_primitives_and_they_start_afresh_after_it():
 
 def test_a_teleop_command_towards_a_near_wall_is_stopped_by_the_safety_layer():
     cmd = BehaviourBank().step(front_wall(GAINS['stop_distance']), {}, override=(0.2, 0.0))
-    assert cmd.v == 0.0 and cmd.status.startswith('teleop [safety:') and 'front limit' in cmd.status
+    assert (cmd.v == 0.0 and cmd.status.startswith('teleop [safety:')
+            and 'front limit' in cmd.status)
     cmd = BehaviourBank().step(front_wall(0.3), {}, override=(0.2, 0.0))
     assert 0.0 < cmd.v < 0.2 and 'front limit' in cmd.status        # slowed on the way
     cmd = BehaviourBank().step(front_wall(0.3), {}, override=(-0.2, 0.0))
@@ -111,13 +117,14 @@ def test_a_teleop_command_towards_a_near_wall_is_stopped_by_the_safety_layer():
     ('backing into the west wall', (1.0, 1.5, 0.0), (-0.2, 0.0)),
 ])
 def test_a_human_driving_into_a_wall_for_20_s_is_held_back_before_it(name, start, command):
-    """The simulator's 4 x 3 m room; the teleop command every tick for 20 simulated seconds, far longer
-    than the way to the wall: the robot gets near the wall and stops short of the rangers' blind range,
-    with no contact."""
+    """The simulator's 4 x 3 m room; the teleop command every tick for 20 simulated seconds, far
+    longer than the way to the wall: the robot gets near the wall and stops short of the rangers'
+    blind range, with no contact."""
     r = run(world(walls=[], start=start), 'sit_and_rest', 20.0, override=lambda k: command)
     cl = clearance(r.poses, ROBOT, r.sim.walls())
     assert r.contacts == 0, name
-    assert cl.min() > ROBOT.ir_min_range, (name, cl.min())         # the safety layer's promise (paper §6.2)
+    # the safety layer's promise (paper §6.2)
+    assert cl.min() > ROBOT.ir_min_range, (name, cl.min())
     assert cl[-1] < 0.2, (name, cl[-1])                             # it did drive up to the wall
     assert all(status.startswith('teleop') for status in r.statuses)
     assert any('safety' in status for status in r.statuses)

@@ -37,7 +37,9 @@ NEAR_VOLTS = 2.80       # an object at 6-10 cm: above the 10 cm point of the cur
 
 
 class BoardEmulator:
-    def __init__(self, path, rate=20.0, seed=0, encoder_noise=0.01, room=(3.0, 4.0), start=(1.5, 2.0, 0.3)):
+
+    def __init__(self, path, rate=20.0, seed=0, encoder_noise=0.01, room=(3.0, 4.0),
+                 start=(1.5, 2.0, 0.3)):
         self.path = str(path)
         self.rate = rate
         self.room = room
@@ -49,7 +51,8 @@ class BoardEmulator:
         self._stop = threading.Event()
         self._thread = None
         self._master = self._slave = None
-        self._parser = protocol.StreamParser(accept_types=(protocol.MOTOR, protocol.HOST_HEARTBEAT))
+        self._parser = protocol.StreamParser(accept_types=(protocol.MOTOR,
+                                                           protocol.HOST_HEARTBEAT))
         self._pending = []                   # injected byte strings, written before the next frame
         self._stalled = False
         self._reset_pending = False
@@ -63,7 +66,7 @@ class BoardEmulator:
         self._last_motor_rx = float('-inf')
         self._watchdog_tripped = False
         # What the tests look at.
-        self.motor_log = []                  # (monotonic time, connection number, left mm/s, right mm/s)
+        self.motor_log = []  # (monotonic time, connection number, left mm/s, right mm/s)
         self.connection = 0                  # increments with every replug
         self.frames_sent = 0
         self.watchdog_stops = 0
@@ -87,7 +90,7 @@ class BoardEmulator:
 
     def _plug(self):
         master, slave = pty.openpty()
-        tty.setraw(slave)                    # no echo, no line editing before the driver configures it
+        tty.setraw(slave)  # no echo, no line editing before the driver configures it
         os.set_blocking(master, False)
         tmp = self.path + '.new'
         if os.path.lexists(tmp):
@@ -154,9 +157,9 @@ class BoardEmulator:
     def marker_packet(self, raw: int) -> protocol.SensorPacket:
         """A sensor packet with every infrared value `raw`, at the board's current seq."""
         with self._lock:
-            return protocol.SensorPacket(seq=self._seq, time_ms=self._time_ms(), ir_raw=(raw,) * len(self.robot.ir),
-                                         light_right_raw=0, light_ceiling_raw=0,
-                                         enc_left=0, enc_right=0, status=0)
+            return protocol.SensorPacket(seq=self._seq, time_ms=self._time_ms(),
+                                         ir_raw=(raw,) * len(self.robot.ir), light_right_raw=0,
+                                         light_ceiling_raw=0, enc_left=0, enc_right=0, status=0)
 
     # --- observation --------------------------------------------------------------
     def pose_from_start(self):
@@ -206,7 +209,9 @@ class BoardEmulator:
                 with self._lock:
                     stalled = self._stalled
                 if not stalled:
-                    self._send(protocol.encode_heartbeat(protocol.Heartbeat(self._time_ms(), 1, from_board=True)))
+                    self._send(
+                        protocol.encode_heartbeat(
+                            protocol.Heartbeat(self._time_ms(), 1, from_board=True)))
 
     def _receive(self, master):
         try:
@@ -220,7 +225,8 @@ class BoardEmulator:
                 if isinstance(msg, protocol.MotorCommand):
                     self._last_motor_rx = time.monotonic()
                     self._watchdog_tripped = False
-                    self.motor_log.append((self._last_motor_rx, self.connection, msg.left_mm_s, msg.right_mm_s))
+                    self.motor_log.append(
+                        (self._last_motor_rx, self.connection, msg.left_mm_s, msg.right_mm_s))
                     limit = self.robot.max_track_speed
                     self._tracks = (max(-limit, min(limit, msg.left_mm_s / 1000.0)),
                                     max(-limit, min(limit, msg.right_mm_s / 1000.0)))
@@ -233,7 +239,8 @@ class BoardEmulator:
                 self._watchdog_tripped = True
                 if self._tracks != (0.0, 0.0):
                     self.watchdog_stops += 1
-                    self._pending.append(protocol.encode_error(protocol.ErrorReport(3, 'no MOTOR for 250 ms')))
+                    self._pending.append(
+                        protocol.encode_error(protocol.ErrorReport(3, 'no MOTOR for 250 ms')))
                 self._tracks = (0.0, 0.0)
             left, right = self._tracks
             width = self.robot.track_width * self.cal.track_width_factor
@@ -248,7 +255,8 @@ class BoardEmulator:
             self.yaw += dyaw
             self.travelled += abs(ds)
             self.turned += abs(dyaw)
-            noise = self._rng.normal(0.0, self.encoder_noise, 2) if self.encoder_noise else (0.0, 0.0)
+            noise = (self._rng.normal(0.0, self.encoder_noise, 2) if self.encoder_noise else
+                     (0.0, 0.0))
             self._enc[0] += left * dt * (1.0 + noise[0])
             self._enc[1] += right * dt * (1.0 + noise[1])
 
@@ -263,7 +271,8 @@ class BoardEmulator:
             elif d < self.cal.distances[0]:
                 volts = NEAR_VOLTS
             else:
-                volts = float(np.interp(1.0 / d, 1.0 / self.cal.distances[::-1], self.cal.volts[::-1]))
+                volts = float(
+                    np.interp(1.0 / d, 1.0 / self.cal.distances[::-1], self.cal.volts[::-1]))
             raws.append(int(round(volts / self.cal.adc_vref * self.cal.adc_max)))
         return tuple(raws)
 
@@ -274,11 +283,11 @@ class BoardEmulator:
             pending, self._pending = self._pending, []
             cpm = self.cal.counts_per_metre
             self._seq = (self._seq + 1) & 0xFFFF
-            packet = protocol.SensorPacket(
-                seq=self._seq, time_ms=self._time_ms(), ir_raw=self._ir_raw(),
-                light_right_raw=120, light_ceiling_raw=40 if self.x > 1.0 else 400,
-                enc_left=int(math.floor(self._enc[0] * cpm)), enc_right=int(math.floor(self._enc[1] * cpm)),
-                status=0)
+            packet = protocol.SensorPacket(seq=self._seq, time_ms=self._time_ms(),
+                                           ir_raw=self._ir_raw(), light_right_raw=120,
+                                           light_ceiling_raw=40 if self.x > 1.0 else 400,
+                                           enc_left=int(math.floor(self._enc[0] * cpm)),
+                                           enc_right=int(math.floor(self._enc[1] * cpm)), status=0)
         for data in pending:
             self._send(data)
         self._send(protocol.encode_sensor(packet))
@@ -319,8 +328,9 @@ def _distance_to_walls(x, y, heading, room):
 def main(argv=None):
     """Run the emulated board until SIGINT/SIGTERM (for trying the driver by hand).
 
-    PYTHONPATH=src/emobot_common:src/emobot_driver .venv/bin/python tests/driver/board_emulator.py /tmp/ttyEMOBOT
-    then: scripts/emobot run --driver hardware --port /tmp/ttyEMOBOT --duration 20 --no-record
+    PYTHONPATH=src/emobot_common:src/emobot_driver .venv/bin/python tests/driver/board_emulator.py
+    /tmp/ttyEMOBOT then: scripts/emobot run --driver hardware --port /tmp/ttyEMOBOT --duration 20
+    --no-record
     """
     import argparse
     import signal

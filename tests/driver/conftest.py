@@ -10,12 +10,13 @@ from board_emulator import BoardEmulator
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DRIVER_EXE = os.path.join(ROOT, 'install', 'emobot_driver', 'lib', 'emobot_driver', 'driver_node')
-TIMEOUT = 30.0     # generous bound on any wait: a hang fails the test instead of blocking the suite
+TIMEOUT = 30.0  # generous bound on any wait: a hang fails the test instead of blocking the suite
 
 
 @pytest.fixture
 def board(tmp_path):
-    # Start 0.5 m from the x = 0 wall, turned a little: the rear rangers see the wall, the front ones nothing.
+    # Start 0.5 m from the x = 0 wall, turned a little: the rear rangers see the wall, the front
+    # ones nothing.
     with BoardEmulator(tmp_path / 'ttyEMOBOT', seed=1, start=(0.5, 2.0, 0.2)) as emulator:
         yield emulator
 
@@ -90,12 +91,14 @@ class Probe:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.frames, self.odom, self.range_msgs, self.diagnostics = [], [], [], []
-        self.sensors = SensorSubscriber(self.node, self.frames.append)     # complete ticks, as consumers see them
+        # complete ticks, as consumers see them
+        self.sensors = SensorSubscriber(self.node, self.frames.append)
         self.node.create_subscription(Odometry, 'odom', self.odom.append, SENSOR_SUB)
         self.node.create_subscription(Range, 'ir/range_09', self.range_msgs.append, SENSOR_SUB)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append, 10)
         self._stamped = stamped     # one participant cannot have both types on one topic
-        self.cmd = self.node.create_publisher(TwistStamped if stamped else Twist, 'cmd_vel', PIPELINE)
+        self.cmd = self.node.create_publisher(TwistStamped if stamped else Twist, 'cmd_vel',
+                                              PIPELINE)
 
     def spin_until(self, condition, what, timeout=TIMEOUT, every=None):
         """Spin until condition() is true; `every` is called on each turn (e.g. to publish)."""

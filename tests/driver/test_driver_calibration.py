@@ -98,7 +98,8 @@ def test_the_documented_curve_is_the_shipped_one():
 
     import yaml
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    with open(os.path.join(root, 'src', 'emobot_driver', 'emobot_driver', 'calibration.yaml')) as stream:
+    with open(os.path.join(root, 'src', 'emobot_driver', 'emobot_driver',
+                           'calibration.yaml')) as stream:
         curve = yaml.safe_load(stream)['infrared']['curve']
     with open(os.path.join(root, 'docs', 'driver.md')) as stream:
         doc = ' '.join(stream.read().split())

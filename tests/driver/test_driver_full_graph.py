@@ -9,10 +9,15 @@ DURATION = 12.0    # wall seconds
 
 
 def test_the_graph_drives_the_robot_through_the_driver(board, ros_env, tmp_path):
-    # The installed runner, as `scripts/emobot run` starts it (the test command has prepared the workspace).
-    args = [RUN_EXE, '--driver', 'hardware', '--port', board.path, '--duration', str(DURATION), '--no-record',
-            '--run-dir', str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']]
-    result = subprocess.run(args, env=ros_env, capture_output=True, text=True, timeout=DURATION + 60)
+    # The installed runner, as `scripts/emobot run` starts it (the test command has prepared the
+    # workspace).
+    args = [
+        RUN_EXE, '--driver', 'hardware', '--port', board.path, '--duration',
+        str(DURATION), '--no-record', '--run-dir',
+        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
+    ]
+    result = subprocess.run(args, env=ros_env, capture_output=True, text=True,
+                            timeout=DURATION + 60)
     assert result.returncode == 0, result.stderr
     summary = json.loads((tmp_path / 'run' / 'run.json').read_text())
     assert summary['ended_by'] == 'duration' and summary['failed'] == []

@@ -25,7 +25,8 @@ def test_a_saturated_command_keeps_its_curvature():
 
 
 def test_a_command_beyond_the_nominal_limits_is_clipped_first():
-    left, right = track_speeds(0.5, -5.0, WIDTH, 0.3, max_speed=0.2, max_turn_rate=math.radians(96))
+    left, right = track_speeds(0.5, -5.0, WIDTH, 0.3, max_speed=0.2,
+                               max_turn_rate=math.radians(96))
     assert (left + right) / 2 <= 0.2 + 1e-12
     assert (right - left) / WIDTH >= -math.radians(96) - 1e-12
     assert max(abs(left), abs(right)) == pytest.approx(0.3)
@@ -71,7 +72,8 @@ def test_a_full_circle_comes_back_to_the_start():
 def test_counter_wrap_does_not_jump():
     odom = EncoderOdometry(CPM, WIDTH)
     odom.update(2**31 - 10, 2**31 - 10, 2**32 - 20, 0.0)
-    state = odom.update(-2**31 + 10, -2**31 + 10, 30, 0.05)    # +20 counts each, the clock wrapped too
+    # +20 counts each, the clock wrapped too
+    state = odom.update(-2**31 + 10, -2**31 + 10, 30, 0.05)
     assert state.x == pytest.approx(20 / CPM) and state.v == pytest.approx(0.2)
     assert odom.restarts == 0
 

@@ -36,7 +36,7 @@ def test_a_port_that_opens_but_stays_silent_keeps_backing_off():
     link.opened(0.0)
     link.received(0.0)
     link.failed(1.0, 'read failed')                 # lost: waits 0.25
-    for expected in (0.5, 1.0, 2.0):                # reopens, stays silent: retrying, longer each time
+    for expected in (0.5, 1.0, 2.0):  # reopens, stays silent: retrying, longer each time
         now = link.next_attempt()
         link.opened(now)
         assert link.timed_out(now + 0.51)
@@ -56,8 +56,8 @@ def test_bad_back_off_bounds_are_refused():
 
 
 def test_the_default_timeout_keeps_a_link_of_late_or_lost_board_heartbeats():
-    """A board that only heartbeats (every 0.5 s): late by 1 %, once a heartbeat lost, the link holds.
-    With link_timeout 0.5 s a heartbeat 1 % late dropped it."""
+    """A board that only heartbeats (every 0.5 s): late by 1 %, once a heartbeat lost, the link
+    holds. With link_timeout 0.5 s a heartbeat 1 % late dropped it."""
     from emobot_driver.link import DEFAULT_LINK_TIMEOUT
     from emobot_driver.protocol import BOARD_HEARTBEAT_PERIOD
     link = LinkMonitor(DEFAULT_LINK_TIMEOUT, 0.25, 2.0)
@@ -71,4 +71,5 @@ def test_the_default_timeout_keeps_a_link_of_late_or_lost_board_heartbeats():
             now = round(now + 0.01, 6)
         link.received(beat)
     assert link.state == LinkState.CONNECTED and link.losses == 0
-    assert link.timed_out(beats[-1] + DEFAULT_LINK_TIMEOUT + 0.01)  # a silent board is still noticed
+    # a silent board is still noticed
+    assert link.timed_out(beats[-1] + DEFAULT_LINK_TIMEOUT + 0.01)

@@ -5,8 +5,9 @@ import pytest
 
 from emobot_driver import protocol
 
-PACKET = protocol.SensorPacket(seq=7, time_ms=123456, ir_raw=tuple(range(100, 118)), light_right_raw=321,
-                               light_ceiling_raw=65000, enc_left=-5, enc_right=2**31 - 1, status=3)
+PACKET = protocol.SensorPacket(seq=7, time_ms=123456, ir_raw=tuple(range(100, 118)),
+                               light_right_raw=321, light_ceiling_raw=65000, enc_left=-5,
+                               enc_right=2**31 - 1, status=3)
 
 
 def test_crc_is_ccitt_false():
@@ -22,7 +23,8 @@ def test_every_message_round_trips():
                       + protocol.encode_heartbeat(beat)) == [PACKET, error, beat]
     cmd = protocol.MotorCommand(65535, -250, 300)
     host_beat = protocol.Heartbeat(5, 0, from_board=False)
-    assert host.feed(protocol.encode_motor(cmd) + protocol.encode_heartbeat(host_beat)) == [cmd, host_beat]
+    assert (host.feed(protocol.encode_motor(cmd)
+                      + protocol.encode_heartbeat(host_beat)) == [cmd, host_beat])
     assert board.stats.frames_dropped == host.stats.frames_dropped == 0
 
 
@@ -34,8 +36,10 @@ def test_sensor_frame_layout_is_the_documented_one():
     payload = frame[4:-2]
     # The offsets of the table in docs/driver-protocol.md.
     assert payload[2:6] == (123456).to_bytes(4, 'little')
-    assert payload[6:8] == (100).to_bytes(2, 'little') and payload[40:42] == (117).to_bytes(2, 'little')
-    assert payload[42:44] == (321).to_bytes(2, 'little') and payload[44:46] == (65000).to_bytes(2, 'little')
+    assert (payload[6:8] == (100).to_bytes(2, 'little')
+            and payload[40:42] == (117).to_bytes(2, 'little'))
+    assert (payload[42:44] == (321).to_bytes(2, 'little')
+            and payload[44:46] == (65000).to_bytes(2, 'little'))
     assert payload[46:50] == (-5).to_bytes(4, 'little', signed=True)
     assert payload[50:54] == (2**31 - 1).to_bytes(4, 'little', signed=True)
     assert payload[54] == 3
@@ -43,7 +47,7 @@ def test_sensor_frame_layout_is_the_documented_one():
 
 def test_the_documented_motor_example():
     frame = protocol.encode_motor(protocol.MotorCommand(1, 100, -100))
-    assert frame == bytes.fromhex('AA 55 01 06 01 00 64 00 9C FF 3D 42')   # docs/driver-protocol.md
+    assert frame == bytes.fromhex('AA 55 01 06 01 00 64 00 9C FF 3D 42')  # docs/driver-protocol.md
 
 
 def test_motor_speeds_saturate_instead_of_wrapping():
@@ -73,7 +77,8 @@ def test_resyncs_after_garbage_that_contains_sync_bytes():
     assert parser.feed(garbage + protocol.encode_sensor(PACKET)) == [PACKET]
     assert parser.stats.bad_header == 1
     assert parser.stats.frames_ok == 1
-    assert parser.stats.garbage_bytes == len(garbage) - 1   # the 0xAA of the false start went with it
+    # the 0xAA of the false start went with it
+    assert parser.stats.garbage_bytes == len(garbage) - 1
 
 
 def test_bad_checksum_is_dropped_and_the_next_frame_kept():
@@ -95,7 +100,8 @@ def test_a_truncated_frame_does_not_swallow_the_next_one(keep):
 
 def test_a_wrong_length_is_rejected_without_waiting_for_it():
     parser = protocol.StreamParser()
-    assert parser.feed(protocol.SYNC + bytes((protocol.SENSOR, 200)) + protocol.encode_sensor(PACKET)) == [PACKET]
+    assert (parser.feed(protocol.SYNC + bytes((protocol.SENSOR, 200))
+                        + protocol.encode_sensor(PACKET)) == [PACKET])
     assert parser.stats.bad_header == 1
 
 

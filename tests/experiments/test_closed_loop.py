@@ -66,7 +66,7 @@ def test_a_mixing_loop_blends_the_selectors_shares_and_a_mismatch_is_refused():
     loop = ClosedLoop(Selector(SelectorConfig(controller='mix'), seed=1), seed=1, controller='mix')
     for _ in range(40):
         loop.tick()
-    assert loop.bank.active == set(loop.selector.layout.behaviours)          # every behaviour has a share
+    assert loop.bank.active == set(loop.selector.layout.behaviours)  # every behaviour has a share
     with pytest.raises(ValueError, match='mix'):
         ClosedLoop(Selector(SelectorConfig(), seed=1), controller='mix')
     with pytest.raises(ValueError, match='mix'):
@@ -75,7 +75,8 @@ def test_a_mixing_loop_blends_the_selectors_shares_and_a_mismatch_is_refused():
 
 def test_metrics_count_rising_edges_and_rates():
     metrics = Metrics()
-    metrics.add(_tick(0.0, contacts=2, fatigue=0.4, hunger=-0.4, fear=-0.1, anger=-0.1, boredom=-0.1))
+    metrics.add(
+        _tick(0.0, contacts=2, fatigue=0.4, hunger=-0.4, fear=-0.1, anger=-0.1, boredom=-0.1))
     metrics.add(_tick(0.05, food=True, contacts=3, anger=0.3))
     metrics.add(_tick(0.10, food=True, contacts=3, happiness=-0.1))
     metrics.add(_tick(0.15, food=False, contacts=4, fear=0.2))
@@ -93,7 +94,9 @@ def test_metrics_count_rising_edges_and_rates():
 
 def test_q_learning_updates_with_drive_reduction_and_holds_decisions():
     layout = MatrixLayout(DRIVES, behaviours=('forward', 'sit_and_rest'))
-    q = QLearner(layout, QConfig(alpha=0.5, gamma=0.0, epsilon=0.0, decision_period=1.0, reward_scale=1.0), seed=0)
+    q = QLearner(layout,
+                 QConfig(alpha=0.5, gamma=0.0, epsilon=0.0, decision_period=1.0, reward_scale=1.0),
+                 seed=0)
     high = dict(fatigue=0.6, hunger=0.0, homesickness=0.0, curiosity=0.0)
     low = dict(fatigue=0.2, hunger=0.0, homesickness=0.0, curiosity=0.0)
     assert drive_distance(high) == pytest.approx(0.6)

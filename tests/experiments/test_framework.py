@@ -84,15 +84,20 @@ def test_a_sweep_is_typed_like_the_defaults_and_its_grid_is_the_product():
     points = sweep_points(axes)
     assert points == [{'n': 1, 'name': 'a'}, {'n': 1, 'name': 'b'}, {'n': 1, 'name': 'c'},
                       {'n': 2, 'name': 'a'}, {'n': 2, 'name': 'b'}, {'n': 2, 'name': 'c'}]
-    # semicolons separate the values when the values hold commas of their own (a list-valued parameter)
+    # semicolons separate the values when the values hold commas of their own (a list-valued
+    # parameter)
     assert parse_sweep(DEFAULTS, ['values=0,1;2']) == [('values', [[0.0, 1.0], [2.0]])]
     assert parse_sweep(DEFAULTS, ['x=0.5']) == [('x', [0.5])]
     assert sweep_points([]) == [{}]
 
 
 @pytest.mark.parametrize('pairs, message', [
-    (['n'], 'key=v1'), (['n=1,1'], 'repeated'), (['n=1,'], 'empty'), (['m=1,2'], "unknown parameter 'm'"),
-    (['n=1,1.5'], "parameter 'n'"), (['n=1', 'n=2'], 'twice'),
+    (['n'], 'key=v1'),
+    (['n=1,1'], 'repeated'),
+    (['n=1,'], 'empty'),
+    (['m=1,2'], "unknown parameter 'm'"),
+    (['n=1,1.5'], "parameter 'n'"),
+    (['n=1', 'n=2'], 'twice'),
 ])
 def test_bad_sweeps_are_refused(pairs, message):
     with pytest.raises(ExperimentError, match=message):
@@ -100,12 +105,13 @@ def test_bad_sweeps_are_refused(pairs, message):
 
 
 def test_a_grid_point_names_a_directory():
-    assert point_label({'duration': 60.0, 'world': '/tmp/my world.yaml'}) == 'duration=60.0,world=_tmp_my_world.yaml'
+    assert (point_label({'duration': 60.0, 'world': '/tmp/my world.yaml'
+                         }) == 'duration=60.0,world=_tmp_my_world.yaml')
     assert point_label({'values': [0.0, 1.0]}) == 'values=0.0;1.0'
 
 
 def test_the_executor_is_the_pool_unless_ray_is_asked_for():
-    assert isinstance(make_executor(None, 3), PoolExecutor) and make_executor(None, 3).describe() == {
-        'kind': 'pool', 'jobs': 3}
+    assert isinstance(make_executor(None, 3), PoolExecutor) and make_executor(
+        None, 3).describe() == {'kind': 'pool', 'jobs': 3}
     ray = make_executor('local', 2)
     assert isinstance(ray, RayExecutor) and (ray.address, ray.num_cpus) == ('local', 2)

@@ -23,7 +23,8 @@ def attractors(free):
 def test_layout_is_26_by_22_with_419_connected_free_cells(free):
     assert free.shape == (22, 26)
     assert int(free.sum()) == 419
-    assert not free[0].any() and not free[-1].any() and not free[:, 0].any() and not free[:, -1].any()
+    assert (not free[0].any() and not free[-1].any() and not free[:, 0].any()
+            and not free[:, -1].any())
     xs, ys = gw.free_cells(free)
     seen, todo = {(xs[0], ys[0])}, [(xs[0], ys[0])]
     while todo:                                   # 4-connected flood fill
@@ -70,14 +71,15 @@ def test_explorative_step_takes_the_least_visited_neighbour_and_prefers_small_tu
     visits[0, 4, 2] = 0                                                # south-west never visited
     nx, ny, nh = gw.explorative_step(grid, visits, x, y, h)
     assert (nx[0], ny[0], nh[0]) == (2, 4, 5)
-    grid[4, 2] = False                                                 # ...unless it is an obstacle
+    grid[4, 2] = False  # ...unless it is an obstacle
     assert gw.explorative_step(grid, visits, x, y, h)[2][0] == 1
 
 
 def test_every_state_of_r_ends_on_a_closed_trail(free, attractors):
     cycle_of, attractor, cycles, _ = attractors
     xs, ys = gw.free_cells(free)
-    states = gw.state_index(free, np.repeat(xs, 8), np.repeat(ys, 8), np.tile(np.arange(8), len(xs)))
+    states = gw.state_index(free, np.repeat(xs, 8), np.repeat(ys, 8),
+                            np.tile(np.arange(8), len(xs)))
     assert (attractor[states] >= 0).all()
     width = free.shape[1]
     for number, cycle in enumerate(cycles):
@@ -106,11 +108,12 @@ def test_curiosity_switching_matches_the_pure_behaviours_at_its_extremes(free, a
     window = longest + max(len(c) for c in cycles)
     never = gw.combined_outcomes(free, xs, ys, 0, 0.0, 0.0, 1.0, 0.0, window + 1, window, cycle_of)
     assert (never == attractor[gw.state_index(free, xs, ys, 0)]).all()
-    always = gw.combined_outcomes(free, xs, ys, 0, 0.0, 0.0, -1.0, 0.0, window + 1, window, cycle_of)
+    always = gw.combined_outcomes(free, xs, ys, 0, 0.0, 0.0, -1.0, 0.0, window + 1, window,
+                                  cycle_of)
     assert (always == -1).all()
     # p > 0 and q = 0: curiosity rises by p a step, so from 0 it crosses 1 after 1/p steps.
     late = gw.combined_outcomes(free, xs, ys, 0, 0.01, 0.0, 1.0, 0.0, 99, 1, cycle_of)
-    on_trail = late >= 0                            # R only so far: on its trail unless still in transit
+    on_trail = late >= 0  # R only so far: on its trail unless still in transit
     assert on_trail.sum() > 300
     assert (late[on_trail] == attractor[gw.state_index(free, xs, ys, 0)][on_trail]).all()
     soon = gw.combined_outcomes(free, xs, ys, 0, 0.01, 0.0, 1.0, 0.0, 120, 1, cycle_of)
@@ -136,11 +139,15 @@ def test_bad_grid_files_are_rejected_with_file_and_line(tmp_path):
 
 def test_cli_reduced_run_writes_json_and_figures(tmp_path, capsys):
     out = tmp_path / 'out'
-    code = experiment_main(['gridworld', '--out', str(out), '--jobs', '2', '--no-progress',
-                            '--set', 'p_values=0,0.05', '--set', 'q_values=-0.5,0', '--set', 'combined_steps=300'])
+    code = experiment_main([
+        'gridworld', '--out',
+        str(out), '--jobs', '2', '--no-progress', '--set', 'p_values=0,0.05', '--set',
+        'q_values=-0.5,0', '--set', 'combined_steps=300'
+    ])
     assert code == 0
     document = json.loads((out / 'gridworld.json').read_text())
-    for key in ('free_cells', 'explorative_mean_steps_to_90pct', 'reactive_trails', 'outcome_map', 'trails'):
+    for key in ('free_cells', 'explorative_mean_steps_to_90pct', 'reactive_trails', 'outcome_map',
+                'trails'):
         assert key in document
     assert document['free_cells'] == 419
     assert document['coverage_target_cells'] == 377
@@ -168,17 +175,21 @@ def test_cli_rejects_unknown_and_malformed_parameters(tmp_path, capsys):
 def test_cli_lists_the_parameters(capsys):
     assert experiment_main(['gridworld', '--list-params']) == 0
     out = capsys.readouterr().out
-    assert out.startswith('gridworld: ') and 'threshold = 1.0' in out and 'combined_steps = 2000' in out
+    assert (out.startswith('gridworld: ') and 'threshold = 1.0' in out
+            and 'combined_steps = 2000' in out)
 
 
 def test_installed_executable_finds_its_grid(tmp_path):
     """The installed package carries gridworld.txt (package_data), as a fresh clone needs."""
     import subprocess
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    exe = os.path.join(root, 'install', 'emobot_experiments', 'lib', 'emobot_experiments', 'experiment')
-    done = subprocess.run([exe, 'gridworld', '--out', str(tmp_path), '--no-progress', '--jobs', '1',
-                           '--set', 'p_values=0', '--set', 'q_values=0', '--set', 'combined_steps=50'],
-                          capture_output=True, text=True, timeout=300)
+    exe = os.path.join(root, 'install', 'emobot_experiments', 'lib', 'emobot_experiments',
+                       'experiment')
+    done = subprocess.run([
+        exe, 'gridworld', '--out',
+        str(tmp_path), '--no-progress', '--jobs', '1', '--set', 'p_values=0', '--set',
+        'q_values=0', '--set', 'combined_steps=50'
+    ], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)['free_cells'] == 419
     assert (tmp_path / 'gridworld.json').exists()

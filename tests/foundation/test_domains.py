@@ -1,4 +1,5 @@
-"""Domain leases (emobot_bringup.domains): the safe range, domain_coordinator's ports, explicit ids."""
+"""Domain leases (emobot_bringup.domains): the safe range, domain_coordinator's ports, explicit
+ids."""
 import os
 import socket
 import subprocess
@@ -33,7 +34,8 @@ def test_a_domain_whose_coordinator_port_is_taken_is_not_leased(monkeypatch):
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     try:
         sock.bind(('', domains.COORDINATOR_PORT_BASE + first))     # as domain_coordinator does
-        monkeypatch.setattr(domains.random, 'shuffle', lambda ids: ids.sort(key=lambda i: i != first))
+        monkeypatch.setattr(domains.random, 'shuffle',
+                            lambda ids: ids.sort(key=lambda i: i != first))
         with DomainLease() as domain_id:
             taken.append(domain_id)
     finally:
@@ -45,12 +47,13 @@ def test_an_explicit_domain_held_by_another_process_is_refused_naming_it():
     with DomainLease() as domain_id:
         pass
     paths = [os.path.join(ROOT, 'src', p) for p in ('emobot_bringup', 'emobot_common')]
-    holder = subprocess.Popen([sys.executable, '-c', HOLD, str(domain_id), *paths], stdout=subprocess.PIPE,
-                              text=True)
+    holder = subprocess.Popen(
+        [sys.executable, '-c', HOLD, str(domain_id), *paths], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == 'held'
-        with pytest.raises(DomainBusy, match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run on this '
-                                             rf'machine \(pid {holder.pid} '):
+        with pytest.raises(
+                DomainBusy, match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run on this '
+                rf'machine \(pid {holder.pid} '):
             with DomainLease(domain_id):
                 pass
     finally:
@@ -75,9 +78,11 @@ def test_an_explicit_domain_out_of_range_is_refused():
 def test_the_parts_of_a_split_graph_share_a_domain_that_a_whole_run_cannot_take():
     with DomainLease() as domain_id:
         pass
-    with DomainLease(domain_id, shared=True) as first, DomainLease(domain_id, shared=True) as second:
+    with DomainLease(domain_id, shared=True) as first, DomainLease(domain_id,
+                                                                   shared=True) as second:
         assert first == second == domain_id
-        with pytest.raises(DomainBusy, match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run'):
+        with pytest.raises(DomainBusy,
+                           match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run'):
             with DomainLease(domain_id):
                 pass
     with DomainLease(domain_id):

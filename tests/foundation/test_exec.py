@@ -1,4 +1,5 @@
-"""`scripts/emobot exec` runs an installed executable as `ros2 run` would: arguments, stdin and exit code."""
+"""`scripts/emobot exec` runs an installed executable as `ros2 run` would: arguments, stdin and
+exit code."""
 import os
 import subprocess
 
@@ -7,7 +8,8 @@ EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
 
 
 def emobot_exec(*args, stdin=''):
-    return subprocess.run([EMOBOT, 'exec', *args], input=stdin, capture_output=True, text=True, timeout=120)
+    return subprocess.run([EMOBOT, 'exec', *args], input=stdin, capture_output=True, text=True,
+                          timeout=120)
 
 
 def test_arguments_stdin_and_stdout_pass_through():
@@ -22,7 +24,8 @@ def test_arguments_stdin_and_stdout_pass_through():
 
 
 def test_the_exit_code_passes_through():
-    result = emobot_exec('emobot_ivs', 'ivs_replay', stdin='t,active,food,home,distraction\n0,1,0,0,7\n')
+    result = emobot_exec('emobot_ivs', 'ivs_replay',
+                         stdin='t,active,food,home,distraction\n0,1,0,0,7\n')
     assert result.returncode not in (0, None)
     assert 'row' in result.stderr
 

@@ -1,4 +1,5 @@
-"""The Foxglove bridge's rules without ROS: the channel table, the demand per topic, the busy-port check."""
+"""The Foxglove bridge's rules without ROS: the channel table, the demand per topic, the busy-port
+check."""
 import socket
 
 import pytest
@@ -24,9 +25,10 @@ def test_every_published_topic_becomes_a_cdr_channel_with_its_ros2msg_schema():
     table = ChannelTable(definition)
     changes = table.update({'/clock': ('rosgraph_msgs/msg/Clock',),
                             '/ivs/state': ('emobot_interfaces/msg/InternalValues',)})
-    assert [(c.topic, c.type_name, c.schema) for c in changes.added] == [
-        ('/clock', 'rosgraph_msgs/msg/Clock', '# the text of rosgraph_msgs/msg/Clock\n'),
-        ('/ivs/state', 'emobot_interfaces/msg/InternalValues', '# the text of emobot_interfaces/msg/InternalValues\n')]
+    assert [(c.topic, c.type_name, c.schema) for c in changes.added
+            ] == [('/clock', 'rosgraph_msgs/msg/Clock', '# the text of rosgraph_msgs/msg/Clock\n'),
+                  ('/ivs/state', 'emobot_interfaces/msg/InternalValues',
+                   '# the text of emobot_interfaces/msg/InternalValues\n')]
     assert changes.removed == [] and changes.refused == []
     assert (MESSAGE_ENCODING, SCHEMA_ENCODING) == ('cdr', 'ros2msg')
 
@@ -40,7 +42,8 @@ def test_the_schema_is_the_definition_the_recorder_writes():
 def test_a_topic_that_appears_later_is_added_and_one_that_goes_is_removed():
     table = ChannelTable(definition)
     table.update({'/clock': ('rosgraph_msgs/msg/Clock',)})
-    changes = table.update({'/clock': ('rosgraph_msgs/msg/Clock',), '/reward': ('std_msgs/msg/Float32',)})
+    changes = table.update(
+        {'/clock': ('rosgraph_msgs/msg/Clock',), '/reward': ('std_msgs/msg/Float32',)})
     assert [c.topic for c in changes.added] == ['/reward'] and changes.removed == []
     changes = table.update({'/reward': ('std_msgs/msg/Float32',)})
     assert changes.added == [] and changes.removed == ['/clock']
@@ -51,16 +54,20 @@ def test_a_type_change_takes_the_channel_back_and_advertises_the_new_one():
     table = ChannelTable(definition)
     table.update({'/cmd_vel': ('geometry_msgs/msg/TwistStamped',)})
     changes = table.update({'/cmd_vel': ('geometry_msgs/msg/Twist',)})
-    assert changes.removed == ['/cmd_vel'] and [c.type_name for c in changes.added] == ['geometry_msgs/msg/Twist']
+    assert (changes.removed == ['/cmd_vel']
+            and [c.type_name for c in changes.added] == ['geometry_msgs/msg/Twist'])
 
 
 def test_topics_that_cannot_be_served_are_told_once():
     table = ChannelTable(definition)
-    published = {'/two': ('std_msgs/msg/Bool', 'std_msgs/msg/String'), '/odd': ('missing_msgs/msg/Thing',)}
+    published = {
+        '/two': ('std_msgs/msg/Bool', 'std_msgs/msg/String'), '/odd': ('missing_msgs/msg/Thing',)
+    }
     changes = table.update(published)
     assert changes.added == []
     assert [topic for topic, _ in changes.refused] == ['/odd', '/two']
-    assert 'several types' in dict(changes.refused)['/two'] and 'not installed' in dict(changes.refused)['/odd']
+    assert ('several types' in dict(changes.refused)['/two']
+            and 'not installed' in dict(changes.refused)['/odd'])
     assert table.update(published).refused == []
     changes = table.update({'/two': ('std_msgs/msg/Bool',)})         # settled on one type
     assert [c.topic for c in changes.added] == ['/two']

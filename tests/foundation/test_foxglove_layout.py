@@ -1,4 +1,5 @@
-"""The Foxglove layout shipped in emobot_bringup/layouts shows topics the graph has, with fields they have."""
+"""The Foxglove layout shipped in emobot_bringup/layouts shows topics the graph has, with fields
+they have."""
 import json
 import os
 

@@ -24,8 +24,9 @@ def test_the_shipped_files_are_what_the_graph_gives():
     assert shipped == sorted(launch_file.FILES)
     for name, text in launch_file.launch_files().items():
         with open(os.path.join(LAUNCH_DIR, name), encoding='utf-8') as stream:
-            assert stream.read() == text, (f'{name} is stale: python3 -m emobot_bringup.launch_file '
-                                           'src/emobot_bringup/launch')
+            assert stream.read() == text, (
+                f'{name} is stale: python3 -m emobot_bringup.launch_file '
+                'src/emobot_bringup/launch')
 
 
 def substituted(text, arguments):
@@ -41,26 +42,36 @@ def test_a_launch_file_starts_the_nodes_of_the_graph(name, seed, world):
     root = ET.parse(os.path.join(LAUNCH_DIR, name)).getroot()
     assert root.tag == 'launch'
     for element in root.iter():
-        assert element.tag in KNOWN and set(element.attrib) <= KNOWN[element.tag], (element.tag, element.attrib)
+        assert (element.tag in KNOWN
+                and set(element.attrib) <= KNOWN[element.tag]), (element.tag, element.attrib)
     arguments = {arg.get('name'): arg.get('default') for arg in root.findall('arg')}
     given = {key: value for key, value in (('seed', seed), ('world', world)) if value is not None}
     arguments.update(given)
     options = launch_file.FILES[name][1]
-    expected = build_graph(RunOptions(speed=options.speed, seed=int(arguments['seed']), world=arguments['world']))
+    expected = build_graph(
+        RunOptions(speed=options.speed, seed=int(arguments['seed']), world=arguments['world']))
     nodes = root.findall('node')
     assert [(n.get('pkg'), n.get('exec'), n.get('name')) for n in nodes] == [
         (spec.package, spec.executable, spec.name) for spec in expected]
     for node, spec in zip(nodes, expected):
-        params = {p.get('name'): substituted(p.get('value'), arguments) for p in node.findall('param')}
-        assert params == {key: launch_file._text(value) for key, value in spec.params.items() if value is not None}
+        params = {
+            p.get('name'): substituted(p.get('value'), arguments)
+            for p in node.findall('param')
+        }
+        assert (params == {
+            key: launch_file._text(value)
+            for key, value in spec.params.items() if value is not None
+        })
 
 
 def test_the_lockstep_file_is_lockstep_and_the_other_real_time():
     lockstep = ET.parse(os.path.join(LAUNCH_DIR, 'emobot_lockstep.launch.xml')).getroot()
     real_time = ET.parse(os.path.join(LAUNCH_DIR, 'emobot.launch.xml')).getroot()
     sim_params = lambda root: {p.get('name'): p.get('value') for p in root.find("node[@name='sim']")}  # noqa: E731
-    assert sim_params(lockstep)['lockstep'] == 'true' and 'max_recorder_lag' in sim_params(lockstep)
-    assert sim_params(real_time)['lockstep'] == 'false' and 'max_recorder_lag' not in sim_params(real_time)
+    assert (sim_params(lockstep)['lockstep'] == 'true'
+            and 'max_recorder_lag' in sim_params(lockstep))
+    assert (sim_params(real_time)['lockstep'] == 'false'
+            and 'max_recorder_lag' not in sim_params(real_time))
 
 
 def test_the_generator_writes_the_files(tmp_path):

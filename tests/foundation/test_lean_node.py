@@ -26,12 +26,15 @@ def test_no_default_event_handlers_unless_asked(ros_env):
         assert plain.create_publisher(Float32, 'x', PIPELINE).event_handlers
         assert plain.create_subscription(Float32, 'x', lambda m: None, PIPELINE).event_handlers
         assert lean.create_publisher(Float32, 'x', PIPELINE).event_handlers == []
-        assert lean.create_subscription(Float32, 'x', lambda m: None, PIPELINE).event_handlers == []
-        asked = lean.create_publisher(Float32, 'y', PIPELINE,
-                                      event_callbacks=PublisherEventCallbacks(incompatible_qos=lambda event: None))
+        assert (lean.create_subscription(Float32, 'x', lambda m: None,
+                                         PIPELINE).event_handlers == [])
+        asked = lean.create_publisher(
+            Float32, 'y', PIPELINE,
+            event_callbacks=PublisherEventCallbacks(incompatible_qos=lambda event: None))
         assert len(asked.event_handlers) >= 1
         # The node's own /parameter_events publisher is made through the same method.
-        handlers = sum(len(w.event_handlers) for w in lean.publishers if hasattr(w, 'event_handlers'))
+        handlers = sum(
+            len(w.event_handlers) for w in lean.publishers if hasattr(w, 'event_handlers'))
         assert handlers == len(asked.event_handlers)
         plain.destroy_node()
         lean.destroy_node()

@@ -18,6 +18,7 @@ def test_the_repository_passes_ruff():
 
 def test_the_configuration_sorts_imports_and_finds_unused_ones():
     source = 'import sys\nimport os\n\nfrom emobot_common import contract\nimport numpy\n\nprint(sys, os, numpy)\n'
-    result = ruff('--stdin-filename', 'src/emobot_common/emobot_common/example.py', '-', stdin=source)
+    result = ruff('--stdin-filename', 'src/emobot_common/emobot_common/example.py', '-',
+                  stdin=source)
     assert result.returncode == 1
     assert 'I001' in result.stdout and 'F401' in result.stdout, result.stdout + result.stderr

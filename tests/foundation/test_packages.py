@@ -1,6 +1,6 @@
-"""Every package is a real ROS 2 package: the Python ones ament_python packages that `ros2 run` can use,
-emobot_interfaces an ament_cmake message package; and the packages are layered: none imports one
-of its own layer or above (LAYERS)."""
+"""Every package is a real ROS 2 package: the Python ones ament_python packages that `ros2 run` can
+use, emobot_interfaces an ament_cmake message package; and the packages are layered: none imports
+one of its own layer or above (LAYERS)."""
 import ast
 import configparser
 import os
@@ -11,29 +11,35 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SRC = os.path.join(ROOT, 'src')
-ALL_PACKAGES = sorted(p for p in os.listdir(SRC) if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
+ALL_PACKAGES = sorted(p for p in os.listdir(SRC)
+                      if os.path.isfile(os.path.join(SRC, p, 'package.xml')))
 INTERFACES = 'emobot_interfaces'
 PACKAGES = [p for p in ALL_PACKAGES if p != INTERFACES]
 """The ament_python packages."""
 LAYERS = (
     {INTERFACES},
     {'emobot_common'},
-    {'emobot_sim', 'emobot_driver', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours',
-     'emobot_bag'},
+    {
+        'emobot_sim', 'emobot_driver', 'emobot_sensors', 'emobot_ivs', 'emobot_selector',
+        'emobot_behaviours', 'emobot_bag'
+    },
     {'emobot_bringup'},
     {'emobot_experiments'},
 )
 """Lowest first: a package may import only packages of the layers below its own."""
 REQUIRED = {'emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours'}
-# Python modules that come from ROS packages: an import of them needs an exec_depend on the package.
-ROS_MODULE_PACKAGES = ('rclpy', 'std_msgs', 'sensor_msgs', 'nav_msgs', 'geometry_msgs', 'visualization_msgs',
-                       'rosgraph_msgs', 'diagnostic_msgs', 'std_srvs', 'rcl_interfaces', 'builtin_interfaces',
-                       INTERFACES)
+# Python modules that come from ROS packages: an import of them needs an exec_depend on the
+# package.
+ROS_MODULE_PACKAGES = ('rclpy', 'std_msgs', 'sensor_msgs', 'nav_msgs', 'geometry_msgs',
+                       'visualization_msgs', 'rosgraph_msgs', 'diagnostic_msgs', 'std_srvs',
+                       'rcl_interfaces', 'builtin_interfaces', INTERFACES)
 
 
 def exec_depends(package):
     root = ET.parse(os.path.join(SRC, package, 'package.xml')).getroot()
-    return root, {e.text for e in root.findall('exec_depend')} | {e.text for e in root.findall('depend')}
+    return root, {e.text
+                  for e in root.findall('exec_depend')} | {e.text
+                                                           for e in root.findall('depend')}
 
 
 def imported_ros_packages(package):
@@ -45,11 +51,13 @@ def imported_ros_packages(package):
             with open(os.path.join(folder, name)) as stream:
                 tree = ast.parse(stream.read())
             for item in ast.walk(tree):
-                names = [a.name for a in item.names] if isinstance(item, ast.Import) else (
-                    [item.module] if isinstance(item, ast.ImportFrom) and item.module and item.level == 0 else [])
+                names = [a.name for a in item.names] if isinstance(
+                    item, ast.Import) else ([item.module] if isinstance(item, ast.ImportFrom)
+                                            and item.module and item.level == 0 else [])
                 for module in names:
                     top = module.split('.')[0]
-                    if top in ROS_MODULE_PACKAGES or (top.startswith('emobot_') and top != package):
+                    if top in ROS_MODULE_PACKAGES or (top.startswith('emobot_')
+                                                      and top != package):
                         found.add(top)
     return found
 
@@ -94,13 +102,15 @@ def test_the_interface_package_is_an_ament_cmake_message_package():
 
 @pytest.mark.parametrize('name', sorted(os.listdir(os.path.join(SRC, INTERFACES, 'msg'))))
 def test_every_field_of_the_messages_is_explained(name):
-    """A comment on the field's line or just above it: its unit, frame or meaning (docs/interfaces.md)."""
+    """A comment on the field's line or just above it: its unit, frame or meaning
+    (docs/interfaces.md)."""
     with open(os.path.join(SRC, INTERFACES, 'msg', name)) as stream:
         lines = stream.read().splitlines()
     for i, line in enumerate(lines):
         if line.strip() and not line.startswith('#'):
             above = lines[i - 1] if i else ''
-            assert '#' in line or above.startswith('#') or lines[i - 1].split('#')[0].strip(), f'{name}: {line!r}'
+            assert ('#' in line or above.startswith('#')
+                    or lines[i - 1].split('#')[0].strip()), f'{name}: {line!r}'
 
 
 @pytest.mark.parametrize('package', PACKAGES)
@@ -133,13 +143,15 @@ def test_console_scripts_are_installed(package):
         tree = ast.parse(stream.read())
     scripts = []
     for item in ast.walk(tree):
-        if isinstance(item, ast.Constant) and isinstance(item.value, str) and ' = ' in item.value and ':' in item.value:
+        if isinstance(item, ast.Constant) and isinstance(
+                item.value, str) and ' = ' in item.value and ':' in item.value:
             scripts.append(item.value.split(' = ')[0].strip())
     install = os.path.join(ROOT, 'install', package, 'lib', package)
     if not os.path.isdir(os.path.join(ROOT, 'install', package)):
         pytest.skip('workspace not built (scripts/emobot test builds it)')
     for script in scripts:
-        assert os.access(os.path.join(install, script), os.X_OK), f'{script} not installed in {install}'
+        assert os.access(os.path.join(install, script),
+                         os.X_OK), f'{script} not installed in {install}'
 
 
 # The recorder needs the .msg definitions of the types it records (it reads them at run time).

@@ -37,8 +37,10 @@ def test_a_whole_number_is_taken_for_a_double(node_with):
     assert declare_parameters(node_with('rate:=5'), SPECS)['rate'] == 5.0
 
 
-@pytest.mark.parametrize('override, name', [('rate:=500.0', 'rate'), ('mode:=greedy', 'mode'), ('count:=0', 'count')])
-def test_a_value_out_of_range_or_choices_is_refused_naming_the_parameter(node_with, override, name):
+@pytest.mark.parametrize('override, name', [('rate:=500.0', 'rate'), ('mode:=greedy', 'mode'),
+                                            ('count:=0', 'count')])
+def test_a_value_out_of_range_or_choices_is_refused_naming_the_parameter(
+        node_with, override, name):
     with pytest.raises(ValueError, match=name):
         declare_parameters(node_with(override), SPECS)
 

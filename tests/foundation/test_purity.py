@@ -1,4 +1,5 @@
-"""Pure cores, thin nodes: no core module may import rclpy or the graph's messages (emobot_interfaces).
+"""Pure cores, thin nodes: no core module may import rclpy or the graph's messages
+(emobot_interfaces).
 
 A node module is `node.py`, `*_node.py`, or anything under `emobot_common/ros/`;
 everything else in src/ is core (or a plain tool) and must run without ROS.
@@ -26,7 +27,8 @@ def python_modules():
 
 def is_node_module(path: str) -> bool:
     name = os.path.basename(path)
-    return name == 'node.py' or name.endswith('_node.py') or f'emobot_common{os.sep}ros{os.sep}' in path
+    return (name == 'node.py' or name.endswith('_node.py')
+            or f'emobot_common{os.sep}ros{os.sep}' in path)
 
 
 def imported_modules(path: str):
@@ -50,8 +52,11 @@ def test_there_are_cores_and_nodes():
 
 @pytest.mark.parametrize('path', CORES)
 def test_core_module_does_not_import_rclpy(path):
-    forbidden = [name for name in imported_modules(path)
-                 if name.split('.')[0] in ('rclpy', 'emobot_interfaces') or name.startswith('emobot_common.ros')]
+    forbidden = [
+        name for name in imported_modules(path)
+        if name.split('.')[0] in ('rclpy',
+                                  'emobot_interfaces') or name.startswith('emobot_common.ros')
+    ]
     assert not forbidden, f'{path} is a core module but imports {forbidden}'
 
 
@@ -60,4 +65,5 @@ def test_the_check_detects_an_rclpy_import(tmp_path, monkeypatch):
     fake.mkdir(parents=True)
     (fake / 'core.py').write_text('import numpy\nfrom rclpy.node import Node\n')
     monkeypatch.setattr(sys.modules[__name__], 'SRC', str(tmp_path))
-    assert 'rclpy.node' in list(imported_modules(os.path.join('emobot_fake', 'emobot_fake', 'core.py')))
+    assert ('rclpy.node'
+            in list(imported_modules(os.path.join('emobot_fake', 'emobot_fake', 'core.py'))))

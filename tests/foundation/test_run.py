@@ -15,7 +15,8 @@ EMOBOT = os.path.join(ROOT, 'scripts', 'emobot')
 
 def start_run(env, run_dir, *args):
     argv = [EMOBOT, 'run', '--run-dir', str(run_dir), '--domain-id', env['ROS_DOMAIN_ID'], *args]
-    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
 
 
 def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env, tmp_path):
@@ -23,8 +24,8 @@ def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env,
     topics = run_topics('sim')
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), topics)
     try:
-        run = start_run(ros_env, run_dir, '--duration', '30', '--speed', 'max', '--bag', str(tmp_path / 'bag'),
-                        '--foxglove-port', str(free_port()))
+        run = start_run(ros_env, run_dir, '--duration', '30', '--speed', 'max', '--bag',
+                        str(tmp_path / 'bag'), '--foxglove-port', str(free_port()))
         probe.spin_until(lambda: run.poll() is not None, timeout=240)
         out, err = run.communicate(timeout=60)
     finally:
@@ -33,8 +34,9 @@ def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env,
     assert probe.silent() == [], f'topics without messages: {probe.silent()}\n{err}'
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'duration'
-    assert set(summary['nodes']) == {'recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim',
-                                     'foxglove_bridge'}
+    assert set(summary['nodes']) == {
+        'recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim', 'foxglove_bridge'
+    }
     assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values())
     for name in summary['nodes']:
         assert (run_dir / 'logs' / f'{name}.log').is_file()
@@ -43,10 +45,12 @@ def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env,
 
 def test_a_node_that_dies_is_named_and_the_others_are_stopped(ros_env, tmp_path):
     run_dir = tmp_path / 'run'
-    probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {'ivs/state': run_topics('sim')['ivs/state']})
+    probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']),
+                       {'ivs/state': run_topics('sim')['ivs/state']})
     try:
         run = start_run(ros_env, run_dir, '--speed', '1', '--no-record')
-        assert probe.spin_until(lambda: probe.counts['ivs/state'] > 5, timeout=120), 'the graph never ran'
+        assert probe.spin_until(lambda: probe.counts['ivs/state'] > 5,
+                                timeout=120), 'the graph never ran'
         os.kill(pid_of(run_dir, 'ivs_node'), signal.SIGKILL)
         out, err = run.communicate(timeout=120)
     finally:
@@ -55,7 +59,8 @@ def test_a_node_that_dies_is_named_and_the_others_are_stopped(ros_env, tmp_path)
     assert 'node ivs died' in err
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['failed'] == ['ivs']
-    assert all(n['exit_code'] == 0 for name, n in summary['nodes'].items() if name != 'ivs'), summary
+    assert all(n['exit_code'] == 0 for name, n in summary['nodes'].items()
+               if name != 'ivs'), summary
     assert leftovers(run_dir) == []
 
 
@@ -64,7 +69,8 @@ def test_ctrl_c_stops_every_node_cleanly(ros_env, tmp_path):
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {'cmd_vel': run_topics('sim')['cmd_vel']})
     try:
         run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(tmp_path / 'bag'))
-        assert probe.spin_until(lambda: probe.counts['cmd_vel'] > 10, timeout=120), 'the graph never ran'
+        assert probe.spin_until(lambda: probe.counts['cmd_vel'] > 10,
+                                timeout=120), 'the graph never ran'
         run.send_signal(signal.SIGINT)
         out, err = run.communicate(timeout=120)
     finally:
@@ -72,6 +78,7 @@ def test_ctrl_c_stops_every_node_cleanly(ros_env, tmp_path):
     assert run.returncode == 0, err
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'SIGINT'
-    assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values()), summary
+    assert all(node['exit_code'] == 0 and not node['killed']
+               for node in summary['nodes'].values()), summary
     assert (tmp_path / 'bag' / 'metadata.yaml').is_file()      # the recorder closed its bag
     assert leftovers(run_dir) == []

@@ -1,5 +1,5 @@
-"""`scripts/emobot run` under faults (issue 16): a killed runner, a closed terminal, a taken domain,
-bad options and misspelled parameters, against the real node graph over real DDS."""
+"""`scripts/emobot run` under faults (issue 16): a killed runner, a closed terminal, a taken
+domain, bad options and misspelled parameters, against the real node graph over real DDS."""
 import json
 import os
 import signal
@@ -23,7 +23,8 @@ def start_run(env, run_dir, *args, domain=True):
     argv = [EMOBOT, 'run', '--run-dir', str(run_dir), *args]
     if domain:
         argv += ['--domain-id', env['ROS_DOMAIN_ID']]
-    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
 
 
 def wait_until_gone(run_dir, timeout):
@@ -38,7 +39,8 @@ def wait_until_gone(run_dir, timeout):
 def wait_for_cmd_vel(env, run, count=10):
     probe = TopicProbe(int(env['ROS_DOMAIN_ID']), {'cmd_vel': run_topics('sim')['cmd_vel']})
     try:
-        ran = probe.spin_until(lambda: probe.counts['cmd_vel'] > count or run.poll() is not None, timeout=120)
+        ran = probe.spin_until(lambda: probe.counts['cmd_vel'] > count or run.poll() is not None,
+                               timeout=120)
     finally:
         probe.close()
     assert ran and run.poll() is None, 'the graph never ran'
@@ -66,7 +68,8 @@ def test_the_nodes_of_a_killed_runner_stop_by_themselves_and_the_bag_is_closed(r
         assert 'the runner (pid' in (run_dir / 'logs' / f'{name}.log').read_text()
 
 
-def test_a_closed_terminal_stops_the_run_in_order_and_a_real_time_bag_has_its_first_tick(ros_env, tmp_path):
+def test_a_closed_terminal_stops_the_run_in_order_and_a_real_time_bag_has_its_first_tick(
+        ros_env, tmp_path):
     run_dir, bag = tmp_path / 'run', tmp_path / 'bag'
     run = start_run(ros_env, run_dir, '--speed', '1', '--bag', str(bag))
     wait_for_cmd_vel(ros_env, run)
@@ -75,9 +78,11 @@ def test_a_closed_terminal_stops_the_run_in_order_and_a_real_time_bag_has_its_fi
     assert run.returncode == 0, err
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'SIGHUP'
-    assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values()), summary
+    assert all(node['exit_code'] == 0 and not node['killed']
+               for node in summary['nodes'].values()), summary
     assert leftovers(run_dir) == []
-    # Real time too: the recorder was subscribed before the first tick (it lost 0.1-3.2 s in half the runs).
+    # Real time too: the recorder was subscribed before the first tick (it lost 0.1-3.2 s in half
+    # the runs).
     assert (bag / 'metadata.yaml').is_file()
     tally = json.loads((bag / 'recorder_tally.json').read_text())
     for topic in ('/clock', '/sensors/frame', '/ground_truth/odom', '/cmd_vel', '/ivs/state'):
@@ -143,8 +148,10 @@ def second_run_beside_a_running_one(env, tmp_path):
 def test_a_second_run_on_the_domain_of_a_running_one_is_refused(ros_env, tmp_path):
     with DomainLease() as domain_id:
         pass                        # a free domain, claimed next by the first run itself
-    refusal, first = second_run_beside_a_running_one(dict(ros_env, ROS_DOMAIN_ID=str(domain_id)), tmp_path)
-    assert f'ROS_DOMAIN_ID {domain_id} is in use by another run on this machine (pid {first} ' in refusal
+    refusal, first = second_run_beside_a_running_one(dict(ros_env, ROS_DOMAIN_ID=str(domain_id)),
+                                                     tmp_path)
+    assert (f'ROS_DOMAIN_ID {domain_id} is in use by another run on this machine (pid {first} '
+            in refusal)
 
 
 def test_a_run_inside_a_lease_of_its_caller_is_accepted_once(ros_env, tmp_path):
@@ -187,7 +194,8 @@ def test_a_bad_option_is_refused_before_any_node_starts(ros_env, tmp_path, optio
     ('selectr:\n  ros__parameters:\n    seed: 1\n', "'selectr' names no node of this run"),
     ('/**:\n  ros__parameters:\n    weights: [1, two]\n', 'weights'),
 ], ids=['empty', 'stray key', 'duplicate', 'misspelled node', 'mixed list'])
-def test_a_malformed_parameter_file_is_refused_before_any_node_starts(ros_env, tmp_path, content, named):
+def test_a_malformed_parameter_file_is_refused_before_any_node_starts(
+        ros_env, tmp_path, content, named):
     params = tmp_path / 'params.yaml'
     params.write_text(content)
     run = start_run(ros_env, tmp_path / 'run', '--params-file', str(params))
@@ -201,12 +209,14 @@ def test_a_run_directory_that_cannot_be_made_is_refused(ros_env, tmp_path):
     (tmp_path / 'file').write_text('not a directory')
     run = start_run(ros_env, tmp_path / 'file' / 'run')
     out, err = run.communicate(timeout=60)
-    assert run.returncode == 2 and f'--run-dir: {tmp_path / "file" / "run"}: cannot create' in err, err
+    assert (run.returncode == 2
+            and f'--run-dir: {tmp_path / "file" / "run"}: cannot create' in err), err
 
 
 def test_a_start_pose_inside_a_wall_is_refused(ros_env, tmp_path):
     world = tmp_path / 'walled_in.yaml'
-    default = open(os.path.join(ROOT, 'src', 'emobot_sim', 'emobot_sim', 'worlds', 'default.yaml')).read()
+    default = open(os.path.join(ROOT, 'src', 'emobot_sim', 'emobot_sim', 'worlds',
+                                'default.yaml')).read()
     world.write_text(default.replace('start: {x: 0.6, y: 0.75', 'start: {x: 0.05, y: 0.05'))
     assert 'x: 0.05' in world.read_text()
     run = start_run(ros_env, tmp_path / 'run', '--world', str(world))
@@ -219,8 +229,8 @@ def test_a_misspelled_parameter_stops_the_run_naming_the_key_and_the_node(ros_en
     params = tmp_path / 'params.yaml'
     params.write_text('selector:\n  ros__parameters:\n    checkpoint_pth: /tmp/matrix.json\n'
                       '/**:\n  ros__parameters:\n    sensor_input: frame\n')
-    run = start_run(ros_env, tmp_path / 'run', '--params-file', str(params), '--no-record', '--speed', 'max',
-                    '--duration', '5')
+    run = start_run(ros_env, tmp_path / 'run', '--params-file', str(params), '--no-record',
+                    '--speed', 'max', '--duration', '5')
     out, err = run.communicate(timeout=180)
     assert run.returncode == 1, err
     assert 'node selector died' in err

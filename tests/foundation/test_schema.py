@@ -32,7 +32,8 @@ class Outer:
 
 def test_the_parameters_are_the_fields_flat_with_their_own_names():
     specs = param_specs(Outer)
-    assert [s.name for s in specs] == ['mode', 'names', 'count', 'weight_p', 'weight_q', 'inner_gain']
+    assert ([s.name
+             for s in specs] == ['mode', 'names', 'count', 'weight_p', 'weight_q', 'inner_gain'])
     by_name = {s.name: s for s in specs}
     assert by_name['names'].default == ['x']          # a ROS string array, not a tuple
     assert by_name['weight_q'].description == 'weight of q'
@@ -62,7 +63,8 @@ def test_resolve_checks_a_table_and_turns_text_into_numbers():
     specs = param_specs(Outer)
     values = resolve(specs, {'count': '5', 'mode': 'b'})
     assert values['count'] == 5.0 and values['mode'] == 'b' and values['inner_gain'] == 2.0
-    with pytest.raises(ValueError, match=re.escape("unknown gain 'speed' (known: count, inner_gain")):
+    with pytest.raises(ValueError,
+                       match=re.escape("unknown gain 'speed' (known: count, inner_gain")):
         resolve(specs, {'speed': 1.0}, kind='gain')
     with pytest.raises(ValueError, match=re.escape("gain 'count' = 'many': not a number")):
         resolve(specs, {'count': 'many'}, kind='gain')

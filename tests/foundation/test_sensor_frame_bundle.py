@@ -42,8 +42,8 @@ def a_frame(stamp=12.35):
     ranges = np.linspace(0.1, 0.8, contract.NUM_IR)
     ranges[3], ranges[7], ranges[11] = math.inf, -math.inf, math.nan
     ranges[0] = 0.123456789012345     # not a float32: the message rounds it as Range would
-    return SensorFrame(stamp=stamp, ranges=ranges, light_right=431.5, light_ceiling=17.25, x=1.5, y=-2.25,
-                       yaw=-3.1, v=0.2, omega=-1.675)
+    return SensorFrame(stamp=stamp, ranges=ranges, light_right=431.5, light_ceiling=17.25, x=1.5,
+                       y=-2.25, yaw=-3.1, v=0.2, omega=-1.675)
 
 
 def assert_same_frame(got, want):
@@ -66,7 +66,8 @@ def test_a_frame_survives_the_message_and_its_serialisation_as_carried_says():
     assert math.isinf(back.ranges[3]) and back.ranges[3] > 0
     assert math.isinf(back.ranges[7]) and back.ranges[7] < 0
     assert math.isnan(back.ranges[11])
-    assert back.ranges[0] != 0.123456789012345 and back.ranges[0] == pytest.approx(0.123456789, rel=1e-7)
+    assert (back.ranges[0] != 0.123456789012345
+            and back.ranges[0] == pytest.approx(0.123456789, rel=1e-7))
 
 
 @pytest.mark.parametrize('t', [0.0, 0.05, 12.35, 1234.5678901234, 0.9999999999])
@@ -94,11 +95,14 @@ def test_the_virtual_sensors_keep_their_values():
                   food_level=70.25, home_level=math.nan, distraction_level=0.125)
     back = virtual_values(wire(virtual_sensors_msg(3.5, values)))
     assert back['active'] == 1.0 and back['food'] == 0.0 and back['home'] == 1.0
-    assert back['active_level'] == 0.5 and back['food_level'] == 70.25 and math.isnan(back['home_level'])
+    assert (back['active_level'] == 0.5 and back['food_level'] == 70.25
+            and math.isnan(back['home_level']))
 
 
 def test_internal_values_keep_names_values_and_value_set():
-    msg = wire(internal_values_msg(1.0, 'emobot', contract.INTERNAL_VALUES, [0.1 * k - 0.4 for k in range(8)]))
+    msg = wire(
+        internal_values_msg(1.0, 'emobot', contract.INTERNAL_VALUES,
+                            [0.1 * k - 0.4 for k in range(8)]))
     assert msg.value_set == 'emobot' and internal_values(msg)['hunger'] == 0.1 - 0.4
     msg.values = msg.values[:-1]
     with pytest.raises(ValueError, match='ivs/state has 8 names but 7 values'):
@@ -106,10 +110,12 @@ def test_internal_values_keep_names_values_and_value_set():
 
 
 def test_a_selection_carries_weights_box_and_priorities():
-    msg = wire(selection_msg(2.0, ('forward', 'escape'), (0.0, 1.0), 'escape', ('fatigue', 'hunger'), (0, 3),
-                             np.array([97.5, 99.0])))
+    msg = wire(
+        selection_msg(2.0, ('forward', 'escape'), (0.0, 1.0), 'escape', ('fatigue', 'hunger'),
+                      (0, 3), np.array([97.5, 99.0])))
     assert selection_weights(msg) == {'forward': 0.0, 'escape': 1.0}
-    assert msg.behaviour == 'escape' and list(msg.levels) == [Selection.LEVEL_VERY_LOW, Selection.LEVEL_VERY_HIGH]
+    assert (msg.behaviour == 'escape'
+            and list(msg.levels) == [Selection.LEVEL_VERY_LOW, Selection.LEVEL_VERY_HIGH])
     assert list(msg.priorities) == [97.5, 99.0]
     msg.weights = [1.0]
     with pytest.raises(ValueError, match='selection with 2 behaviours and 1 weights'):

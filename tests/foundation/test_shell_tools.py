@@ -1,4 +1,5 @@
-"""The core of `scripts/emobot topic|param|service` (emobot_bringup.shell_tools): command line, YAML, values."""
+"""The core of `scripts/emobot topic|param|service` (emobot_bringup.shell_tools): command line, YAML, values.
+"""
 import array
 import math
 import os
@@ -19,13 +20,15 @@ def load_type(name):
     return getattr(module, cls)
 
 
-@pytest.mark.parametrize('text', ['std_msgs/msg/Float32', 'std_msgs/Float32', 'std_msgs.msg.Float32'])
+@pytest.mark.parametrize('text',
+                         ['std_msgs/msg/Float32', 'std_msgs/Float32', 'std_msgs.msg.Float32'])
 def test_type_names_in_their_three_spellings(text):
     assert st.split_type(text) == ('std_msgs', 'msg', 'Float32')
     assert st.type_name(load_type(text)) == 'std_msgs/msg/Float32'
 
 
-@pytest.mark.parametrize('text', ['Float32', 'std_msgs/foo/Float32', 'a/b/c/d', 'std_msgs/msg/Fl oat'])
+@pytest.mark.parametrize('text',
+                         ['Float32', 'std_msgs/foo/Float32', 'a/b/c/d', 'std_msgs/msg/Fl oat'])
 def test_a_malformed_type_name_is_refused_with_an_example(text):
     with pytest.raises(ValueError, match='std_msgs/msg/Float32'):
         st.split_type(text)
@@ -38,7 +41,9 @@ def test_a_message_prints_as_block_yaml_in_field_order():
     msg.twist.linear.x = 0.25
     text = st.format_yaml(st.to_plain(msg))
     lines = text.splitlines()
-    assert lines[:5] == ['header:', '  stamp:', '    sec: 3', '    nanosec: 0', '  frame_id: base_link']
+    assert (lines[:5] == [
+        'header:', '  stamp:', '    sec: 3', '    nanosec: 0', '  frame_id: base_link'
+    ])
     assert lines[5:8] == ['twist:', '  linear:', '    x: 0.25']
 
 
@@ -69,16 +74,18 @@ def test_a_field_path_selects_into_messages_and_lists():
 
 
 def test_a_message_is_filled_from_yaml_or_json_with_nested_fields():
-    msg = st.fill_message(TwistStamped(), st.parse_values('{header: {frame_id: odom}, twist: {angular: {z: 1}}}'),
+    msg = st.fill_message(TwistStamped(),
+                          st.parse_values('{header: {frame_id: odom}, twist: {angular: {z: 1}}}'),
                           load_type)
     assert msg.header.frame_id == 'odom' and msg.twist.angular.z == 1.0
-    assert isinstance(msg.twist.angular.z, float)           # an int for a double field is taken as a number
+    assert isinstance(msg.twist.angular.z, float)  # an int for a double field is taken as a number
     assert st.fill_message(Float32(), st.parse_values('{"data": -1.5}'), load_type).data == -1.5
     assert st.fill_message(Float32(), st.parse_values(''), load_type).data == 0.0
 
 
 def test_lists_of_messages_and_of_bytes_are_filled():
-    markers = st.fill_message(MarkerArray(), {'markers': [{'ns': 'a', 'id': 2}, {'ns': 'b'}]}, load_type)
+    markers = st.fill_message(MarkerArray(), {'markers': [{'ns': 'a', 'id': 2}, {'ns': 'b'}]},
+                              load_type)
     assert [(m.ns, m.id) for m in markers.markers] == [('a', 2), ('b', 0)]
     value = st.fill_message(ParameterValue(), {'type': 5, 'byte_array_value': [1, 255]}, load_type)
     assert list(value.byte_array_value) == [b'\x01', b'\xff']
@@ -97,7 +104,8 @@ def test_a_wrong_field_or_value_is_named(values, message):
 def test_nested_errors_name_the_whole_path():
     with pytest.raises(ValueError, match="no field 'twist.linear.w'"):
         st.fill_message(TwistStamped(), {'twist': {'linear': {'w': 1}}}, load_type)
-    with pytest.raises(ValueError, match="'markers' is sequence<visualization_msgs/Marker>: give a list"):
+    with pytest.raises(ValueError,
+                       match="'markers' is sequence<visualization_msgs/Marker>: give a list"):
         st.fill_message(MarkerArray(), {'markers': 3}, load_type)
 
 
@@ -111,10 +119,16 @@ def test_values_that_are_not_a_dict_are_refused(text):
 
 
 @pytest.mark.parametrize('text, expected', [
-    ('true', ('bool', True)), ('3', ('integer', 3)), ('0.5', ('double', 0.5)), ('abc', ('string', 'abc')),
-    ('[0.0, -0.4, 0]', ('double_array', [0.0, -0.4, 0.0])), ('[1, 2]', ('integer_array', [1, 2])),
-    ('[true, false]', ('bool_array', [True, False])), ("['a', 'b']", ('string_array', ['a', 'b'])),
-    ('fig10.csv', ('string', 'fig10.csv')), ('', ('string', '')),
+    ('true', ('bool', True)),
+    ('3', ('integer', 3)),
+    ('0.5', ('double', 0.5)),
+    ('abc', ('string', 'abc')),
+    ('[0.0, -0.4, 0]', ('double_array', [0.0, -0.4, 0.0])),
+    ('[1, 2]', ('integer_array', [1, 2])),
+    ('[true, false]', ('bool_array', [True, False])),
+    ("['a', 'b']", ('string_array', ['a', 'b'])),
+    ('fig10.csv', ('string', 'fig10.csv')),
+    ('', ('string', '')),
 ])
 def test_parameter_values_are_read_as_ros2_param_set_reads_them(text, expected):
     assert st.parameter_value(text) == expected
@@ -139,11 +153,12 @@ def test_parameter_kinds_match_rcl_interfaces():
 def test_the_rate_over_a_window():
     window = st.RateWindow(window=3)
     assert window.stats() is None and st.format_rate(None) == 'no new messages'
-    for t in (0.0, 10.0, 10.5, 11.0, 11.5):         # the first two fall out of the window of 3 intervals
+    for t in (0.0, 10.0, 10.5, 11.0, 11.5):  # the first two fall out of the window of 3 intervals
         window.add(t)
     rate, low, high, std, count = window.stats()
     assert (rate, low, high, std, count) == (2.0, 0.5, 0.5, 0.0, 3)
-    assert st.format_rate(window.stats()).startswith('average rate: 2.000\n\tmin: 0.500s max: 0.500s')
+    assert st.format_rate(
+        window.stats()).startswith('average rate: 2.000\n\tmin: 0.500s max: 0.500s')
 
 
 def test_the_subscription_hears_every_publisher():
@@ -157,10 +172,13 @@ def test_the_command_lines():
     args = st.parse_args(['topic', 'echo', 'ivs/state', '--field', 'values.1', '--once'])
     assert (args.verb, args.command, args.topic_name, args.field, args.once) == \
         ('topic', 'echo', 'ivs/state', 'values.1', True)
-    args = st.parse_args(['topic', 'pub', 'reward', 'std_msgs/msg/Float32', '{data: 1.0}', '--rate', '5'])
-    assert (args.message_type, args.values, args.rate, args.once) == ('std_msgs/msg/Float32', '{data: 1.0}', 5.0, False)
+    args = st.parse_args(
+        ['topic', 'pub', 'reward', 'std_msgs/msg/Float32', '{data: 1.0}', '--rate', '5'])
+    assert ((args.message_type, args.values, args.rate, args.once) == ('std_msgs/msg/Float32',
+                                                                       '{data: 1.0}', 5.0, False))
     args = st.parse_args(['param', 'set', 'sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]'])
-    assert (args.node_name, args.parameter_name, args.value) == ('sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]')
+    assert ((args.node_name, args.parameter_name,
+             args.value) == ('sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]'))
     assert st.node_name('sim') == '/sim' and st.node_name('/ns/sim') == '/ns/sim'
 
 
@@ -173,30 +191,35 @@ def test_a_service_call_takes_its_type_or_finds_it():
     assert (args.service_type, args.values) == (None, '{data: true}')
 
 
-@pytest.mark.parametrize('argv', [['topic'], ['topic', 'pub', 't', 'std_msgs/msg/Float32', '--rate', '0'],
-                                  ['param', 'get', 'sim'], ['service', 'call', '/a', 'nota type', '{}']])
+@pytest.mark.parametrize('argv',
+                         [['topic'], ['topic', 'pub', 't', 'std_msgs/msg/Float32', '--rate', '0'],
+                          ['param', 'get', 'sim'], ['service', 'call', '/a', 'nota type', '{}']])
 def test_bad_command_lines_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as exit_:
         st.parse_args(argv)
     assert exit_.value.code == 2
 
 
-EMOBOT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'scripts',
-                      'emobot')
+EMOBOT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                      'scripts', 'emobot')
 
 
 def test_scripts_emobot_hands_over_to_a_real_ros2_in_the_chosen_domain(tmp_path):
     fake = tmp_path / 'ros2'
     fake.write_text('#!/bin/sh\necho "ros2 $* in $ROS_DOMAIN_ID"\n')
     fake.chmod(0o755)
-    env = dict(os.environ, PATH=f'{tmp_path}:{os.environ["PATH"]}', EMOBOT_LIVE_DIR=str(tmp_path / 'live'))
+    env = dict(os.environ, PATH=f'{tmp_path}:{os.environ["PATH"]}',
+               EMOBOT_LIVE_DIR=str(tmp_path / 'live'))
     env.pop('ROS_DOMAIN_ID', None)
-    done = subprocess.run([EMOBOT, 'topic', 'echo', '--domain-id', '9', 'ivs/state', '--once', '--field', 'data'],
-                          env=env, capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [EMOBOT, 'topic', 'echo', '--domain-id', '9', 'ivs/state', '--once', '--field', 'data'],
+        env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout == 'ros2 topic echo ivs/state --once --field data in 9\n'
-    done = subprocess.run([EMOBOT, 'param', 'set', 'sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]',
-                           '--domain-id=11'], env=env, capture_output=True, text=True, timeout=120)
+    done = subprocess.run([
+        EMOBOT, 'param', 'set', 'sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]',
+        '--domain-id=11'
+    ], env=env, capture_output=True, text=True, timeout=120)
     assert done.stdout == 'ros2 param set sim walls.wooden_wall.offset [0.0, -0.4, 0.0] in 11\n'
 
 
@@ -204,8 +227,8 @@ def test_without_ros2_the_help_is_the_shell_tools_own_and_says_when_ros2_takes_o
     env = dict(os.environ)
     env['PATH'] = os.pathsep.join(p for p in env['PATH'].split(os.pathsep)
                                   if not os.path.exists(os.path.join(p, 'ros2')))
-    done = subprocess.run([EMOBOT, 'service', 'call', '--help'], env=env, capture_output=True, text=True,
-                          timeout=120)
+    done = subprocess.run([EMOBOT, 'service', 'call', '--help'], env=env, capture_output=True,
+                          text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert 'usage: scripts/emobot service call' in done.stdout
     assert 'hands over to it' in ' '.join(done.stdout.split())

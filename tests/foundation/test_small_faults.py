@@ -1,4 +1,5 @@
-"""Small faults of issue 16 in the shared pieces: YAML reading, temporary files, log budgets, pipes."""
+"""Small faults of issue 16 in the shared pieces: YAML reading, temporary files, log budgets,
+pipes."""
 import os
 import signal
 import subprocess
@@ -22,7 +23,9 @@ def test_yaml_numbers_are_read_as_yaml_1_2_reads_them(tmp_path):
 def test_a_key_given_twice_is_refused_naming_the_file_and_lines(tmp_path):
     path = tmp_path / 'twice.yaml'
     path.write_text('home:\n  x: 1.0\n  y: 2.0\n  x: 3.0\n')
-    with pytest.raises(ValueError, match=rf"(?s){path}: .*key 'x' given twice \(first on line 2\).*{path}\", line 4"):
+    with pytest.raises(
+            ValueError,
+            match=rf"(?s){path}: .*key 'x' given twice \(first on line 2\).*{path}\", line 4"):
         files.read_yaml(str(path), 'world file')
 
 
@@ -45,7 +48,8 @@ def test_an_empty_world_file_says_so():
 
 def test_the_temporary_file_of_a_killed_writer_is_removed_by_the_next_write(tmp_path):
     target = tmp_path / 'checkpoint.json'
-    # A writer killed between mkstemp and os.replace leaves its temporary file (here: a child process).
+    # A writer killed between mkstemp and os.replace leaves its temporary file (here: a child
+    # process).
     code = ('import os, sys; from emobot_common import files\n'
             'with files.replacing(sys.argv[1]) as tmp:\n'
             '    open(tmp, "w").write("half")\n'
@@ -74,18 +78,20 @@ def test_a_log_budget_shows_each_message_up_to_the_burst_and_counts_the_rest():
     assert budget.take(5.1) == 0
 
 
-@pytest.mark.parametrize('command', [['emobot_selector', 'matrix_dump'], ['emobot_ivs', 'ivs_replay']])
+@pytest.mark.parametrize('command',
+                         [['emobot_selector', 'matrix_dump'], ['emobot_ivs', 'ivs_replay']])
 def test_a_tool_whose_reader_goes_away_stops_quietly(command):
     stdin = 't,active,food,home,distraction\n' + ''.join(f'{t},1,0,0,0\n' for t in range(20000))
     shell = f'{EMOBOT} exec {" ".join(command)} | head -n 2'
-    done = subprocess.run(['bash', '-c', 'set -o pipefail; ' + shell], input=stdin, capture_output=True,
-                          text=True, timeout=120)
+    done = subprocess.run(['bash', '-c', 'set -o pipefail; ' + shell], input=stdin,
+                          capture_output=True, text=True, timeout=120)
     assert len(done.stdout.splitlines()) == 2
     assert 'Traceback' not in done.stderr and 'BrokenPipe' not in done.stderr, done.stderr
 
 
 def test_exec_of_an_unknown_package_is_a_clear_error():
-    done = subprocess.run([EMOBOT, 'exec', 'nosuchpkg', 'x'], capture_output=True, text=True, timeout=120)
+    done = subprocess.run([EMOBOT, 'exec', 'nosuchpkg', 'x'], capture_output=True, text=True,
+                          timeout=120)
     assert done.returncode == 2
     assert "no executable 'x' in package 'nosuchpkg'" in done.stderr
     assert 'exec:' not in done.stderr and 'not found' not in done.stderr

@@ -43,8 +43,8 @@ sys.exit(run_node(Probe))
 
 
 def start(ros_env, *ros_args, env=None):
-    return subprocess.Popen([sys.executable, '-c', NODE, '--ros-args', *ros_args], env=env or ros_env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen([sys.executable, '-c', NODE, '--ros-args', *ros_args], env=env
+                            or ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 def finish(process, timeout=30):
@@ -69,10 +69,12 @@ def test_a_shutdown_during_a_callback_is_a_clean_stop(ros_env):
 def test_a_startup_error_is_one_line(ros_env):
     code, out, err = finish(start(ros_env, '-p', 'mode:=refuse'))
     assert code == 1
-    assert err.strip().endswith('] error: mode refuse: configuration refused') and len(err.splitlines()) == 1
+    assert (err.strip().endswith('] error: mode refuse: configuration refused')
+            and len(err.splitlines()) == 1)
 
 
-def test_a_parameter_the_node_does_not_declare_is_refused_naming_it_and_the_node(ros_env, tmp_path):
+def test_a_parameter_the_node_does_not_declare_is_refused_naming_it_and_the_node(
+        ros_env, tmp_path):
     code, out, err = finish(start(ros_env, '-p', 'rat:=5.0'))
     assert code == 1
     assert "node 'probe' has no parameter 'rat' from the command line (-p)" in err
@@ -120,14 +122,16 @@ def test_a_node_whose_runner_is_already_gone_does_not_stay(ros_env):
 
 def test_a_node_that_ignores_sigint_is_killed_after_the_grace(tmp_path):
     """The watch alone, without ROS: a process deaf to SIGINT is killed `grace` seconds later."""
-    code = ('import signal, sys, time; sys.path.insert(0, sys.argv[1])\n'
-            'from emobot_common import lifeline\n'
-            'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
-            'lifeline.watch_runner("deaf").arm(); print("watching", flush=True); time.sleep(120)\n')
+    code = (
+        'import signal, sys, time; sys.path.insert(0, sys.argv[1])\n'
+        'from emobot_common import lifeline\n'
+        'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
+        'lifeline.watch_runner("deaf").arm(); print("watching", flush=True); time.sleep(120)\n')
     runner = subprocess.Popen(['sleep', '600'])
     env = dict(os.environ, EMOBOT_RUNNER_PID=str(runner.pid), EMOBOT_RUNNER_GRACE='0.5')
-    src = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                       'src', 'emobot_common')
+    src = os.path.join(
+        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'src',
+        'emobot_common')
     deaf = subprocess.Popen([sys.executable, '-c', code, src], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     assert deaf.stdout.readline().strip() == 'watching'

@@ -1,4 +1,5 @@
-"""The console status line of `scripts/emobot run`, without ROS: what it says, when and how it is written."""
+"""The console status line of `scripts/emobot run`, without ROS: what it says, when and how it is
+written."""
 from emobot_common import contract
 
 from emobot_bringup.status_line import (
@@ -19,8 +20,9 @@ BOX = (('fatigue', 'H'), ('hunger', 'vL'), ('homesickness', 'L'), ('curiosity', 
 def test_the_line_says_time_speed_behaviour_box_drives_emotions_and_bag_size():
     line = format_status(Snapshot(time=61.25, speed=15.34, behaviour='wall_follow_right', box=BOX,
                                   values=VALUES, bag_bytes=3_140_000))
-    assert line == ('t 61.2 s  x15.3  wall_follow_right  box fa:H hu:vL ho:L cu:vH  '
-                    'fa +0.12 hu -0.50 ho +0.33 cu -0.10 fe +0.00 an +0.10 bo -0.20 ha +1.00  bag 3.1 MB')
+    assert line == (
+        't 61.2 s  x15.3  wall_follow_right  box fa:H hu:vL ho:L cu:vH  '
+        'fa +0.12 hu -0.50 ho +0.33 cu -0.10 fe +0.00 an +0.10 bo -0.20 ha +1.00  bag 3.1 MB')
 
 
 def test_what_is_not_known_yet_is_a_dash_and_no_bag_no_size():

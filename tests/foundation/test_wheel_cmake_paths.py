@@ -28,13 +28,15 @@ def prefix_with(tmp_path, text):
     return path
 
 
-def test_the_build_machines_paths_become_this_interpreters_and_a_second_run_changes_nothing(tmp_path):
+def test_the_build_machines_paths_become_this_interpreters_and_a_second_run_changes_nothing(
+        tmp_path):
     path = prefix_with(tmp_path, EXPORT)
     assert tool['main']([str(tmp_path)]) == 0
     text = path.read_text()
     wanted = f'"{sysconfig.get_paths()["include"]};{numpy.get_include()}"'
     assert wanted in text and '/opt/python' not in text
-    assert 'INTERFACE_LINK_LIBRARIES "std_msgs::std_msgs__rosidl_generator_c"' in text   # the rest unchanged
+    # the rest unchanged
+    assert 'INTERFACE_LINK_LIBRARIES "std_msgs::std_msgs__rosidl_generator_c"' in text
     mtime = path.stat().st_mtime_ns
     assert tool['main']([str(tmp_path)]) == 0
     assert path.read_text() == text and path.stat().st_mtime_ns == mtime
@@ -50,8 +52,9 @@ def test_the_installed_wheels_name_existing_directories():
 
 def test_a_python_without_headers_is_named(tmp_path, monkeypatch):
     prefix_with(tmp_path, EXPORT)
-    monkeypatch.setitem(tool['main'].__globals__, 'sysconfig',
-                        type('S', (), {'get_paths': staticmethod(lambda: {'include': str(tmp_path / 'none')})}))
+    monkeypatch.setitem(
+        tool['main'].__globals__, 'sysconfig',
+        type('S', (), {'get_paths': staticmethod(lambda: {'include': str(tmp_path / 'none')})}))
     with pytest.raises(SystemExit) as stop:
         tool['main']([str(tmp_path)])
     assert 'Python.h not found' in str(stop.value) and 'python3.' in str(stop.value)

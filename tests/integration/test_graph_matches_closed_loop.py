@@ -38,10 +38,13 @@ WORLD = 'default'
 
 
 def recorded(bag):
-    """[(stamp, x, y, yaw)] of ground_truth/odom and {stamp: selected id} of selection, from the bag."""
+    """[(stamp, x, y, yaw)] of ground_truth/odom and {stamp: selected id} of selection, from the
+    bag."""
     poses, selected = [], {}
     with AnyReader([Path(bag)]) as reader:
-        connections = [c for c in reader.connections if c.topic in ('/ground_truth/odom', '/selection')]
+        connections = [
+            c for c in reader.connections if c.topic in ('/ground_truth/odom', '/selection')
+        ]
         for connection, _, raw in reader.messages(connections=connections):
             msg = reader.deserialize(raw, connection.msgtype)
             stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
@@ -49,7 +52,8 @@ def recorded(bag):
                 selected[round(stamp, 6)] = msg.behaviour
                 continue
             pose = msg.pose.pose
-            poses.append((stamp, pose.position.x, pose.position.y, yaw_from_quaternion(pose.orientation)))
+            poses.append(
+                (stamp, pose.position.x, pose.position.y, yaw_from_quaternion(pose.orientation)))
     return sorted(poses), selected
 
 
@@ -59,8 +63,8 @@ class _Quaternion:
 
 
 def closed_loop_path(ticks):
-    """[(stamp, x, y, yaw)] of the closed loop for ticks 0..ticks-1, the yaw through a quaternion as
-    nav_msgs/Odometry carries it, and {stamp: behaviour}."""
+    """[(stamp, x, y, yaw)] of the closed loop for ticks 0..ticks-1, the yaw through a quaternion
+    as nav_msgs/Odometry carries it, and {stamp: behaviour}."""
     loop = ClosedLoop(Selector(SelectorConfig(), SEED), world=WORLD, seed=SEED, as_graph=True)
     path, chosen = [], {}
     for _ in range(ticks):
@@ -73,19 +77,23 @@ def closed_loop_path(ticks):
 
 def test_the_lockstep_graph_drives_the_closed_loops_path(ros_env, tmp_path):
     bag = tmp_path / 'bag'
-    run = subprocess.run([EMOBOT, 'run', '--duration', f'{DURATION:g}', '--speed', 'max', '--seed', str(SEED),
-                          '--world', WORLD, '--bag', str(bag), '--run-dir', str(tmp_path / 'run'),
-                          '--domain-id', ros_env['ROS_DOMAIN_ID']],
-                         env=ros_env, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([
+        EMOBOT, 'run', '--duration', f'{DURATION:g}', '--speed', 'max', '--seed',
+        str(SEED), '--world', WORLD, '--bag',
+        str(bag), '--run-dir',
+        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
+    ], env=ros_env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     graph, selected = recorded(bag)
     ticks = round(DURATION * 20) + 1
-    assert [round(p[0], 6) for p in graph] == [round(k * 0.05, 6) for k in range(ticks)], 'a tick is missing'
+    assert ([round(p[0], 6) for p in graph] == [round(k * 0.05, 6)
+                                                for k in range(ticks)]), 'a tick is missing'
     reference, chosen = closed_loop_path(ticks)
     travelled = sum(math.dist(a[1:3], b[1:3]) for a, b in zip(reference, reference[1:]))
     assert travelled > 1.0, f'the robot hardly moved ({travelled:.2f} m): nothing to compare'
     assert len(set(chosen.values())) > 1, 'one behaviour all along: the selection is not exercised'
     differing = [(g, r) for g, r in zip(graph, reference) if g[1:] != r[1:]]
-    assert not differing, (f'{len(differing)} of {ticks} poses differ, the first at t={differing[0][0][0]:.2f} s: '
-                           f'graph {differing[0][0][1:]}, closed loop {differing[0][1][1:]}')
+    assert not differing, (
+        f'{len(differing)} of {ticks} poses differ, the first at t={differing[0][0][0]:.2f} s: '
+        f'graph {differing[0][0][1:]}, closed loop {differing[0][1][1:]}')
     assert {t: b for t, b in selected.items() if t in chosen} == chosen

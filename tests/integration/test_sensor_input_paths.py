@@ -40,7 +40,8 @@ def start(env, pkg, name, **params):
     args = [exe(pkg, name), '--ros-args']
     for key, value in params.items():
         args += ['-p', f'{key}:={value}']
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
 
 
 def stop(proc):
@@ -65,11 +66,13 @@ class Probe:
     def spin_until(self, condition, what, timeout=TIMEOUT, drive=False):
         def step():
             if drive:           # keep the robot turning, so that odometry and rangers change
-                msg = TwistStamped()        # at real time the simulator takes it whatever its stamp
+                msg = TwistStamped()  # at real time the simulator takes it whatever its stamp
                 msg.twist.linear.x, msg.twist.angular.z = 0.15, 0.8
                 self.cmd.publish(msg)
             return condition()
-        assert spin_until(self.executor, step, timeout), f'timed out after {timeout} s waiting for {what}'
+
+        assert spin_until(self.executor, step,
+                          timeout), f'timed out after {timeout} s waiting for {what}'
 
     def close(self):
         self.executor.shutdown()
@@ -93,10 +96,13 @@ def sim(ros_env):
 
 def test_the_bundle_and_the_standard_topics_give_the_same_frames(sim, probe):
     frames = {'frame': {}, 'topics': {}}
-    readers = [SensorSubscriber(probe.node, lambda f, s=source: frames[s].__setitem__(f.stamp, f), source=source)
-               for source in frames]
+    readers = [
+        SensorSubscriber(probe.node, lambda f, s=source: frames[s].__setitem__(f.stamp, f),
+                         source=source) for source in frames
+    ]
     assert [r.source for r in readers] == ['frame', 'topics']
-    assert len(readers[0].subscriptions) == 1 and len(readers[1].subscriptions) == contract.NUM_IR + 3
+    assert (len(readers[0].subscriptions) == 1
+            and len(readers[1].subscriptions) == contract.NUM_IR + 3)
     common = lambda: sorted(set(frames['frame']) & set(frames['topics']))     # noqa: E731
     probe.spin_until(lambda: len(common()) >= TICKS, f'{TICKS} ticks read both ways', drive=True)
     moved = 0.0
@@ -109,7 +115,8 @@ def test_the_bundle_and_the_standard_topics_give_the_same_frames(sim, probe):
         assert math.isclose(a.yaw, b.yaw, abs_tol=1e-12), (stamp, a.yaw, b.yaw)
         moved = max(moved, abs(a.yaw - frames['frame'][common()[0]].yaw))
     assert moved > 0.05, 'the robot did not turn: odometry was not compared in motion'
-    assert any(np.isfinite(f.ranges).any() for f in frames['frame'].values()), 'no ranger saw anything'
+    assert any(np.isfinite(f.ranges).any()
+               for f in frames['frame'].values()), 'no ranger saw anything'
 
 
 @pytest.mark.parametrize('pkg, name, output, msg_type', [
@@ -123,9 +130,14 @@ def test_a_node_runs_on_the_standard_topics(ros_env, sim, probe, pkg, name, outp
         probe.node.create_subscription(msg_type, output, got.append, PIPELINE)
         # Nothing reads the bundle here, and the node reads only the standard topics.
         probe.spin_until(lambda: len(got) >= 10, f'{output} from {name} with sensor_input:=topics')
-        subscribers = {t: probe.node.count_subscribers(t)
-                       for t in (contract.TOPIC_SENSOR_FRAME, contract.ir_topic(5), contract.TOPIC_ODOM)}
-        assert subscribers == {contract.TOPIC_SENSOR_FRAME: 0, contract.ir_topic(5): 1, contract.TOPIC_ODOM: 1}
+        subscribers = {
+            t: probe.node.count_subscribers(t)
+            for t in (contract.TOPIC_SENSOR_FRAME, contract.ir_topic(5), contract.TOPIC_ODOM)
+        }
+        assert (subscribers == {
+            contract.TOPIC_SENSOR_FRAME: 0,
+            contract.ir_topic(5): 1, contract.TOPIC_ODOM: 1
+        })
     finally:
         stop(node)
 

@@ -1,4 +1,5 @@
-"""The graph split across two "machines": `run --nodes` in two network namespaces joined by a veth pair.
+"""The graph split across two "machines": `run --nodes` in two network namespaces joined by a veth
+pair.
 
 The robot's side (sim, virtual_sensors, ivs) runs in one namespace, the
 controller's side (selector, behaviours, recorder) in the other, each a
@@ -24,7 +25,8 @@ import sys
 
 import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'bag'))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                'bag'))
 import harness  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -55,7 +57,8 @@ def namespaces():
                 pytest.skip(f'cannot create a network namespace: {created.stderr.strip()}')
             made.append(name)
         (robot, _), (controller, _) = pair
-        ip('link', 'add', 'veth0', 'netns', robot, 'type', 'veth', 'peer', 'name', 'veth1', 'netns', controller)
+        ip('link', 'add', 'veth0', 'netns', robot, 'type', 'veth', 'peer', 'name', 'veth1',
+           'netns', controller)
         for (name, address), device in zip(pair, ('veth0', 'veth1')):
             ip('-n', name, 'link', 'set', 'lo', 'up')
             ip('-n', name, 'addr', 'add', f'{address}/24', 'dev', device)
@@ -73,10 +76,14 @@ def received_packets(namespace, device):
 
 
 def start(namespace, env, run_dir, nodes, domain, bag):
-    argv = ['ip', 'netns', 'exec', namespace, EMOBOT, 'run', '--nodes', nodes, '--domain-id', domain,
-            '--discovery', 'subnet', '--speed', 'max', '--duration', f'{DURATION:g}', '--bag', str(bag),
-            '--run-dir', str(run_dir), '--no-foxglove', '--no-status']
-    return subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    argv = [
+        'ip', 'netns', 'exec', namespace, EMOBOT, 'run', '--nodes', nodes, '--domain-id', domain,
+        '--discovery', 'subnet', '--speed', 'max', '--duration', f'{DURATION:g}', '--bag',
+        str(bag), '--run-dir',
+        str(run_dir), '--no-foxglove', '--no-status'
+    ]
+    return subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
 
 
 def test_the_loop_closes_across_two_network_namespaces(namespaces, ros_env, tmp_path):
@@ -96,14 +103,20 @@ def test_the_loop_closes_across_two_network_namespaces(namespaces, ros_env, tmp_
                 run.communicate()
     assert robot.returncode == 0, robot_err
     assert controller.returncode == 0, controller_err
-    assert 'a part of the graph: sim, virtual_sensors, ivs; the others (recorder, behaviours, selector)' in robot_err
+    assert (
+        'a part of the graph: sim, virtual_sensors, ivs; the others (recorder, behaviours, selector)'
+        in robot_err)
     robot_run = json.loads((tmp_path / 'robot' / 'run.json').read_text())
     assert robot_run['ended_by'] == 'duration' and set(robot_run['nodes']) == set(ROBOT.split(','))
-    assert set(json.loads((tmp_path / 'controller' / 'run.json').read_text())['nodes']) == set(CONTROLLER.split(','))
+    assert (set(json.loads((tmp_path / 'controller' / 'run.json').read_text())['nodes']) == set(
+        CONTROLLER.split(',')))
     # Lockstep: every tick up to the end time was answered from the other namespace.
-    ticks = int(re.search(r'reached after (\d+) ticks', (tmp_path / 'robot' / 'logs' / 'sim.log').read_text())[1])
+    ticks = int(
+        re.search(r'reached after (\d+) ticks',
+                  (tmp_path / 'robot' / 'logs' / 'sim.log').read_text())[1])
     assert ticks >= round(DURATION / 0.05)
-    # ... over the veth pair: far more packets than discovery alone sends, a tick's worth each way at least.
+    # ... over the veth pair: far more packets than discovery alone sends, a tick's worth each way
+    # at least.
     assert received_packets(controller_ns, 'veth1') > ticks
     assert received_packets(robot_ns, 'veth0') > ticks
     counts = {t['topic_metadata']['name']: t['message_count']

@@ -9,7 +9,8 @@ BY_NAME = {spec.name: spec for spec in PARAMETERS}
 
 
 def test_the_required_parameters_exist_with_ranges():
-    for name in ('fear_decay', 'anger_decay', 'boredom_decay', 'happiness_decay', 'update_rate', 'value_set'):
+    for name in ('fear_decay', 'anger_decay', 'boredom_decay', 'happiness_decay', 'update_rate',
+                 'value_set'):
         assert name in BY_NAME
     for value in INTERNAL_VALUES:
         assert BY_NAME[f'{value}_initial'].min == -1.0 and BY_NAME[f'{value}_initial'].max == 1.0
@@ -26,9 +27,11 @@ def test_the_required_parameters_exist_with_ranges():
 def test_the_printed_coefficients_are_the_defaults():
     assert (DEFAULTS['fatigue_rise_time'], DEFAULTS['fatigue_fall_time']) == (120.0, 40.0)
     assert (DEFAULTS['hunger_rise_time'], DEFAULTS['hunger_food_reduction']) == (60.0, 2.0 / 3.0)
-    assert (DEFAULTS['homesickness_rise_time'], DEFAULTS['homesickness_fall_time']) == (240.0, 20.0)
+    assert ((DEFAULTS['homesickness_rise_time'], DEFAULTS['homesickness_fall_time']) == (240.0,
+                                                                                         20.0))
     assert (DEFAULTS['curiosity_rise_time'], DEFAULTS['curiosity_fall_time']) == (60.0, 1.0)
-    assert DEFAULTS['happiness_major_divisor'] == 40.0 and DEFAULTS['anger_curiosity_divisor'] == 100.0
+    assert (DEFAULTS['happiness_major_divisor'] == 40.0
+            and DEFAULTS['anger_curiosity_divisor'] == 100.0)
 
 
 def test_resolve_parses_text_overrides_and_keeps_the_rest_at_defaults():

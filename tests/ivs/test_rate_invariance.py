@@ -16,7 +16,8 @@ def test_ten_and_fifty_hertz_agree(value_set):
     fast = np.array([values for _, values in fast])[::5]   # the 50 Hz rows at the 10 Hz instants
     assert slow.shape == fast.shape == (12001, len(names))
     error = np.abs(slow - fast).max(axis=0)
-    drives = 4 if value_set == 'emobot' else len(names)    # every §6.2 value is drive-like (piecewise linear)
+    # every §6.2 value is drive-like (piecewise linear)
+    drives = 4 if value_set == 'emobot' else len(names)
     assert error[:drives].max() < 1e-9, dict(zip(names, error))
     assert error[drives:].max(initial=0.0) < 0.02, dict(zip(names, error))
     assert np.ptp(slow, axis=0).min() > 0.1                # and every value really moved
@@ -38,7 +39,7 @@ def test_the_scripted_scenario_is_reproducible_and_well_formed():
         for (a, b), (c, _) in zip(intervals, intervals[1:] + [(1200.0, None)]):
             assert 0.0 <= a < b <= c <= 1200.0, (name, a, b, c)
     moving = spans['active']
-    for a, b in spans['food'] + spans['distraction']:            # lights and distraction only while moving
+    for a, b in spans['food'] + spans['distraction']:  # lights and distraction only while moving
         assert any(s <= a and b <= e for s, e in moving)
     for a, b in spans['home']:                                    # at home the robot rests
         assert not any(s < b and a < e for s, e in moving)

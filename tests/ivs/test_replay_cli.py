@@ -10,12 +10,15 @@ from emobot_ivs.parameters import DEFAULTS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs')
-OUT_HEADER = ['t', 'fatigue', 'hunger', 'homesickness', 'curiosity', 'fear', 'anger', 'boredom', 'happiness']
+OUT_HEADER = [
+    't', 'fatigue', 'hunger', 'homesickness', 'curiosity', 'fear', 'anger', 'boredom', 'happiness'
+]
 
 
 def run(tool, stdin='', *args):
     path = os.path.join(EXE, tool)
-    assert os.access(path, os.X_OK), f'{path} not installed: run the tests through scripts/emobot test'
+    assert os.access(path,
+                     os.X_OK), f'{path} not installed: run the tests through scripts/emobot test'
     return subprocess.run([path, *args], input=stdin, capture_output=True, text=True, timeout=60)
 
 
@@ -41,9 +44,10 @@ def test_replay_writes_one_row_per_input_with_the_documented_header():
 
 def test_set_overrides_a_parameter_by_its_node_name():
     text = 't,active,food,home,distraction\n0,0,0,0,0\n10,0,0,0,0\n'
-    integrator = ('--set', 'fear_relaxation_time=1e9')            # no relaxation: a plain integrator
+    integrator = ('--set', 'fear_relaxation_time=1e9')  # no relaxation: a plain integrator
     default = run('ivs_replay', text, *integrator)
-    result = run('ivs_replay', text, *integrator, '--set', 'fear_decay=0.05', '--set', 'fear_initial=0.9')
+    result = run('ivs_replay', text, *integrator, '--set', 'fear_decay=0.05', '--set',
+                 'fear_initial=0.9')
     assert result.returncode == 0 and default.returncode == 0, result.stderr
     fear = [float(out.stdout.splitlines()[-1].split(',')[5]) for out in (result, default)]
     # the drives do not depend on Fear, so only the start and the constant decay differ
@@ -56,7 +60,8 @@ def test_an_input_with_a_header_only_gives_a_header_only():
 
 
 def test_the_sim62_set_writes_its_own_header():
-    result = run('ivs_replay', 't,active,food,home,distraction\n0,1,0,0,0\n', '--set', 'value_set=sim62')
+    result = run('ivs_replay', 't,active,food,home,distraction\n0,1,0,0,0\n', '--set',
+                 'value_set=sim62')
     assert result.returncode == 0, result.stderr
     assert result.stdout.splitlines()[0] == 't,boredom,curiosity,home_sweet_home,joy,tiredness'
 
@@ -81,9 +86,12 @@ def test_a_malformed_row_exits_non_zero_naming_the_row_and_writes_nothing(body, 
 @pytest.mark.parametrize('text, args, message', [
     ('t,active,food,home\n0,1,0,0\n', (), 'header must be'),
     ('', (), 'header must be'),
-    ('t,active,food,home,distraction\n0,1,0,0,0\n', ('--set', 'fear_decay=-3'), "'fear_decay' = -3.0"),
-    ('t,active,food,home,distraction\n0,1,0,0,0\n', ('--set', 'bogus=1'), "unknown parameter 'bogus'"),
-    ('t,active,food,home,distraction\n0,1,0,0,0\n', ('--set', 'fear_decay'), 'expected NAME=VALUE'),
+    ('t,active,food,home,distraction\n0,1,0,0,0\n',
+     ('--set', 'fear_decay=-3'), "'fear_decay' = -3.0"),
+    ('t,active,food,home,distraction\n0,1,0,0,0\n',
+     ('--set', 'bogus=1'), "unknown parameter 'bogus'"),
+    ('t,active,food,home,distraction\n0,1,0,0,0\n',
+     ('--set', 'fear_decay'), 'expected NAME=VALUE'),
 ])
 def test_a_bad_header_or_override_is_refused(text, args, message):
     result = run('ivs_replay', text, *args)
@@ -99,10 +107,12 @@ def test_scenario_replay_and_plot_compose(tmp_path):
     (tmp_path / 'in.csv').write_text(scenario.stdout)
     (tmp_path / 'out.csv').write_text(values.stdout)
     png = tmp_path / 'ivs.png'
-    plot = run('ivs_plot', '', str(tmp_path / 'out.csv'), str(png), '--inputs', str(tmp_path / 'in.csv'))
+    plot = run('ivs_plot', '', str(tmp_path / 'out.csv'), str(png), '--inputs',
+               str(tmp_path / 'in.csv'))
     assert plot.returncode == 0, plot.stderr
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
-    assert [p.name for p in tmp_path.iterdir() if p.name.startswith('.')] == []     # no temp file left
+    # no temp file left
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith('.')] == []
 
 
 def test_plot_refuses_a_malformed_values_file_naming_it(tmp_path):

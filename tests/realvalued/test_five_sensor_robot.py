@@ -1,5 +1,6 @@
-"""The robot and world of the real-valued simulation (paper §6.2, Fig. 7): five rangers, three front and
-two rear, in a room of arbitrarily shaped obstacles; the bank runs the 12 primitives of §6.2 on them."""
+"""The robot and world of the real-valued simulation (paper §6.2, Fig. 7): five rangers, three
+front and two rear, in a room of arbitrarily shaped obstacles; the bank runs the 12 primitives of
+§6.2 on them."""
 import math
 
 import numpy as np
@@ -40,8 +41,8 @@ def test_three_rangers_look_ahead_and_two_behind():
 
 
 def test_the_simulator_reads_five_ranges_at_the_right_distances():
-    """Facing a wall 0.5 m ahead of the front rangers and 1 m behind the rear ones: the centre front ranger
-    reads 0.5 m, the ±30° ones 0.5/cos 30°, the rear ones nothing (beyond 0.8 m)."""
+    """Facing a wall 0.5 m ahead of the front rangers and 1 m behind the rear ones: the centre
+    front ranger reads 0.5 m, the ±30° ones 0.5/cos 30°, the rear ones nothing (beyond 0.8 m)."""
     doc = {'name': 'box', 'size': [4.0, 2.0],
            'walls': [{'id': 'outer', 'closed': True, 'points': [[0, 0], [4, 0], [4, 2], [0, 2]]}],
            'lights': [], 'home': {'x': 0.5, 'y': 0.5, 'rx': 0.2, 'ry': 0.2, 'lux': 400.0},
@@ -59,9 +60,9 @@ def test_the_fig7_world_has_several_obstacles_and_a_home():
     world = load_world('obstacles')
     obstacles = [wall for wall in world.walls[1:] if wall.closed]
     assert len(obstacles) >= 5
-    assert len({len(wall.points) for wall in obstacles}) >= 4      # arbitrarily shaped: not all alike
+    assert len({len(wall.points) for wall in obstacles}) >= 4  # arbitrarily shaped: not all alike
     assert world.home.rx > 0 and world.lights
-    Simulator(world, robot='five_sensor')                         # the start pose is clear of every wall
+    Simulator(world, robot='five_sensor')  # the start pose is clear of every wall
     free = free_cells(world, 0.25)
     assert 0.6 < free.mean() < 0.95
     # a cell inside the triangle is not free, one in the open middle is
@@ -73,7 +74,8 @@ def test_the_bank_of_the_five_sensor_robot_has_the_twelve_primitives_and_no_wall
     assert set(SIM62_BEHAVIOURS) <= set(bank.ids)
     assert not set(NEEDS_SIDES) & set(bank.ids)
     assert set(NEEDS_SIDES) <= set(BehaviourBank(seed=1).ids)      # the EMOBOT robot keeps them
-    assert bank.step(_frame(bank, 5), {'wall_follow_left': 1.0}).error == "unknown behaviour id 'wall_follow_left'"
+    assert (bank.step(_frame(
+        bank, 5), {'wall_follow_left': 1.0}).error == "unknown behaviour id 'wall_follow_left'")
 
 
 def _frame(bank, count):
@@ -91,10 +93,12 @@ def test_each_primitive_moves_the_five_sensor_robot_without_touching_a_wall(beha
         assert command.error is None
         statuses.add(command.status.split(' [')[0])
         frame = sim.step(command.v, command.omega)
-    moved = math.hypot(sim.pose[0] - start[0], sim.pose[1] - start[1]) + abs(sim.pose[2] - start[2])
+    moved = (math.hypot(sim.pose[0] - start[0], sim.pose[1] - start[1])
+             + abs(sim.pose[2] - start[2]))
     if behaviour == 'sit_and_rest':
         assert moved < 1e-3
-    elif statuses != {f'{behaviour}: done'}:        # search_exit, search_object: done at once when free / seen
+    # search_exit, search_object: done at once when free / seen
+    elif statuses != {f'{behaviour}: done'}:
         assert moved > 0.05, (behaviour, moved, statuses)
     assert sim.contacts == 0, statuses
 

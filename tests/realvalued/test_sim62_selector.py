@@ -1,5 +1,6 @@
-"""The selector over the five §6.2 internal values and the 12 primitives: the MLP of §5.8, its teacher
-vector from reinforcement with temporal discounting, and the reinforcement from the §6.2 values."""
+"""The selector over the five §6.2 internal values and the 12 primitives: the MLP of §5.8, its
+teacher vector from reinforcement with temporal discounting, and the reinforcement from the §6.2
+values."""
 import numpy as np
 import pytest
 
@@ -22,7 +23,8 @@ def values(**given):
 
 def test_the_selector_takes_the_sim62_values_and_the_twelve_primitives():
     assert LAYOUT.n_boxes == 4 ** 5
-    assert LAYOUT.box_label(LAYOUT.box_of(values(joy=0.7))).startswith('boredom=H,curiosity=H,home_sweet_home=H,joy=vH')
+    assert LAYOUT.box_label(LAYOUT.box_of(
+        values(joy=0.7))).startswith('boredom=H,curiosity=H,home_sweet_home=H,joy=vH')
     with pytest.raises(ValueError, match='not an internal value'):
         MatrixLayout(('happyness',), behaviours=SIM62_BEHAVIOURS)
     # the EMOBOT layout is what it was
@@ -34,7 +36,11 @@ def test_the_sim62_preset_builds_a_neural_selector_that_chooses_among_the_twelve
     sel = Selector(from_params(SelectorConfig, SIM62_PRESET), seed=4)
     assert sel.config.policy == 'neural' and sel.layout.behaviours == SIM62_BEHAVIOURS
     rng = np.random.default_rng(1)
-    chosen = {sel.step(k * DT, values(**{n: rng.uniform(-1, 1) for n in SIM62_VALUES})) for k in range(2000)}
+    chosen = {
+        sel.step(k * DT, values(**{n: rng.uniform(-1, 1)
+                                   for n in SIM62_VALUES}))
+        for k in range(2000)
+    }
     assert chosen <= set(SIM62_BEHAVIOURS) and len(chosen) >= 3
     assert sel.decision.priorities.shape == (12,)
 
@@ -70,17 +76,19 @@ def test_backpropagation_of_the_5_to_12_network_matches_a_numerical_gradient(hid
             plus, minus = [v.copy() for v in before], [v.copy() for v in before]
             plus[layer][index] += 1e-6
             minus[layer][index] -= 1e-6
-            assert analytic[layer][index] == pytest.approx((loss(plus) - loss(minus)) / 2e-6, abs=1e-6)
+            assert (analytic[layer][index] == pytest.approx((loss(plus) - loss(minus)) / 2e-6,
+                                                            abs=1e-6))
 
 
 def _toy_task(teacher='winner', baseline_tau=30.0, steps=2000, offset=-0.02, seed=0):
-    """One situation, 12 outputs: each tick reinforces the recent decisions by `offset` (everything gets
-    worse in time, as the §6.2 values do) plus 0.05 while the decision is `wander`. Softmax selection, a
-    decision every 0.5 s, credit through the discounted teacher vector over the decisions of the last
-    2 s (the Selector's trace path, as the valence change takes it)."""
-    config = from_params(SelectorConfig, dict(SIM62_PRESET, teacher=teacher, baseline_tau=baseline_tau,
-                                              min_dwell=0.5, discount_window=2.0, discount_tau=1.0,
-                                              temperature=0.1, weight_valence=1.0))
+    """One situation, 12 outputs: each tick reinforces the recent decisions by `offset` (everything
+    gets worse in time, as the §6.2 values do) plus 0.05 while the decision is `wander`. Softmax
+    selection, a decision every 0.5 s, credit through the discounted teacher vector over the
+    decisions of the last 2 s (the Selector's trace path, as the valence change takes it)."""
+    config = from_params(
+        SelectorConfig,
+        dict(SIM62_PRESET, teacher=teacher, baseline_tau=baseline_tau, min_dwell=0.5,
+             discount_window=2.0, discount_tau=1.0, temperature=0.1, weight_valence=1.0))
     sel = Selector(config, seed=seed)
     state = values(boredom=0.5, curiosity=0.5, joy=0.5)
     picks = []
@@ -88,22 +96,24 @@ def _toy_task(teacher='winner', baseline_tau=30.0, steps=2000, offset=-0.02, see
         behaviour = sel.step(k * DT, state)
         picks.append(behaviour)
         sel.policy.track(DT, None, 1.0)
-        sel.policy.reinforce_trace(sel.history, k * DT, offset + (0.05 if behaviour == 'wander' else 0.0))
+        sel.policy.reinforce_trace(sel.history, k * DT, offset +
+                                   (0.05 if behaviour == 'wander' else 0.0))
     y = sel.policy.outputs(tuple(state[n] for n in SIM62_VALUES))
     return SIM62_BEHAVIOURS[int(np.argmax(y))], picks[-400:].count('wander') / 400, y
 
 
 def test_the_network_learns_which_one_of_twelve_outputs_must_win():
-    """Over six seeds: `wander` wins the network's 1-of-n decision in at least five, and is chosen on most
-    of the last 20 s (uniform choice would give 1/12)."""
+    """Over six seeds: `wander` wins the network's 1-of-n decision in at least five, and is chosen
+    on most of the last 20 s (uniform choice would give 1/12)."""
     runs = [_toy_task(seed=seed, steps=4000) for seed in range(6)]
     assert sum(winner == 'wander' for winner, _, _ in runs) >= 5, [winner for winner, _, _ in runs]
     assert np.mean([share for _, share, _ in runs]) > 0.6
 
 
 def test_the_whole_decision_vector_as_teacher_saturates_the_twelve_outputs_together():
-    """The same task with the teacher moving the whole decision vector: each punishment lifts the other
-    eleven outputs, they drift together towards tanh's saturation and `wander` is chosen far less."""
+    """The same task with the teacher moving the whole decision vector: each punishment lifts the
+    other eleven outputs, they drift together towards tanh's saturation and `wander` is chosen far
+    less."""
     runs = [_toy_task(teacher='decision', seed=seed, steps=4000) for seed in range(3)]
     assert all(np.median(y) > 0.8 for _, _, y in runs)
     assert np.mean([share for _, share, _ in runs]) < 0.3
@@ -152,18 +162,21 @@ def test_the_rangers_can_be_inputs_besides_the_values():
 
 
 def test_with_ranger_inputs_the_network_learns_a_sensor_dependent_choice():
-    """Reward search_exit while something is near ahead, wander otherwise, the values alike: the 1-of-n
-    decision follows the front ranger (a human trainer's reward, credited to the current decision)."""
+    """Reward search_exit while something is near ahead, wander otherwise, the values alike: the
+    1-of-n decision follows the front ranger (a human trainer's reward, credited to the current
+    decision)."""
     from emobot_selector.reinforcement import ReinforcementInput
-    config = from_params(SelectorConfig, dict(SIM62_PRESET, neural_rangers=5, min_dwell=0.0, credit_delay=0.0,
-                                              weight_valence=0.0, teacher='decision', temperature=0.05,
-                                              discount_window=0.0, learning_rate=0.1))
+    config = from_params(
+        SelectorConfig,
+        dict(SIM62_PRESET, neural_rangers=5, min_dwell=0.0, credit_delay=0.0, weight_valence=0.0,
+             teacher='decision', temperature=0.05, discount_window=0.0, learning_rate=0.1))
     sel = Selector(config, seed=2)
     rng = np.random.default_rng(0)
     state = values(boredom=0.3, tiredness=-0.2)
     for k in range(3000):
         front = rng.uniform(0.1, 1.2)
-        obs = ReinforcementInput(ranges=np.array([front if front < 0.8 else np.inf] + [np.inf] * 4))
+        obs = ReinforcementInput(ranges=np.array([front if front < 0.8 else np.inf]
+                                                 + [np.inf] * 4))
         behaviour = sel.step(k * DT, state, obs)
         good = 'search_exit' if front < 0.5 else 'wander'
         sel.reward(k * DT, 0.5 if behaviour == good else -0.5)

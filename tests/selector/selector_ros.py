@@ -46,7 +46,8 @@ class Probe:
         deadline = time.monotonic() + timeout
         while not predicate():
             if process is not None and process.poll() is not None:
-                raise AssertionError(f'process ended (code {process.returncode}) while waiting for {what}')
+                raise AssertionError(
+                    f'process ended (code {process.returncode}) while waiting for {what}')
             if time.monotonic() > deadline:
                 raise AssertionError(f'timed out after {timeout} s waiting for {what}')
             self.executor.spin_once(timeout_sec=0.05)

@@ -1,4 +1,5 @@
-"""The Selector core: the tick protocol's re-sent stamps, dwell, human reward handling, checkpoints."""
+"""The Selector core: the tick protocol's re-sent stamps, dwell, human reward handling,
+checkpoints."""
 import json
 import math
 import os
@@ -30,7 +31,7 @@ def test_weights_are_one_hot_when_switching_and_the_boxs_shares_when_mixing():
     mixing = Selector(SelectorConfig(controller='mix'), seed=0)
     behaviours = switching.layout.behaviours
     for sel in (switching, mixing):
-        assert sel.step(0.0, CALM) == 'braitenberg_3b'                 # the decision is the rule's in both
+        assert sel.step(0.0, CALM) == 'braitenberg_3b'  # the decision is the rule's in both
     one_hot = switching.weights()
     assert one_hot.sum() == 1.0 and one_hot[behaviours.index('braitenberg_3b')] == 1.0
     graded = mixing.weights()
@@ -41,8 +42,9 @@ def test_weights_are_one_hot_when_switching_and_the_boxs_shares_when_mixing():
 
 
 def test_same_stamp_returns_the_cached_decision_and_does_not_learn():
-    sel = Selector(SelectorConfig(weights={'periodic': 1.0}, reinforcement=ReinforcementConfig(periodic_interval=DT)),
-                   seed=0)
+    sel = Selector(
+        SelectorConfig(weights={'periodic': 1.0},
+                       reinforcement=ReinforcementConfig(periodic_interval=DT)), seed=0)
     sel.step(0.0, CALM)
     first = sel.step(DT, CALM)
     matrix = sel.matrix()
@@ -52,12 +54,15 @@ def test_same_stamp_returns_the_cached_decision_and_does_not_learn():
 
 def test_time_going_back_keeps_the_matrix_and_restarts_the_clock():
     """A new run (or episode) on a learnt matrix: stamps start again from 0."""
-    sel = Selector(SelectorConfig(weights={'periodic': 1.0}, reinforcement=ReinforcementConfig(periodic_interval=1.0),
-                                  credit_delay=0.0), seed=0)
+    sel = Selector(
+        SelectorConfig(weights={'periodic': 1.0},
+                       reinforcement=ReinforcementConfig(periodic_interval=1.0), credit_delay=0.0),
+        seed=0)
     for k in range(50):
         sel.step(k * DT, CALM)
     learnt = sel.matrix()
-    assert learnt.sum() == Selector(SelectorConfig(), seed=0).matrix().sum() - 2 * 2.0   # punished at 1 s and 2 s
+    # punished at 1 s and 2 s
+    assert learnt.sum() == Selector(SelectorConfig(), seed=0).matrix().sum() - 2 * 2.0
     assert sel.step(0.0, CALM) == 'braitenberg_3b'
     assert sel.clock_restarts == 1
     assert np.array_equal(sel.matrix(), learnt)
@@ -69,7 +74,8 @@ def test_time_going_back_keeps_the_matrix_and_restarts_the_clock():
 
 
 def test_min_dwell_holds_a_decision():
-    config = SelectorConfig(rule='proportional', min_dwell=0.5, init='random', init_low=1.0, init_high=1.0)
+    config = SelectorConfig(rule='proportional', min_dwell=0.5, init='random', init_low=1.0,
+                            init_high=1.0)
     sel = Selector(config, seed=4)
     choices = [sel.step(k * DT, CALM) for k in range(200)]
     switches = [k for k in range(1, 200) if choices[k] != choices[k - 1]]
@@ -78,8 +84,9 @@ def test_min_dwell_holds_a_decision():
 
 
 def test_no_dwell_redecides_every_tick():
-    sel = Selector(SelectorConfig(rule='proportional', min_dwell=0.0, init='random', init_low=1.0, init_high=1.0),
-                   seed=4)
+    sel = Selector(
+        SelectorConfig(rule='proportional', min_dwell=0.0, init='random', init_low=1.0,
+                       init_high=1.0), seed=4)
     choices = [sel.step(k * DT, CALM) for k in range(200)]
     assert any(choices[k] != choices[k - 1] for k in range(1, 200) if k % 10)
 
@@ -102,7 +109,8 @@ def test_human_reward_is_dropped_when_not_finite_and_clipped_beyond_the_bound():
     before = sel.matrix()
     sel.step(DT, CALM)
     change = sel.matrix() - before
-    assert change.sum() == pytest.approx(2.0 * 1.0 - 0.5 * 2.0)   # reward_step 1, punish_step 2 (default)
+    # reward_step 1, punish_step 2 (default)
+    assert change.sum() == pytest.approx(2.0 * 1.0 - 0.5 * 2.0)
     assert np.count_nonzero(change) == 1                        # box vL.., braitenberg_3b
 
 
@@ -117,8 +125,9 @@ def test_human_reward_waits_for_the_next_tick():
 
 
 def test_priorities_are_clamped():
-    sel = Selector(SelectorConfig(credit_delay=0.0, priority_min=0.0, priority_max=105.0, reward_bound=100.0),
-                   seed=0)
+    sel = Selector(
+        SelectorConfig(credit_delay=0.0, priority_min=0.0, priority_max=105.0, reward_bound=100.0),
+        seed=0)
     sel.step(0.0, CALM)
     sel.reward(0.0, 100.0)
     sel.step(DT, CALM)
@@ -150,7 +159,8 @@ def test_bad_config_is_refused_with_a_message():
     with pytest.raises(ValueError, match='Fig. 10'):
         Selector(SelectorConfig(axes=('hunger',)))
     with pytest.raises(ValueError, match='not one of the configured behaviours'):
-        Selector(SelectorConfig(behaviours=('braitenberg_3b', 'wall_follow_right')))   # Fig. 10 needs the others
+        # Fig. 10 needs the others
+        Selector(SelectorConfig(behaviours=('braitenberg_3b', 'wall_follow_right')))
 
 
 def test_nan_internal_value_is_an_error_naming_it():
@@ -161,8 +171,9 @@ def test_nan_internal_value_is_an_error_naming_it():
 
 # --- checkpoints --------------------------------------------------------------------------------
 def learning_config(path, **extra):
-    return SelectorConfig(rule='proportional', min_dwell=0.0, init='random', checkpoint_path=str(path),
-                          checkpoint_interval=1.0, weights={'periodic': 1.0, 'events': 1.0},
+    return SelectorConfig(rule='proportional', min_dwell=0.0, init='random',
+                          checkpoint_path=str(path), checkpoint_interval=1.0,
+                          weights={'periodic': 1.0, 'events': 1.0},
                           reinforcement=ReinforcementConfig(periodic_interval=0.3), **extra)
 
 
@@ -207,7 +218,8 @@ def test_no_temporary_files_left(tmp_path):
 
 
 def test_pure_punishment_teaches_the_robot_to_avoid_an_action():
-    """Paper §6.3: a trainer who only punishes one action makes it (almost) disappear in about 10 min.
+    """Paper §6.3: a trainer who only punishes one action makes it (almost) disappear in about 10
+    min.
 
     Exploration (proportional) over Fig. 10's behaviours while the drives cycle
     through the same 54 boxes once a minute; the trainer watches and, 0.5 s after
@@ -224,7 +236,9 @@ def test_pure_punishment_teaches_the_robot_to_avoid_an_action():
         for k in range(m * ticks_per_minute, (m + 1) * ticks_per_minute):
             t = k * DT
             phase = 2 * math.pi * k / ticks_per_minute
-            behaviour = sel.step(t, {name: 0.95 * math.sin(phase * (i + 1) + i) for i, name in enumerate(CALM)})
+            behaviour = sel.step(
+                t, {name: 0.95 * math.sin(phase * (i + 1) + i)
+                    for i, name in enumerate(CALM)})
             if due and t >= due[0] - 1e-9:
                 sel.reward(t, -10.0)
                 due.pop()
@@ -243,8 +257,8 @@ def test_pure_punishment_teaches_the_robot_to_avoid_an_action():
 
 
 def test_hysteresis_stops_the_rest_move_chatter_at_fatigue_zero():
-    """Fatigue as equation (1) reads it (paper-readings §1) under Fig. 10: without hysteresis the robot
-    alternates between resting and moving every min_dwell; with it, once per excursion."""
+    """Fatigue as equation (1) reads it (paper-readings §1) under Fig. 10: without hysteresis the
+    robot alternates between resting and moving every min_dwell; with it, once per excursion."""
     def switches(hysteresis):
         sel = Selector(SelectorConfig(hysteresis=hysteresis, min_dwell=0.5), seed=0)
         fatigue, changes = 0.0, 0

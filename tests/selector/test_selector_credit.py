@@ -1,4 +1,5 @@
-"""Credit assignment: a reinforcement goes to the (box, behaviour) active credit_delay earlier (Fig. 11)."""
+"""Credit assignment: a reinforcement goes to the (box, behaviour) active credit_delay earlier
+(Fig. 11)."""
 import pytest
 
 from emobot_selector.credit import History
@@ -23,8 +24,9 @@ def test_history_at():
 
 def hunger_selector(**overrides):
     """One-axis Hunger matrix, WTA: Brb wins in box vL, WR in box H; only Food events reinforce."""
-    settings = dict(axes=('hunger',), behaviours=BEHAVIOURS, init='random', init_low=50.0, init_high=50.0,
-                    min_dwell=0.0, reward_step=1.0, punish_step=1.0, weights={'events': 1.0})
+    settings = dict(axes=('hunger',), behaviours=BEHAVIOURS, init='random', init_low=50.0,
+                    init_high=50.0, min_dwell=0.0, reward_step=1.0, punish_step=1.0,
+                    weights={'events': 1.0})
     config = SelectorConfig(**dict(settings, **overrides))
     selector = Selector(config, seed=1)
     layout = selector.layout
@@ -34,19 +36,22 @@ def hunger_selector(**overrides):
 
 
 def food_scenario(selector, food_at=3.0):
-    """Hunger very low until t = 2 s, then high; Food is discovered at food_at. Returns the priorities before it."""
+    """Hunger very low until t = 2 s, then high; Food is discovered at food_at. Returns the
+    priorities before it."""
     before = None
     for k in range(int(round(food_at / DT)) + 1):
         t = k * DT
         if k == int(round(food_at / DT)):
             before = selector.policy.matrix.priorities.copy()
         hunger = -0.8 if k < 40 else 0.2
-        selector.step(t, {'hunger': hunger}, ReinforcementInput(food=k >= int(round(food_at / DT))))
+        selector.step(t, {'hunger': hunger},
+                      ReinforcementInput(food=k >= int(round(food_at / DT))))
     return before, selector.policy.matrix.priorities
 
 
 def test_food_reward_goes_to_the_pair_of_1_5_s_earlier():
-    """Food at t = 3 s rewards the pair of t = 1.5 s (box vL, Brb), not the current one (box H, WR)."""
+    """Food at t = 3 s rewards the pair of t = 1.5 s (box vL, Brb), not the current one (box H,
+    WR)."""
     selector = hunger_selector(credit_delay=1.5)
     before, after = food_scenario(selector)
     vl, h = selector.layout.box_index(('vL',)), selector.layout.box_index(('H',))
@@ -74,7 +79,8 @@ def test_periodic_punishment_hits_the_current_pair_whatever_the_delay():
 
 
 def test_punishment_and_reward_step_sizes():
-    selector = hunger_selector(credit_delay=0.0, reward_step=3.0, punish_step=0.5, weights={'human': 2.0})
+    selector = hunger_selector(credit_delay=0.0, reward_step=3.0, punish_step=0.5,
+                               weights={'human': 2.0})
     selector.step(0.0, {'hunger': 0.2})
     selector.reward(0.0, 1.0)
     selector.step(DT, {'hunger': 0.2})

@@ -14,15 +14,16 @@ from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementInpu
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
-RATE = {'braitenberg_3b': 1 / 60.0, 'wall_follow_right': 1 / 20.0}      # Food discoveries per second
+RATE = {'braitenberg_3b': 1 / 60.0, 'wall_follow_right': 1 / 20.0}  # Food discoveries per second
 
 
 def fig11_selector(seed):
-    config = SelectorConfig(axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'), init='random',
-                            init_low=95.0, init_high=100.0, rule='wta', min_dwell=0.0, credit_delay=1.5,
-                            reward_step=2.0, punish_step=2.0, weights={'events': 1.0, 'periodic': 1.0},
-                            reinforcement=ReinforcementConfig(periodic_interval=30.0, event_food=1.0,
-                                                              event_contact=0.0, event_home=0.0))
+    config = SelectorConfig(
+        axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'), init='random',
+        init_low=95.0, init_high=100.0, rule='wta', min_dwell=0.0, credit_delay=1.5,
+        reward_step=2.0, punish_step=2.0, weights={'events': 1.0, 'periodic': 1.0},
+        reinforcement=ReinforcementConfig(periodic_interval=30.0, event_food=1.0,
+                                          event_contact=0.0, event_home=0.0))
     return Selector(config, seed=seed)
 
 
@@ -43,16 +44,18 @@ def run(sel, minutes, seed):
 
 
 def test_fig11_learning_favours_the_action_that_finds_food():
-    learnt = 0      # visited boxes where the random start favoured Brb: the learning had to turn them round
+    # visited boxes where the random start favoured Brb: the learning had to turn them round
+    learnt = 0
     for seed in (1, 2, 3):
         sel = fig11_selector(seed)
         initial = sel.winners()
         discoveries, visits = run(sel, 20.0, seed)
         assert discoveries > 20                      # rewards happened...
         assert sel.updates > discoveries + 30        # ...and the 40 periodic punishments
-        visited = [box for box in range(sel.layout.n_boxes) if visits[box] > 30 * 20]   # more than 30 s
+        # more than 30 s
+        visited = [box for box in range(sel.layout.n_boxes) if visits[box] > 30 * 20]
         assert visited
-        assert all(sel.winners()[box] == 'wall_follow_right' for box in visited), (seed, initial, sel.winners(),
-                                                                                      visits)
+        assert all(sel.winners()[box] == 'wall_follow_right'
+                   for box in visited), (seed, initial, sel.winners(), visits)
         learnt += sum(initial[box] == 'braitenberg_3b' for box in visited)
     assert learnt >= 2

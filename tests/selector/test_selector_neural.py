@@ -1,4 +1,5 @@
-"""The §5.8 neural selector: WTA decision vector, teacher vector from reinforcement, temporal discounting."""
+"""The §5.8 neural selector: WTA decision vector, teacher vector from reinforcement, temporal
+discounting."""
 import numpy as np
 import pytest
 
@@ -10,7 +11,8 @@ from emobot_selector.reinforcement import ReinforcementInput
 from emobot_selector.selector import Selector, SelectorConfig
 
 DT = 0.05
-LAYOUT = MatrixLayout(('hunger', 'fatigue'), behaviours=('braitenberg_3b', 'wall_follow_right', 'sit_and_rest'))
+LAYOUT = MatrixLayout(('hunger', 'fatigue'),
+                      behaviours=('braitenberg_3b', 'wall_follow_right', 'sit_and_rest'))
 
 
 def policy(hidden=6, seed=0, **kw):
@@ -42,7 +44,8 @@ def test_reward_pulls_toward_the_decision_vector_punishment_away(hidden):
 
 
 def test_teacher_vectors_are_discounted_in_time():
-    """Every decision in (t_ref - window, t_ref] gets T = clip(Y + delta exp(-(t_ref - t_i)/tau) DV, -1, 1)."""
+    """Every decision in (t_ref - window, t_ref] gets T = clip(Y + delta exp(-(t_ref - t_i)/tau)
+    DV, -1, 1)."""
     net = policy(hidden=0, tau=1.0, window=1.0)
     trained = []
     net._train = lambda x, target: trained.append((x, target))
@@ -50,7 +53,8 @@ def test_teacher_vectors_are_discounted_in_time():
     for k, t in enumerate([0.0, 0.5, 1.2, 1.6, 2.0]):
         history.record(t, (0.1 * k, 0.0), k % 3)
     net.reinforce(history, 2.0, 0.5)
-    assert [x for x, _ in trained] == [(0.2, 0.0), (0.30000000000000004, 0.0), (0.4, 0.0)]   # t = 1.2, 1.6, 2.0
+    # t = 1.2, 1.6, 2.0
+    assert [x for x, _ in trained] == [(0.2, 0.0), (0.30000000000000004, 0.0), (0.4, 0.0)]
     for (x, target), t_i, winner in zip(trained, (1.2, 1.6, 2.0), (2, 0, 1)):
         decision = -np.ones(3)
         decision[winner] = 1.0
@@ -60,9 +64,10 @@ def test_teacher_vectors_are_discounted_in_time():
 
 def test_the_network_learns_a_state_dependent_choice():
     """Reward Brb when hungry (hunger < 0) and WR otherwise: the WTA choice follows the state."""
-    config = SelectorConfig(axes=('hunger', 'fatigue'), behaviours=LAYOUT.behaviours, policy='neural', hidden=6,
-                            learning_rate=0.1, rule='softmax', temperature=0.05, min_dwell=0.0, credit_delay=0.0,
-                            reward_step=1.0, punish_step=1.0, weights={'human': 1.0}, discount_window=0.0)
+    config = SelectorConfig(axes=('hunger', 'fatigue'), behaviours=LAYOUT.behaviours,
+                            policy='neural', hidden=6, learning_rate=0.1, rule='softmax',
+                            temperature=0.05, min_dwell=0.0, credit_delay=0.0, reward_step=1.0,
+                            punish_step=1.0, weights={'human': 1.0}, discount_window=0.0)
     sel = Selector(config, seed=3)
     rng = np.random.default_rng(0)
     for k in range(1000):
@@ -73,30 +78,35 @@ def test_the_network_learns_a_state_dependent_choice():
         sel.reward(k * DT, 0.5 if behaviour == good else -0.5)
     grid = [(h, f) for h in np.linspace(-0.9, 0.9, 10) for f in np.linspace(-0.9, 0.9, 5)]
     winners = [LAYOUT.behaviours[int(np.argmax(sel.policy.outputs(x)))] for x in grid]
-    hits = sum(w == ('braitenberg_3b' if h < 0 else 'wall_follow_right') for w, (h, _) in zip(winners, grid))
+    hits = sum(w == ('braitenberg_3b' if h < 0 else 'wall_follow_right')
+               for w, (h, _) in zip(winners, grid))
     assert hits >= 0.95 * len(grid), f'{hits} of {len(grid)}'
 
 
 def test_neural_checkpoint_round_trip_and_mismatch(tmp_path):
     path = str(tmp_path / 'mlp.json')
-    config = SelectorConfig(axes=LAYOUT.axes, behaviours=LAYOUT.behaviours, policy='neural', checkpoint_path=path,
-                            checkpoint_interval=0.5, weights={'events': 1.0}, credit_delay=0.2)
+    config = SelectorConfig(axes=LAYOUT.axes, behaviours=LAYOUT.behaviours, policy='neural',
+                            checkpoint_path=path, checkpoint_interval=0.5, weights={'events': 1.0},
+                            credit_delay=0.2)
     sel = Selector(config, seed=1)
     for k in range(25):
-        sel.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1}, ReinforcementInput(food=k % 7 == 0))
+        sel.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1},
+                 ReinforcementInput(food=k % 7 == 0))
     again = Selector(config, seed=1)
     assert again.restored_from == path
     assert again.resume_stamp == pytest.approx(1.0)
     reference = Selector(SelectorConfig(**{**config.__dict__, 'checkpoint_path': ''}), seed=1)
     for k in range(21):                 # up to the checkpoint's stamp
-        reference.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1}, ReinforcementInput(food=k % 7 == 0))
+        reference.step(k * DT, {'hunger': np.sin(k / 5), 'fatigue': 0.1},
+                       ReinforcementInput(food=k % 7 == 0))
     for w_again, w_reference in zip(again.policy.weights, reference.policy.weights):
         assert np.array_equal(w_again, w_reference)
     assert reference.updates > 0
     other = SelectorConfig(**{**config.__dict__, 'hidden': 3})
     with pytest.raises(StateFileError, match='hidden: configured 3, file has 8'):
         Selector(other, seed=1)
-    matrix_kind = SelectorConfig(axes=LAYOUT.axes, behaviours=LAYOUT.behaviours, init='random', checkpoint_path=path)
+    matrix_kind = SelectorConfig(axes=LAYOUT.axes, behaviours=LAYOUT.behaviours, init='random',
+                                 checkpoint_path=path)
     with pytest.raises(StateFileError, match="expected 'emobot_selector.priorities'"):
         Selector(matrix_kind, seed=1)
 

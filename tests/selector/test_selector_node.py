@@ -1,4 +1,5 @@
-"""selector_node as a real process: the tick protocol, introspection, reward handling, kill and restart."""
+"""selector_node as a real process: the tick protocol, introspection, reward handling, kill and
+restart."""
 import json
 import math
 import signal
@@ -49,7 +50,8 @@ RESEND = 2.0      # s of wall time before a tick is sent again, as the simulator
 
 
 class Driver:
-    """Plays the upstream nodes: publishes virtual/state and ivs/state per tick, waits for `selection`."""
+    """Plays the upstream nodes: publishes virtual/state and ivs/state per tick, waits for
+    `selection`."""
 
     def __init__(self, probe, process):
         self.probe, self.process = probe, process
@@ -61,11 +63,15 @@ class Driver:
         self.ivs = probe.publisher(InternalValues, 'ivs/state', PIPELINE)
         self.virtual = probe.publisher(VirtualSensors, 'virtual/state', PIPELINE)
         self.reward = probe.publisher(Float32, 'reward', PIPELINE)
-        probe.spin_until(lambda: self.ivs.get_subscription_count() and self.reward.get_subscription_count()
-                         and probe.received['selector/matrix_info'], 'the selector to appear', process)
+        probe.spin_until(
+            lambda: self.ivs.get_subscription_count() and self.reward.get_subscription_count() and
+            probe.received['selector/matrix_info'], 'the selector to appear', process)
 
     def stamped(self, topic, stamp):
-        return [m for m in self.probe.received[topic] if abs(stamp_to_sec(m.header.stamp) - stamp) < 1e-6]
+        return [
+            m for m in self.probe.received[topic]
+            if abs(stamp_to_sec(m.header.stamp) - stamp) < 1e-6
+        ]
 
     def selections(self, stamp):
         return self.stamped('selection', stamp)
@@ -79,7 +85,9 @@ class Driver:
         boxes = len(self.probe.received['selector/box'])
 
         def send():
-            messages = [(self.ivs, internal_values_msg(stamp, 'emobot', list(values), list(values.values())))]
+            messages = [(self.ivs,
+                         internal_values_msg(stamp, 'emobot', list(values),
+                                             list(values.values())))]
             if food is not None:
                 virtual = (self.virtual, virtual_sensors_msg(stamp, dict(
                     active=False, food=food, home=False, distraction=False, active_level=0.0,
@@ -95,7 +103,8 @@ class Driver:
 
         def answered():
             nonlocal sent
-            if len(self.selections(stamp)) > count and (resent or len(self.probe.received['selector/box']) > boxes):
+            if len(self.selections(stamp)) > count and (resent or len(
+                    self.probe.received['selector/box']) > boxes):
                 return True
             if time.monotonic() - sent > RESEND:
                 sent = send()
@@ -104,8 +113,8 @@ class Driver:
         msg = self.selections(stamp)[-1]
         assert sum(msg.weights) == 1.0 and set(msg.weights) <= {0.0, 1.0}
         assert msg.behaviour == msg.behaviours[list(msg.weights).index(1.0)]
-        assert len(msg.priorities) == len(msg.behaviours) and list(msg.axes) == ['fatigue', 'hunger', 'homesickness',
-                                                                                 'curiosity']
+        assert len(msg.priorities) == len(msg.behaviours) and list(
+            msg.axes) == ['fatigue', 'hunger', 'homesickness', 'curiosity']
         return msg.behaviour
 
 
@@ -126,9 +135,9 @@ def probe(ros_env):
 
 def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
     log = tmp_path / 'selector.log'
-    process = start_selector(ros_env, log, lockstep='true', learning_inputs="['virtual']", min_dwell=0.0,
-                             credit_delay=0.0, reward_bound=10.0, reward_step=1.0, weight_events=1.0,
-                             event_food=2.0)
+    process = start_selector(ros_env, log, lockstep='true', learning_inputs="['virtual']",
+                             min_dwell=0.0, credit_delay=0.0, reward_bound=10.0, reward_step=1.0,
+                             weight_events=1.0, event_food=2.0)
     try:
         d = Driver(probe, process)
         info = json.loads(probe.received['selector/matrix_info'][-1].data)
@@ -136,10 +145,12 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
         assert info['levels'] == ['vL', 'L', 'H', 'vH'] and len(info['behaviours']) == 10
 
         assert d.tick(1.0, CALM, food=False) == 'braitenberg_3b'
-        assert probe.received['selector/box'][-1].data == 'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL'
+        assert (probe.received['selector/box'][-1].data ==
+                'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL')
         probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)
         matrix = probe.received['selector/matrix'][-1]
-        assert [(dim.label, dim.size) for dim in matrix.layout.dim] == [('box', 256), ('behaviour', 10)]
+        assert ([(dim.label, dim.size) for dim in matrix.layout.dim] == [('box', 256),
+                                                                         ('behaviour', 10)])
         assert len(matrix.data) == 2560
         probe.spin_until(lambda: probe.received['behaviour'], 'the latched behaviour', process)
         assert probe.received['behaviour'][-1].data == 'braitenberg_3b'
@@ -174,7 +185,8 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
         # Fatigue very high: the behaviour changes to rest, published once on the latched topic
         before = len(probe.received['behaviour'])
         assert d.tick(stamp, dict(CALM, fatigue=0.9), food=True) == 'sit_and_rest'
-        probe.spin_until(lambda: len(probe.received['behaviour']) > before, 'the behaviour change', process)
+        probe.spin_until(lambda: len(probe.received['behaviour']) > before, 'the behaviour change',
+                         process)
         assert [m.data for m in probe.received['behaviour'][before:]] == ['sit_and_rest']
 
         # NaN internal values: the last decision is kept and published with the new stamp
@@ -198,16 +210,18 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
 
 
 def learning_params(checkpoint):
-    return dict(lockstep='true', learning_inputs="['virtual']", seed=11, init='random', rule='proportional',
-                min_dwell=0.0, weight_periodic=1.0, weight_human=0.0, weight_events=1.0, credit_delay=0.5,
-                periodic_interval=0.25, checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
+    return dict(lockstep='true', learning_inputs="['virtual']", seed=11, init='random',
+                rule='proportional', min_dwell=0.0, weight_periodic=1.0, weight_human=0.0,
+                weight_events=1.0, credit_delay=0.5, periodic_interval=0.25,
+                checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
 
 
 def learning_config(checkpoint):
-    return SelectorConfig(init='random', rule='proportional', min_dwell=0.0, credit_delay=0.5,
-                          weights={'periodic': 1.0, 'human': 0.0, 'events': 1.0, 'objective': 0.0, 'emotion': 0.0},
-                          reinforcement=ReinforcementConfig(periodic_interval=0.25),
-                          checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
+    return SelectorConfig(
+        init='random', rule='proportional', min_dwell=0.0, credit_delay=0.5,
+        weights={'periodic': 1.0, 'human': 0.0, 'events': 1.0, 'objective': 0.0,
+                 'emotion': 0.0}, reinforcement=ReinforcementConfig(periodic_interval=0.25),
+        checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
 
 
 def values_at(k):
@@ -232,7 +246,7 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
         stop(process)
     saved = json.loads(checkpoint.read_text())
     last_tick = 110 * DT
-    assert last_tick - 1.0 <= saved['learner']['stamp'] <= last_tick       # lost at most one interval
+    assert last_tick - 1.0 <= saved['learner']['stamp'] <= last_tick  # lost at most one interval
 
     # the checkpoint holds exactly what the core learns from the same ticks up to its stamp
     reference = Selector(learning_config(tmp_path / 'reference.json'), seed=11)
@@ -241,7 +255,8 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
         reference.step(round(k * DT, 6), values_at(k), ReinforcementInput(food=food_at(k)))
         k += 1
     assert np.array_equal(np.array(saved['priorities']), reference.matrix())
-    assert not np.allclose(reference.matrix(), Selector(learning_config(tmp_path / 'fresh.json'), seed=11).matrix())
+    assert not np.allclose(reference.matrix(),
+                           Selector(learning_config(tmp_path / 'fresh.json'), seed=11).matrix())
 
     # restarted, the node continues from the checkpoint: it answers the next ticks as the core does
     probe.received.clear()
@@ -252,10 +267,13 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
             stamp = round(k * DT, 6)
             expected = reference.step(stamp, values_at(k), ReinforcementInput(food=food_at(k)))
             assert d.tick(stamp, values_at(k), food=food_at(k)) == expected
-        probe.spin_until(lambda: probe.received['behaviour'] and probe.received['behaviour'][-1].data == expected,
-                         f'the latched behaviour after the restart to be {expected}', process)
-        probe.spin_until(lambda: any(abs(stamp_to_sec(m.header.stamp) - 150 * DT) < 1e-6
-                                     for m in probe.received['selection']), 'the last selection', process)
+        probe.spin_until(
+            lambda: probe.received['behaviour'] and probe.received['behaviour'][-1].data ==
+            expected, f'the latched behaviour after the restart to be {expected}', process)
+        probe.spin_until(
+            lambda: any(
+                abs(stamp_to_sec(m.header.stamp) - 150 * DT) < 1e-6
+                for m in probe.received['selection']), 'the last selection', process)
         process.send_signal(signal.SIGINT)
         process.wait(timeout=60)
         assert process.returncode == 0
@@ -263,7 +281,7 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
         stop(process)
     text = log.read_text()
     assert f'continuing from {checkpoint}' in text
-    final = json.loads(checkpoint.read_text())           # the clean shutdown saved the latest state
+    final = json.loads(checkpoint.read_text())  # the clean shutdown saved the latest state
     assert final['learner']['stamp'] == pytest.approx(150 * DT)
     assert np.array_equal(np.array(final['priorities']), reference.matrix())
 
@@ -287,7 +305,8 @@ def sensor_messages(stamp, ranges, v, omega, source='topics'):
         return [(TOPIC_SENSOR_FRAME, sensor_frame_msg(frame))]
     out = []
     for i in range(NUM_IR):
-        msg = Range(radiation_type=Range.INFRARED, min_range=0.10, max_range=0.80, range=float(ranges[i]))
+        msg = Range(radiation_type=Range.INFRARED, min_range=0.10, max_range=0.80,
+                    range=float(ranges[i]))
         msg.header.stamp, msg.header.frame_id = sec_to_stamp(stamp), ir_frame(i)
         out.append((ir_topic(i), msg))
     for topic in (TOPIC_LIGHT_RIGHT, TOPIC_LIGHT_CEILING):
@@ -304,17 +323,21 @@ def sensor_messages(stamp, ranges, v, omega, source='topics'):
 
 @pytest.mark.parametrize('sensor_input', ['frame', 'topics'])
 def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_path, sensor_input):
-    """All learning inputs (virtual/state, contacts, the SensorFrame) paired by stamp; the objective
-    function and the contact event change the priorities exactly as the core computes, whether the
-    sensors come as the bundle or as the standard topics."""
-    process = start_selector(ros_env, tmp_path / 'selector.log', lockstep='true', min_dwell=0.0, credit_delay=0.0,
-                             weight_objective=1.0, weight_events=1.0, weight_human=0.0, sensor_input=sensor_input)
-    reference = Selector(SelectorConfig(min_dwell=0.0, credit_delay=0.0,
-                                        weights={'objective': 1.0, 'events': 1.0, 'human': 0.0}), seed=0)
+    """All learning inputs (virtual/state, contacts, the SensorFrame) paired by stamp; the
+    objective function and the contact event change the priorities exactly as the core computes,
+    whether the sensors come as the bundle or as the standard topics."""
+    process = start_selector(ros_env, tmp_path / 'selector.log', lockstep='true', min_dwell=0.0,
+                             credit_delay=0.0, weight_objective=1.0, weight_events=1.0,
+                             weight_human=0.0, sensor_input=sensor_input)
+    reference = Selector(
+        SelectorConfig(min_dwell=0.0, credit_delay=0.0,
+                       weights={'objective': 1.0, 'events': 1.0, 'human': 0.0}), seed=0)
     try:
         d = Driver(probe, process)
-        publishers = {topic: probe.publisher(type(msg), topic, SENSOR_PUB)
-                      for topic, msg in sensor_messages(0.0, [1.0] * NUM_IR, 0.0, 0.0, sensor_input)}
+        publishers = {
+            topic: probe.publisher(type(msg), topic, SENSOR_PUB)
+            for topic, msg in sensor_messages(0.0, [1.0] * NUM_IR, 0.0, 0.0, sensor_input)
+        }
         publishers[TOPIC_CONTACTS] = probe.publisher(Contacts, TOPIC_CONTACTS, SENSOR_PUB)
         probe.spin_until(lambda: all(p.get_subscription_count() for p in publishers.values()),
                          'the sensor subscriptions', process)
@@ -330,23 +353,26 @@ def test_objective_from_sensors_and_contacts_in_lockstep(ros_env, probe, tmp_pat
             def sensors():
                 for topic, msg in sensor_messages(stamp, ranges, v, omega, sensor_input):
                     publishers[topic].publish(msg)
-                publishers[TOPIC_CONTACTS].publish(contacts_msg(sec_to_stamp(stamp), count, touching > 0.5))
+                publishers[TOPIC_CONTACTS].publish(
+                    contacts_msg(sec_to_stamp(stamp), count, touching > 0.5))
             got = d.tick(stamp, CALM, food=False, extra=sensors)
             expected = reference.step(stamp, CALM, ReinforcementInput(
                 food=False, home=False, contact_count=count, in_contact=touching > 0.5,
-                ranges=np.array(ranges, dtype=np.float32).astype(float),   # float32, as Range and the bundle carry them
+                # float32, as Range and the bundle carry them
+                ranges=np.array(ranges, dtype=np.float32).astype(float),
                 v=v, omega=omega))
             assert got == expected
             assert np.allclose(d.selections(stamp)[-1].priorities, reference.decision.priorities,
                                rtol=0.0, atol=1e-9)
-        assert reference.decision.priorities.min() < 100.0 - 0.1     # the objective and the contact did punish
+        # the objective and the contact did punish
+        assert reference.decision.priorities.min() < 100.0 - 0.1
     finally:
         stop(process)
 
 
 def set_parameters(probe, process, atomically=False, **values):
-    """Set parameters of the running selector through its parameter services, as `ros2 param set` does;
-    returns the SetParametersResult of each (atomically: one for all)."""
+    """Set parameters of the running selector through its parameter services, as `ros2 param set`
+    does; returns the SetParametersResult of each (atomically: one for all)."""
     client = AsyncParameterClient(probe.node, 'selector')
     probe.spin_until(client.services_are_ready, 'the parameter services', process)
     method = client.set_parameters_atomically if atomically else client.set_parameters
@@ -358,7 +384,10 @@ def set_parameters(probe, process, atomically=False, **values):
 def all_escape(path, axes=('fatigue', 'hunger', 'homesickness', 'curiosity')):
     """An assignment CSV over `axes` giving escape to every box."""
     rows = [','.join(list(axes) + ['behaviour'])]
-    rows += [','.join(list(levels) + ['escape']) for levels in MatrixLayout(axes, LEVELS, ('escape',)).all_box_levels()]
+    rows += [
+        ','.join(list(levels) + ['escape'])
+        for levels in MatrixLayout(axes, LEVELS, ('escape',)).all_box_levels()
+    ]
     path.write_text('\n'.join(rows) + '\n')
     return str(path)
 
@@ -376,8 +405,10 @@ def test_setting_matrix_file_loads_it_into_the_running_selector(ros_env, probe, 
         priorities = list(d.selections(2.0)[-1].priorities)
         escape = list(d.selections(2.0)[-1].behaviours).index('escape')
         assert priorities[escape] == 100.0 and sorted(set(priorities)) == [10.0, 100.0]
-        probe.spin_until(lambda: any(np.array(m.data).reshape(256, 10)[:, escape].min() == 100.0
-                                     for m in probe.received['selector/matrix']), 'the loaded matrix', process)
+        probe.spin_until(
+            lambda: any(
+                np.array(m.data).reshape(256, 10)[:, escape].min() == 100.0
+                for m in probe.received['selector/matrix']), 'the loaded matrix', process)
     finally:
         stop(process)
     log = (tmp_path / 'selector.log').read_text()
@@ -393,7 +424,8 @@ def test_a_matrix_file_that_does_not_fit_is_refused_and_the_matrix_kept(ros_env,
         (result,) = set_parameters(probe, process, matrix_file=path)
         assert not result.successful
         assert 'differ from the configured axes' in result.reason and path in result.reason
-        (result,) = set_parameters(probe, process, atomically=True, matrix_file=all_escape(tmp_path / 'good.csv'),
+        (result,) = set_parameters(probe, process, atomically=True,
+                                   matrix_file=all_escape(tmp_path / 'good.csv'),
                                    reload_mode='merge')
         assert not result.successful and 'reload_mode must be one of' in result.reason
         assert d.tick(2.0, CALM) == 'braitenberg_3b'                      # the old matrix goes on
@@ -407,12 +439,14 @@ def test_a_matrix_file_that_does_not_fit_is_refused_and_the_matrix_kept(ros_env,
 
 
 def test_a_som_partition_in_the_node_answers_as_the_core(ros_env, probe, tmp_path):
-    """partition:=som reaches the core through the node's parameters: the same units, labels and behaviours."""
-    params = dict(lockstep='true', learning_inputs="['virtual']", seed=5, init='random', rule='proportional',
-                  min_dwell=0.0, partition='som', som_units=16, weight_events=1.0, credit_delay=0.0)
+    """partition:=som reaches the core through the node's parameters: the same units, labels and
+    behaviours."""
+    params = dict(lockstep='true', learning_inputs="['virtual']", seed=5, init='random',
+                  rule='proportional', min_dwell=0.0, partition='som', som_units=16,
+                  weight_events=1.0, credit_delay=0.0)
     process = start_selector(ros_env, tmp_path / 'som.log', **params)
-    config = SelectorConfig(init='random', rule='proportional', min_dwell=0.0, partition='som', som_units=16,
-                            credit_delay=0.0)
+    config = SelectorConfig(init='random', rule='proportional', min_dwell=0.0, partition='som',
+                            som_units=16, credit_delay=0.0)
     reference = Selector(config, seed=5)
     try:
         d = Driver(probe, process)
@@ -426,8 +460,9 @@ def test_a_som_partition_in_the_node_answers_as_the_core(ros_env, probe, tmp_pat
         last = probe.received['selection'][-1]
         assert list(last.priorities) == pytest.approx(reference.decision.priorities.tolist())
         probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)
-        assert [(dim.label, dim.size) for dim in probe.received['selector/matrix'][-1].layout.dim] == [
-            ('box', 16), ('behaviour', 10)]
+        assert [(dim.label, dim.size)
+                for dim in probe.received['selector/matrix'][-1].layout.dim] == [('box', 16),
+                                                                                 ('behaviour', 10)]
     finally:
         stop(process)
 

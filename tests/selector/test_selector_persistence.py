@@ -1,4 +1,5 @@
-"""Matrix files: round trip, atomic writes, refusal of mismatching or malformed files with a precise message."""
+"""Matrix files: round trip, atomic writes, refusal of mismatching or malformed files with a
+precise message."""
 import json
 import os
 
@@ -18,8 +19,8 @@ HUNGER = MatrixLayout(('hunger',), behaviours=('braitenberg_3b', 'wall_follow_ri
 
 def saved(tmp_path, layout=HUNGER, priorities=None, name='m.json'):
     path = str(tmp_path / name)
-    values = priorities if priorities is not None else np.arange(layout.n_boxes * len(layout.behaviours),
-                                                               dtype=float).reshape(layout.n_boxes, -1)
+    values = priorities if priorities is not None else np.arange(
+        layout.n_boxes * len(layout.behaviours), dtype=float).reshape(layout.n_boxes, -1)
     PriorityMatrix(layout, values).save(path, {'stamp': 1.5})
     return path
 
@@ -56,10 +57,13 @@ def test_mismatch_says_what_differs(tmp_path):
 
 
 @pytest.mark.parametrize('change, message', [
-    (lambda c: c['behaviours'].__setitem__(1, 'moonwalk'), "behaviour 'moonwalk' is not a behaviour id"),
+    (lambda c: c['behaviours'].__setitem__(1, 'moonwalk'),
+     "behaviour 'moonwalk' is not a behaviour id"),
     (lambda c: c['priorities'].pop(), "'priorities' has 3 rows, expected 4"),
-    (lambda c: c['priorities'][2].append(1.0), r'priorities row 2 \(hunger=H\) has 3 entries, expected 2'),
-    (lambda c: c['priorities'][3].__setitem__(0, 'high'), r"row 3 \(hunger=vH\) entry 0 is 'high'"),
+    (lambda c: c['priorities'][2].append(1.0),
+     r'priorities row 2 \(hunger=H\) has 3 entries, expected 2'),
+    (lambda c: c['priorities'][3].__setitem__(0, 'high'),
+     r"row 3 \(hunger=vH\) entry 0 is 'high'"),
     (lambda c: c['priorities'][0].__setitem__(1, None), r'row 0 \(hunger=vL\) entry 1 is None'),
     (lambda c: c.__setitem__('format', 'something else'), 'field "format" is \'something else\''),
     (lambda c: c.pop('axes'), "field 'axes' missing"),
@@ -84,7 +88,8 @@ def test_a_priority_beyond_float32_is_refused(tmp_path):
     path = saved(tmp_path)
     text = open(path).read().replace('[6.0,7.0]', '[1e308,7.0]')
     open(path, 'w').write(text)
-    with pytest.raises(StateFileError, match=r'row 3 \(hunger=vH\) entry 0 is 1e\+308, out of range'):
+    with pytest.raises(StateFileError,
+                       match=r'row 3 \(hunger=vH\) entry 0 is 1e\+308, out of range'):
         PriorityMatrix.load(path, HUNGER)
 
 
@@ -124,16 +129,20 @@ def write_csv(tmp_path, lines, name='a.csv'):
 
 
 def test_assignment_csv_with_ids_and_labels(tmp_path):
-    path = write_csv(tmp_path, ['hunger,behaviour', 'vL,Brb', 'L,wall_follow_right', 'H,WR', 'vH,WR'])
+    path = write_csv(tmp_path,
+                     ['hunger,behaviour', 'vL,Brb', 'L,wall_follow_right', 'H,WR', 'vH,WR'])
     matrix = PriorityMatrix.from_assignment(HUNGER, path, assigned=5.0, unassigned=1.0)
-    assert matrix.winners() == ['braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right']
+    assert (matrix.winners() == [
+        'braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right'
+    ])
     assert matrix.priorities.tolist() == [[5, 1], [1, 5], [1, 5], [1, 5]]
 
 
 @pytest.mark.parametrize('lines, message', [
-    (['hunger,behaviour', 'vL,Brb', 'L,dance', 'H,WR', 'vH,WR'], "line 3: unknown behaviour 'dance'"),
-    (['hunger,behaviour', 'vL,Brb', 'L,escape', 'H,WR', 'vH,WR'],
-     "box L assigns 'escape', which is not one of the configured behaviours"),
+    (['hunger,behaviour', 'vL,Brb', 'L,dance', 'H,WR', 'vH,WR'
+      ], "line 3: unknown behaviour 'dance'"),
+    (['hunger,behaviour', 'vL,Brb', 'L,escape', 'H,WR', 'vH,WR'
+      ], "box L assigns 'escape', which is not one of the configured behaviours"),
     (['hunger,behaviour', 'vL,Brb', 'X,WR', 'H,WR', 'vH,WR'], "line 3: hunger level 'X'"),
     (['hunger,behaviour', 'vL,Brb', 'vL,WR', 'H,WR', 'vH,WR'], 'line 3: box vL given twice'),
     (['hunger,behaviour', 'vL,Brb', 'L,WR,WR', 'H,WR', 'vH,WR'], 'line 3: 3 fields, expected 2'),
@@ -155,7 +164,9 @@ def test_dump_of_a_learned_matrix_prints_winners(tmp_path, capsys):
     path = saved(tmp_path, priorities=priorities)
     assert matrix_dump.main(['--matrix', path]) == 0
     assert capsys.readouterr().out.splitlines() == [
-        'hunger,behaviour', 'vL,braitenberg_3b', 'L,wall_follow_right', 'H,wall_follow_right', 'vH,wall_follow_right']
+        'hunger,behaviour', 'vL,braitenberg_3b', 'L,wall_follow_right', 'H,wall_follow_right',
+        'vH,wall_follow_right'
+    ]
 
 
 def test_dump_round_trips_through_its_own_output(tmp_path, capsys):
@@ -184,12 +195,15 @@ def test_default_layout_is_the_four_drives_and_ten_behaviours():
 
 def test_dump_of_a_saved_network_prints_the_winner_at_each_box_centre(tmp_path, capsys):
     from emobot_selector.neural import NeuralPolicy
-    layout = MatrixLayout(('hunger', 'fatigue'), behaviours=('braitenberg_3b', 'wall_follow_right'))
+    layout = MatrixLayout(('hunger', 'fatigue'),
+                          behaviours=('braitenberg_3b', 'wall_follow_right'))
     net = NeuralPolicy(layout, 3, 0.05, 1.0, 1.0, np.random.default_rng(5))
     path = str(tmp_path / 'net.json')
     net.save(path)
     assert matrix_dump.main(['--matrix', path]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == 'hunger,fatigue,behaviour'
-    assert lines[1:] == [f'{h},{f},{w}' for (h, f), w in zip(layout.all_box_levels(), net.winners())]
+    assert (lines[1:] == [
+        f'{h},{f},{w}' for (h, f), w in zip(layout.all_box_levels(), net.winners())
+    ])
     assert len(lines) == 17

@@ -1,4 +1,5 @@
-"""Each reinforcement source of paper §5.5 and the periodic punishment of Fig. 11, before weighting."""
+"""Each reinforcement source of paper §5.5 and the periodic punishment of Fig. 11, before
+weighting."""
 import math
 
 import numpy as np
@@ -46,21 +47,27 @@ def test_forward_ratio():
 
 def test_objective_is_a_rate_times_dt():
     sources = ReinforcementSources(ReinforcementConfig())
-    free = sources.update(0.0, DT, {}, ReinforcementInput(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED,
-                                                          omega=0.0))
+    free = sources.update(
+        0.0, DT, {},
+        ReinforcementInput(in_contact=False, ranges=ranges(), v=NOMINAL_SPEED, omega=0.0))
     assert free == {'objective': pytest.approx(DT)}
-    stuck = sources.update(DT, DT, {}, ReinforcementInput(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
+    stuck = sources.update(
+        DT, DT, {}, ReinforcementInput(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
     assert stuck['objective'] == pytest.approx(-3 * DT)         # contact, closest, pure turning
-    twice = ReinforcementSources(ReinforcementConfig()).update(0.0, 2 * DT, {}, ReinforcementInput(in_contact=True))
+    twice = ReinforcementSources(ReinforcementConfig()).update(0.0, 2 * DT, {},
+                                                               ReinforcementInput(in_contact=True))
     assert twice['objective'] == pytest.approx(-2 * DT)
 
 
 def test_trigger_events_are_edges():
-    sources = ReinforcementSources(ReinforcementConfig(event_food=2.0, event_home=0.5, event_contact=-1.0))
+    sources = ReinforcementSources(
+        ReinforcementConfig(event_food=2.0, event_home=0.5, event_contact=-1.0))
     seq = [ReinforcementInput(food=False, home=False, contact_count=3.0),   # baseline, nothing yet
            ReinforcementInput(food=True, home=False, contact_count=3.0),    # Food discovered
-           ReinforcementInput(food=True, home=False, contact_count=3.0),    # still on it: no second reward
-           ReinforcementInput(food=False, home=True, contact_count=5.0),    # Home reached, two contacts
+           # still on it: no second reward
+           ReinforcementInput(food=True, home=False, contact_count=3.0),
+           # Home reached, two contacts
+           ReinforcementInput(food=False, home=True, contact_count=5.0),
            ReinforcementInput(food=True, home=True, contact_count=5.0)]     # Food again
     got = [sources.update(k * DT, DT, {}, obs).get('events', 0.0) for k, obs in enumerate(seq)]
     assert got == [0.0, 2.0, 0.0, 0.5 - 2.0, 2.0]
@@ -70,16 +77,19 @@ EMOTION = {'emotion'}     # the valence source follows the same values; it has a
 
 
 def test_emotion_good_region_and_unwanted_threshold():
-    sources = ReinforcementSources(ReinforcementConfig(good_max=0.0, good_happiness_min=0.0, unwanted_threshold=0.5))
+    sources = ReinforcementSources(
+        ReinforcementConfig(good_max=0.0, good_happiness_min=0.0, unwanted_threshold=0.5))
     assert sources.update(0.0, DT, CALM, None, EMOTION) == {'emotion': pytest.approx(DT)}
     unhappy = dict(CALM, happiness=-0.1)
     assert 'emotion' not in sources.update(DT, DT, unhappy, None, EMOTION)
     afraid = dict(CALM, fear=0.6)
-    assert sources.update(2 * DT, DT, afraid, None, EMOTION) == {'emotion': -1.0}     # crossing upwards
-    assert 'emotion' not in sources.update(3 * DT, DT, afraid, None, EMOTION)          # staying above
+    # crossing upwards
+    assert sources.update(2 * DT, DT, afraid, None, EMOTION) == {'emotion': -1.0}
+    assert 'emotion' not in sources.update(3 * DT, DT, afraid, None, EMOTION)  # staying above
     assert sources.update(4 * DT, DT, dict(afraid, anger=0.5), None, EMOTION) == {'emotion': -1.0}
     assert sources.update(5 * DT, DT, CALM, None, EMOTION) == {'emotion': pytest.approx(DT)}
-    assert 'emotion' not in ReinforcementSources(ReinforcementConfig()).update(0.0, DT, {'fear': 0.0}, None)
+    assert ('emotion' not in ReinforcementSources(ReinforcementConfig()).update(
+        0.0, DT, {'fear': 0.0}, None))
 
 
 def test_periodic_punishment_every_interval():
@@ -87,7 +97,8 @@ def test_periodic_punishment_every_interval():
     times = np.round(np.arange(0.0, 95.0, DT), 6)
     hits = [t for t in times if sources.update(t, DT, {}, None).get('periodic')]
     assert hits == [30.0, 60.0, 90.0]
-    assert sources.update(200.0, 105.05, {}, None) == {'periodic': -3.0}    # 120, 150, 180 s in one gap
+    # 120, 150, 180 s in one gap
+    assert sources.update(200.0, 105.05, {}, None) == {'periodic': -3.0}
 
 
 def test_state_round_trip():
@@ -100,8 +111,10 @@ def test_state_round_trip():
 
 
 def test_observation_from_snapshots():
-    obs = reinforcement_input_from({'active': 1.0, 'food': 1.0, 'home': 0.0}, {'count': 4.0, 'in_contact': 1.0}, None)
-    assert (obs.food, obs.home, obs.contact_count, obs.in_contact, obs.ranges) == (True, False, 4.0, True, None)
+    obs = reinforcement_input_from({'active': 1.0, 'food': 1.0, 'home': 0.0},
+                                   {'count': 4.0, 'in_contact': 1.0}, None)
+    assert ((obs.food, obs.home, obs.contact_count, obs.in_contact,
+             obs.ranges) == (True, False, 4.0, True, None))
     assert reinforcement_input_from(None, None, None) == ReinforcementInput()
 
 

@@ -1,4 +1,5 @@
-"""Selector.reload: a matrix file loaded while running, replacing or keeping what was learnt (no DDS)."""
+"""Selector.reload: a matrix file loaded while running, replacing or keeping what was learnt (no
+DDS)."""
 import numpy as np
 import pytest
 
@@ -10,7 +11,8 @@ CALM_BOX = 'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL'
 
 
 def assignment(path, layout, behaviour, axes=None):
-    """An assignment CSV giving `behaviour` to every box of `layout` (header: `axes`, default the layout's)."""
+    """An assignment CSV giving `behaviour` to every box of `layout` (header: `axes`, default the
+    layout's)."""
     lines = [','.join(list(axes or layout.axes) + ['behaviour'])]
     lines += [','.join(list(levels) + [behaviour]) for levels in layout.all_box_levels()]
     path.write_text('\n'.join(lines) + '\n')
@@ -18,7 +20,8 @@ def assignment(path, layout, behaviour, axes=None):
 
 
 def punished():
-    """A Fig. 10 selector whose calm box learnt something: braitenberg_3b punished there (−2 per press)."""
+    """A Fig. 10 selector whose calm box learnt something: braitenberg_3b punished there (−2 per
+    press)."""
     sel = Selector(SelectorConfig(credit_delay=0.0, weights={'human': 1.0, 'events': 0.0}), seed=0)
     assert sel.step(0.0, CALM) == 'braitenberg_3b'
     sel.reward(0.0, -1.0)
@@ -38,7 +41,7 @@ def test_replace_takes_the_files_priorities_everywhere(tmp_path):
     assert np.array_equal(sel.matrix(), expected)
     assert sel.learned_boxes().size == 0 and sel.config.matrix_file == path
     sel.step(1.0, CALM)
-    assert sel.decision.behaviour == 'escape'                   # the next decision uses the new priorities
+    assert sel.decision.behaviour == 'escape'  # the next decision uses the new priorities
 
 
 def test_keep_keeps_the_learnt_boxes_and_takes_the_file_for_the_others(tmp_path):
@@ -51,7 +54,7 @@ def test_keep_keeps_the_learnt_boxes_and_takes_the_file_for_the_others(tmp_path)
     assert np.array_equal(after[box], learnt)
     others = np.arange(sel.layout.n_boxes) != box
     assert np.array_equal(after[others], expected[others])
-    assert list(sel.learned_boxes()) == [box]                   # still differs from the file: still learnt
+    assert list(sel.learned_boxes()) == [box]  # still differs from the file: still learnt
 
 
 def test_a_priority_json_is_loaded_without_its_learner_state(tmp_path):
@@ -64,7 +67,8 @@ def test_a_priority_json_is_loaded_without_its_learner_state(tmp_path):
     sel.step(0.0, CALM)
     sel.reload(str(tmp_path / 'other.json'), 'replace')
     assert np.array_equal(sel.matrix(), other.matrix())
-    assert sel.decision.stamp == 0.0 and sel.updates == 0      # the file's decision and counters are not taken
+    # the file's decision and counters are not taken
+    assert sel.decision.stamp == 0.0 and sel.updates == 0
 
 
 def test_reset_goes_back_to_the_file_loaded_last(tmp_path):
@@ -72,7 +76,7 @@ def test_reset_goes_back_to_the_file_loaded_last(tmp_path):
     path = assignment(tmp_path / 'escape.csv', sel.layout, 'escape')
     expected = PriorityMatrix.from_assignment(sel.layout, path).priorities
     sel.reload(path, 'keep')
-    (tmp_path / 'escape.csv').unlink()                          # read once: reset does not need it again
+    (tmp_path / 'escape.csv').unlink()  # read once: reset does not need it again
     sel.reset()
     assert np.array_equal(sel.matrix(), expected) and sel.learned_boxes().size == 0
 
@@ -106,7 +110,8 @@ def test_a_file_that_does_not_fit_is_refused_and_nothing_changes(tmp_path, mode)
 def test_an_empty_path_is_fig10_and_the_neural_policy_only_replaces(tmp_path):
     sel, box = punished()
     sel.reload('', 'replace')
-    assert np.array_equal(sel.matrix(), PriorityMatrix.from_assignment(sel.layout, FIG10_FILE).priorities)
+    assert np.array_equal(sel.matrix(),
+                          PriorityMatrix.from_assignment(sel.layout, FIG10_FILE).priorities)
     neural = Selector(SelectorConfig(policy='neural', hidden=4), seed=0)
     with pytest.raises(ValueError, match='neural policy can only replace'):
         neural.reload('', 'keep')

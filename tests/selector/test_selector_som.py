@@ -12,7 +12,8 @@ from emobot_selector.som import SomLayout, map_shape
 
 AXES = ('fatigue', 'hunger')
 BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')
-NO_LEARNING = dict.fromkeys(('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic'), 0.0)
+NO_LEARNING = dict.fromkeys(
+    ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic'), 0.0)
 
 
 def three_units(**extra):
@@ -34,7 +35,8 @@ def test_map_shapes():
 def test_the_box_is_the_nearest_prototype():
     som = three_units()
     assert som.n_boxes == 3
-    # distances from (0.1, 0.1): unit 0 sqrt(0.72) = 0.85, unit 1 sqrt(0.17) = 0.41, unit 2 sqrt(0.34) = 0.58
+    # distances from (0.1, 0.1): unit 0 sqrt(0.72) = 0.85, unit 1 sqrt(0.17) = 0.41, unit 2
+    # sqrt(0.34) = 0.58
     assert som.box_of(state(0.1, 0.1)) == 1
     assert som.box_of(state(0.5, -0.4)) == 2
     assert som.box_of(state(-0.9, 0.0)) == 0
@@ -46,7 +48,8 @@ def test_the_box_is_the_nearest_prototype():
         som.box_of(state(math.nan, 0.0))
 
 
-def test_hysteresis_keeps_the_previous_unit_until_the_state_is_beyond_their_boundary_by_the_scaled_margin():
+def test_hysteresis_keeps_the_previous_unit_until_the_state_is_beyond_their_boundary_by_the_scaled_margin(
+):
     som = three_units()
     x = state(0.3, 0.1)           # squared distances: unit 0 1.0, unit 1 0.25, unit 2 0.18
     assert som.box_of(x) == 2
@@ -61,7 +64,7 @@ def test_hysteresis_keeps_the_previous_unit_until_the_state_is_beyond_their_boun
 
 def test_over_a_grid_of_the_tilings_spacing_the_hysteresis_is_the_tilings():
     som = SomLayout(('hunger',), BEHAVIOURS, units=4)
-    som.prototypes = np.array([[-0.75], [-0.25], [0.25], [0.75]])      # the centres of vL, L, H, vH
+    som.prototypes = np.array([[-0.75], [-0.25], [0.25], [0.75]])  # the centres of vL, L, H, vH
     for value in (0.1, 0.14):
         assert som.box_of({'hunger': value}, previous=1, hysteresis=0.15) == 1
     assert som.box_of({'hunger': 0.16}, previous=1, hysteresis=0.15) == 2   # more than h beyond 0
@@ -72,7 +75,7 @@ def test_over_a_grid_of_the_tilings_spacing_the_hysteresis_is_the_tilings():
 def test_a_kohonen_step_moves_the_winner_by_the_rate_and_its_neighbours_less():
     som = three_units(rate=0.5, rate_end=0.5, width=1.0, width_end=1.0)
     before = som.prototypes.copy()
-    x = np.array([0.2, 0.5])                                           # nearest: unit 1, the middle of the map
+    x = np.array([0.2, 0.5])  # nearest: unit 1, the middle of the map
     assert som.adapt({'fatigue': 0.2, 'hunger': 0.5}) == 1
     assert np.allclose(som.prototypes[1], before[1] + 0.5 * (x - before[1]))
     side = 0.5 * math.exp(-0.5)                                        # one map step: exp(-1/2)
@@ -83,7 +86,7 @@ def test_a_kohonen_step_moves_the_winner_by_the_rate_and_its_neighbours_less():
 
 def test_after_the_decay_the_step_uses_the_end_rate_and_width():
     som = three_units(rate=0.5, rate_end=0.1, width=2.0, width_end=0.5, decay=1)
-    som.adapt(np.array([0.0, 0.0]))                                    # update 0: rate 0.5, width 2
+    som.adapt(np.array([0.0, 0.0]))  # update 0: rate 0.5, width 2
     before, x = som.prototypes.copy(), np.array([0.7, -0.3])          # nearest: unit 2, a map end
     assert som.adapt(x) == 2
     pulls = 0.1 * np.exp(-np.array([4.0, 1.0, 0.0]) / (2.0 * 0.25))
@@ -91,9 +94,10 @@ def test_after_the_decay_the_step_uses_the_end_rate_and_width():
 
 
 def test_rate_and_width_fall_exponentially_to_their_end_values():
-    som = SomLayout(AXES, BEHAVIOURS, units=4, rate=0.4, rate_end=0.004, width=2.0, width_end=0.5, decay=100)
+    som = SomLayout(AXES, BEHAVIOURS, units=4, rate=0.4, rate_end=0.004, width=2.0, width_end=0.5,
+                    decay=100)
     assert som.schedule(0) == pytest.approx((0.4, 2.0))
-    assert som.schedule(50) == pytest.approx((0.04, 1.0))             # halfway: the geometric means
+    assert som.schedule(50) == pytest.approx((0.04, 1.0))  # halfway: the geometric means
     assert som.schedule(100) == pytest.approx((0.004, 0.5)) == som.schedule(10 ** 6)
 
 
@@ -105,7 +109,8 @@ def test_a_map_trained_on_two_clusters_puts_units_in_both_and_none_far_from_them
         som.adapt(centres[rng.integers(2)] + rng.normal(0.0, 0.05, 2))
     near = np.linalg.norm(som.prototypes[:, None, :] - centres[None, :, :], axis=2)
     owners = np.argmin(near, axis=1)
-    assert set(owners) == {0, 1} and min(np.bincount(owners)) >= 4    # both clusters hold several units
+    # both clusters hold several units
+    assert set(owners) == {0, 1} and min(np.bincount(owners)) >= 4
     # the samples' winners: every sample is near its unit (the map quantises both clusters)
     samples = centres[rng.integers(2, size=200)] + rng.normal(0.0, 0.05, (200, 2))
     errors = [np.min(np.linalg.norm(som.prototypes - s, axis=1)) for s in samples]
@@ -113,21 +118,25 @@ def test_a_map_trained_on_two_clusters_puts_units_in_both_and_none_far_from_them
 
 
 def test_the_start_is_drawn_from_the_seed_over_the_cube():
-    a, b = SomLayout(AXES, BEHAVIOURS, units=64, seed=1), SomLayout(AXES, BEHAVIOURS, units=64, seed=1)
+    a, b = SomLayout(AXES, BEHAVIOURS, units=64, seed=1), SomLayout(AXES, BEHAVIOURS, units=64,
+                                                                    seed=1)
     c = SomLayout(AXES, BEHAVIOURS, units=64, seed=2)
-    assert np.array_equal(a.prototypes, b.prototypes) and not np.array_equal(a.prototypes, c.prototypes)
-    assert a.prototypes.min() >= -1.0 and a.prototypes.max() <= 1.0 and a.prototypes.shape == (64, 2)
+    assert (np.array_equal(a.prototypes, b.prototypes)
+            and not np.array_equal(a.prototypes, c.prototypes))
+    assert (a.prototypes.min() >= -1.0 and a.prototypes.max() <= 1.0
+            and a.prototypes.shape == (64, 2))
 
 
 def som_config(**extra):
-    settings = dict(axes=AXES, behaviours=BEHAVIOURS, init='random', partition='som', som_units=9, rule='softmax',
-                    weights=dict(NO_LEARNING, events=1.0))
+    settings = dict(axes=AXES, behaviours=BEHAVIOURS, init='random', partition='som', som_units=9,
+                    rule='softmax', weights=dict(NO_LEARNING, events=1.0))
     return SelectorConfig(**dict(settings, **extra))
 
 
 def drive(sel, ticks):
     for k in ticks:
-        sel.step(round(0.05 * k, 9), {'fatigue': 0.8 * math.sin(0.01 * k), 'hunger': 0.6 * math.cos(0.013 * k)})
+        sel.step(round(0.05 * k, 9),
+                 {'fatigue': 0.8 * math.sin(0.01 * k), 'hunger': 0.6 * math.cos(0.013 * k)})
 
 
 def test_the_selector_indexes_its_matrix_by_unit_and_adapts_the_map_each_tick():
@@ -164,9 +173,11 @@ def test_mismatching_files_are_refused(tmp_path):
     som_file, tiling_file = str(tmp_path / 'som.json'), str(tmp_path / 'tiling.json')
     Selector(som_config(), seed=1).save(som_file)
     Selector(som_config(partition='tiling'), seed=1).save(tiling_file)
-    with pytest.raises(StateFileError, match='tiling .no "partition".; the configured partition is a SOM of 9'):
+    with pytest.raises(StateFileError,
+                       match='tiling .no "partition".; the configured partition is a SOM of 9'):
         Selector(som_config(init='file', matrix_file=tiling_file))
-    with pytest.raises(StateFileError, match="'som' partition .*configured partition is the 4 x 4 x 4 x 4 tiling"):
+    with pytest.raises(StateFileError,
+                       match="'som' partition .*configured partition is the 4 x 4 x 4 x 4 tiling"):
         Selector(som_config(partition='tiling', init='file', matrix_file=som_file))
     with pytest.raises(StateFileError, match="SOM has 9 units, the configured one 16"):
         Selector(som_config(som_units=16, init='file', matrix_file=som_file))
@@ -180,8 +191,10 @@ def test_mismatching_files_are_refused(tmp_path):
 
 
 def test_fig10_and_the_neural_policy_are_refused_with_a_som():
-    with pytest.raises(ValueError, match=r'cannot start from Fig. 10 .*defined box by box on the 4 x 4 x 4 x 4 '
-                                         'tiling'):
+    with pytest.raises(
+            ValueError,
+            match=r'cannot start from Fig. 10 .*defined box by box on the 4 x 4 x 4 x 4 '
+            'tiling'):
         Selector(SelectorConfig(partition='som'))
     with pytest.raises(ValueError, match='the assignment m.csv'):
         Selector(SelectorConfig(partition='som', matrix_file='m.csv'))

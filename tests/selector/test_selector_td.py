@@ -1,4 +1,5 @@
-"""Temporal-difference credit: the 'relief' source, the ε-greedy rule and the Q-learning step, by hand."""
+"""Temporal-difference credit: the 'relief' source, the ε-greedy rule and the Q-learning step, by
+hand."""
 import json
 import math
 
@@ -9,7 +10,8 @@ from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementSour
 from emobot_selector.selection import choose, probabilities
 from emobot_selector.selector import Selector, SelectorConfig
 
-NO_LEARNING = dict.fromkeys(('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic'), 0.0)
+NO_LEARNING = dict.fromkeys(
+    ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic'), 0.0)
 DRIVES = {'fatigue': 0.0, 'hunger': 0.2, 'homesickness': 0.0, 'curiosity': 0.0}
 
 
@@ -19,11 +21,14 @@ def emotions(fear, anger, boredom, happiness):
 
 def test_relief_is_the_fall_of_the_emotions_mean_distance_from_zero():
     sources = ReinforcementSources(ReinforcementConfig())
-    assert sources.update(0.0, 0.0, emotions(0.4, -0.2, 0.1, 0.3), None) == {}       # nothing to compare yet
+    # nothing to compare yet
+    assert sources.update(0.0, 0.0, emotions(0.4, -0.2, 0.1, 0.3), None) == {}
     # A = (0.4 + 0.2 + 0.1 + 0.3)/4 = 0.25, then (0.2 + 0.2 + 0.1 + 0.1)/4 = 0.15: relief 0.10
-    assert sources.update(0.05, 0.05, emotions(0.2, -0.2, 0.1, -0.1), None)['relief'] == pytest.approx(0.10)
+    assert (sources.update(0.05, 0.05, emotions(0.2, -0.2, 0.1, -0.1),
+                           None)['relief'] == pytest.approx(0.10))
     # growing again (A = 0.35): -0.20; a sign change alone (|x| the same) is no relief
-    assert sources.update(0.1, 0.05, emotions(0.6, -0.2, 0.1, -0.5), None)['relief'] == pytest.approx(-0.20)
+    assert (sources.update(0.1, 0.05, emotions(0.6, -0.2, 0.1, -0.5),
+                           None)['relief'] == pytest.approx(-0.20))
     assert 'relief' not in sources.update(0.15, 0.05, emotions(-0.6, 0.2, -0.1, 0.5), None)
 
 
@@ -31,35 +36,41 @@ def test_epsilon_greedy_probabilities_and_draws():
     assert np.allclose(probabilities([1.0, 3.0, 2.0], 'epsilon', epsilon=0.3), [0.1, 0.8, 0.1])
     assert np.allclose(probabilities([1.0, 3.0, 2.0], 'epsilon', epsilon=0.0), [0.0, 1.0, 0.0])
     rng = np.random.default_rng(4)
-    counts = np.bincount([choose([1.0, 3.0, 2.0], 'epsilon', 1.0, rng, 0.3) for _ in range(20000)], minlength=3)
+    counts = np.bincount([choose([1.0, 3.0, 2.0], 'epsilon', 1.0, rng, 0.3) for _ in range(20000)],
+                         minlength=3)
     assert np.allclose(counts / counts.sum(), [0.1, 0.8, 0.1], atol=0.015)
     with pytest.raises(ValueError, match='epsilon'):
         probabilities([1.0, 2.0], 'epsilon', epsilon=1.5)
 
 
 def td_config(**extra):
-    """One axis (hunger), two behaviours, flat start at 100 (= action value 0), greedy, α 0.5, horizon 10 s."""
-    return SelectorConfig(axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'), init='random',
-                          init_low=100.0, init_high=100.0, rule='epsilon', epsilon=0.0, min_dwell=1.0,
-                          hysteresis=0.0, td_rate=0.5, td_horizon=10.0, reward_step=1.0, punish_step=1.0,
+    """One axis (hunger), two behaviours, flat start at 100 (= action value 0), greedy, α 0.5,
+    horizon 10 s."""
+    return SelectorConfig(axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'),
+                          init='random', init_low=100.0, init_high=100.0, rule='epsilon',
+                          epsilon=0.0, min_dwell=1.0, hysteresis=0.0, td_rate=0.5, td_horizon=10.0,
+                          reward_step=1.0, punish_step=1.0,
                           weights=dict(NO_LEARNING, relief=100.0), **extra)
 
 
-def test_a_decision_moves_its_pair_towards_what_it_earned_plus_the_discounted_best_of_the_next_box():
+def test_a_decision_moves_its_pair_towards_what_it_earned_plus_the_discounted_best_of_the_next_box(
+):
     sel = Selector(td_config(), seed=0)
     box = sel.layout.box_of(DRIVES)
-    assert sel.step(0.0, emotions(0.4, 0.0, 0.0, 0.0)) == 'braitenberg_3b'           # first of equals
+    assert sel.step(0.0, emotions(0.4, 0.0, 0.0, 0.0)) == 'braitenberg_3b'  # first of equals
     sel.step(0.5, emotions(0.2, 0.0, 0.0, 0.0))      # relief (0.1 - 0.05) * 100 = 5 ...
     assert sel.matrix()[box, 0] == 100.0             # ... held until the decision ends
-    sel.step(1.0, emotions(0.0, 0.0, 0.0, 0.0))      # ... + 5: earned 10; target 100 + 10 + e^-0.1 * (100 - 100)
+    # ... + 5: earned 10; target 100 + 10 + e^-0.1 * (100 - 100)
+    sel.step(1.0, emotions(0.0, 0.0, 0.0, 0.0))
     assert sel.matrix()[box, 0] == pytest.approx(105.0)
-    assert sel.decision.behaviour == 'braitenberg_3b'                                  # now the best of the box
+    assert sel.decision.behaviour == 'braitenberg_3b'  # now the best of the box
     sel.step(2.0, emotions(0.2, 0.0, 0.0, 0.0))      # earned -5; target 95 + e^-0.1 * (105 - 100)
     target = 95.0 + math.exp(-0.1) * 5.0
     assert sel.matrix()[box, 0] == pytest.approx(105.0 + 0.5 * (target - 105.0))
     assert sel.matrix()[box, 1] == 100.0
-    assert sel.decision.behaviour == 'braitenberg_3b'                                  # 102.26 still beats 100
-    sel.step(3.0, emotions(0.6, 0.0, 0.0, 0.0))      # earned -10: 102.26 + 0.5 * (90 + e^-0.1 * 2.26 - 102.26)
+    assert sel.decision.behaviour == 'braitenberg_3b'  # 102.26 still beats 100
+    # earned -10: 102.26 + 0.5 * (90 + e^-0.1 * 2.26 - 102.26)
+    sel.step(3.0, emotions(0.6, 0.0, 0.0, 0.0))
     assert sel.matrix()[box, 0] < 100.0 and sel.decision.behaviour == 'wall_follow_right'
 
 
@@ -67,7 +78,7 @@ def test_the_bootstrap_uses_the_box_the_decision_ended_in():
     sel = Selector(td_config(), seed=0)
     low = dict(DRIVES, hunger=-0.7)
     high_box, low_box = sel.layout.box_of(DRIVES), sel.layout.box_of(low)
-    sel.policy.matrix.priorities[low_box] = [120.0, 90.0]       # the box it will end in is worth 20
+    sel.policy.matrix.priorities[low_box] = [120.0, 90.0]  # the box it will end in is worth 20
     sel.step(0.0, emotions(0.0, 0.0, 0.0, 0.0))
     sel.step(1.0, dict(low, fear=0.0, anger=0.0, boredom=0.0, happiness=0.0))        # earned 0
     assert sel.matrix()[high_box, 0] == pytest.approx(100.0 + 0.5 * math.exp(-0.1) * 20.0)
@@ -78,7 +89,8 @@ def test_td_state_survives_a_checkpoint(tmp_path):
 
     def drive(sel, ticks):
         for k in ticks:
-            sel.step(round(0.05 * k, 9), emotions(0.5 * math.sin(0.07 * k), 0.3 * math.cos(0.05 * k), 0.0, 0.1))
+            sel.step(round(0.05 * k, 9),
+                     emotions(0.5 * math.sin(0.07 * k), 0.3 * math.cos(0.05 * k), 0.0, 0.1))
 
     config = dict(checkpoint_interval=1.3)
     reference = Selector(td_config(), seed=3)

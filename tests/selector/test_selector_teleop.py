@@ -1,4 +1,5 @@
-"""teleop_reward driven through a pseudo-terminal; its rewards arrive on `reward` (issue 7, Acceptance)."""
+"""teleop_reward driven through a pseudo-terminal; its rewards arrive on `reward` (issue 7,
+Acceptance)."""
 import os
 import pty
 import subprocess
@@ -30,18 +31,21 @@ def test_keys_without_a_terminal():
 def test_teleop_reward_through_a_pty(ros_env):
     probe = Probe(ros_env, 'teleop_probe')
     master, slave = pty.openpty()
-    process = subprocess.Popen([executable('teleop_reward'), '--ros-args', '-p', 'reward_size:=0.5'],
-                               env=ros_env, stdin=slave, stdout=slave, stderr=slave, start_new_session=True)
+    process = subprocess.Popen(
+        [executable('teleop_reward'), '--ros-args', '-p', 'reward_size:=0.5'], env=ros_env,
+        stdin=slave, stdout=slave, stderr=slave, start_new_session=True)
     os.close(slave)
     term = Terminal(master)
     try:
         probe.subscribe(Float32, 'reward', PIPELINE)
         behaviour = probe.publisher(String, 'behaviour', LATCHED)
         behaviour.publish(String(data='wall_follow_right'))
-        probe.spin_until(lambda: 'judging: wall_follow_right' in term.read(), 'the judged behaviour', process)
+        probe.spin_until(lambda: 'judging: wall_follow_right' in term.read(),
+                         'the judged behaviour', process)
         assert 'currently: reward +0.50  punishment -0.50' in term.text
-        probe.spin_until(lambda: probe.node.count_subscribers('reward') == 1
-                         and probe.node.count_publishers('reward') == 1, 'reward to be matched', process)
+        probe.spin_until(
+            lambda: probe.node.count_subscribers('reward') == 1 and probe.node.count_publishers(
+                'reward') == 1, 'reward to be matched', process)
         rewards = probe.received['reward']
 
         term.write('r')
@@ -55,7 +59,8 @@ def test_teleop_reward_through_a_pty(ros_env):
         probe.spin_until(lambda: 'punish -0.55' in term.read(), 'the punishment echoed', process)
 
         behaviour.publish(String(data='sit_and_rest'))
-        probe.spin_until(lambda: 'judging: sit_and_rest' in term.read(), 'the new behaviour', process)
+        probe.spin_until(lambda: 'judging: sit_and_rest' in term.read(), 'the new behaviour',
+                         process)
 
         term.write('\x03')                               # Ctrl-C in the terminal
         assert process.wait(timeout=60) == 0

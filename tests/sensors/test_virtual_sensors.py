@@ -1,4 +1,5 @@
-"""The virtual sensors core: thresholds, hysteresis, the sensory memory, habituation and bad readings."""
+"""The virtual sensors core: thresholds, hysteresis, the sensory memory, habituation and bad
+readings."""
 import math
 
 import numpy as np
@@ -18,17 +19,20 @@ from emobot_sensors.virtual_sensors import (
     nearness,
 )
 
-PARAMS = {**DEFAULTS, 'active_on_level': 0.1, 'active_off_level': 0.05, 'food_on_lux': 50.0, 'food_off_lux': 30.0,
-          'home_on_lux': 100.0, 'home_off_lux': 60.0, 'distraction_light_weight': 0.0,
-          'distraction_memory': 0.5, 'distraction_interval': 0.1, 'distraction_floor': 0.05,
-          'distraction_share': 0.02, 'distraction_habituation': 1e4}
+PARAMS = {
+    **DEFAULTS, 'active_on_level': 0.1, 'active_off_level': 0.05, 'food_on_lux': 50.0,
+    'food_off_lux': 30.0, 'home_on_lux': 100.0, 'home_off_lux': 60.0,
+    'distraction_light_weight': 0.0, 'distraction_memory': 0.5, 'distraction_interval': 0.1,
+    'distraction_floor': 0.05, 'distraction_share': 0.02, 'distraction_habituation': 1e4
+}
 
 
 def frame(stamp, **fields):
     return SensorFrame(stamp=stamp, **fields)
 
 
-def test_nearness_maps_the_reliable_range_to_one_through_zero_and_everything_else_to_nothing_seen():
+def test_nearness_maps_the_reliable_range_to_one_through_zero_and_everything_else_to_nothing_seen(
+):
     ranges = [0.10, 0.45, 0.80, 0.05, 0.95, math.inf, -math.inf, math.nan]
     assert nearness(ranges) == pytest.approx([1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
@@ -41,20 +45,22 @@ def test_nearness_matches_the_array_formula():
     r[rng.random(r.size) < 0.05] = -math.inf
     with np.errstate(invalid='ignore'):
         valid = np.isfinite(r) & (r >= IR_MIN_RANGE) & (r <= IR_MAX_RANGE)
-    expected = np.where(valid, (IR_MAX_RANGE - np.where(valid, r, IR_MAX_RANGE)) / (IR_MAX_RANGE - IR_MIN_RANGE), 0.0)
+    expected = np.where(valid, (IR_MAX_RANGE - np.where(valid, r, IR_MAX_RANGE)) /
+                        (IR_MAX_RANGE - IR_MIN_RANGE), 0.0)
     assert nearness(r) == expected.tolist()
 
 
 def test_active_from_the_motion_level_with_hysteresis():
     core = VirtualSensors(PARAMS)
-    assert not core.update(frame(0.0, v=0.019, omega=-0.1)).active       # below 10 % of nominal: not yet
+    # below 10 % of nominal: not yet
+    assert not core.update(frame(0.0, v=0.019, omega=-0.1)).active
     assert core.update(frame(0.1, v=-0.03)).active                       # reversing counts
-    assert core.update(frame(0.2, v=0.012)).active                       # slowing down to 6 %: still on
+    assert core.update(frame(0.2, v=0.012)).active  # slowing down to 6 %: still on
     assert not core.update(frame(0.3, v=0.009)).active                   # below 5 %: off
-    assert core.update(frame(0.4, omega=-0.2)).active                    # turning on the spot counts
+    assert core.update(frame(0.4, omega=-0.2)).active  # turning on the spot counts
     assert not core.update(frame(0.5, v=math.nan, omega=math.inf)).active
     assert motion_level(0.1, 0.0) == pytest.approx(0.5)                  # half the nominal 0.2 m/s
-    assert motion_level(0.0, -math.radians(48)) == pytest.approx(0.5)    # half the nominal 96 deg/s
+    assert motion_level(0.0, -math.radians(48)) == pytest.approx(0.5)  # half the nominal 96 deg/s
     assert motion_level(math.nan, math.nan) == 0.0
 
 
@@ -78,28 +84,32 @@ def test_home_from_the_ceiling_light_with_hysteresis():
 def test_distraction_is_a_pattern_not_seen_within_the_memory():
     core = VirtualSensors(PARAMS)
     quiet = np.full(NUM_IR, math.inf)
-    assert core.update(frame(0.0, ranges=quiet.copy())).distraction_level == 0.0   # nothing remembered yet
+    # nothing remembered yet
+    assert core.update(frame(0.0, ranges=quiet.copy())).distraction_level == 0.0
     moved = quiet.copy()
     moved[:3] = 0.45                                  # three sensors see something at nearness 0.5
     reading = core.update(frame(0.1, ranges=moved))
-    assert reading.distraction_level == pytest.approx(3 * 0.5 / NUM_IR / 0.05)    # in units of the floor
+    # in units of the floor
+    assert reading.distraction_level == pytest.approx(3 * 0.5 / NUM_IR / 0.05)
     assert reading.distraction                        # novelty 0.083 above the threshold 0.05
     held = [core.update(frame(0.1 * k, ranges=moved.copy())) for k in range(2, 5)]
     assert all(r.distraction_level == 0.0 for r in held)                # remembered since t = 0.1
     assert not held[-1].distraction
     later = [core.update(frame(0.3 + 0.1 * k, ranges=quiet.copy())) for k in range(1, 8)]
-    assert later[0].distraction_level == 0.0          # the quiet pattern of t = 0 is still remembered ...
+    assert later[0].distraction_level == 0.0  # the quiet pattern of t = 0 is still remembered ...
     core = VirtualSensors(PARAMS)
     core.update(frame(0.0, ranges=quiet.copy()))
     for k in range(1, 8):
         core.update(frame(0.1 * k, ranges=moved.copy()))
-    assert core.update(frame(0.8, ranges=quiet.copy())).distraction   # ... but forgotten 0.5 s later
+    # ... but forgotten 0.5 s later
+    assert core.update(frame(0.8, ranges=quiet.copy())).distraction
 
 
 def test_the_light_sensors_are_part_of_the_pattern():
     core = VirtualSensors({**PARAMS, 'distraction_light_weight': 0.25})
     core.update(frame(0.0, light_right=20.0))
-    reading = core.update(frame(0.1, light_right=50.0))      # a food light in view: 0.4 -> 1.0 of food_on_lux
+    # a food light in view: 0.4 -> 1.0 of food_on_lux
+    reading = core.update(frame(0.1, light_right=50.0))
     assert reading.distraction_level == pytest.approx(0.25 * 0.6 / 0.05)
 
 
@@ -115,7 +125,8 @@ def test_sensory_memory_forgets_and_starts_afresh_when_time_goes_back():
 
 
 def test_habituation_holds_the_share_of_distracting_ticks_in_any_world():
-    """Whatever the scale of the novelty (a bare room, a cluttered one), about `share` of the ticks distract."""
+    """Whatever the scale of the novelty (a bare room, a cluttered one), about `share` of the ticks
+    distract."""
     for scale in (0.03, 0.3):
         rng = np.random.default_rng(1)
         habit, on = Habituation(share=0.02, time_constant=60.0, floor=0.01), False
@@ -162,7 +173,7 @@ def test_snapshot_order_is_the_sensors_then_their_levels():
 def test_the_parameter_table_is_complete_and_consistent():
     for entry in PARAMETERS:
         assert entry.min <= entry.default <= entry.max and entry.description
-    for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction', 'level')):
+    for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction',
+                                                                               'level')):
         assert DEFAULTS[f'{name}_off_{unit}'] <= DEFAULTS[f'{name}_on_{unit}']
     VirtualSensors(DEFAULTS)
-

@@ -23,7 +23,8 @@ def nearest(ranges, indices):
 
 
 def wander(frame):
-    """Keep a wall on the right, turn away from what is in front: passes the food lights in the walls."""
+    """Keep a wall on the right, turn away from what is in front: passes the food lights in the
+    walls."""
     front, right = nearest(frame.ranges, (0, 1, 2, 16, 17)), nearest(frame.ranges, (13, 14, 15))
     if front < 0.35:
         return 0.0, 1.5
@@ -37,16 +38,21 @@ def wander(frame):
 def test_home_is_seen_over_the_home_spot_and_not_away_from_it():
     with open(DEFAULT_WORLD) as stream:
         doc = yaml.safe_load(stream)
-    doc['start'] = {'x': doc['home']['x'], 'y': doc['home']['y'], 'yaw': -90}      # on the spot, facing away
+    # on the spot, facing away
+    doc['start'] = {'x': doc['home']['x'], 'y': doc['home']['y'], 'yaw': -90}
     sim = Simulator(World.from_dict(doc), seed=0)
     core = VirtualSensors(DEFAULTS)
     assert sim.at_home() and core.update(sim.observe()).home
-    readings = [(core.update(sim.step(0.2, 0.0)).home, sim.at_home()) for _ in range(100)]   # 1 m away
+    # 1 m away
+    readings = [(core.update(sim.step(0.2, 0.0)).home, sim.at_home()) for _ in range(100)]
     assert readings[-1] == (False, False)
     assert all(home for home, truth in readings if truth)          # never lost while over the spot
-    # let go just past the rim, where the fading light exp(-(d / falloff)^2) falls below home_off_lux
+    # let go just past the rim, where the fading light exp(-(d / falloff)^2) falls below
+    # home_off_lux
     spot = doc['home']
-    past_rim = spot['falloff'] * math.sqrt(math.log(spot['lux'] / (DEFAULTS['home_off_lux'] - doc['ambient_lux'])))
+    past_rim = (spot['falloff']
+                * math.sqrt(math.log(spot['lux'] /
+                                     (DEFAULTS['home_off_lux'] - doc['ambient_lux']))))
     assert sum(home != truth for home, truth in readings) <= past_rim / (0.2 * sim.period) + 2
 
 
@@ -65,7 +71,8 @@ def test_food_follows_the_lights_in_view_with_one_edge_per_light():
 
 
 def _parked_at_the_rim(params, seconds=20.0):
-    """Home rising edges of a robot standing where the ceiling sensor reads home_on_lux (noise-free)."""
+    """Home rising edges of a robot standing where the ceiling sensor reads home_on_lux
+    (noise-free)."""
     world = load_world('default')
     home = world.home
     sim = Simulator(world, seed=3)

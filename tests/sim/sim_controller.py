@@ -49,18 +49,21 @@ class Controller:
         self.executor.add_node(self.node)
         self.policy, self.stamped = policy, stamped
         self.frames, self.answers, self.truth, self.contacts, self.markers = [], {}, {}, [], []
-        self.pub = self.node.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
+        self.pub = self.node.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD_VEL,
+                                              PIPELINE)
         self.sensors = SensorSubscriber(self.node, self.on_frame, qos=PIPELINE)
         self.node.create_subscription(Odometry, TOPIC_GROUND_TRUTH, self.on_truth, PIPELINE)
-        self.node.create_subscription(Contacts, TOPIC_CONTACTS, lambda m: self.contacts.append(contacts_values(m)),
-                                      PIPELINE)
+        self.node.create_subscription(Contacts, TOPIC_CONTACTS,
+                                      lambda m: self.contacts.append(contacts_values(m)), PIPELINE)
         self.node.create_subscription(MarkerArray, TOPIC_MARKERS, self.markers.append, LATCHED)
         self.clock = []
-        self.node.create_subscription(Clock, TOPIC_CLOCK, lambda m: self.clock.append(stamp_to_sec(m.clock)), PIPELINE)
+        self.node.create_subscription(Clock, TOPIC_CLOCK,
+                                      lambda m: self.clock.append(stamp_to_sec(m.clock)), PIPELINE)
         self.last = {}                  # topic -> last raw message, to check headers and fields
-        for topic, msg_type in ((ir_topic(0), Range), (TOPIC_ODOM, Odometry), (TOPIC_LIGHT_RIGHT, Illuminance),
-                                (TOPIC_GROUND_TRUTH, Odometry)):
-            self.node.create_subscription(msg_type, topic, lambda m, t=topic: self.last.__setitem__(t, m), PIPELINE)
+        for topic, msg_type in ((ir_topic(0), Range), (TOPIC_ODOM, Odometry),
+                                (TOPIC_LIGHT_RIGHT, Illuminance), (TOPIC_GROUND_TRUTH, Odometry)):
+            self.node.create_subscription(msg_type, topic,
+                                          lambda m, t=topic: self.last.__setitem__(t, m), PIPELINE)
         self.params = self.node.create_client(SetParameters, '/sim/set_parameters')
 
     def on_frame(self, frame):
@@ -94,9 +97,11 @@ class Controller:
         if isinstance(value, bool):
             pv = ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
         else:
-            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=list(value))
+            pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                double_array_value=list(value))
         assert self.params.wait_for_service(timeout_sec=timeout)
-        future = self.params.call_async(SetParameters.Request(parameters=[Parameter(name=name, value=pv)]))
+        future = self.params.call_async(
+            SetParameters.Request(parameters=[Parameter(name=name, value=pv)]))
         assert self.spin_until(future.done, timeout)
         return future.result().results[0]
 

@@ -86,7 +86,8 @@ def _inside(point, cycle):
 
 
 def free_space_turns(world):
-    """The turns (degrees) at the corners of the free space around world.start, and the number of holes."""
+    """The turns (degrees) at the corners of the free space around world.start, and the number of
+    holes."""
     cycles = faces(world.walls)
     start = world.start[:2]
     outer = min((c for c in cycles if _area(c) > 0 and _inside(start, c)), key=_area)

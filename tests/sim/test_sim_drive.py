@@ -131,14 +131,15 @@ def _doc_of(world):
 
 def test_the_overlap_measure_sees_an_overlap():
     sim = Simulator(room(start=(1.0, 3.0, 0.0)))
-    sim.body.position = (0.2, 3.0)                       # the body's back 3.5 cm into the west wall
+    sim.body.position = (0.2, 3.0)  # the body's back 3.5 cm into the west wall
     sim.space.reindex_shapes_for_body(sim.body)
     assert _penetration(sim) == pytest.approx(0.225 + 0.01 - 0.2, abs=1e-6)
 
 
 def test_a_start_pose_inside_a_wall_is_refused_naming_the_wall():
-    with pytest.raises(ValueError, match=r"<dict>: start: the robot .* at \(0.2, 3, 0 deg\) overlaps wall "
-                                         r"'\w+' by 3.5 cm"):
+    with pytest.raises(
+            ValueError, match=r"<dict>: start: the robot .* at \(0.2, 3, 0 deg\) overlaps wall "
+            r"'\w+' by 3.5 cm"):
         Simulator(room(start=(0.2, 3.0, 0.0)))
     Simulator(room(start=(0.236, 3.0, 0.0)))             # 1 mm clear of it: fine
 
@@ -163,7 +164,8 @@ def test_pushing_against_a_wall_spins_the_odometry_not_the_robot():
     assert sim.in_contact
     x, _, _ = sim.pose
     assert x == pytest.approx(0.235, abs=0.003)          # half the length plus half the wall
-    assert frame.x == pytest.approx(0.2 * sim.time - 0.2 ** 2 / (2 * ROBOT.max_track_accel), abs=0.01)
+    assert (frame.x == pytest.approx(0.2 * sim.time - 0.2**2 / (2 * ROBOT.max_track_accel),
+                                     abs=0.01))
 
 
 def test_odometry_follows_the_tracks_and_drifts_with_noise():
@@ -173,7 +175,8 @@ def test_odometry_follows_the_tracks_and_drifts_with_noise():
         command = (0.15, 0.3 * math.sin(k / 20.0))
         a, b = exact.step(*command), noisy.step(*command)
     x, y, yaw = exact.pose
-    assert (a.x + 1.0, a.y + 3.0) == pytest.approx((x, y), abs=0.005)   # odom origin = start (1, 3, 0)
+    # odom origin = start (1, 3, 0)
+    assert (a.x + 1.0, a.y + 3.0) == pytest.approx((x, y), abs=0.005)
     assert a.yaw == pytest.approx(yaw, abs=0.005)
     drift = math.hypot(b.x - a.x, b.y - a.y)
     assert 0.0005 < drift < 0.15

@@ -21,7 +21,8 @@ def start_sim(env, **params):
     for key, value in params.items():
         text = ('true' if value else 'false') if isinstance(value, bool) else str(value)
         args += ['-p', f'{key}:={text}']
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
 
 
 def run_to_end(controller, env, **params):
@@ -55,7 +56,8 @@ def wander(frame):
 
 def run_lockstep(env, seed, end_time, policy=wander, stamped=True, world='default', **params):
     controller = Controller(int(env['ROS_DOMAIN_ID']), policy, stamped=stamped)
-    sim = start_sim(env, lockstep=True, seed=seed, end_time=end_time, world=world, stamped=stamped, **params)
+    sim = start_sim(env, lockstep=True, seed=seed, end_time=end_time, world=world, stamped=stamped,
+                    **params)
     try:
         controller.spin_until(lambda: sim.poll() is not None, TIMEOUT)
         code, log = finish(sim)
@@ -71,13 +73,15 @@ def test_lockstep_loses_no_tick_and_one_seed_gives_one_trajectory(ros_env):
     first, log = run_lockstep(ros_env, seed=4, end_time=end_time)
     assert 'end_time 6 s reached' in log
     ticks = int(round(end_time * 20)) + 1
-    assert sorted(first.truth) == pytest.approx([k * 0.05 for k in range(ticks)])   # every tick, in order
+    # every tick, in order
+    assert sorted(first.truth) == pytest.approx([k * 0.05 for k in range(ticks)])
     stamps = [f.stamp for f in first.frames]
     assert sorted(set(stamps)) == pytest.approx([k * 0.05 for k in range(ticks)])
     assert sorted(set(first.clock)) == pytest.approx([k * 0.05 for k in range(ticks)])
     range_msg, odom, light, truth = (first.last[t] for t in ('ir/range_00', 'odom', 'light/right',
                                                              'ground_truth/odom'))
-    assert (range_msg.header.frame_id, range_msg.radiation_type) == ('ir_00_link', range_msg.INFRARED)
+    assert ((range_msg.header.frame_id, range_msg.radiation_type) == ('ir_00_link',
+                                                                      range_msg.INFRARED))
     assert (range_msg.min_range, range_msg.max_range) == (pytest.approx(0.10), pytest.approx(0.80))
     assert (odom.header.frame_id, odom.child_frame_id) == ('odom', 'base_link')
     assert (truth.header.frame_id, truth.child_frame_id) == ('world', 'base_link')
@@ -85,7 +89,8 @@ def test_lockstep_loses_no_tick_and_one_seed_gives_one_trajectory(ros_env):
     second, _ = run_lockstep(ros_env, seed=4, end_time=end_time)
     assert second.truth == first.truth
     path = np.array([first.truth[t][:2] for t in sorted(first.truth)])
-    assert np.sum(np.hypot(*np.diff(path, axis=0).T)) > 0.8          # it moved: there was something to compare
+    # it moved: there was something to compare
+    assert np.sum(np.hypot(*np.diff(path, axis=0).T)) > 0.8
 
     # The node steps the same core: in-process, with the same seed and policy, the same poses.
     assert_core_gives(first.truth, seed=4, ticks=ticks)
@@ -98,7 +103,8 @@ def assert_core_gives(truth, seed, ticks, policy=wander):
     frame = core.observe()
     for k in range(ticks):
         assert by_tick[k] == pytest.approx(core.pose, abs=1e-9), f'tick {k}'
-        frame.ranges = frame.ranges.astype(np.float32).astype(float)   # as sensor_msgs/Range carries them
+        # as sensor_msgs/Range carries them
+        frame.ranges = frame.ranges.astype(np.float32).astype(float)
         frame = core.step(*policy(frame))
 
 
@@ -114,7 +120,9 @@ def test_a_late_answer_repeats_the_tick_and_its_duplicate_is_not_taken_for_the_n
             slow['done'] = True
             time.sleep(0.8)              # provokes the timeout (0.3 s); not a wait for a result
         return wander(frame)
-    controller, log = run_lockstep(ros_env, seed=2, end_time=2.0, policy=policy, lockstep_timeout=0.3)
+
+    controller, log = run_lockstep(ros_env, seed=2, end_time=2.0, policy=policy,
+                                   lockstep_timeout=0.3)
     assert 'no cmd_vel for t=0.500 s within 0.3 s: publishing the tick again' in log
     assert sorted(controller.truth) == pytest.approx([k * 0.05 for k in range(41)])
     assert_core_gives(controller.truth, seed=2, ticks=41)
@@ -133,7 +141,7 @@ def test_bad_cmd_vel_is_ignored_then_the_robot_stops_after_the_timeout(ros_env):
     assert speed[0.8] == pytest.approx(0.2, abs=0.01)             # holding the last valid command
     assert speed[1.5] == pytest.approx(0.0, abs=0.01)             # stopped after cmd_timeout
     warnings = [line for line in log.splitlines() if 'cmd_vel ignored' in line]
-    assert warnings and len(warnings) < 10                         # throttled: 30 bad commands came
+    assert warnings and len(warnings) < 10  # throttled: 30 bad commands came
     assert 'not finite' in warnings[0]
 
 
@@ -175,7 +183,8 @@ def test_walls_move_and_vanish_during_a_run_through_parameters(ros_env):
         assert controller.set_parameter('walls.pillar.offset', [0.15, 0.0, 0.0]).successful
         count = len(controller.frames)
         assert controller.spin_until(lambda: len(controller.frames) > count + 3, TIMEOUT)
-        assert controller.frames[-1].ranges[0] == pytest.approx(0.715, abs=0.08)  # pushed 0.15 m away
+        # pushed 0.15 m away
+        assert controller.frames[-1].ranges[0] == pytest.approx(0.715, abs=0.08)
         assert controller.set_parameter('walls.pillar.present', False).successful
         count = len(controller.frames)
         assert controller.spin_until(lambda: len(controller.frames) > count + 3, TIMEOUT)
@@ -210,4 +219,4 @@ def test_real_time_mode_runs_on_without_answers_and_stops_a_silent_controller(ro
     assert speeds[-1] == pytest.approx(0.0, abs=1e-3)
     last_answer = answered[-1]
     moving = [t for t in sorted(controller.truth) if controller.truth[t][3] > 0.01]
-    assert moving[-1] <= last_answer + 0.5 + 0.3        # within cmd_timeout (+ deceleration and latency)
+    assert moving[-1] <= last_answer + 0.5 + 0.3  # within cmd_timeout (+ deceleration and latency)

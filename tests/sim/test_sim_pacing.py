@@ -1,4 +1,5 @@
-"""sim_node paced by a recorder in lockstep (max_recorder_lag, recorder/progress; docs/interfaces.md).
+"""sim_node paced by a recorder in lockstep (max_recorder_lag, recorder/progress;
+docs/interfaces.md).
 
 A fake recorder next to the test controller hears /clock and reports each tick on
 recorder/progress only a while later (a recorder that is slower than the graph).
@@ -60,7 +61,8 @@ def run_paced(env, end_time, delay, stop_after=None, lockstep=True, **params):
     return controller, recorder, log
 
 
-def test_the_simulator_never_runs_more_than_max_recorder_lag_ahead_and_the_run_is_unchanged(ros_env):
+def test_the_simulator_never_runs_more_than_max_recorder_lag_ahead_and_the_run_is_unchanged(
+        ros_env):
     lag, end_time = 4, 2.0
     controller, recorder, log = run_paced(ros_env, end_time, delay=0.1, max_recorder_lag=lag)
     ticks = round(end_time / PERIOD) + 1
@@ -75,17 +77,19 @@ def test_the_simulator_never_runs_more_than_max_recorder_lag_ahead_and_the_run_i
 
 
 def test_a_recorder_that_falls_silent_does_not_hang_the_run_and_is_named_once(ros_env):
-    controller, recorder, log = run_paced(ros_env, 3.0, delay=0.0, stop_after=10, max_recorder_lag=3,
-                                          recorder_timeout=0.5)
+    controller, recorder, log = run_paced(ros_env, 3.0, delay=0.0, stop_after=10,
+                                          max_recorder_lag=3, recorder_timeout=0.5)
     assert log.count(GIVING_UP) == 1, log
-    assert 'no word on recorder/progress for 0.5 s (recorder at t=0.45 s, simulator at t=0.60 s)' in log
+    assert ('no word on recorder/progress for 0.5 s (recorder at t=0.45 s, simulator at t=0.60 s)'
+            in log)
     assert 'end_time 3 s reached' in log
     assert sorted(controller.truth) == pytest.approx([k * PERIOD for k in range(61)])
 
 
 def test_no_pacing_at_real_time(ros_env):
     """Not in lockstep there is nothing to wait for: max_recorder_lag is ignored."""
-    controller, recorder, log = run_paced(ros_env, 1.0, delay=0.0, stop_after=0, max_recorder_lag=1,
-                                          recorder_timeout=0.1, lockstep=False, speed=4.0)
+    controller, recorder, log = run_paced(ros_env, 1.0, delay=0.0, stop_after=0,
+                                          max_recorder_lag=1, recorder_timeout=0.1, lockstep=False,
+                                          speed=4.0)
     assert 'ahead of the recorder' not in log and GIVING_UP not in log
     assert recorder.reported == -1 and 'end_time 1 s reached' in log

@@ -31,7 +31,8 @@ def test_gate_holds_the_last_valid_command_and_stops_when_it_is_stale():
     assert g.refused == 3
     assert g.command(1.5) == (0.2, 0.1)                   # held, up to exactly cmd_timeout
     assert g.command(1.51) == (0.0, 0.0)                  # 0.5 s after the last valid one
-    assert g.offer(0.3, 0.0, now=2.0) is None             # above the limit but not absurd: taken (the drive clips)
+    # above the limit but not absurd: taken (the drive clips)
+    assert g.offer(0.3, 0.0, now=2.0) is None
     assert g.command(2.0) == (0.3, 0.0)
 
 
@@ -52,7 +53,8 @@ def test_scene_holds_the_whole_picture_after_a_clear():
     outer = by_ns['walls'][0]
     assert len(outer.points) == len(sim.world.walls[0].points) + 1          # closed
     sim.remove_wall('wooden_wall')
-    msg = scene(msg.markers[0].header.stamp, sim.walls(), sim.world, sim.robot, sim.pose, frame.ranges)
+    msg = scene(msg.markers[0].header.stamp, sim.walls(), sim.world, sim.robot, sim.pose,
+                frame.ranges)
     assert 'wooden_wall' not in [m.text for m in msg.markers if m.ns == 'walls']
 
 

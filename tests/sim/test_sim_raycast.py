@@ -23,7 +23,8 @@ ROBOT = load_robot()
 
 
 def first_hit(origin, direction, edges):
-    """The nearest t >= 0 at which o + t d meets an edge (q, q + e), one edge at a time; inf if none."""
+    """The nearest t >= 0 at which o + t d meets an edge (q, q + e), one edge at a time; inf if
+    none."""
     (ox, oy), (dx, dy) = origin, direction
     best = math.inf
     for (qx, qy), (px, py) in edges:
@@ -47,7 +48,8 @@ def beams_at(x, y, yaw):
         for pose in ROBOT.ir:
             hc, hs = math.cos(pose.heading), math.sin(pose.heading)
             lx, ly = pose.x - hs * lateral, pose.y + hc * lateral
-            rays.append(((x + c * lx - s * ly, y + s * lx + c * ly), (c * hc - s * hs, s * hc + c * hs)))
+            rays.append(
+                ((x + c * lx - s * ly, y + s * lx + c * ly), (c * hc - s * hs, s * hc + c * hs)))
     return rays
 
 
@@ -69,9 +71,11 @@ def test_the_fan_and_the_solve_match_one_ray_at_a_time(name):
         expected = np.array([first_hit(o, d, edges.edges) for o, d in rays])
         got = edges.solve(ir.rays(x, y, yaw))
         assert np.array_equal(np.isinf(got), np.isinf(expected))
-        np.testing.assert_allclose(got[np.isfinite(got)], expected[np.isfinite(expected)], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(got[np.isfinite(got)], expected[np.isfinite(expected)], rtol=0,
+                                   atol=1e-9)
         beams = ir.true_distances(got)         # each beam: the nearest of its parallel rays
-        np.testing.assert_array_equal(beams, got.reshape(ROBOT.ir_rays_per_beam, NUM_IR).min(axis=0))
+        np.testing.assert_array_equal(beams,
+                                      got.reshape(ROBOT.ir_rays_per_beam, NUM_IR).min(axis=0))
 
 
 def test_rays_along_an_edge_and_parallel_ones_are_not_hits():
@@ -80,10 +84,11 @@ def test_rays_along_an_edge_and_parallel_ones_are_not_hits():
     edges = WallEdges(walls)
     inner_south = 0.01            # the outer wall is 2 cm thick: its inner surface is at y = 0.01
     rays = np.array([ray_terms(1.0, inner_south, 1.0, 0.0),    # along the inner face, eastwards
-                     ray_terms(1.0, 0.5, 1.0, 0.0),            # parallel to the south wall, in the room
+                     ray_terms(1.0, 0.5, 1.0, 0.0),  # parallel to the south wall, in the room
                      ray_terms(1.0, 0.5, 0.0, -1.0)]).T        # straight down onto it
     got = edges.solve(rays)
-    assert got[0] == pytest.approx(4.0 - 0.01 - 1.0)           # the east wall ahead, not the face it runs along
+    # the east wall ahead, not the face it runs along
+    assert got[0] == pytest.approx(4.0 - 0.01 - 1.0)
     assert got[1] == pytest.approx(4.0 - 0.01 - 1.0)
     assert got[2] == pytest.approx(0.5 - inner_south)
 
@@ -96,8 +101,9 @@ def test_a_world_without_walls_left_sees_nothing():
 
 @pytest.mark.parametrize('name', ['default', 'open_room'])
 def test_one_cast_per_tick_reads_what_the_separate_casts_read(name):
-    """Sensors.read casts the rangers and the lights' lines of sight together; each part must be what
-    it would be alone (the IR from its own cast, the light from LightModel's own cast in in_view)."""
+    """Sensors.read casts the rangers and the lights' lines of sight together; each part must be
+    what it would be alone (the IR from its own cast, the light from LightModel's own cast in
+    in_view)."""
     world = load_world(name)
     edges = WallEdges(world.walls)
     sensors = Sensors(ROBOT, world)
@@ -108,8 +114,10 @@ def test_one_cast_per_tick_reads_what_the_separate_casts_read(name):
         noise = rng.standard_normal(NUM_IR)
         ranges, right, ceiling = sensors.read(edges, x, y, yaw, noise)
         alone = ir.readings(edges.solve(ir.rays(x, y, yaw)), noise)
-        assert np.array_equal(np.isinf(ranges), np.isinf(alone))     # (one matrix product or two: rounding only)
-        np.testing.assert_allclose(ranges[np.isfinite(ranges)], alone[np.isfinite(alone)], rtol=1e-12, atol=0)
+        # (one matrix product or two: rounding only)
+        assert np.array_equal(np.isinf(ranges), np.isinf(alone))
+        np.testing.assert_allclose(ranges[np.isfinite(ranges)], alone[np.isfinite(alone)],
+                                   rtol=1e-12, atol=0)
         lux, lit, sight = light.sight_lines(x, y, yaw)
         if sight is not None:
             lux = light.shaded(lux, lit, edges.solve(sight))
@@ -123,8 +131,10 @@ def test_a_run_is_the_same_for_the_same_seed():
     def run(seed):
         sim = Simulator(load_world('default'), seed=seed)
         frames = [sim.step(0.2 * math.sin(k / 30.0), 0.9 * math.cos(k / 23.0)) for k in range(400)]
-        return np.array([np.concatenate([f.ranges, [f.light_right, f.light_ceiling, f.x, f.y, f.yaw]])
-                         for f in frames]), sim.contacts
+        return np.array([
+            np.concatenate([f.ranges, [f.light_right, f.light_ceiling, f.x, f.y, f.yaw]])
+            for f in frames
+        ]), sim.contacts
     first, again, other = run(5), run(5), run(6)
     assert np.array_equal(first[0], again[0]) and first[1] == again[1]
     assert not np.array_equal(first[0], other[0])

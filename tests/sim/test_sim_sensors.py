@@ -60,7 +60,7 @@ def test_front_range_in_the_open_room():
     ranges = sim.observe().ranges
     assert ranges[0] == pytest.approx(1.8 - 0.01 - (1.0 + 0.225))     # the pillar's west face
     assert ranges[9] == pytest.approx((1.0 - 0.225) - 0.01)           # the west wall behind
-    assert all(np.isinf(ranges[i]) for i in (4, 5, 6, 12, 13, 14))    # the side walls are 1.3 m away
+    assert all(np.isinf(ranges[i]) for i in (4, 5, 6, 12, 13, 14))  # the side walls are 1.3 m away
 
 
 def test_below_min_range_the_reading_folds_back():
@@ -74,9 +74,13 @@ def test_below_min_range_the_reading_folds_back():
 
 
 def test_a_post_between_two_beams_is_invisible():
-    """Beams 4 and 5 (left side, 12 cm apart, 7 cm wide) leave a gap; a 2 cm post in it is not seen."""
+    """Beams 4 and 5 (left side, 12 cm apart, 7 cm wide) leave a gap; a 2 cm post in it is not
+    seen."""
     def left_ranges(post_x):
-        post = {'id': 'post', 'thickness': 0.01, 'points': [[post_x - 0.005, 3.475], [post_x + 0.005, 3.475]]}
+        post = {
+            'id': 'post', 'thickness': 0.01, 'points': [[post_x - 0.005, 3.475],
+                                                        [post_x + 0.005, 3.475]]
+        }
         sim = Simulator(room(start=(3.0, 3.0, 0.0), walls=[post]), noise=False)
         return sim.observe().ranges[[4, 5]]
     assert np.isinf(left_ranges(3.06)).all()
@@ -108,10 +112,13 @@ def test_the_right_sensor_sees_a_food_light_only_when_facing_it():
         lux = place(sim, 3.0, 0.5, yaw).light_right
         assert ambient < lux < previous
         previous = lux
-    assert place(sim, 3.0, 0.5, 180.0).light_right == pytest.approx(ambient)   # the sensor faces north
+    # the sensor faces north
+    assert place(sim, 3.0, 0.5, 180.0).light_right == pytest.approx(ambient)
     assert sim.food_in_view() == ()
-    assert place(sim, 3.0, 0.5, 90.0).light_right == pytest.approx(ambient)    # the sensor faces east
-    assert place(sim, 3.0, 2.5, 0.0).light_right < ambient + sim._light.in_view_lux   # faces it, far away
+    # the sensor faces east
+    assert place(sim, 3.0, 0.5, 90.0).light_right == pytest.approx(ambient)
+    # faces it, far away
+    assert place(sim, 3.0, 2.5, 0.0).light_right < ambient + sim._light.in_view_lux
     assert sim.food_in_view() == ()
 
 
@@ -119,7 +126,7 @@ def test_a_wall_between_hides_the_light():
     sim = Simulator(load_world('open_room'), noise=False)
     seen = place(sim, 3.0, 1.0, 0.0).light_right
     assert seen > sim.world.ambient_lux + 10.0
-    sim.move_wall('pillar', dx=1.0, dy=-1.0)          # the pillar now stands at y 0.3..0.7, x 2.8..3.2
+    sim.move_wall('pillar', dx=1.0, dy=-1.0)  # the pillar now stands at y 0.3..0.7, x 2.8..3.2
     assert place(sim, 3.0, 1.0, 0.0).light_right == pytest.approx(sim.world.ambient_lux)
     sim.remove_wall('pillar')
     assert place(sim, 3.0, 1.0, 0.0).light_right == pytest.approx(seen)
@@ -176,7 +183,8 @@ def test_observe_is_a_stable_copy_of_the_current_tick():
     assert frame.stamp == pytest.approx(sim.period) == sim.time
     np.testing.assert_array_equal(sim.observe().ranges, frame.ranges)
     assert len(frame.ranges) == NUM_IR
-    for value in (frame.light_right, frame.light_ceiling, frame.x, frame.y, frame.yaw, frame.v, frame.omega):
+    for value in (frame.light_right, frame.light_ceiling, frame.x, frame.y, frame.yaw, frame.v,
+                  frame.omega):
         assert type(value) is float
 
 

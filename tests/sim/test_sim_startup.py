@@ -1,4 +1,5 @@
-"""sim_node's lockstep start-up: wait_for_nodes counts a node as up once it reads one of the tick's topics."""
+"""sim_node's lockstep start-up: wait_for_nodes counts a node as up once it reads one of the tick's
+topics."""
 import pytest
 from rclpy.node import Node
 

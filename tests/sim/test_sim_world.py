@@ -29,7 +29,8 @@ def test_default_world_has_the_corners_of_fig_9():
 def test_default_world_is_3_by_4_m_with_four_food_lights_and_one_home():
     world = load_world('default')
     points = np.vstack([w.points for w in world.walls])
-    assert np.ptp(points[:, 0]) == pytest.approx(4.0) and np.ptp(points[:, 1]) == pytest.approx(3.0)
+    assert (np.ptp(points[:, 0]) == pytest.approx(4.0)
+            and np.ptp(points[:, 1]) == pytest.approx(3.0))
     assert len(world.lights) == 4
     assert [w.id for w in world.walls if w.movable] == ['wooden_wall']
 

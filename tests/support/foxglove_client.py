@@ -30,8 +30,8 @@ class FoxgloveClient:
         deadline = time.monotonic() + timeout
         while True:
             try:
-                self.ws = connect(f'ws://127.0.0.1:{port}', subprotocols=[SUBPROTOCOL], open_timeout=5, legacy=True,
-                                  max_size=None)
+                self.ws = connect(f'ws://127.0.0.1:{port}', subprotocols=[SUBPROTOCOL],
+                                  open_timeout=5, legacy=True, max_size=None)
                 break
             except OSError:
                 if time.monotonic() > deadline:
@@ -84,7 +84,8 @@ class FoxgloveClient:
         subscription = self._next_id
         self._next_id += 1
         channel = self.channels[topic]['id'] if channel_id is None else channel_id
-        self.send({'op': 'subscribe', 'subscriptions': [{'id': subscription, 'channelId': channel}]})
+        self.send(
+            {'op': 'subscribe', 'subscriptions': [{'id': subscription, 'channelId': channel}]})
         return subscription
 
     def unsubscribe(self, subscription: int) -> None:

@@ -37,8 +37,11 @@ CONTRACT_TOPICS = {
 }
 CONTRACT_TOPICS.update({'ivs/' + n: contract.ivs_topic(n) for n in contract.INTERNAL_VALUES})
 CONTRACT_TOPICS.update({'virtual/' + n: contract.virtual_topic(n) for n in ('food', 'home')})
-FALLBACK_FOR = {'odom': 'truth', 'behaviour': 'selection', 'virtual/food': 'virtual', 'virtual/home': 'virtual',
-                **{'ivs/' + n: 'ivs' for n in contract.INTERNAL_VALUES}}
+FALLBACK_FOR = {
+    'odom': 'truth', 'behaviour': 'selection', 'virtual/food': 'virtual',
+    'virtual/home': 'virtual', **{'ivs/' + n: 'ivs'
+                                  for n in contract.INTERNAL_VALUES}
+}
 """Topics read only when the better topic (stamped, one message per tick) is not in the bag."""
 LAST_ONLY = ('markers', 'matrix', 'matrix_info')
 
@@ -71,7 +74,8 @@ def path_length(points: Sequence[Tuple[float, float]]) -> float:
     return sum(math.hypot(x1 - x0, y1 - y0) for (x0, y0), (x1, y1) in zip(points, points[1:]))
 
 
-def segments(timeline: Sequence[Tuple[float, str]], t_end: float) -> List[Tuple[str, float, float]]:
+def segments(timeline: Sequence[Tuple[float, str]],
+             t_end: float) -> List[Tuple[str, float, float]]:
     """(behaviour, start, end) runs: each point holds until the next (the last until t_end),
     consecutive points of the same behaviour merged."""
     runs: List[Tuple[str, float, float]] = []
@@ -92,7 +96,8 @@ def time_per_behaviour(timeline: Sequence[Tuple[float, str]], t_end: float) -> D
     return totals
 
 
-def behaviours_at(timeline: Sequence[Tuple[float, str]], times: Sequence[float]) -> List[Optional[str]]:
+def behaviours_at(timeline: Sequence[Tuple[float, str]],
+                  times: Sequence[float]) -> List[Optional[str]]:
     """The behaviour active at each of the times (None before the first choice)."""
     keys = [p[0] for p in timeline]
     result = []
@@ -211,11 +216,15 @@ def _marker_shapes(messages):
         colour = (marker.color.r, marker.color.g, marker.color.b, marker.color.a or 1.0)
         if marker.type in (4, 5):          # LINE_STRIP, LINE_LIST
             pts = [place(pt.x, pt.y) for pt in marker.points]
-            pairs = [pts] if marker.type == 4 else [pts[i:i + 2] for i in range(0, len(pts) - 1, 2)]
+            pairs = ([pts]
+                     if marker.type == 4 else [pts[i:i + 2] for i in range(0,
+                                                                           len(pts) - 1, 2)])
             shapes += [('line', [a for a, _ in seg], [b for _, b in seg], colour) for seg in pairs]
         elif marker.type == 1:             # CUBE: a box seen from above
             hx, hy = marker.scale.x / 2, marker.scale.y / 2
-            corners = [place(x, y) for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy))]
+            corners = [
+                place(x, y) for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy))
+            ]
             shapes.append(('fill', [a for a, _ in corners], [b for _, b in corners], colour))
         elif marker.type in (2, 3):        # SPHERE, CYLINDER: a disc
             r = marker.scale.x / 2
@@ -336,7 +345,8 @@ def analyze(bag: str, out_dir: str, namespace: str = ''):
     present = bag_topics(bag)
     names = {key: name for key, name in names.items()
              if name in present and names.get(FALLBACK_FOR.get(key)) not in present}
-    by_topic = read_messages(bag, topics=names.values(), last_only=[names[k] for k in LAST_ONLY if k in names])
+    by_topic = read_messages(bag, topics=names.values(),
+                             last_only=[names[k] for k in LAST_ONLY if k in names])
     messages = {key: by_topic[name] for key, name in names.items() if name in by_topic}
     span = time_span(bag)
     summary = summarize(messages, span)
@@ -351,10 +361,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog='analyze', description=__doc__.split('\n\n')[0])
     parser.add_argument('bag', help='bag directory (or one .mcap file)')
     parser.add_argument('--out', help='output directory (default BAG/analysis)')
-    parser.add_argument('--namespace', default='', help='namespace of the robot whose topics to use')
+    parser.add_argument('--namespace', default='',
+                        help='namespace of the robot whose topics to use')
     args = parser.parse_args(argv)
-    out = args.out or os.path.join(args.bag if os.path.isdir(args.bag) else os.path.dirname(args.bag),
-                                   'analysis')
+    out = args.out or os.path.join(
+        args.bag if os.path.isdir(args.bag) else os.path.dirname(args.bag), 'analysis')
     try:
         summary, written, notes = analyze(args.bag, out, args.namespace)
     except (BagError, OSError) as exc:

@@ -153,7 +153,8 @@ class McapFile:
             raise BagError(f'compression {compression!r}: must be one of {sorted(COMPRESSIONS)}')
         self.path = path
         self._sink = _DirectSink(path)
-        self._writer = Writer(self._sink, chunk_size=chunk_size, compression=COMPRESSIONS[compression])
+        self._writer = Writer(self._sink, chunk_size=chunk_size,
+                              compression=COMPRESSIONS[compression])
         self._writer.start(profile=PROFILE, library=LIBRARY)
         self._schemas: Dict[str, int] = {}
         self.channels: Dict[str, int] = {}
@@ -176,7 +177,8 @@ class McapFile:
             metadata={'offered_qos_profiles': qos_yaml.to_yaml(topic.offered_qos),
                       'topic_type_hash': topic.type_hash})
 
-    def write(self, topic: str, data: bytes, log_time: int, publish_time: int, sequence: int) -> bool:
+    def write(self, topic: str, data: bytes, log_time: int, publish_time: int,
+              sequence: int) -> bool:
         """Add a message; True when a chunk (holding this message and all before) went to disk."""
         before = self._sink.tell()
         self._writer.add_message(channel_id=self.channels[topic], log_time=log_time, data=data,
@@ -203,7 +205,8 @@ class McapFile:
 def check_new_bag_dir(bag_dir: str) -> None:
     """A bag is written into a new or empty directory only: a recording is never overwritten."""
     if os.path.exists(bag_dir) and (not os.path.isdir(bag_dir) or os.listdir(bag_dir)):
-        raise BagError(f'{bag_dir}: exists and is not an empty directory; refusing to overwrite a recording')
+        raise BagError(
+            f'{bag_dir}: exists and is not an empty directory; refusing to overwrite a recording')
 
 
 class BagWriter:
@@ -217,12 +220,14 @@ class BagWriter:
     def __init__(self, bag_dir: str, chunk_size: int = 1024 * 1024, split_size: int = 0,
                  split_duration: int = 0, compression: str = 'zstd'):
         if chunk_size <= 0 or split_size < 0 or split_duration < 0:
-            raise BagError(f'{bag_dir}: chunk_size must be > 0, split_size and split_duration >= 0')
+            raise BagError(
+                f'{bag_dir}: chunk_size must be > 0, split_size and split_duration >= 0')
         check_new_bag_dir(bag_dir)
         try:
             os.makedirs(bag_dir, exist_ok=True)
         except OSError as exc:
-            raise BagError(f'{bag_dir}: cannot create the bag directory ({exc.strerror})') from None
+            raise BagError(
+                f'{bag_dir}: cannot create the bag directory ({exc.strerror})') from None
         self.bag_dir = bag_dir
         self._base = os.path.basename(os.path.normpath(bag_dir)) or 'bag'
         self._chunk_size = chunk_size
@@ -239,7 +244,8 @@ class BagWriter:
 
     def _open_next(self):
         name = f'{self._base}_{len(self.files)}.mcap'
-        self._current = McapFile(os.path.join(self.bag_dir, name), self._chunk_size, self._compression)
+        self._current = McapFile(os.path.join(self.bag_dir, name), self._chunk_size,
+                                 self._compression)
         self.files.append(FileInfo(path=name))
         for topic in self.topics.values():
             self._current.add_topic(topic)
@@ -251,8 +257,9 @@ class BagWriter:
             return action(*args)
         except OSError as exc:
             path = self._current.path if self._current is not None else self.bag_dir
-            raise BagError(f'{path}: cannot write ({exc.strerror or exc}); the chunks written before are '
-                           'intact (bag_recover makes them a complete bag, --out elsewhere)') from None
+            raise BagError(
+                f'{path}: cannot write ({exc.strerror or exc}); the chunks written before are '
+                'intact (bag_recover makes them a complete bag, --out elsewhere)') from None
 
     def _made_durable(self):
         for topic, count in self._pending.items():
@@ -273,8 +280,9 @@ class BagWriter:
         looked up in the installed interfaces (msgdefs.DefinitionError if missing)."""
         if name in self.topics:
             return self.topics[name]
-        topic = Topic(name=name, type=type_name, offered_qos=[qos_yaml.profile(**p) for p in offered_qos],
-                      type_hash=type_hash or msgdefs.type_hash(type_name),
+        topic = Topic(name=name, type=type_name,
+                      offered_qos=[qos_yaml.profile(**p) for p in offered_qos], type_hash=type_hash
+                      or msgdefs.type_hash(type_name),
                       definition=msgdefs.full_definition(type_name))
         self.topics[name] = topic
         if self._current is not None:
@@ -300,8 +308,8 @@ class BagWriter:
             self._open_next()
             info = self.files[-1]
         self._pending[topic] = self._pending.get(topic, 0) + 1
-        if self._current.write(topic, data, log_time, log_time if publish_time is None else publish_time,
-                               sequence):
+        if self._current.write(topic, data, log_time,
+                               log_time if publish_time is None else publish_time, sequence):
             self._made_durable()
             durable = True
         info.add(topic, log_time)

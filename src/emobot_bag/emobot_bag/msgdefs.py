@@ -87,7 +87,8 @@ def full_definition(type_name: str) -> str:
         for dependency in _dependencies(text, _split(name)[0]):
             if dependency not in seen:
                 seen.add(dependency)
-                result += '\n' + DELIMITER + 'MSG: ' + dependency + '\n' + append(dependency, depth - 1)
+                result += ('\n' + DELIMITER + 'MSG: ' + dependency + '\n'
+                           + append(dependency, depth - 1))
         return result
 
     return append(type_name, 50)

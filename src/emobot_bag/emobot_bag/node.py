@@ -54,28 +54,39 @@ DRAIN_CHECK = 0.05
 """Wall seconds between looks at the drain."""
 
 PARAMS = (
-    ParamSpec('bag', '', 'bag directory to create (must not exist or be empty); '
-              "'' = rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory"),
+    ParamSpec(
+        'bag', '', 'bag directory to create (must not exist or be empty); '
+        "'' = rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory"),
     ParamSpec('topics', [''], "topics to record (absolute names); [''] or [] = every topic"),
-    ParamSpec('split_size', 0, 'start a new .mcap file after this many bytes (0 = never)',
-              min=0, max=2**40),
+    ParamSpec('split_size', 0, 'start a new .mcap file after this many bytes (0 = never)', min=0,
+              max=2**40),
     ParamSpec('split_duration', 0.0, 'start a new .mcap file after this many seconds of log time '
               '(0 = never)', min=0.0, max=1e9),
-    ParamSpec('chunk_size', 1024 * 1024, 'bytes of messages per zstd chunk: at most this much '
-              'is lost when the recorder is killed', min=1024, max=2**30),
-    ParamSpec('chunk_period', 1.0, 'wall seconds after which the chunk being built goes to disk even when it is '
-              'smaller than chunk_size: at most this long is lost when the recorder is killed (0 = by size only)',
-              min=0.0, max=3600.0),
-    ParamSpec('contract_topics', True, "subscribe at start to the run's topics (contract_topics.py), "
-              'so that nothing published before discovery sees a publisher is lost'),
+    ParamSpec(
+        'chunk_size', 1024 * 1024, 'bytes of messages per zstd chunk: at most this much '
+        'is lost when the recorder is killed', min=1024, max=2**30),
+    ParamSpec(
+        'chunk_period', 1.0,
+        'wall seconds after which the chunk being built goes to disk even when it is '
+        'smaller than chunk_size: at most this long is lost when the recorder is killed (0 = by size only)',
+        min=0.0, max=3600.0),
+    ParamSpec(
+        'contract_topics', True, "subscribe at start to the run's topics (contract_topics.py), "
+        'so that nothing published before discovery sees a publisher is lost'),
     ParamSpec('discovery_period', 0.5, 'seconds (wall clock) between looks for new topics',
               min=0.01, max=60.0),
-    ParamSpec('progress_period', 0.5, 'simulated seconds between reports on recorder/progress of the last '
-              '/clock written (0 = every /clock message)', min=0.0, max=3600.0),
-    ParamSpec('drain_idle', 0.25, 'after SIGINT/SIGTERM: wall seconds without a message after which what was '
-              'queued counts as taken and the bag is closed', min=0.01, max=60.0),
-    ParamSpec('drain_timeout', 5.0, "after SIGINT/SIGTERM: wall seconds the drain takes at most (the runner's "
-              'grace before SIGKILL is 10 s)', min=0.01, max=3600.0),
+    ParamSpec(
+        'progress_period', 0.5,
+        'simulated seconds between reports on recorder/progress of the last '
+        '/clock written (0 = every /clock message)', min=0.0, max=3600.0),
+    ParamSpec(
+        'drain_idle', 0.25,
+        'after SIGINT/SIGTERM: wall seconds without a message after which what was '
+        'queued counts as taken and the bag is closed', min=0.01, max=60.0),
+    ParamSpec(
+        'drain_timeout', 5.0,
+        "after SIGINT/SIGTERM: wall seconds the drain takes at most (the runner's "
+        'grace before SIGKILL is 10 s)', min=0.01, max=3600.0),
 )
 
 
@@ -102,7 +113,8 @@ class RecorderNode(Node):
         bag_dir = p['bag'] or time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
         self._wanted = {t for t in p['topics'] if t}
         try:
-            self._writer = BagWriter(bag_dir, chunk_size=p['chunk_size'], split_size=p['split_size'],
+            self._writer = BagWriter(bag_dir, chunk_size=p['chunk_size'],
+                                     split_size=p['split_size'],
                                      split_duration=int(p['split_duration'] * 1e9))
         except (BagError, OSError) as exc:
             raise StartupError(str(exc)) from None
@@ -114,31 +126,36 @@ class RecorderNode(Node):
         self._clock_topic = self.resolve_topic_name(contract.TOPIC_CLOCK)
         self._progress_topic = self.resolve_topic_name(contract.TOPIC_RECORDER_PROGRESS)
         self._progress = Progress(int(round(p['progress_period'] * 1e9)))
-        self._progress_pub = self.create_publisher(ClockMsg, contract.TOPIC_RECORDER_PROGRESS, PIPELINE)
+        self._progress_pub = self.create_publisher(ClockMsg, contract.TOPIC_RECORDER_PROGRESS,
+                                                   PIPELINE)
         self._drain = None
-        self._drain_idle, self._drain_timeout = p['drain_idle'], max(p['drain_idle'], p['drain_timeout'])
+        self._drain_idle, self._drain_timeout = p['drain_idle'], max(p['drain_idle'],
+                                                                     p['drain_timeout'])
         self._failure = None            # why writing failed (a full disk): the recorder stops
         self._stop_signal, self._stop_guard = None, None
         if handle_signals:
             self._install_stop_handlers()
         self.get_logger().info(f'recording into {os.path.abspath(bag_dir)}')
         if not message_info:
-            self.get_logger().info('taking messages without their MessageInfo: the tally counts no gaps in the '
-                                   "publishers' sequence numbers, and a message's publish time is its receive time")
+            self.get_logger().info(
+                'taking messages without their MessageInfo: the tally counts no gaps in the '
+                "publishers' sequence numbers, and a message's publish time is its receive time")
         if p['contract_topics']:
             for name, type_name in contract_topics.run_topics().items():
                 resolved = self.resolve_topic_name(name)
                 if self._is_wanted(resolved):
                     self._subscribe(resolved, type_name, contract_topics.initial_qos(name))
         self._discover()
-        # Discovery runs on the wall clock: under use_sim_time a ROS-time timer would wait for /clock.
+        # Discovery runs on the wall clock: under use_sim_time a ROS-time timer would wait for
+        # /clock.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(p['discovery_period'], self._on_timer, clock=steady)
         if p['chunk_period'] > 0:
             self.create_timer(p['chunk_period'], self._flush_chunk, clock=steady)
 
     def _is_wanted(self, name):
-        """Wanted and not our own progress topic: the bag holds the run, not the recorder's bookkeeping."""
+        """Wanted and not our own progress topic: the bag holds the run, not the recorder's
+        bookkeeping."""
         return (name not in self._refused and name != self._progress_topic
                 and (not self._wanted or name in self._wanted))
 
@@ -182,8 +199,10 @@ class RecorderNode(Node):
         if self._drain is not None:
             return
         self._drain = Drain(time.monotonic(), self._drain_idle, self._drain_timeout)
-        self.get_logger().info(f'{self._stop_signal}: taking what is queued before closing the bag')
-        self.create_timer(DRAIN_CHECK, self._check_drain, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'{self._stop_signal}: taking what is queued before closing the bag')
+        self.create_timer(DRAIN_CHECK, self._check_drain,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _check_drain(self):
         now = time.monotonic()
@@ -213,8 +232,9 @@ class RecorderNode(Node):
         except OSError as exc:
             if closed:
                 raise
-            self.get_logger().warning(f'cannot refresh the tally in {self._bag_dir}: {exc.strerror}',
-                                      throttle_duration_sec=10.0)
+            self.get_logger().warning(
+                f'cannot refresh the tally in {self._bag_dir}: {exc.strerror}',
+                throttle_duration_sec=10.0)
             return None
 
     def _fail(self, exc):
@@ -322,8 +342,9 @@ class RecorderNode(Node):
             path = f'not saved ({exc.strerror})'
         lines += list(self._tally.lines(self._writer.durable_counts()))
         if metadata is not None:
-            lines.append(f'bag closed: {metadata["message_count"]} messages in {len(metadata["files"])} '
-                         f'file(s); tally in {path}')
+            lines.append(
+                f'bag closed: {metadata["message_count"]} messages in {len(metadata["files"])} '
+                f'file(s); tally in {path}')
         # The context is already shut down here, so rclpy's logger could not reach /rosout.
         for line in lines:
             print(f'[{self.get_name()}] {line}', file=sys.stderr, flush=True)

@@ -39,7 +39,8 @@ class Drain:
 
     def __init__(self, started: float, idle: float, bound: float):
         if not (idle > 0 and bound >= idle and math.isfinite(bound)):
-            raise ValueError(f'drain needs 0 < idle <= bound < inf, got idle={idle}, bound={bound}')
+            raise ValueError(
+                f'drain needs 0 < idle <= bound < inf, got idle={idle}, bound={bound}')
         self.started, self.idle, self.bound = started, idle, bound
         self.last_message = started
         self.taken = 0
@@ -52,5 +53,6 @@ class Drain:
         return now - self.last_message >= self.idle or now - self.started >= self.bound
 
     def summary(self, now: float) -> str:
-        reason = 'readers idle' if now - self.last_message >= self.idle else f'bound of {self.bound:g} s reached'
+        reason = ('readers idle' if now
+                  - self.last_message >= self.idle else f'bound of {self.bound:g} s reached')
         return f'took {self.taken} queued messages in {now - self.started:.2f} s before closing ({reason})'

@@ -12,8 +12,8 @@ already complete are left alone. Then metadata.yaml is written for all files.
 With ``--out OUT`` nothing in DIR is changed: the complete bag is written into
 the new directory OUT instead (for a bag on a full or read-only disk).
 
-Usage: bag_recover DIR [--out OUT]  (exit 0: the bag is complete; 1: DIR is not a bag, or OUT cannot be
-written)
+Usage: bag_recover DIR [--out OUT] (exit 0: the bag is complete; 1: DIR is not a bag, or OUT cannot
+be written)
 """
 import argparse
 import json
@@ -95,7 +95,8 @@ def _summary_info(name: str, path: str, topics: dict) -> FileInfo:
     info = FileInfo(path=name)
     stats = summary.statistics
     for channel_id, channel in summary.channels.items():
-        topics.setdefault(channel.topic, _topic_of(channel, summary.schemas.get(channel.schema_id)))
+        topics.setdefault(channel.topic, _topic_of(channel,
+                                                   summary.schemas.get(channel.schema_id)))
         count = stats.channel_message_counts.get(channel_id, 0) if stats else 0
         info.topic_counts[channel.topic] = info.topic_counts.get(channel.topic, 0) + count
     if stats and stats.message_count:
@@ -115,7 +116,8 @@ def _readable_records(path: str):
             return
 
 
-def recover_file(name: str, path: str, chunk_size: int, topics: dict, files_so_far, out_path=None) -> FileInfo:
+def recover_file(name: str, path: str, chunk_size: int, topics: dict, files_so_far,
+                 out_path=None) -> FileInfo:
     """Rewrite one broken file (into `out_path`, else in place); returns what it now holds."""
     tmp = (out_path or path) + '.recovering'
     if os.path.exists(tmp):
@@ -129,11 +131,13 @@ def recover_file(name: str, path: str, chunk_size: int, topics: dict, files_so_f
                 schemas[record.id] = record
             elif isinstance(record, Channel):
                 channels[record.id] = record
-                topic = topics.setdefault(record.topic, _topic_of(record, schemas.get(record.schema_id)))
+                topic = topics.setdefault(record.topic,
+                                          _topic_of(record, schemas.get(record.schema_id)))
                 out.add_topic(topic)
             elif record.channel_id in channels:
                 topic = channels[record.channel_id].topic
-                out.write(topic, record.data, record.log_time, record.publish_time, record.sequence)
+                out.write(topic, record.data, record.log_time, record.publish_time,
+                          record.sequence)
                 info.add(topic, record.log_time)
         out.close(bag_metadata(topics.values(), list(files_so_far) + [info]))
     except BaseException:
@@ -199,8 +203,9 @@ def recover(bag_dir: str, chunk_size: int = 1024 * 1024, out_dir: str = None):
 def main(argv=None):
     parser = argparse.ArgumentParser(prog='bag_recover', description=__doc__.split('\n\n')[0])
     parser.add_argument('bag', help='bag directory (holds <name>_N.mcap)')
-    parser.add_argument('--out', default=None,
-                        help='write the complete bag into this new directory and leave BAG as it is')
+    parser.add_argument(
+        '--out', default=None,
+        help='write the complete bag into this new directory and leave BAG as it is')
     args = parser.parse_args(argv)
     try:
         metadata, rewritten = recover(args.bag, out_dir=args.out)
@@ -214,8 +219,9 @@ def main(argv=None):
     for name in rewritten:
         print(f'bag_recover: rewrote {name}' + (f' into {args.out}' if args.out else
                                                 f' (the damaged original is {name}.broken)'))
-    print(f'bag_recover: {args.out or args.bag} is complete: {metadata["message_count"]} messages in '
-          f'{len(metadata["files"])} file(s), {len(metadata["topics_with_message_count"])} topics')
+    print(
+        f'bag_recover: {args.out or args.bag} is complete: {metadata["message_count"]} messages in '
+        f'{len(metadata["files"])} file(s), {len(metadata["topics_with_message_count"])} topics')
     return 0
 
 

@@ -36,7 +36,8 @@ class BehaviourBank:
         if controller not in CONTROLLERS:
             raise ValueError(f'controller {controller!r}: must be one of {list(CONTROLLERS)}')
         if not (math.isfinite(sensor_timeout) and sensor_timeout > 0.0):
-            raise ValueError(f'sensor_timeout = {sensor_timeout}: must be a positive number of seconds')
+            raise ValueError(
+                f'sensor_timeout = {sensor_timeout}: must be a positive number of seconds')
         self.robot = robot if robot is not None else load_robot()
         self.controller = controller
         self.gains = gains_module.resolve(gains)
@@ -46,7 +47,7 @@ class BehaviourBank:
         self.primitives = build_primitives(Context(self.robot, self.sectors, self.gains, seed))
         self.ids = tuple(self.primitives)
         self.active = frozenset()
-        self.started = set()       # primitives reset at least once (σ,Ω and μ step inactive ones too)
+        self.started = set()  # primitives reset at least once (σ,Ω and μ step inactive ones too)
         self.last_outputs = {}
         self.last_stamp = None
 
@@ -65,7 +66,10 @@ class BehaviourBank:
         unknown = sorted(k for k in weights if k not in self.primitives)
         if unknown:
             return f'unknown behaviour id {", ".join(map(repr, unknown))}'
-        bad = [k for k, w in weights.items() if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0)]
+        bad = [
+            k for k, w in weights.items()
+            if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0)
+        ]
         if bad:
             return f'weight of {", ".join(bad)} is not a finite number >= 0'
         return None
@@ -73,9 +77,10 @@ class BehaviourBank:
     def step(self, frame, weights, override=None) -> Command:
         """One tick: the frame's sensors and the selection's weights {id: w} give the command.
 
-        `override` (v, omega), a teleoperated command, replaces the primitives' output for this tick:
-        the weights are not looked at, no primitive is stepped (the next selection starts its
-        primitives afresh, as after a stop), and the command goes through the safety layer like any."""
+        `override` (v, omega), a teleoperated command, replaces the primitives' output for this
+        tick: the weights are not looked at, no primitive is stepped (the next selection starts its
+        primitives afresh, as after a stop), and the command goes through the safety layer like
+        any."""
         if override is not None:
             return self._override(frame, override)
         error = self._check(weights)
@@ -103,8 +108,9 @@ class BehaviourBank:
             total = sum(active.values())
             v = sum(w * self.last_outputs[k][0] for k, w in active.items()) / total
             omega = sum(w * self.last_outputs[k][1] for k, w in active.items()) / total
-            status = 'mix ' + ' '.join(f'{k}={w / total:.2f}:{self.last_outputs[k][2]}'
-                                       for k, w in sorted(active.items(), key=lambda kw: self.ids.index(kw[0])))
+            status = 'mix ' + ' '.join(
+                f'{k}={w / total:.2f}:{self.last_outputs[k][2]}'
+                for k, w in sorted(active.items(), key=lambda kw: self.ids.index(kw[0])))
         else:
             (chosen,) = active
             v, omega, phase = self.last_outputs[chosen]
@@ -115,7 +121,8 @@ class BehaviourBank:
         return Command(v, omega, status)
 
     def _perceive(self, frame):
-        """(the frame's Perception, observed by the safety layer, None), or (None, the stop) for a bad frame."""
+        """(the frame's Perception, observed by the safety layer, None), or (None, the stop) for a
+        bad frame."""
         try:
             percept = Perception(frame, self.sectors)
         except ValueError as exc:

@@ -46,16 +46,23 @@ from emobot_behaviours.override import Override
 
 PARAMS = [
     ROBOT_PARAM,
-    ParamSpec('controller', 'switch_before', 'controller variant of paper §5.2', choices=CONTROLLERS, read_only=True),
+    ParamSpec('controller', 'switch_before', 'controller variant of paper §5.2',
+              choices=CONTROLLERS, read_only=True),
     ParamSpec('seed', 0, 'seed of the random primitives', min=0, max=2**31 - 1, read_only=True),
-    ParamSpec('lockstep', False, 'compute tick k only with both the sensors and the selection of stamp t_k',
+    ParamSpec('lockstep', False,
+              'compute tick k only with both the sensors and the selection of stamp t_k',
               read_only=True),
-    ParamSpec('stamped', True, 'publish cmd_vel as TwistStamped (stamp = t_k, what lockstep needs); false: plain '
-              'Twist, for third-party consumers at real time', read_only=True),
-    ParamSpec('sensor_timeout', 0.5, 'no sensor frame for this long (s, node clock) commands zero velocity',
-              min=0.05, max=10.0, read_only=True),
-    ParamSpec('teleop_timeout', 0.5, 'a teleop/cmd_vel command drives instead of the bank until it is this '
-              'old (wall s)', min=0.05, max=10.0, read_only=True),
+    ParamSpec(
+        'stamped', True,
+        'publish cmd_vel as TwistStamped (stamp = t_k, what lockstep needs); false: plain '
+        'Twist, for third-party consumers at real time', read_only=True),
+    ParamSpec('sensor_timeout', 0.5,
+              'no sensor frame for this long (s, node clock) commands zero velocity', min=0.05,
+              max=10.0, read_only=True),
+    ParamSpec(
+        'teleop_timeout', 0.5,
+        'a teleop/cmd_vel command drives instead of the bank until it is this '
+        'old (wall s)', min=0.05, max=10.0, read_only=True),
     SENSOR_INPUT_PARAM,
 ] + list(GAINS)
 
@@ -65,23 +72,29 @@ class BehaviourNode(LeanEntities, Node):
         super().__init__('behaviours', **node_options)
         p = declare_parameters(self, PARAMS)
         try:
-            self.bank = BehaviourBank(robot=load_robot(p['robot']), seed=p['seed'], controller=p['controller'],
-                                      gains={g.name: p[g.name] for g in GAINS}, sensor_timeout=p['sensor_timeout'])
+            self.bank = BehaviourBank(robot=load_robot(p['robot']), seed=p['seed'],
+                                      controller=p['controller'],
+                                      gains={g.name: p[g.name]
+                                             for g in GAINS}, sensor_timeout=p['sensor_timeout'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         self.override = Override(p['teleop_timeout'])
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
         if self.lockstep and not self.stamped:
-            raise StartupError('lockstep needs stamped:=true: the simulator knows the tick a cmd_vel answers '
-                               'only by its stamp')
+            raise StartupError(
+                'lockstep needs stamped:=true: the simulator knows the tick a cmd_vel answers '
+                'only by its stamp')
         # A frame older than the newest tick answered is too late to answer (drop_late).
-        self.stage = TickStage(('frame', 'selection'), trigger='frame', lockstep=self.lockstep, drop_late=True)
+        self.stage = TickStage(('frame', 'selection'), trigger='frame', lockstep=self.lockstep,
+                               drop_late=True)
         self.latest_selection = None    # weights of the newest `selection`
         self.manual = None              # weights from a `behaviour` message
         self.silence_reported = False
-        self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist, TOPIC_CMD_VEL, PIPELINE)
+        self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
+                                             TOPIC_CMD_VEL, PIPELINE)
         self.status_pub = self.create_publisher(String, TOPIC_BEHAVIOUR_STATUS, PIPELINE)
-        self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'], num_ir=len(self.bank.robot.ir))
+        self.sensors = SensorSubscriber(self, self.on_frame, source=p['sensor_input'],
+                                        num_ir=len(self.bank.robot.ir))
         self.create_subscription(Selection, TOPIC_SELECTION, self.on_selection, PIPELINE)
         self.create_subscription(String, TOPIC_BEHAVIOUR, self.on_behaviour, LATCHED)
         self.create_subscription(TwistStamped, TOPIC_TELEOP_CMD_VEL, self.on_teleop, PIPELINE)
@@ -129,7 +142,8 @@ class BehaviourNode(LeanEntities, Node):
         if change == 'teleop':
             self.get_logger().info('teleop/cmd_vel takes over from the behaviours')
         elif change == 'bank':
-            self.get_logger().info(f'no teleop/cmd_vel for {self.override.timeout:g} s: the behaviours drive again')
+            self.get_logger().info(
+                f'no teleop/cmd_vel for {self.override.timeout:g} s: the behaviours drive again')
         cmd = self.bank.step(inputs['frame'], weights, override)
         if cmd.error:
             self.get_logger().warning(cmd.error, throttle_duration_sec=2.0)
@@ -156,7 +170,8 @@ class BehaviourNode(LeanEntities, Node):
             return
         self.silence_reported = True
         cmd = self.bank.stop('sensors silent')
-        self.get_logger().warning(f'no sensor frame for {now - self.bank.last_stamp:.2f} s: stopping')
+        self.get_logger().warning(
+            f'no sensor frame for {now - self.bank.last_stamp:.2f} s: stopping')
         self.publish(now, cmd)
 
 

@@ -61,41 +61,48 @@ NOISE_REFERENCE = 0.5
 
 def _axis_points(rangers, distances) -> dict:
     """The point on its beam's axis (base_link, x + iy) of every valid reading."""
-    return {i: rangers[i][0] + d * rangers[i][1] for i, d in enumerate(distances) if d < math.inf}   # nan: False
+    # nan: False
+    return {i: rangers[i][0] + d * rangers[i][1] for i, d in enumerate(distances) if d < math.inf}
 
 
 def _neighbourhood(rangers, distances):
-    """The axis points of the valid readings (_axis_points) and, for each, its surface neighbours: the
-    neighbours (the one before, the one after; None where not) whose readings see the same surface, their
-    axis points within SURFACE_GAP + SURFACE_SPREAD x the longer reading. Found once for a tick, and each
-    pair of adjacent beams is looked at once (the test is symmetric in the two)."""
+    """The axis points of the valid readings (_axis_points) and, for each, its surface neighbours:
+    the neighbours (the one before, the one after; None where not) whose readings see the same
+    surface, their axis points within SURFACE_GAP + SURFACE_SPREAD x the longer reading. Found once
+    for a tick, and each pair of adjacent beams is looked at once (the test is symmetric in the
+    two)."""
     axis_points = _axis_points(rangers, distances)
     n = len(distances)
-    same = [False] * n                      # same[i]: beams i and i + 1 (mod n) see the same surface
+    same = [False] * n  # same[i]: beams i and i + 1 (mod n) see the same surface
     for i, point in axis_points.items():
         j = (i + 1) % n
         other = axis_points.get(j)
         if other is not None:
-            same[i] = (abs(other - point) <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j]))
-    neighbours = {i: ((i - 1) % n if same[i - 1] else None, (i + 1) % n if same[i] else None) for i in axis_points}
+            same[i] = ((abs(other - point)
+                        <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j])))
+    neighbours = {
+        i: ((i - 1) % n if same[i - 1] else None, (i + 1) % n if same[i] else None)
+        for i in axis_points
+    }
     return axis_points, neighbours
 
 
 def beam_points(rangers, distances, reach: float) -> dict:
-    """For each ranger reading up to `reach`: two points (base_link, x + iy) where the object it saw may be.
+    """For each ranger reading up to `reach`: two points (base_link, x + iy) where the object it
+    saw may be.
 
-    rangers: (sensor position, beam axis, half beam across) per ranger, as complex numbers. A beam reads
-    the nearest thing across its width, so the object lies at the reading d on one of the lines parallel
-    to the axis within the beam. The neighbouring beams (any valid reading) tell on which: a neighbour
-    whose axis point lies within SURFACE_GAP + SURFACE_SPREAD x the readings of this one sees the same
-    surface, and the line through the points approximates it.
-    - Both neighbours, and the reading is not nearer than the line through their points allows for a
-      flat surface (a surface, flat or hollow here): the beam's edge that meets that line first is
-      where a flat surface is hit: that one point, twice.
-    - One neighbour (where the beams stop seeing a surface): the edge that meets the line through both
-      points first, if it is on the neighbour's side; otherwise both edges.
-    - No neighbour, a reading that sticks out in front of its neighbours' line (an end, a corner, a post
-      alone in a beam), or a surface met at a graze: both edges.
+    rangers: (sensor position, beam axis, half beam across) per ranger, as complex numbers. A beam
+    reads the nearest thing across its width, so the object lies at the reading d on one of the
+    lines parallel to the axis within the beam. The neighbouring beams (any valid reading) tell on
+    which: a neighbour whose axis point lies within SURFACE_GAP + SURFACE_SPREAD x the readings of
+    this one sees the same surface, and the line through the points approximates it.
+    - Both neighbours, and the reading is not nearer than the line through their points allows for
+      a flat surface (a surface, flat or hollow here): the beam's edge that meets that line first
+      is where a flat surface is hit: that one point, twice.
+    - One neighbour (where the beams stop seeing a surface): the edge that meets the line through
+      both points first, if it is on the neighbour's side; otherwise both edges.
+    - No neighbour, a reading that sticks out in front of its neighbours' line (an end, a corner, a
+      post alone in a beam), or a surface met at a graze: both edges.
     """
     return _beam_points(rangers, distances, reach, *_neighbourhood(rangers, distances))
 
@@ -118,14 +125,16 @@ def _beam_points(rangers, distances, reach, axis_points, neighbours) -> dict:
             start, direction = before, after - before
         else:
             start, direction = centre, (before if after is None else after) - centre
-        q = axis.conjugate() * direction                          # q.imag: axis x direction, q.real: axis . direction
+        q = axis.conjugate() * direction  # q.imag: axis x direction, q.real: axis . direction
         if abs(q.imag) < GRAZE * abs(direction):                  # the beam grazes the surface
             out[i] = edges
             continue
-        upper = (across.conjugate() * direction).imag / q.imag > 0.0    # the edge that meets the line first
+        # the edge that meets the line first
+        upper = (across.conjugate() * direction).imag / q.imag > 0.0
         near_edge = edges[1] if upper else edges[0]
         if start is not centre:                                   # both neighbours
-            expected = ((start - sensor).conjugate() * direction).imag / q.imag   # along the axis to their line
+            # along the axis to their line
+            expected = ((start - sensor).conjugate() * direction).imag / q.imag
             flat = d >= expected - abs(across) * abs(q.real / q.imag) - FLAT_TOLERANCE
             out[i] = (near_edge, near_edge) if flat else edges
         elif upper == (q.imag > 0.0):                             # on the neighbour's side
@@ -136,27 +145,30 @@ def _beam_points(rangers, distances, reach, axis_points, neighbours) -> dict:
 
 
 def surface_ends(rangers, distances, reach: float, half_width: float) -> list:
-    """Points (base_link, x + iy) where a surface seen behind may go on unseen, into the strip the body
-    sweeps when it backs straight.
+    """Points (base_link, x + iy) where a surface seen behind may go on unseen, into the strip the
+    body sweeps when it backs straight.
 
-    The three rear rangers are parallel, so they leave blind strips within the body's width that backing
-    straight never brings into a beam: the 5 cm beside each rear corner and 2 cm beside the middle beam. A
-    wall or a pillar's face slanting into such a strip comes nearer to a corner than any reading. Where a
-    beam facing within 45° of behind sees the end of a surface (one neighbour on it, _neighbourhood),
-    the surface is taken to go on along the line through the two axis points, away from the neighbour, up
+    The three rear rangers are parallel, so they leave blind strips within the body's width that
+    backing straight never brings into a beam: the 5 cm beside each rear corner and 2 cm beside the
+    middle beam. A wall or a pillar's face slanting into such a strip comes nearer to a corner than
+    any reading. Where a beam facing within 45° of behind sees the end of a surface (one neighbour
+    on it, _neighbourhood), the surface is taken to go on along the line through the two axis
+    points, away from the neighbour, up
     to the body's side line (|y| = half_width) or the near edge of the next beam (which does not see it),
-    whichever comes first: that point is kept. Readings up to min(reach, FAR) only, where the line's
-    direction is good to a few degrees. The front rangers diverge, so an object ahead inside the body's
-    width comes into a beam before the body reaches it; they need no such guess (and guessing there held
-    wall following back at the ends of faces it was about to turn along)."""
-    return _surface_ends(rangers, distances, reach, half_width, *_neighbourhood(rangers, distances))
+    whichever comes first: that point is kept. Readings up to min(reach, FAR) only, where the
+    line's direction is good to a few degrees. The front rangers diverge, so an object ahead inside
+    the body's width comes into a beam before the body reaches it; they need no such guess (and
+    guessing there held wall following back at the ends of faces it was about to turn along)."""
+    return _surface_ends(rangers, distances, reach, half_width,
+                         *_neighbourhood(rangers, distances))
 
 
 def _surface_ends(rangers, distances, reach, half_width, axis_points, neighbours) -> list:
     n, out = len(distances), []
     for i, centre in axis_points.items():
         axis = rangers[i][1]
-        if distances[i] > min(reach, FAR) or axis.real > -math.cos(math.pi / 4.0) or abs(centre.imag) >= half_width:
+        if distances[i] > min(reach, FAR) or axis.real > -math.cos(math.pi / 4.0) or abs(
+                centre.imag) >= half_width:
             continue
         before, after = neighbours[i]
         if (before is None) == (after is None):
@@ -164,7 +176,7 @@ def _surface_ends(rangers, distances, reach, half_width, axis_points, neighbours
         neighbour, following = (before, (i + 1) % n) if after is None else (after, (i - 1) % n)
         u = centre - axis_points[neighbour]
         if abs(u.imag) < 1e-6 * abs(u):
-            continue                                              # along the strip: it crosses no side line
+            continue  # along the strip: it crosses no side line
         u = u / abs(u)
         ends = [(math.copysign(half_width, u.imag) - centre.imag) / u.imag]
         sensor, next_axis, across = rangers[following]
@@ -185,7 +197,8 @@ class ObstacleMemory:
         self.corner = math.hypot(robot.length / 2.0, robot.width / 2.0)
         half = robot.ir_beam_width / 2.0
         self.rangers = [(complex(x, y), complex(math.cos(h), math.sin(h)),
-                         half * complex(-math.sin(h), math.cos(h)))          # sensor, axis, half beam across
+                         # sensor, axis, half beam across
+                         half * complex(-math.sin(h), math.cos(h)))
                         for x, y, h in zip(sectors.x, sectors.y, sectors.heading)]
         self.capacity = int(capacity)
         self.sensors = np.array([r[0] for r in self.rangers])
@@ -196,16 +209,16 @@ class ObstacleMemory:
         self.reset()
 
     def reset(self):
-        self.points = np.full(2 * self.capacity, EMPTY)           # odometry frame, x + iy; two per reading
+        self.points = np.full(2 * self.capacity, EMPTY)  # odometry frame, x + iy; two per reading
         self.travel_at = np.full(2 * self.capacity, -math.inf)  # odometer when each was taken
         self.keys = [None] * self.capacity                      # the grid cell of each reading
         self.cells = {}                                          # grid cell -> reading
         self.head = 0                                            # the next reading to give out
-        self.travel = 0.0                                        # odometer: path + turn x corner radius
-        self.pose = None                                         # odometry (x, y, yaw) of the last update
-        self.guessed = np.zeros(0, dtype=complex)               # this tick's surface_ends, base_link
+        self.travel = 0.0  # odometer: path + turn x corner radius
+        self.pose = None  # odometry (x, y, yaw) of the last update
+        self.guessed = np.zeros(0, dtype=complex)  # this tick's surface_ends, base_link
         self.stamp = None
-        self._relative = None                                    # _relative_now() until the points change
+        self._relative = None  # _relative_now() until the points change
 
     def update(self, percept):
         """Take in one tick's readings (call once per tick, before the points are used)."""
@@ -217,16 +230,20 @@ class ObstacleMemory:
             self.travel += math.hypot(percept.x - x, percept.y - y) + self.corner * abs(dyaw)
         self.pose, self.stamp = (percept.x, percept.y, percept.yaw), percept.stamp
         self._relative = None
-        origin, turn = complex(percept.x, percept.y), complex(math.cos(percept.yaw), math.sin(percept.yaw))
+        origin, turn = complex(percept.x, percept.y), complex(math.cos(percept.yaw),
+                                                              math.sin(percept.yaw))
         reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
         floor = math.floor
         distances = percept.distance_list
-        # A guess is good for this tick's readings only: kept, it would outlive the readings it came from (the
-        # robot turns, and the guess lies where a beam now sees nothing, though on none of its lines)
+        # A guess is good for this tick's readings only: kept, it would outlive the readings it
+        # came from (the robot turns, and the guess lies where a beam now sees nothing, though on
+        # none of its lines)
         near = _neighbourhood(self.rangers, distances)
-        self.guessed = np.array(_surface_ends(self.rangers, distances, reach, self.half_width, *near), dtype=complex)
+        self.guessed = np.array(
+            _surface_ends(self.rangers, distances, reach, self.half_width, *near), dtype=complex)
         seen = _beam_points(self.rangers, distances, reach, *near)
-        for i in sorted(seen, key=lambda i: -distances[i]):     # far first: a near reading supersedes them
+        # far first: a near reading supersedes them
+        for i in sorted(seen, key=lambda i: -distances[i]):
             first, second = seen[i]
             centre = origin + first * turn
             cx, cy = centre.real, centre.imag
@@ -234,25 +251,26 @@ class ObstacleMemory:
             if distances[i] < FAR:
                 coarse = cells.get(key)
                 key = (CELL, floor(cx / CELL), floor(cy / CELL))
-                if coarse is not None:                          # a far, noisier reading of this spot
+                if coarse is not None:  # a far, noisier reading of this spot
                     points[2 * coarse] = points[2 * coarse + 1] = EMPTY
             reading = cells.get(key)
             if reading is None:
                 reading = self.head
                 self.head = (reading + 1) % self.capacity
                 if keys[reading] is not None:
-                    del cells[keys[reading]]                     # the ring's oldest reading makes room
+                    del cells[keys[reading]]  # the ring's oldest reading makes room
                 keys[reading], cells[key] = key, reading
             points[2 * reading], points[2 * reading + 1] = centre, origin + second * turn
             travel_at[2 * reading] = travel_at[2 * reading + 1] = self.travel
 
     def around(self, radius: float) -> np.ndarray:
-        """The remembered points within `radius` of the body's centre, and this tick's guesses of surfaces
-        going on into the blind strips behind (surface_ends), in base_link, as x + iy."""
+        """The remembered points within `radius` of the body's centre, and this tick's guesses of
+        surfaces going on into the blind strips behind (surface_ends), in base_link, as x + iy."""
         if len(self.guessed) == 0:                               # most ticks: no guess to filter
             return self._around(radius)[0]
         guessed = self.guessed[np.abs(self.guessed) <= radius]
-        return np.concatenate([self._around(radius)[0], guessed]) if len(guessed) else self._around(radius)[0]
+        return (np.concatenate([self._around(radius)[0], guessed])
+                if len(guessed) else self._around(radius)[0])
 
     def _around(self, radius):
         if self.pose is None:
@@ -262,35 +280,39 @@ class ObstacleMemory:
         return relative[keep] * rotation, keep
 
     def _relative_now(self):
-        """(points - position, their distances, taken within max_travel, the rotation into base_link): what
-        every _around of a tick shares, until update() or clear_seen_through() changes the points."""
+        """(points - position, their distances, taken within max_travel, the rotation into
+        base_link): what every _around of a tick shares, until update() or clear_seen_through()
+        changes the points."""
         x, y, yaw = self.pose
         relative = self.points - complex(x, y)
-        self._relative = (relative, np.abs(relative), self.travel_at >= self.travel - self.max_travel,
-                          complex(math.cos(yaw), -math.sin(yaw)))
+        self._relative = (relative, np.abs(relative), self.travel_at
+                          >= self.travel - self.max_travel, complex(math.cos(yaw), -math.sin(yaw)))
         return self._relative
 
     def clear_seen_through(self, distances, radius: float) -> int:
-        """Forget the remembered points within `radius` that a beam of this tick sees through: a point on one
-        of a beam's lines (its axis or edges, within RAY_TOLERANCE) nearer than its reading, less the noise,
-        and beyond min_range (nearer, a fold-back could hide an object). A wall taken away, a far reading's
-        noise or the phantom edge of an end go; an object in a gap between the lines stays. Of an end's two
-        edge points (the object lies anywhere between them) one goes only while the other stays, unseen
-        through: when a beam sees through both, or through the last one left, the end may sit in the gap
-        between two of its lines (a 2 cm wall end met head-on), and they stay until the memory forgets
-        them with travel. A surface's point (both slots the same) goes as before. Returns how many went."""
+        """Forget the remembered points within `radius` that a beam of this tick sees through: a
+        point on one of a beam's lines (its axis or edges, within RAY_TOLERANCE) nearer than its
+        reading, less the noise, and beyond min_range (nearer, a fold-back could hide an object). A
+        wall taken away, a far reading's noise or the phantom edge of an end go; an object in a gap
+        between the lines stays. Of an end's two edge points (the object lies anywhere between
+        them) one goes only while the other stays, unseen through: when a beam sees through both,
+        or through the last one left, the end may sit in the gap between two of its lines (a 2 cm
+        wall end met head-on), and they stay until the memory forgets them with travel. A surface's
+        point (both slots the same) goes as before. Returns how many went."""
         points, slots = self._around(radius)
         if len(points) == 0:
             return 0
         reading = np.where(np.isnan(distances), -math.inf, np.minimum(distances, self.max_range))
-        free = reading - (3.0 * self.noise_std / NOISE_REFERENCE ** 2 * reading ** 2 + RAY_TOLERANCE)
-        local = (points[None, :] - self.sensors[:, None]) * self.axes_conj[:, None]          # (beams, N)
+        free = (reading - (3.0 * self.noise_std / NOISE_REFERENCE**2 * reading**2 + RAY_TOLERANCE))
+        local = (points[None, :] - self.sensors[:, None]) * self.axes_conj[:, None]  # (beams, N)
         along, lateral = local.real, np.abs(local.imag)
         on_line = (lateral <= RAY_TOLERANCE) | (np.abs(lateral - self.half_beam) <= RAY_TOLERANCE)
         seen = (on_line & (along >= self.min_range) & (along < free[:, None])).any(axis=0)
         through = set(slots[seen].tolist())
-        gone = np.array([slot for slot in through if self.points[slot] == self.points[slot ^ 1]
-                         or (slot ^ 1 not in through and self.points[slot ^ 1] != EMPTY)], dtype=int)
+        gone = np.array([
+            slot for slot in through if self.points[slot] == self.points[slot ^ 1] or (
+                slot ^ 1 not in through and self.points[slot ^ 1] != EMPTY)
+        ], dtype=int)
         self.points[gone] = EMPTY
         self._relative = None
         return len(gone)

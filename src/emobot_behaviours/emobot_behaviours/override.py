@@ -25,14 +25,15 @@ class Override:
         self.command, self.at = (float(v), float(omega)), now
 
     def current(self, now: float) -> Optional[Tuple[float, float]]:
-        """The teleop command while it is fresh (at most `timeout` old at wall time `now`), else None."""
+        """The teleop command while it is fresh (at most `timeout` old at wall time `now`), else
+        None."""
         if self.at is None or now - self.at > self.timeout:
             return None
         return self.command
 
     def take(self, now: float):
-        """(command or None, change) for a tick computed at `now`: change is 'teleop' when the override
-        takes over, 'bank' when the bank takes back, else None (for the node's log)."""
+        """(command or None, change) for a tick computed at `now`: change is 'teleop' when the
+        override takes over, 'bank' when the bank takes back, else None (for the node's log)."""
         command = self.current(now)
         change = None
         if (command is not None) != self.engaged:

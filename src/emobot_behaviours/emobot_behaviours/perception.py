@@ -45,7 +45,8 @@ class Sectors:
         self.front_right = robot.sensors_facing(-60.0, -5.0)
         self.left = robot.sensors_facing(80.0, 100.0)
         self.right = robot.sensors_facing(-100.0, -80.0)
-        self.rear = tuple(i for i, p in enumerate(robot.ir) if abs(math.degrees(p.heading)) >= 170.0)
+        self.rear = tuple(i for i, p in enumerate(robot.ir)
+                          if abs(math.degrees(p.heading)) >= 170.0)
         self.x = np.array([p.x for p in robot.ir])
         self.y = np.array([p.y for p in robot.ir])
         self.heading = np.array([p.heading for p in robot.ir])
@@ -91,7 +92,8 @@ class Perception:
     # Plain Python over a list: on 18 values it is several times faster than numpy,
     # and the bank calls these many times per tick.
     def nearest(self, indices) -> float:
-        """Smallest valid distance among the rangers; +inf when none sees anything or none is valid."""
+        """Smallest valid distance among the rangers; +inf when none sees anything or none is
+        valid."""
         distances, best = self.distance_list, math.inf
         for i in indices:
             if distances[i] < best:      # nan compares false: skipped

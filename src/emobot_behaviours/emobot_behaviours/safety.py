@@ -58,10 +58,10 @@ never ground truth), so it works unchanged on the real robot:
    where that is nearer the command, since slowed alone the robot would stand
    beside the end for ever.
 
-The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`,
-`straight only`, `steering away`, `steering clear`, `turn backing`, `turn forward`, `backing off`,
-`edging out` (boxed in: `_edge_out`), `stopped`. The silence watchdog (no sensor frame for `sensor_timeout`) lives in
-the bank.
+The status names what acted: `front limit`, `rear limit`, `slowed`, `turn only`, `straight only`,
+`steering away`, `steering clear`, `turn backing`, `turn forward`, `backing off`, `edging out`
+(boxed in: `_edge_out`), `stopped`. The silence watchdog (no sensor frame for `sensor_timeout`)
+lives in the bank.
 """
 import math
 
@@ -81,7 +81,8 @@ TOLERANCE = 1e-4
 
 
 def body_clearance(points, half_length, half_width):
-    """Signed distance from points (x + iy, in the body's frame) to the body's rectangle: < 0 inside."""
+    """Signed distance from points (x + iy, in the body's frame) to the body's rectangle: < 0
+    inside."""
     ax = np.abs(points.real) - half_length
     ay = np.abs(points.imag) - half_width
     return np.hypot(np.maximum(ax, 0.0), np.maximum(ay, 0.0)) + np.minimum(np.maximum(ax, ay), 0.0)
@@ -99,7 +100,8 @@ class Safety:
         self.backing = False            # the last command backed off from a blocked turn
 
     def observe(self, percept):
-        """Take in the tick's readings; called every tick, before any command (and also when stopped)."""
+        """Take in the tick's readings; called every tick, before any command (and also when
+        stopped)."""
         self.memory.update(percept)
         self.distances = percept.distances
 
@@ -108,7 +110,8 @@ class Safety:
         if not percept.known(indices):
             return g['blind_speed']
         nearest = percept.nearest(indices)
-        scale = clip((nearest - g['stop_distance']) / (g['slow_distance'] - g['stop_distance']), 0.0, 1.0)
+        scale = clip((nearest - g['stop_distance']) / (g['slow_distance'] - g['stop_distance']),
+                     0.0, 1.0)
         return self.robot.max_speed * scale
 
     def _track_limited(self, v, omega):
@@ -120,8 +123,9 @@ class Safety:
         return v, omega
 
     def _pivot(self, omega, direction, limit):
-        """The turn `omega` about the middle of a side: backing (direction -1) the front corners do not
-        advance, driving (+1) the rear ones do not; within the speed `limit` of that direction."""
+        """The turn `omega` about the middle of a side: backing (direction -1) the front corners do
+        not advance, driving (+1) the rear ones do not; within the speed `limit` of that direction.
+        """
         v = direction * self.half_width * abs(omega)
         if abs(v) > limit:
             v, omega = v * limit / abs(v), omega * limit / abs(v)
@@ -143,7 +147,7 @@ class Safety:
         elif -v > rear:
             v = -rear
             notes.append('rear limit')
-        held = bool(notes)                                      # the rangers limit the straight motion
+        held = bool(notes)  # the rangers limit the straight motion
         v, omega = self._track_limited(v, omega)
         note = ''
         if v != 0.0 or omega != 0.0:
@@ -155,11 +159,13 @@ class Safety:
 
     # --- the swept body ---------------------------------------------------------------
     def _nearby(self, reach):
-        """The remembered points a sweep of this reach could come near: those whose clearance could be
-        within stop_distance + reach (by a cheap lower bound of it). A point well inside the body cannot
-        be there (drift, a wall moved away) and is left out."""
+        """The remembered points a sweep of this reach could come near: those whose clearance could
+        be within stop_distance + reach (by a cheap lower bound of it). A point well inside the
+        body cannot be there (drift, a wall moved away) and is left out."""
         points = self.memory.around(self.corner + self.gains['stop_distance'] + reach)
-        bound = np.maximum(np.abs(points.real) - self.half_length, np.abs(points.imag) - self.half_width)
+        bound = np.maximum(
+            np.abs(points.real) - self.half_length,
+            np.abs(points.imag) - self.half_width)
         return points[(bound <= self.gains['stop_distance'] + reach) & (bound > -INSIDE)]
 
     def _sweep(self, v, omega, front, rear, held):
@@ -168,28 +174,30 @@ class Safety:
         if len(points) == 0:                                    # nothing the sweep could come near
             return v, omega, ''
         fraction = self._fractions([(v, omega)], points)[0]
-        if fraction < 1.0 and self.memory.clear_seen_through(self.distances, self.corner + self.gains['stop_distance']
-                                                            + self.reach):
-            points = self._nearby(reach)                        # what held the command back may be gone
+        if fraction < 1.0 and self.memory.clear_seen_through(
+                self.distances, self.corner + self.gains['stop_distance'] + self.reach):
+            points = self._nearby(reach)  # what held the command back may be gone
             fraction = self._fractions([(v, omega)], points)[0] if len(points) else 1.0
         if fraction >= 1.0:
             return v, omega, ''
         nearest = points[int(np.argmin(body_clearance(points, self.half_length, self.half_width)))]
         options, retreats = self._options(v, omega, nearest, front, rear)
         commands = [command for _, command in options] + retreats
-        others = self._fractions(commands[1:], self._nearby(self.reach)) if len(commands) > 1 else []
+        others = (self._fractions(commands[1:], self._nearby(self.reach))
+                  if len(commands) > 1 else [])
         scaled = np.array(commands) * np.concatenate([[fraction], others])[:, None]
         cost = (((scaled[:, 0] - v) / self.robot.max_speed) ** 2
                 + ((scaled[:, 1] - omega) / self.robot.max_turn_rate) ** 2)
-        best = int(np.argmin(cost[:len(options)]))             # the admissible option nearest the command
+        best = int(np.argmin(cost[:len(options)]))  # the admissible option nearest the command
         v_out, omega_out = float(scaled[best, 0]), float(scaled[best, 1])
         if abs(omega_out) < 0.1 * abs(omega) and (abs(v_out) < 0.01 or held):
             # The turn is blocked (both ways round the corners that would hit): move away from the
-            # nearest point, so that the turn the primitive wants gets room; stop if that is blocked too.
-            # Straight motion the rangers already hold back is no way out: it creeps towards the stop
-            # distance, where the turn is blocked still (wall following stood 250 s in an inner corner).
-            # Nor, once backing off, is driving on again: it goes back and forth, and the travel makes the
-            # memory forget what blocked the turn (a wall end in a gap between the beams) before it is past.
+            # nearest point, so that the turn the primitive wants gets room; stop if that is
+            # blocked too. Straight motion the rangers already hold back is no way out: it creeps
+            # towards the stop distance, where the turn is blocked still (wall following stood 250
+            # s in an inner corner). Nor, once backing off, is driving on again: it goes back and
+            # forth, and the travel makes the memory forget what blocked the turn (a wall end in a
+            # gap between the beams) before it is past.
             v_out = float(scaled[len(options), 0])
             if abs(v_out) < 0.005:
                 return self._edge_out(omega, *retreats)
@@ -199,35 +207,42 @@ class Safety:
         return v_out, omega_out, options[best][0]
 
     def _options(self, v, omega, nearest, front, rear):
-        """What is tried when the sweep holds (v, omega) back: the options by name, the command itself
-        ('slowed') first, the one nearest the command being sent; and for a turn the two ways of backing off
-        (straight away from the nearest point, then towards it), taken only when the turn is blocked.
+        """What is tried when the sweep holds (v, omega) back: the options by name, the command
+        itself ('slowed') first, the one nearest the command being sent; and for a turn the two
+        ways of backing off (straight away from the nearest point, then towards it), taken only
+        when the turn is blocked.
 
-        A straight command's option is steering clear of the nearest point at half the turn rate (the front
-        away from it going forward, the rear going back) when that point is beside the body (a wall's end by
-        a front corner): slowed alone, the approach to the floor is exponential and the robot would stand
-        beside the end for ever (nothing a beam sees there changes, and standing still forgets nothing). A
-        turn's are its turn alone, its straight motion alone, steering the other way at half the rate,
-        steering clear, and its turn about the middle of a side, backing or driving on (_pivot)."""
-        clear = ('steering clear', (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag)))
+        A straight command's option is steering clear of the nearest point at half the turn rate
+        (the front away from it going forward, the rear going back) when that point is beside the
+        body (a wall's end by a front corner): slowed alone, the approach to the floor is
+        exponential and the robot would stand beside the end for ever (nothing a beam sees there
+        changes, and standing still forgets nothing). A turn's are its turn alone, its straight
+        motion alone, steering the other way at half the rate, steering clear, and its turn about
+        the middle of a side, backing or driving on (_pivot)."""
+        clear = ('steering clear', (v,
+                                    math.copysign(0.5 * self.robot.max_turn_rate,
+                                                  -v * nearest.imag)))
         if omega == 0.0:
-            return [('slowed', (v, 0.0))] + ([clear] if abs(nearest.imag) >= self.half_width else []), []
-        options = [('slowed', (v, omega)), ('turn only', (0.0, omega)), ('straight only', (v, 0.0))]
-        if v != 0.0:                                            # without straight motion these stand still
+            return [('slowed',
+                     (v, 0.0))] + ([clear] if abs(nearest.imag) >= self.half_width else []), []
+        options = [('slowed', (v, omega)), ('turn only', (0.0, omega)),
+                   ('straight only', (v, 0.0))]
+        if v != 0.0:  # without straight motion these stand still
             options += [('steering away', (v, -0.5 * omega)), clear]
         options += [('turn backing', self._pivot(omega, -1.0, rear)),
                     ('turn forward', self._pivot(omega, +1.0, front))]
         half = 0.5 * self.robot.max_speed
-        away = -1.0 if nearest.real > 0.0 else 1.0             # straight away from the nearest point
+        away = -1.0 if nearest.real > 0.0 else 1.0  # straight away from the nearest point
         retreats = [(away * min(half, rear if away < 0.0 else front), 0.0),
                     (-away * min(half, front if away < 0.0 else rear), 0.0)]
         return options, retreats
 
     def _edge_out(self, omega, away, other):
-        """Boxed in (between a wall's end ahead and a pillar behind, nearer than stop_distance to both), every
-        move brings some point nearer: the turn, or else backing off either way, is let bring points as near
-        as EDGE_FLOOR, the larger admissible move first; stopped if none is. Standing, nothing a beam sees
-        changes, and the robot stood boxed in for 24 minutes of a homeostasis run."""
+        """Boxed in (between a wall's end ahead and a pillar behind, nearer than stop_distance to
+        both), every move brings some point nearer: the turn, or else backing off either way, is
+        let bring points as near as EDGE_FLOOR, the larger admissible move first; stopped if none
+        is. Standing, nothing a beam sees changes, and the robot stood boxed in for 24 minutes of a
+        homeostasis run."""
         commands = [(0.0, omega), away, other]
         fractions = self._fractions(commands, self._nearby(self.reach), floor=EDGE_FLOOR)
         if fractions[0] >= 0.5:
@@ -237,18 +252,20 @@ class Safety:
         return (v, 0.0, 'edging out') if abs(v) >= 0.005 else (0.0, 0.0, 'stopped')
 
     def _fractions(self, commands, points, floor=None):
-        """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the clearance
-        to each point (base_link, x + iy) at least min(floor, its clearance now); floor: stop_distance."""
+        """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the
+        clearance to each point (base_link, x + iy) at least min(floor, its clearance now); floor:
+        stop_distance."""
         if len(points) == 0:
             return np.ones(len(commands))
         v = np.array([[c[0]] for c in commands])
-        omega = np.array([[c[1] if abs(c[1]) > 1e-9 else 1e-9] for c in commands])   # straight: a very wide arc
+        # straight: a very wide arc
+        omega = np.array([[c[1] if abs(c[1]) > 1e-9 else 1e-9] for c in commands])
         turn = np.exp(1j * omega * self.times)                  # (C, K + 1), the first at t = 0
         pose = (v / omega) * -1j * (turn - 1.0)                 # the body's centre along the arc
         clear = body_clearance((points - pose[:, :, None]) * turn.conj()[:, :, None],
                                self.half_length, self.half_width)          # (C, K + 1, N)
         floor = np.minimum(clear[0, 0], self.gains['stop_distance'] if floor is None else floor)
-        slack = (clear - floor).min(axis=2)                                 # (C, K + 1), slack[:, 0] >= 0
+        slack = (clear - floor).min(axis=2)  # (C, K + 1), slack[:, 0] >= 0
         bad = slack < -TOLERANCE
         fractions = np.ones(len(commands))
         for i in np.flatnonzero(bad.any(axis=1)):

@@ -1,4 +1,5 @@
-"""compose: every node of a run as an rclpy node of one process, on one executor (`scripts/emobot run --compose`).
+"""compose: every node of a run as an rclpy node of one process, on one executor (`scripts/emobot
+run --compose`).
 
 This module is the plain part (which classes, which arguments, the order of the stop);
 compose_node.py builds and spins the nodes.
@@ -83,7 +84,8 @@ def composed_arguments(nodes, params_file=None, executor: str = 'events') -> lis
     """The command-line arguments of `compose` for the graph's NodeSpecs (graph.build_graph)."""
     for spec in nodes:
         if (spec.package, spec.executable) not in NODE_CLASSES:
-            raise ValueError(f'--compose: no node class known for {spec.package} {spec.executable}')
+            raise ValueError(
+                f'--compose: no node class known for {spec.package} {spec.executable}')
     specs = [{'name': spec.name, 'package': spec.package, 'executable': spec.executable,
               'args': ros_args(spec, params_file)} for spec in nodes]
     return ['--executor', executor, json.dumps(specs)]
@@ -91,10 +93,12 @@ def composed_arguments(nodes, params_file=None, executor: str = 'events') -> lis
 
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog='compose', description=__doc__.split('\n\n')[0])
-    parser.add_argument('--executor', choices=EXECUTORS, default='events',
-                        help="rclpy's EventsExecutor (default), SingleThreadedExecutor, or MultiThreadedExecutor with "
-                             'a thread per node')
-    parser.add_argument('graph', help='JSON list of {name, package, executable, args} (composed_arguments)')
+    parser.add_argument(
+        '--executor', choices=EXECUTORS, default='events', help=
+        "rclpy's EventsExecutor (default), SingleThreadedExecutor, or MultiThreadedExecutor with "
+        'a thread per node')
+    parser.add_argument('graph',
+                        help='JSON list of {name, package, executable, args} (composed_arguments)')
     args = parser.parse_args(argv)
     try:
         args.specs = json.loads(args.graph)

@@ -49,8 +49,8 @@ class _Stop:
 
 
 def _build(specs, context, executor_kind, nodes: dict) -> None:
-    """Fill `nodes` ({name: node}) in start-up order; StartupError naming the first required node that
-    fails (the ones built before it are in `nodes`, to be closed)."""
+    """Fill `nodes` ({name: node}) in start-up order; StartupError naming the first required node
+    that fails (the ones built before it are in `nodes`, to be closed)."""
     from emobot_common.ros.spin import StartupError, check_parameter_overrides
     for spec in specs:
         name, args = spec['name'], list(spec['args'])
@@ -79,7 +79,7 @@ def _close(node) -> int:
     try:
         if closer is not None:
             closer()
-    except (ValueError, OSError) as exc:        # e.g. a bag that cannot be finished: the disk is full
+    except (ValueError, OSError) as exc:  # e.g. a bag that cannot be finished: the disk is full
         say(node.get_name(), f'error: {exc}')
         code = 1
     node.destroy_node()
@@ -108,7 +108,8 @@ def _stop(nodes: dict, stop: _Stop, spin_until, logger) -> None:
         recorder = nodes.get('recorder')
         if recorder is not None and stop.context.ok():
             recorder.request_stop(stop.reason)
-            spin_until(executor, logger, timeout_sec=POLL)      # until the recorder shuts the context down
+            # until the recorder shuts the context down
+            spin_until(executor, logger, timeout_sec=POLL)
     finally:
         executor.shutdown(timeout_sec=1.0)
 

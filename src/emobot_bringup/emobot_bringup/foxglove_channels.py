@@ -1,4 +1,5 @@
-"""What the Foxglove bridge advertises, and which ROS topics it must read: the rules, without rclpy.
+"""What the Foxglove bridge advertises, and which ROS topics it must read: the rules, without
+rclpy.
 
 Every topic of the graph with a publisher is a Foxglove channel of message
 encoding ``cdr`` and schema encoding ``ros2msg``, the schema named like the ROS
@@ -34,7 +35,8 @@ class ChannelSpec:
 @dataclass
 class Changes:
     added: list = field(default_factory=list)      # ChannelSpec to advertise
-    removed: list = field(default_factory=list)    # topics whose channel goes (gone, or its type changed)
+    # topics whose channel goes (gone, or its type changed)
+    removed: list = field(default_factory=list)
     refused: list = field(default_factory=list)    # (topic, why): each told once
 
 
@@ -134,7 +136,8 @@ def port_in_use(address: str, port: int) -> bool:
 
 
 def port_problem(address: str, port: int):
-    """None when the view can listen on the port, else the one line the runner tells (the run goes on)."""
+    """None when the view can listen on the port, else the one line the runner tells (the run goes
+    on)."""
     try:
         if not port_in_use(address, port):
             return None

@@ -1,4 +1,5 @@
-"""foxglove_bridge: the running graph as a live Foxglove view, over the Foxglove WebSocket protocol.
+"""foxglove_bridge: the running graph as a live Foxglove view, over the Foxglove WebSocket
+protocol.
 
 The server is the one of the official Foxglove SDK (``foxglove-sdk``). Every
 ``discovery_period`` the node looks at the graph and advertises each topic with a
@@ -37,13 +38,16 @@ from emobot_bringup.foxglove_channels import (
 )
 
 PARAMS = (
-    ParamSpec('port', DEFAULT_PORT, 'TCP port of the WebSocket server (0: any free port, named in the log)',
-              min=0, max=65535, read_only=True),
-    ParamSpec('address', DEFAULT_ADDRESS, "address the server listens on ('0.0.0.0': every interface)",
-              read_only=True),
-    ParamSpec('discovery_period', 0.5, 'wall seconds between looks for new topics', min=0.01, max=60.0),
-    ParamSpec('queue_depth', 10, 'reader history per topic: a view that falls behind skips messages, '
-              'it never holds up a publisher', min=1, max=10000, read_only=True),
+    ParamSpec('port', DEFAULT_PORT,
+              'TCP port of the WebSocket server (0: any free port, named in the log)', min=0,
+              max=65535, read_only=True),
+    ParamSpec('address', DEFAULT_ADDRESS,
+              "address the server listens on ('0.0.0.0': every interface)", read_only=True),
+    ParamSpec('discovery_period', 0.5, 'wall seconds between looks for new topics', min=0.01,
+              max=60.0),
+    ParamSpec(
+        'queue_depth', 10, 'reader history per topic: a view that falls behind skips messages, '
+        'it never holds up a publisher', min=1, max=10000, read_only=True),
 )
 
 
@@ -74,23 +78,28 @@ class FoxgloveBridge(LeanEntities, Node):
         self._topic_of = {}             # channel id -> topic
         self._qos = {}                  # topic -> the QoS its publishers call for (topics_node)
         self._readers = {}              # topic -> (subscription, QoS it was made with)
-        self._requests = queue.SimpleQueue()    # (subscribe?, client id, channel id) from the server
+        self._requests = queue.SimpleQueue()  # (subscribe?, client id, channel id) from the server
         self._closing = False
         if request_poll is None:
             self._wake = self.create_guard_condition(self._apply_requests)
         else:
             self._wake = None
-            self.create_timer(request_poll, self._apply_requests, clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self.create_timer(request_poll, self._apply_requests,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._view = foxglove.Context()
         try:
             self._server = foxglove.start_server(name='EMOBOT', host=p['address'], port=p['port'],
-                                                 server_listener=_Listener(self), context=self._view)
+                                                 server_listener=_Listener(self),
+                                                 context=self._view)
         except RuntimeError as exc:
             reason = str(exc).removeprefix('FoxgloveError: ')
-            raise StartupError(f'cannot serve the Foxglove view on {p["address"]}:{p["port"]}: {reason}') from None
+            raise StartupError(
+                f'cannot serve the Foxglove view on {p["address"]}:{p["port"]}: {reason}'
+            ) from None
         self.get_logger().info(f'Foxglove view at ws://{p["address"]}:{self._server.port}')
         self._discover()
-        self.create_timer(p['discovery_period'], self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(p['discovery_period'], self._discover,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def request(self, subscribe, client, channel):
         """From the server's thread (_Listener): queue the request and wake the executor."""
@@ -126,9 +135,10 @@ class FoxgloveBridge(LeanEntities, Node):
         for topic, why in changes.refused:
             self.get_logger().warning(f'not serving {topic}: {why}')
         for spec in changes.added:
-            schema = foxglove.Schema(name=spec.type_name, encoding=SCHEMA_ENCODING, data=spec.schema.encode())
-            channel = foxglove.Channel(spec.topic, schema=schema, message_encoding=MESSAGE_ENCODING,
-                                       context=self._view)
+            schema = foxglove.Schema(name=spec.type_name, encoding=SCHEMA_ENCODING,
+                                     data=spec.schema.encode())
+            channel = foxglove.Channel(spec.topic, schema=schema,
+                                       message_encoding=MESSAGE_ENCODING, context=self._view)
             self._channels[spec.topic] = channel
             self._topic_of[channel.id()] = spec.topic
         for topic, (_, made_with) in list(self._readers.items()):

@@ -31,8 +31,9 @@ ARGUMENTS = (
 FILES = {
     'emobot.launch.xml': ('the EMOBOT graph on the simulated robot at real time, recorded',
                           RunOptions()),
-    'emobot_lockstep.launch.xml': ('the EMOBOT graph in lockstep with the simulator (speed max), recorded',
-                                   RunOptions(speed='max')),
+    'emobot_lockstep.launch.xml': (
+        'the EMOBOT graph in lockstep with the simulator (speed max), recorded',
+        RunOptions(speed='max')),
 }
 
 
@@ -46,9 +47,11 @@ def launch_xml(title: str, options: RunOptions) -> str:
     if '--' in title:
         raise ValueError(f'an XML comment cannot hold "--": {title!r}')
     defaults = {parameter: _text(getattr(options, parameter)) for _, parameter, _ in ARGUMENTS}
-    lines = ['<?xml version="1.0"?>',
-             f'<!-- {title}. Made by emobot_bringup.launch_file from emobot_bringup.graph; do not edit. -->',
-             '<launch>']
+    lines = [
+        '<?xml version="1.0"?>',
+        f'<!-- {title}. Made by emobot_bringup.launch_file from emobot_bringup.graph; do not edit. -->',
+        '<launch>'
+    ]
     for argument, parameter, description in ARGUMENTS:
         lines.append(f'  <arg name="{argument}" default={quoteattr(defaults[parameter])} '
                      f'description={quoteattr(description)}/>')

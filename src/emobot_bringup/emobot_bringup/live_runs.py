@@ -107,14 +107,17 @@ def join(domain_id=None, environ=None):
         message = f"ROS_DOMAIN_ID={environ['ROS_DOMAIN_ID']} from the environment"
         others = [r for r in runs if str(r['domain_id']) != environ['ROS_DOMAIN_ID']]
         if others and len(others) == len(runs):
-            message += (f"; the newest live run ({others[0]['run_dir']}) is on {others[0]['domain_id']}: "
-                        f"unset ROS_DOMAIN_ID, or give --domain-id {others[0]['domain_id']}")
+            message += (
+                f"; the newest live run ({others[0]['run_dir']}) is on {others[0]['domain_id']}: "
+                f"unset ROS_DOMAIN_ID, or give --domain-id {others[0]['domain_id']}")
         return {}, message
     if not runs:
         return {}, 'no live run found on this machine: ROS_DOMAIN_ID is the default, 0'
     newest = runs[0]
-    assignments = {'ROS_DOMAIN_ID': str(newest['domain_id']),
-                   'ROS_AUTOMATIC_DISCOVERY_RANGE': str(newest.get('discovery', 'localhost')).upper()}
+    assignments = {
+        'ROS_DOMAIN_ID': str(newest['domain_id']),
+        'ROS_AUTOMATIC_DISCOVERY_RANGE': str(newest.get('discovery', 'localhost')).upper()
+    }
     message = f"joined the run {newest['run_dir']} (ROS_DOMAIN_ID={newest['domain_id']})"
     if len(runs) > 1:
         message += f'; {len(runs) - 1} older live run(s): give --domain-id to join another'
@@ -122,10 +125,12 @@ def join(domain_id=None, environ=None):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog='python -m emobot_bringup.live_runs',
-                                     description='the live runs on this machine, for tools that join one')
+    parser = argparse.ArgumentParser(
+        prog='python -m emobot_bringup.live_runs',
+        description='the live runs on this machine, for tools that join one')
     sub = parser.add_subparsers(dest='command', required=True)
-    env = sub.add_parser('env', help='shell assignments that join the newest live run (message on stderr)')
+    env = sub.add_parser(
+        'env', help='shell assignments that join the newest live run (message on stderr)')
     env.add_argument('--domain-id', type=int, default=None)
     sub.add_parser('list', help='the live runs, newest first')
     args = parser.parse_args(argv)

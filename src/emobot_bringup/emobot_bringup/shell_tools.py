@@ -19,7 +19,8 @@ import re
 import yaml
 
 PRIMITIVE_FLOATS = ('float', 'double', 'float32', 'float64', 'long double')
-PRIMITIVE_INTS = ('octet', 'char', 'byte', 'uint8', 'int8', 'uint16', 'int16', 'uint32', 'int32', 'uint64', 'int64')
+PRIMITIVE_INTS = ('octet', 'char', 'byte', 'uint8', 'int8', 'uint16', 'int16', 'uint32', 'int32',
+                  'uint64', 'int64')
 _SEQUENCE = re.compile(r'^sequence<(?P<inner>[^,>]+)(?:, *\d+)?>$')
 _ARRAY = re.compile(r'^(?P<inner>.+)\[(?P<size>\d+)\]$')
 _BOUNDED_STRING = re.compile(r'^w?string<=\d+$')
@@ -28,13 +29,15 @@ _BOUNDED_STRING = re.compile(r'^w?string<=\d+$')
 # --- type names -------------------------------------------------------------------------------
 
 def split_type(name: str, kind: str = 'msg') -> tuple:
-    """'std_msgs/msg/Float32', 'std_msgs/Float32' or 'std_msgs.msg.Float32' -> ('std_msgs', 'msg', 'Float32')."""
+    """'std_msgs/msg/Float32', 'std_msgs/Float32' or 'std_msgs.msg.Float32' -> ('std_msgs', 'msg',
+    'Float32')."""
     parts = [p for p in re.split(r'[/.]', name.strip()) if p]
     if len(parts) == 2:
         parts = [parts[0], kind, parts[1]]
     if len(parts) != 3 or parts[1] not in ('msg', 'srv', 'action') \
             or not all(re.fullmatch(r'[A-Za-z_][A-Za-z0-9_]*', p) for p in parts):
-        raise ValueError(f"not a {kind} type name: {name!r} (expected e.g. 'std_msgs/{kind}/Float32')")
+        raise ValueError(
+            f"not a {kind} type name: {name!r} (expected e.g. 'std_msgs/{kind}/Float32')")
     return tuple(parts)
 
 
@@ -64,7 +67,10 @@ def is_message_type(field_type: str) -> bool:
 def to_plain(value):
     """A message as nested dicts (in field order), lists and plain numbers and strings."""
     if hasattr(value, 'get_fields_and_field_types'):
-        return {name: to_plain(getattr(value, name)) for name in value.get_fields_and_field_types()}
+        return {
+            name: to_plain(getattr(value, name))
+            for name in value.get_fields_and_field_types()
+        }
     if isinstance(value, (bytes, bytearray)):
         return list(value)
     if isinstance(value, (list, tuple, array.array)) or type(value).__name__ == 'ndarray':
@@ -96,7 +102,8 @@ def format_yaml(value) -> str:
     if not isinstance(value, (dict, list)):
         return yaml.dump(value, Dumper=_Dumper, default_flow_style=False, width=1 << 16).rstrip('\n') \
             .removesuffix('\n...')
-    return yaml.dump(value, Dumper=_Dumper, default_flow_style=False, sort_keys=False, width=1 << 16).rstrip('\n')
+    return yaml.dump(value, Dumper=_Dumper, default_flow_style=False, sort_keys=False,
+                     width=1 << 16).rstrip('\n')
 
 
 def select_field(plain, path: str):
@@ -105,7 +112,9 @@ def select_field(plain, path: str):
     for part in [p for p in path.split('.') if p]:
         if isinstance(value, dict) and part in value:
             value = value[part]
-        elif isinstance(value, list) and part.lstrip('-').isdigit() and -len(value) <= int(part) < len(value):
+        elif isinstance(
+                value,
+                list) and part.lstrip('-').isdigit() and -len(value) <= int(part) < len(value):
             value = value[int(part)]
         else:
             known = ', '.join(value) if isinstance(value, dict) else f'an index below {len(value)}' \
@@ -158,7 +167,8 @@ def fill_message(msg, values: dict, load_type, prefix: str = ''):
     for name, value in values.items():
         path = f'{prefix}{name}'
         if name not in fields:
-            raise ValueError(f"no field '{path}' in {type_name(type(msg))} (its fields: {', '.join(fields)})")
+            raise ValueError(
+                f"no field '{path}' in {type_name(type(msg))} (its fields: {', '.join(fields)})")
         inner, collection = element_type(fields[name])
         if collection:
             if not isinstance(value, list):
@@ -168,7 +178,8 @@ def fill_message(msg, values: dict, load_type, prefix: str = ''):
                 items = []
                 for index, item in enumerate(value):
                     if not isinstance(item, dict):
-                        raise ValueError(f"field '{path}.{index}' is {inner}: give a dict, not {item!r}")
+                        raise ValueError(
+                            f"field '{path}.{index}' is {inner}: give a dict, not {item!r}")
                     items.append(fill_message(cls(), item, load_type, f'{path}.{index}.'))
                 value = items
             elif inner in ('octet', 'byte'):
@@ -185,7 +196,8 @@ def fill_message(msg, values: dict, load_type, prefix: str = ''):
         try:
             setattr(msg, name, value)
         except (AssertionError, TypeError, ValueError) as exc:
-            raise ValueError(f"field '{path}': {value!r} does not fit {fields[name]} ({exc})") from None
+            raise ValueError(
+                f"field '{path}': {value!r} does not fit {fields[name]} ({exc})") from None
     return msg
 
 
@@ -196,15 +208,18 @@ def _full_name(field_type: str) -> str:
 
 # --- parameters (ros2 param) ------------------------------------------------------------------
 
-PARAMETER_KINDS = {1: 'bool', 2: 'integer', 3: 'double', 4: 'string', 5: 'byte_array', 6: 'bool_array',
-                   7: 'integer_array', 8: 'double_array', 9: 'string_array'}
+PARAMETER_KINDS = {
+    1: 'bool', 2: 'integer', 3: 'double', 4: 'string', 5: 'byte_array', 6: 'bool_array',
+    7: 'integer_array', 8: 'double_array', 9: 'string_array'
+}
 """rcl_interfaces/msg/ParameterType's numbers (0 is NOT_SET) and the field of ParameterValue they use."""
 KIND_NUMBERS = {kind: number for number, kind in PARAMETER_KINDS.items()}
 
 
 def parameter_value(text: str) -> tuple:
     """(kind, value) of a parameter value given as text, read as YAML as `ros2 param set` reads it:
-    'true' a bool, '3' an integer, '0.5' a double, '[0.0, -0.4, 0]' a double array, anything else a string."""
+    'true' a bool, '3' an integer, '0.5' a double, '[0.0, -0.4, 0]' a double array, anything else a
+    string."""
     try:
         value = yaml.safe_load(text)
     except yaml.YAMLError:
@@ -262,7 +277,8 @@ class RateWindow:
         intervals = [b - a for a, b in zip(times, times[1:])]
         mean = (times[-1] - times[0]) / len(intervals)
         std = math.sqrt(sum((d - mean) ** 2 for d in intervals) / len(intervals))
-        return (1.0 / mean if mean > 0 else math.inf), min(intervals), max(intervals), std, len(intervals)
+        return (1.0 / mean
+                if mean > 0 else math.inf), min(intervals), max(intervals), std, len(intervals)
 
 
 def format_rate(stats) -> str:
@@ -275,7 +291,8 @@ def format_rate(stats) -> str:
 # --- QoS (ros2 topic echo adapts to the publishers) -------------------------------------------
 
 def subscription_qos(publishers) -> tuple:
-    """(reliable, transient_local) of a subscription that hears every publisher: [(reliable, transient_local)].
+    """(reliable, transient_local) of a subscription that hears every publisher: [(reliable,
+    transient_local)].
 
     Reliable only if every publisher is (a reliable reader does not match a best-effort writer),
     transient local only if every publisher is (then it receives what they kept)."""
@@ -287,15 +304,17 @@ def subscription_qos(publishers) -> tuple:
 
 # --- command line -----------------------------------------------------------------------------
 
-EPILOG = ("The tools join the newest live run of this machine (scripts/emobot run), as `scripts/emobot exec` "
-          "does, unless --domain-id N is given (anywhere on the line) or ROS_DOMAIN_ID is set. Where a `ros2` "
-          "command exists (a full ROS 2 Jazzy install) scripts/emobot hands over to it instead "
-          "(`ros2 topic ...`), which does not know the options marked (emobot).")
+EPILOG = (
+    "The tools join the newest live run of this machine (scripts/emobot run), as `scripts/emobot exec` "
+    "does, unless --domain-id N is given (anywhere on the line) or ROS_DOMAIN_ID is set. Where a `ros2` "
+    "command exists (a full ROS 2 Jazzy install) scripts/emobot hands over to it instead "
+    "(`ros2 topic ...`), which does not know the options marked (emobot).")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='scripts/emobot', epilog=EPILOG,
-                                     description='Small ros2 topic, param and service tools for the wheel install.')
+    parser = argparse.ArgumentParser(
+        prog='scripts/emobot', epilog=EPILOG,
+        description='Small ros2 topic, param and service tools for the wheel install.')
     verbs = parser.add_subparsers(dest='verb', required=True, metavar='{topic,param,service}')
 
     topic = verbs.add_parser('topic', help='list, echo, measure and publish topics', epilog=EPILOG)
@@ -305,23 +324,29 @@ def build_parser() -> argparse.ArgumentParser:
     _spin_time(listing)
     echo = topics.add_parser('echo', epilog=EPILOG, help='print the messages of a topic as YAML')
     echo.add_argument('topic_name')
-    echo.add_argument('message_type', nargs='?', help="e.g. std_msgs/msg/Float32 (default: the publishers' type)")
+    echo.add_argument('message_type', nargs='?',
+                      help="e.g. std_msgs/msg/Float32 (default: the publishers' type)")
     echo.add_argument('--once', action='store_true', help='print one message and exit')
-    echo.add_argument('--field', default=None, help="print only this field, e.g. 'data' or 'header.stamp.sec'")
+    echo.add_argument('--field', default=None,
+                      help="print only this field, e.g. 'data' or 'header.stamp.sec'")
     echo.add_argument('--timeout', type=float, default=None,
                       help='(emobot) give up after this many seconds without a message (exit 1)')
     hz = topics.add_parser('hz', epilog=EPILOG, help='the rate of a topic, once a second')
     hz.add_argument('topic_name')
     hz.add_argument('message_type', nargs='?')
-    hz.add_argument('--window', '-w', type=int, default=10000, help='messages the rate is taken over')
-    hz.add_argument('--duration', type=float, default=None, help='(emobot) stop after this many seconds')
+    hz.add_argument('--window', '-w', type=int, default=10000,
+                    help='messages the rate is taken over')
+    hz.add_argument('--duration', type=float, default=None,
+                    help='(emobot) stop after this many seconds')
     pub = topics.add_parser('pub', epilog=EPILOG, help='publish a message')
     pub.add_argument('topic_name')
     pub.add_argument('message_type', help='e.g. std_msgs/msg/Float32')
-    pub.add_argument('values', nargs='?', default='', help="YAML or JSON dict of field values, e.g. '{data: 1.0}'")
+    pub.add_argument('values', nargs='?', default='',
+                     help="YAML or JSON dict of field values, e.g. '{data: 1.0}'")
     pub.add_argument('--once', '-1', action='store_true', help='publish one message and exit')
     pub.add_argument('--rate', '-r', type=float, default=1.0, help='messages a second (default 1)')
-    pub.add_argument('--times', '-t', type=int, default=0, help='publish this many and exit (0: until Ctrl-C)')
+    pub.add_argument('--times', '-t', type=int, default=0,
+                     help='publish this many and exit (0: until Ctrl-C)')
     pub.add_argument('--wait-matching-subscriptions', '-w', type=int, default=None,
                      help='wait for this many subscriptions first (default 1 with --once, else 0)')
     pub.add_argument('--max-wait-time-secs', type=float, default=10.0,
@@ -329,14 +354,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     param = verbs.add_parser('param', help="get and set a node's parameters", epilog=EPILOG)
     params = param.add_subparsers(dest='command', required=True, metavar='{list,get,set}')
-    plist = params.add_parser('list', epilog=EPILOG, help="the parameters of a node (or of every node)")
+    plist = params.add_parser('list', epilog=EPILOG,
+                              help="the parameters of a node (or of every node)")
     plist.add_argument('node_name', nargs='?')
     _spin_time(plist)
     get = params.add_parser('get', epilog=EPILOG, help='print a parameter')
     get.add_argument('node_name')
     get.add_argument('parameter_name')
-    put = params.add_parser('set', epilog=EPILOG,
-                            help="set a parameter (its value read as YAML: 0.5, true, '[0.0, -0.4, 0.0]')")
+    put = params.add_parser(
+        'set', epilog=EPILOG,
+        help="set a parameter (its value read as YAML: 0.5, true, '[0.0, -0.4, 0.0]')")
     put.add_argument('node_name')
     put.add_argument('parameter_name')
     put.add_argument('value')
@@ -349,11 +376,14 @@ def build_parser() -> argparse.ArgumentParser:
     slist = services.add_parser('list', epilog=EPILOG, help='the services of the graph')
     slist.add_argument('-t', '--show-types', action='store_true')
     _spin_time(slist)
-    call = services.add_parser('call', epilog=EPILOG,
-                               help="call a service, e.g. 'service call /selector/save std_srvs/srv/Trigger'")
+    call = services.add_parser(
+        'call', epilog=EPILOG,
+        help="call a service, e.g. 'service call /selector/save std_srvs/srv/Trigger'")
     call.add_argument('service_name')
-    call.add_argument('service_type', nargs='?', help="e.g. std_srvs/srv/Trigger ((emobot) default: the server's)")
-    call.add_argument('values', nargs='?', default='', help='YAML or JSON dict of the request fields')
+    call.add_argument('service_type', nargs='?',
+                      help="e.g. std_srvs/srv/Trigger ((emobot) default: the server's)")
+    call.add_argument('values', nargs='?', default='',
+                      help='YAML or JSON dict of the request fields')
     _timeout(call)
     return parser
 
@@ -375,7 +405,8 @@ def parse_args(argv):
         if args.values:
             build_parser().error(f'not a service type: {args.service_type!r}')
         args.service_type, args.values = None, args.service_type       # `call NAME '{...}'`
-    if args.verb == 'topic' and args.command == 'pub' and not (args.rate > 0 and math.isfinite(args.rate)):
+    if args.verb == 'topic' and args.command == 'pub' and not (args.rate > 0
+                                                               and math.isfinite(args.rate)):
         build_parser().error('--rate must be a finite number > 0')
     return args
 

@@ -43,7 +43,8 @@ def load_type(name: str, kind: str = 'msg'):
     try:
         return getattr(importlib.import_module(f'{package}.{sub}'), cls)
     except (ImportError, AttributeError):
-        raise Failure(f'unknown type {package}/{sub}/{cls} (is its package installed and sourced?)') from None
+        raise Failure(f'unknown type {package}/{sub}/{cls} (is its package installed and sourced?)'
+                      ) from None
 
 
 class Shell:
@@ -84,17 +85,22 @@ class Shell:
         found = []
 
         def appeared():
-            found[:] = [types for name, types in self.node.get_topic_names_and_types() if name == topic]
+            found[:] = [
+                types for name, types in self.node.get_topic_names_and_types() if name == topic
+            ]
             return bool(found)
         warned = False
         while not self.spin_until(appeared, timeout=5.0 if timeout is None else timeout):
             if timeout is not None:
-                raise Failure(f'topic {topic} does not appear to be published (waited {timeout:g} s)')
+                raise Failure(
+                    f'topic {topic} does not appear to be published (waited {timeout:g} s)')
             if not warned:
-                print(f'topic {topic} does not appear to be published yet; waiting', file=sys.stderr)
+                print(f'topic {topic} does not appear to be published yet; waiting',
+                      file=sys.stderr)
                 warned = True
         if len(found[0]) != 1:
-            raise Failure(f"topic {topic} has more than one type ({', '.join(found[0])}): give the type")
+            raise Failure(
+                f"topic {topic} has more than one type ({', '.join(found[0])}): give the type")
         return load_type(found[0][0])
 
     def subscription_qos(self, topic: str) -> QoSProfile:
@@ -102,9 +108,10 @@ class Shell:
         reliable, latched = shell_tools.subscription_qos(
             (info.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
              info.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL) for info in infos)
-        return QoSProfile(depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        return QoSProfile(
+            depth=10,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
 
     def topic_list(self, args):
         self.spin_for(args.spin_time)
@@ -151,12 +158,15 @@ class Shell:
         except ValueError as exc:
             raise Failure(str(exc)) from None
         topic = self.resolve(args.topic_name)
-        publisher = self.node.create_publisher(cls, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        publisher = self.node.create_publisher(
+            cls, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         wanted = args.wait_matching_subscriptions
         wanted = (1 if args.once else 0) if wanted is None else wanted
         wait = args.max_wait_time_secs
-        if wanted and not self.spin_until(lambda: publisher.get_subscription_count() >= wanted, timeout=wait):
-            print(f'waited {wait:g} s for {wanted} subscription(s) of {topic}: publishing anyway', file=sys.stderr)
+        if wanted and not self.spin_until(lambda: publisher.get_subscription_count() >= wanted,
+                                          timeout=wait):
+            print(f'waited {wait:g} s for {wanted} subscription(s) of {topic}: publishing anyway',
+                  file=sys.stderr)
         times = 1 if args.once else args.times
         sent = 0
         while not times or sent < times:
@@ -173,7 +183,8 @@ class Shell:
     def _client(self, srv_type, name: str, timeout: float):
         client = self.node.create_client(srv_type, name)
         if not self.spin_until(client.service_is_ready, timeout=timeout):
-            raise Failure(f'no service {name} within {timeout:g} s (is the node running, on this domain?)')
+            raise Failure(
+                f'no service {name} within {timeout:g} s (is the node running, on this domain?)')
         return client
 
     def _call(self, client, request, timeout: float):
@@ -188,7 +199,8 @@ class Shell:
             nodes = [node_name(args.node_name)]
         else:
             self.spin_for(args.spin_time)
-            nodes = sorted(f"{ns.rstrip('/')}/{name}" for name, ns in self.node.get_node_names_and_namespaces()
+            nodes = sorted(f"{ns.rstrip('/')}/{name}"
+                           for name, ns in self.node.get_node_names_and_namespaces()
                            if name != self.node.get_name())
         for name in nodes:
             try:
@@ -207,7 +219,8 @@ class Shell:
         from rcl_interfaces.srv import GetParameters
         name = node_name(args.node_name)
         client = self._client(GetParameters, f'{name}/get_parameters', args.timeout)
-        result = self._call(client, GetParameters.Request(names=[args.parameter_name]), args.timeout)
+        result = self._call(client, GetParameters.Request(names=[args.parameter_name]),
+                            args.timeout)
         value = result.values[0] if result.values else None
         kind = PARAMETER_KINDS.get(value.type) if value is not None else None
         if kind is None:
@@ -225,10 +238,12 @@ class Shell:
         setattr(parameter_value, f'{kind}_value', value)
         name = node_name(args.node_name)
         client = self._client(SetParameters, f'{name}/set_parameters', args.timeout)
-        request = SetParameters.Request(parameters=[Parameter(name=args.parameter_name, value=parameter_value)])
+        request = SetParameters.Request(
+            parameters=[Parameter(name=args.parameter_name, value=parameter_value)])
         result = self._call(client, request, args.timeout).results[0]
         if not result.successful:
-            raise Failure(f'Setting parameter failed: {result.reason}' if result.reason else 'Setting parameter failed')
+            raise Failure(f'Setting parameter failed: {result.reason}' if result.
+                          reason else 'Setting parameter failed')
         print('Set parameter successful')
 
     # --- services ---
@@ -247,17 +262,23 @@ class Shell:
             found = []
 
             def appeared():
-                found[:] = [types for name, types in self.node.get_service_names_and_types() if name == service]
+                found[:] = [
+                    types for name, types in self.node.get_service_names_and_types()
+                    if name == service
+                ]
                 return bool(found)
             if not self.spin_until(appeared, timeout=args.timeout):
-                raise Failure(f'no service {service} within {args.timeout:g} s (is the node running, on this domain?)')
+                raise Failure(
+                    f'no service {service} within {args.timeout:g} s (is the node running, on this domain?)'
+                )
             srv = load_type(found[0][0], 'srv')
         try:
             request = fill_message(srv.Request(), parse_values(args.values), load_type)
         except ValueError as exc:
             raise Failure(str(exc)) from None
         client = self._client(srv, service, args.timeout)
-        print(f'requester: making request: {type_name(srv)}\n{format_yaml(to_plain(request))}\n', flush=True)
+        print(f'requester: making request: {type_name(srv)}\n{format_yaml(to_plain(request))}\n',
+              flush=True)
         response = self._call(client, request, args.timeout)
         print(f'response:\n{format_yaml(to_plain(response))}', flush=True)
 

@@ -24,7 +24,8 @@ from emobot_interfaces.msg import InternalValues, Selection
 
 from emobot_bringup.status_line import Snapshot, SpeedMeter, StatusLine, bag_bytes, format_status
 
-LATEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+LATEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                    reliability=ReliabilityPolicy.BEST_EFFORT)
 ROS_ENVIRONMENT = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_LOG_DIR')
 
 
@@ -57,14 +58,14 @@ class ConsoleStatus:
         self._origin = None if wall_stamps else 0.0
         self._context = rclpy.Context()
         # No log files of its own: the runner's messages are its report lines.
-        rclpy.init(args=['run', '--ros-args', '--disable-external-lib-logs'], context=self._context,
-                   domain_id=int(env['ROS_DOMAIN_ID']))
+        rclpy.init(args=['run', '--ros-args', '--disable-external-lib-logs'],
+                   context=self._context, domain_id=int(env['ROS_DOMAIN_ID']))
         self._node = _Watch(self._context)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
 
     def _take_latest(self):
-        for _ in range(4):                  # one callback per call: each subscription, and some slack
+        for _ in range(4):  # one callback per call: each subscription, and some slack
             self._executor.spin_once(timeout_sec=0)
 
     def snapshot(self) -> Snapshot:
@@ -80,8 +81,9 @@ class ConsoleStatus:
             snap.values = tuple(zip(values.names, values.values))
         if selection is not None:
             snap.behaviour = selection.behaviour
-            snap.box = tuple((axis, contract.LEVELS[level] if level < len(contract.LEVELS) else str(level))
-                             for axis, level in zip(selection.axes, selection.levels))
+            snap.box = tuple(
+                (axis, contract.LEVELS[level] if level < len(contract.LEVELS) else str(level))
+                for axis, level in zip(selection.axes, selection.levels))
         return snap
 
     def update(self, now: float) -> None:

@@ -20,8 +20,9 @@ def find_executable(package: str, executable: str) -> str:
         path = os.path.join(prefix, 'lib', package, executable)
         if os.path.isfile(path) and os.access(path, os.X_OK):
             return path
-    raise FileNotFoundError(f"no executable '{executable}' of package '{package}' on AMENT_PREFIX_PATH "
-                            f"(is the workspace built and install/setup.bash sourced?)")
+    raise FileNotFoundError(
+        f"no executable '{executable}' of package '{package}' on AMENT_PREFIX_PATH "
+        f"(is the workspace built and install/setup.bash sourced?)")
 
 
 def command_for(package: str, executable: str, args: list) -> list:
@@ -36,8 +37,9 @@ class Process:
         self.argv = argv
         self.log_path = log_path
         self._log = open(log_path, 'wb')
-        self.popen = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                      env=env, start_new_session=True, pass_fds=tuple(pass_fds))
+        self.popen = subprocess.Popen(argv, stdout=self._log, stderr=subprocess.STDOUT,
+                                      stdin=subprocess.DEVNULL, env=env, start_new_session=True,
+                                      pass_fds=tuple(pass_fds))
         self.killed = False
 
     @property
@@ -51,7 +53,8 @@ class Process:
             pass
 
     def reap(self):
-        """After the main process ended, make sure nothing of its group is left (e.g. under `ros2 run`)."""
+        """After the main process ended, make sure nothing of its group is left (e.g. under `ros2
+        run`)."""
         self.signal(signal.SIGKILL)
         self._log.close()
 
@@ -73,7 +76,8 @@ class Supervisor:
         self.processes = []
 
     def start(self, name: str, argv: list) -> Process:
-        process = Process(name, argv, os.path.join(self.log_dir, f'{name}.log'), self.env, self.pass_fds)
+        process = Process(name, argv, os.path.join(self.log_dir, f'{name}.log'), self.env,
+                          self.pass_fds)
         self.processes.append(process)
         self.report(f'started {name} (pid {process.popen.pid}): {" ".join(argv)}')
         return process
@@ -85,8 +89,10 @@ class Supervisor:
         return None
 
     def stop(self, order, grace: float) -> None:
-        """SIGINT in `order` (names; the rest after), one at a time; SIGKILL after `grace` seconds each."""
-        ranked = sorted(self.processes, key=lambda p: order.index(p.name) if p.name in order else len(order))
+        """SIGINT in `order` (names; the rest after), one at a time; SIGKILL after `grace` seconds
+        each."""
+        ranked = sorted(self.processes, key=lambda p: order.index(p.name)
+                        if p.name in order else len(order))
         for process in ranked:
             if process.returncode is None:
                 process.signal(signal.SIGINT)
@@ -94,7 +100,8 @@ class Supervisor:
                 while process.returncode is None and time.monotonic() < deadline:
                     time.sleep(0.05)
             if process.returncode is None:
-                self.report(f'{process.name} did not stop within {grace:.0f} s of SIGINT: sending SIGKILL')
+                self.report(
+                    f'{process.name} did not stop within {grace:.0f} s of SIGINT: sending SIGKILL')
                 process.killed = True
                 process.signal(signal.SIGKILL)
                 process.popen.wait()

@@ -32,7 +32,8 @@ def ir_frame(index: int) -> str:
 # --- topics (relative names, so a namespace can hold a second robot) ------------
 TOPIC_CLOCK = '/clock'
 TOPIC_CMD_VEL = 'cmd_vel'
-TOPIC_TELEOP_CMD_VEL = 'teleop/cmd_vel'  # TwistStamped from a human (teleop_keyboard); overrides the bank
+# TwistStamped from a human (teleop_keyboard); overrides the bank
+TOPIC_TELEOP_CMD_VEL = 'teleop/cmd_vel'
 TOPIC_ODOM = 'odom'
 TOPIC_GROUND_TRUTH = 'ground_truth/odom'
 TOPIC_CONTACTS = 'contacts'  # emobot_interfaces/Contacts: count (cumulative), in_contact
@@ -99,14 +100,16 @@ TOPIC_BEHAVIOUR = 'behaviour'              # selected id, latched
 TOPIC_SELECTION = 'selection'              # per-tick weights over the bank
 TOPIC_BEHAVIOUR_STATUS = 'behaviour/status'
 TOPIC_REWARD = 'reward'
-TOPIC_SELECTOR_BOX = 'selector/box'                # std_msgs/String, e.g. 'fatigue=H,hunger=vL,...'
+TOPIC_SELECTOR_BOX = 'selector/box'  # std_msgs/String, e.g. 'fatigue=H,hunger=vL,...'
 TOPIC_SELECTOR_MATRIX = 'selector/matrix'          # Float32MultiArray [box, behaviour], low rate
-TOPIC_SELECTOR_MATRIX_INFO = 'selector/matrix_info'  # String (JSON: axes, levels, behaviours), latched
+# String (JSON: axes, levels, behaviours), latched
+TOPIC_SELECTOR_MATRIX_INFO = 'selector/matrix_info'
 LEVELS = ('vL', 'L', 'H', 'vH')
 """Quantisation levels of an internal value (paper-readings §3)."""
 
 # --- the bank of behaviour primitives (paper §6.2) ------------------------------
-LOW_LEVEL = ('forward', 'backward', 'turn_left', 'turn_right', 'curve_left', 'curve_right', 'sit_and_rest')
+LOW_LEVEL = ('forward', 'backward', 'turn_left', 'turn_right', 'curve_left', 'curve_right',
+             'sit_and_rest')
 MID_LEVEL_1 = ('wall_follow_left', 'wall_follow_right', 'braitenberg_3b', 'position_at_object')
 MID_LEVEL_2 = ('random_move', 'escape', 'search_passage', 'round_trip', 'orbit')
 CANONICAL_BEHAVIOURS = LOW_LEVEL + MID_LEVEL_1 + MID_LEVEL_2
@@ -117,8 +120,9 @@ VARIANTS = ('turn_left_20', 'turn_right_20', 'forward_4', 'step_back', 'side_ste
 escape, sit and rest and Braitenberg 3b are), parameterised steps of the bank."""
 BEHAVIOURS = CANONICAL_BEHAVIOURS + VARIANTS
 """Every id of the bank (of a robot that has every sector of rangers): what a selector may choose."""
-SIM62_BEHAVIOURS = ('sit_and_rest', 'turn_left_20', 'forward_4', 'escape', 'step_back', 'search_exit',
-                    'random_move', 'side_step_right', 'turn_right_20', 'search_object', 'wander', 'braitenberg_3b')
+SIM62_BEHAVIOURS = ('sit_and_rest', 'turn_left_20', 'forward_4', 'escape', 'step_back',
+                    'search_exit', 'random_move', 'side_step_right', 'turn_right_20',
+                    'search_object', 'wander', 'braitenberg_3b')
 """The 12 primitives of the real-valued simulation, in the paper's order (§6.2)."""
 CONTROLLERS = ('switch_before', 'switch_after', 'mix')
 """How the bank turns a selection into one command (paper §5.2): the behaviours' and the selector's

@@ -102,10 +102,12 @@ def _mapping_without_duplicates(loader, node, deep=False):
     return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
 
 
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_without_duplicates)
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                              _mapping_without_duplicates)
 # YAML 1.1 (PyYAML) needs a dot and a signed exponent: 2e1 and 1.5e3 would be strings.
 _StrictLoader.add_implicit_resolver(
-    'tag:yaml.org,2002:float', re.compile(r'^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)[eE][-+]?[0-9]+$'),
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)[eE][-+]?[0-9]+$'),
     list('-+.0123456789'))
 
 
@@ -123,8 +125,8 @@ def parse_yaml(text: str, source: str = '<string>', what: str = 'file'):
 
 
 def read_yaml(path: str, what: str = 'file'):
-    """The parsed content of a YAML file; a ValueError that names the file says why it cannot be read
-    (missing, unreadable, not YAML, empty, a key given twice)."""
+    """The parsed content of a YAML file; a ValueError that names the file says why it cannot be
+    read (missing, unreadable, not YAML, empty, a key given twice)."""
     try:
         with open(path) as stream:
             text = stream.read()

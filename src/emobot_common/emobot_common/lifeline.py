@@ -72,7 +72,9 @@ def runner_of(environ) -> tuple:
         pid = int(text)
         grace = float(environ.get(RUNNER_GRACE_ENV, DEFAULT_GRACE))
     except ValueError:
-        raise ValueError(f'{RUNNER_PID_ENV}={text!r} / {RUNNER_GRACE_ENV}: expected a pid and seconds') from None
+        raise ValueError(
+            f'{RUNNER_PID_ENV}={text!r} / {RUNNER_GRACE_ENV}: expected a pid and seconds'
+        ) from None
     if pid <= 0 or not grace >= 0.0:
         raise ValueError(f'{RUNNER_PID_ENV}={pid}, {RUNNER_GRACE_ENV}={grace}: out of range')
     return pid, grace
@@ -89,10 +91,10 @@ class Lifeline:
         if hasattr(os, 'pidfd_open'):
             try:
                 pidfd = os.pidfd_open(pid)
-            except OSError:         # gone already (then the wait returns at once), or no pidfd: poll
+            except OSError:  # gone already (then the wait returns at once), or no pidfd: poll
                 pidfd = None
-        self.thread = threading.Thread(target=self._watch, args=(pidfd, name), name='emobot-lifeline',
-                                       daemon=True)
+        self.thread = threading.Thread(target=self._watch, args=(pidfd, name),
+                                       name='emobot-lifeline', daemon=True)
         self.thread.start()
 
     def _watch(self, pidfd, name):
@@ -104,7 +106,8 @@ class Lifeline:
 
 
 def watch_runner(name: str, environ=None):
-    """Start the watch if this process was started by a runner: a Lifeline (or None without a runner).
+    """Start the watch if this process was started by a runner: a Lifeline (or None without a
+    runner).
 
     A runner that is already gone stops the process as soon as it is armed.
     """

@@ -46,7 +46,8 @@ class Section:
 
 
 def matches(pattern: str, node_fqn: str) -> bool:
-    """Whether a node-name key of a parameter file applies to the node `node_fqn` (e.g. '/selector')."""
+    """Whether a node-name key of a parameter file applies to the node `node_fqn` (e.g.
+    '/selector')."""
     if not pattern.startswith('/'):
         pattern = '/' + pattern
     regex = ''
@@ -67,7 +68,8 @@ def _flatten(source, where, mapping, prefix, out):
         name = f'{prefix}{key}'
         if isinstance(value, dict):
             if not value:
-                raise ValueError(f'{source}: {where}.{name}: an empty mapping is no parameter value')
+                raise ValueError(
+                    f'{source}: {where}.{name}: an empty mapping is no parameter value')
             _flatten(source, where, value, name + '.', out)
             continue
         _check_value(source, f'{where}.{name}', value)
@@ -83,8 +85,9 @@ def _check_value(source, where, value):
         kinds = {bool if isinstance(v, bool) else float if isinstance(v, (int, float)) else type(v)
                  for v in value}
         if value and (len(kinds) != 1 or not kinds <= set(_SCALARS)):
-            raise ValueError(f'{source}: {where}: a list parameter holds values of one type (bool, number or '
-                             f'string), got {value!r}')
+            raise ValueError(
+                f'{source}: {where}: a list parameter holds values of one type (bool, number or '
+                f'string), got {value!r}')
         return
     raise ValueError(f'{source}: {where}: {value!r} is no ROS parameter value')
 
@@ -99,11 +102,13 @@ def parse(doc, source: str) -> List[Section]:
             raise ValueError(f'{source}: {pattern!r} is not a node name')
         if not isinstance(body, dict) or set(body) != {PARAMETERS_KEY}:
             keys = sorted(map(str, body)) if isinstance(body, dict) else type(body).__name__
-            raise ValueError(f'{source}: {pattern}: expected exactly the key {PARAMETERS_KEY!r}, got {keys}')
+            raise ValueError(
+                f'{source}: {pattern}: expected exactly the key {PARAMETERS_KEY!r}, got {keys}')
         parameters = body[PARAMETERS_KEY]
         if not isinstance(parameters, dict):
-            raise ValueError(f'{source}: {pattern}.{PARAMETERS_KEY}: expected a mapping of parameters, '
-                             f'got {type(parameters).__name__}')
+            raise ValueError(
+                f'{source}: {pattern}.{PARAMETERS_KEY}: expected a mapping of parameters, '
+                f'got {type(parameters).__name__}')
         flat = {}
         _flatten(source, f'{pattern}.{PARAMETERS_KEY}', parameters, '', flat)
         sections.append(Section(source, pattern, flat))
@@ -140,7 +145,8 @@ def files_in_arguments(argv: Sequence[str]) -> List[str]:
 
 
 def unknown_overrides(node_fqn: str, overrides, declared, sections: Sequence[Section]):
-    """(refused, ignored): the override names a node did not declare, split by where they came from.
+    """(refused, ignored): the override names a node did not declare, split by where they came
+    from.
 
     `refused` were given to this node by name (a section that names it without a
     wildcard, or `-p`); `ignored` only by wildcard sections, which are meant for
@@ -155,5 +161,6 @@ def unknown_overrides(node_fqn: str, overrides, declared, sections: Sequence[Sec
             section = next(s for s in origins if not s.wildcard)
             refused.append((name, f'{section.source}, section {section.pattern!r}'))
         else:
-            ignored.append((name, ', '.join(f'{s.source}, section {s.pattern!r}' for s in origins)))
+            ignored.append(
+                (name, ', '.join(f'{s.source}, section {s.pattern!r}' for s in origins)))
     return refused, ignored

@@ -51,8 +51,9 @@ class RobotModel:
         return tuple(out)
 
 
-ROBOT_PARAM = ParamSpec('robot', ROBOTS[0], f'robot description: a shipped name ({", ".join(ROBOTS)}) or a '
-                        'path to a YAML file', read_only=True)
+ROBOT_PARAM = ParamSpec(
+    'robot', ROBOTS[0], f'robot description: a shipped name ({", ".join(ROBOTS)}) or a '
+    'path to a YAML file', read_only=True)
 """The `robot` parameter of the nodes that need the robot's body and rangers (sim, behaviours)."""
 
 
@@ -73,12 +74,14 @@ def robot_path(name_or_path: str = None) -> str:
         return os.path.join(os.path.dirname(__file__), _FILES[name_or_path])
     if name_or_path.endswith(('.yaml', '.yml')) or os.sep in name_or_path:
         return name_or_path
-    raise ValueError(f'robot {name_or_path!r}: not a shipped robot (one of {list(ROBOTS)}) nor a .yaml path')
+    raise ValueError(
+        f'robot {name_or_path!r}: not a shipped robot (one of {list(ROBOTS)}) nor a .yaml path')
 
 
 def _pose(entry, where):
     try:
-        return RangerPose(float(entry['x']), float(entry['y']), math.radians(float(entry.get('heading', 0.0))))
+        return RangerPose(float(entry['x']), float(entry['y']),
+                          math.radians(float(entry.get('heading', 0.0))))
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f'{where}: expected x, y and heading numbers ({exc})') from None
 
@@ -92,14 +95,22 @@ def load_robot(path: str = None) -> RobotModel:
         body, drive, ir, light = doc['body'], doc['drive'], doc['infrared'], doc['light']
         sensors = ir['sensors']
         if not 1 <= len(sensors) <= NUM_IR:
-            raise ValueError(f'infrared.sensors: expected 1 to {NUM_IR} sensors, found {len(sensors)}')
+            raise ValueError(
+                f'infrared.sensors: expected 1 to {NUM_IR} sensors, found {len(sensors)}')
         return RobotModel(
-            length=float(body['length']), width=float(body['width']), height=float(body['height']),
-            mass=float(body['mass']), track_width=float(drive['track_width']),
-            max_speed=float(drive['max_speed']), max_turn_rate=math.radians(float(drive['max_turn_rate'])),
-            max_track_speed=float(drive['max_track_speed']), max_track_accel=float(drive['max_track_accel']),
-            ir_min_range=float(ir['min_range']), ir_max_range=float(ir['max_range']),
-            ir_beam_width=float(ir['beam_width']), ir_rays_per_beam=int(ir['rays_per_beam']),
+            length=float(body['length']),
+            width=float(body['width']),
+            height=float(body['height']),
+            mass=float(body['mass']),
+            track_width=float(drive['track_width']),
+            max_speed=float(drive['max_speed']),
+            max_turn_rate=math.radians(float(drive['max_turn_rate'])),
+            max_track_speed=float(drive['max_track_speed']),
+            max_track_accel=float(drive['max_track_accel']),
+            ir_min_range=float(ir['min_range']),
+            ir_max_range=float(ir['max_range']),
+            ir_beam_width=float(ir['beam_width']),
+            ir_rays_per_beam=int(ir['rays_per_beam']),
             ir_noise_std=float(ir['noise_std']),
             ir=tuple(_pose(s, f'infrared.sensors[{i}]') for i, s in enumerate(sensors)),
             light_right=_pose(light['right'], 'light.right'),

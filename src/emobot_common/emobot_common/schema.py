@@ -41,13 +41,15 @@ class _Setting:
     nested: Optional[type] = None
 
 
-def setting(default, description: str, *, min=None, max=None, choices=None, read_only=True, name=None):
+def setting(default, description: str, *, min=None, max=None, choices=None, read_only=True,
+            name=None):
     """A field that is one parameter. A tuple default is a string-array parameter."""
     meta = {_KEY: _Setting(description, min, max, choices, read_only, name)}
     return field(default=default, metadata=meta)
 
 
-def setting_map(defaults: dict, description: str, *, name: str, min=None, max=None, read_only=True):
+def setting_map(defaults: dict, description: str, *, name: str, min=None, max=None,
+                read_only=True):
     """A dict field with one parameter per key: `name` and `description` hold `{key}`."""
     meta = {_KEY: _Setting(description, min, max, None, read_only, name, keys=tuple(defaults))}
     return field(default_factory=lambda: dict(defaults), metadata=meta)
@@ -79,14 +81,18 @@ def _flat(config) -> Iterator:
         elif s.keys is not None:
             unknown = [key for key in value if key not in s.keys]
             if unknown:
-                raise ValueError(f'{s.name.format(key=unknown[0])}: {unknown[0]!r} is not one of {list(s.keys)}')
+                raise ValueError(
+                    f'{s.name.format(key=unknown[0])}: {unknown[0]!r} is not one of {list(s.keys)}'
+                )
             defaults = _field_default(f)
             for key in s.keys:
-                yield (ParamSpec(s.name.format(key=key), defaults[key], s.description.format(key=key), s.min,
-                                 s.max, None, s.read_only), value.get(key, defaults[key]))
+                yield (ParamSpec(s.name.format(key=key), defaults[key],
+                                 s.description.format(key=key), s.min, s.max, None,
+                                 s.read_only), value.get(key, defaults[key]))
         else:
             default = _field_default(f)
-            yield (ParamSpec(s.name or f.name, list(default) if isinstance(default, tuple) else default,
+            yield (ParamSpec(s.name or f.name,
+                             list(default) if isinstance(default, tuple) else default,
                              s.description, s.min, s.max, s.choices, s.read_only), value)
 
 
@@ -127,14 +133,17 @@ def check_value(spec: ParamSpec, value, kind: str = 'parameter'):
             raise ValueError(f'{where}: must be true or false')
         return value
     if isinstance(default, (int, float)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value,
+                                                     (int, float)) or not math.isfinite(value):
             raise ValueError(f'{where}: must be a finite number')
-        if (spec.min is not None and value < spec.min) or (spec.max is not None and value > spec.max):
+        if (spec.min is not None and value < spec.min) or (spec.max is not None
+                                                           and value > spec.max):
             low = '-inf' if spec.min is None else f'{spec.min:g}'
             high = 'inf' if spec.max is None else f'{spec.max:g}'
             raise ValueError(f'{where}: outside [{low}, {high}]')
         return float(value) if isinstance(default, float) else value
-    if isinstance(default, str) and (not isinstance(value, str) or (spec.choices and value not in spec.choices)):
+    if isinstance(default, str) and (not isinstance(value, str) or
+                                     (spec.choices and value not in spec.choices)):
         raise ValueError(f'{where}: must be one of {list(spec.choices or ())}')
     return value
 
@@ -145,9 +154,11 @@ def check(config) -> None:
         check_value(spec, value)
 
 
-def resolve(specs: Sequence[ParamSpec], overrides: Optional[dict] = None, kind: str = 'parameter') -> dict:
-    """{name: value} of a table of ParamSpecs: the defaults with `overrides` applied (text becomes a
-    number where the parameter is one), every value checked; an unknown name lists the known ones."""
+def resolve(specs: Sequence[ParamSpec], overrides: Optional[dict] = None,
+            kind: str = 'parameter') -> dict:
+    """{name: value} of a table of ParamSpecs: the defaults with `overrides` applied (text becomes
+    a number where the parameter is one), every value checked; an unknown name lists the known
+    ones."""
     by_name = {spec.name: spec for spec in specs}
     values = {spec.name: spec.default for spec in specs}
     for name, value in (overrides or {}).items():

@@ -1,10 +1,10 @@
 """One control tick of raw sensor data, and its assembly from separate messages.
 
-The simulator (and the hardware driver) publish every sensor of a tick with the
-same header stamp: one Range per ranger (18 on the EMOBOT robot), 2 Illuminance, 1 Odometry. Consumers that need them
-together (the virtual sensors, the behaviour primitives) collect them by stamp,
-like message_filters' exact-time policy. This is what keeps a lockstep run
-deterministic: a node computes on a complete tick, never on a mix of two.
+The simulator (and the hardware driver) publish every sensor of a tick with the same header stamp:
+one Range per ranger (18 on the EMOBOT robot), 2 Illuminance, 1 Odometry. Consumers that need them
+together (the virtual sensors, the behaviour primitives) collect them by stamp, like
+message_filters' exact-time policy. This is what keeps a lockstep run deterministic: a node
+computes on a complete tick, never on a mix of two.
 """
 from dataclasses import dataclass, field
 import math
@@ -30,7 +30,8 @@ class SensorFrame:
 
 
 def stamp_parts(t: float) -> tuple:
-    """(sec, nanosec) of builtin_interfaces/Time for `t` seconds, as every stamp of the graph is sent."""
+    """(sec, nanosec) of builtin_interfaces/Time for `t` seconds, as every stamp of the graph is
+    sent."""
     sec = math.floor(t)
     nanosec = int(round((t - sec) * 1e9))
     if nanosec >= 1_000_000_000:
@@ -48,9 +49,10 @@ def as_carried(frame: SensorFrame) -> SensorFrame:
     """The SensorFrame a node of the graph receives for `frame`: its stamp through a ROS
     stamp, its ranges rounded to float32 as sensors/frame and sensor_msgs/Range carry
     them. The headless closed loop uses it to compute on exactly what the nodes see."""
-    return SensorFrame(stamp=carried_stamp(frame.stamp), ranges=np.asarray(frame.ranges, dtype=np.float32)
-                       .astype(float), light_right=frame.light_right, light_ceiling=frame.light_ceiling,
-                       x=frame.x, y=frame.y, yaw=frame.yaw, v=frame.v, omega=frame.omega)
+    return SensorFrame(stamp=carried_stamp(frame.stamp),
+                       ranges=np.asarray(frame.ranges, dtype=np.float32).astype(float),
+                       light_right=frame.light_right, light_ceiling=frame.light_ceiling, x=frame.x,
+                       y=frame.y, yaw=frame.yaw, v=frame.v, omega=frame.omega)
 
 
 class FrameAssembler:
@@ -69,7 +71,10 @@ class FrameAssembler:
     def _slot(self, stamp):
         slot = self._pending.get(stamp)
         if slot is None:
-            slot = self._pending[stamp] = [SensorFrame(stamp=stamp, ranges=np.full(self._num_ir, math.inf)), set()]
+            slot = self._pending[stamp] = [
+                SensorFrame(stamp=stamp, ranges=np.full(self._num_ir, math.inf)),
+                set()
+            ]
             while len(self._pending) > self._max_pending:
                 del self._pending[min(self._pending)]
         return slot

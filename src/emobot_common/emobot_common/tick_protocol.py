@@ -64,7 +64,8 @@ class TickStage:
             raise ValueError(f'TickStage streams must be distinct names, got {list(self.streams)}')
         self.trigger = self.streams[0] if trigger is None else trigger
         if self.trigger not in self.streams:
-            raise ValueError(f'trigger {self.trigger!r} is not one of the streams {list(self.streams)}')
+            raise ValueError(
+                f'trigger {self.trigger!r} is not one of the streams {list(self.streams)}')
         if history < 1:
             raise ValueError(f'TickStage history must be at least 1, got {history}')
         self.lockstep = lockstep
@@ -145,7 +146,9 @@ class LockstepSource:
     def __init__(self, rate: float, answer_timeout: float, max_recorder_lag: int = 0,
                  recorder_timeout: float = 10.0):
         if not rate > 0 or not answer_timeout > 0:
-            raise ValueError(f'LockstepSource needs rate > 0 and answer_timeout > 0, got {rate}, {answer_timeout}')
+            raise ValueError(
+                f'LockstepSource needs rate > 0 and answer_timeout > 0, got {rate}, {answer_timeout}'
+            )
         self.rate = rate
         self.answer_timeout = answer_timeout
         self.max_recorder_lag = int(max_recorder_lag)

@@ -54,7 +54,8 @@ class Calibration:
         # np.interp needs increasing x: the curve reversed runs in increasing volts.
         inv = np.interp(volts, self.volts[::-1], 1.0 / self.distances[::-1])
         metres = 1.0 / inv
-        out = np.where(metres < self.min_range, -math.inf, np.where(metres > self.max_range, math.inf, metres))
+        out = np.where(metres < self.min_range, -math.inf,
+                       np.where(metres > self.max_range, math.inf, metres))
         # Outside the table the curve says nothing: beyond its far end nothing is seen,
         # above its near end the object is too close.
         out = np.where(volts < self.volts[-1], math.inf, out)
@@ -71,7 +72,9 @@ def _number(doc, key, where, positive=True) -> float:
     except (TypeError, ValueError):
         raise ValueError(f'{where}.{key}: expected a number, got {doc[key]!r}') from None
     if not math.isfinite(value) or (positive and value <= 0.0):
-        raise ValueError(f'{where}.{key}: expected a {"positive " if positive else ""}finite number, got {value}')
+        raise ValueError(
+            f'{where}.{key}: expected a {"positive " if positive else ""}finite number, got {value}'
+        )
     return value
 
 
@@ -82,7 +85,8 @@ def _section(doc, key, where=''):
     return value
 
 
-def load_calibration(path: str = None, min_range: float = 0.10, max_range: float = 0.80) -> Calibration:
+def load_calibration(path: str = None, min_range: float = 0.10,
+                     max_range: float = 0.80) -> Calibration:
     """Load and check a calibration file; every error names the file and the field.
 
     The infrared curve must cover [min_range, max_range] (the robot's reliable
@@ -97,17 +101,20 @@ def load_calibration(path: str = None, min_range: float = 0.10, max_range: float
             raise ValueError(f'infrared.adc_bits: expected 1-15, got {adc_bits}')
         curve = _section(ir, 'curve', 'infrared.')
         if not isinstance(curve, list) or len(curve) < 2:
-            raise ValueError('infrared.curve: expected a list of at least 2 {distance, volts} points')
+            raise ValueError(
+                'infrared.curve: expected a list of at least 2 {distance, volts} points')
         points = []
         for i, point in enumerate(curve):
             if not isinstance(point, dict):
-                raise ValueError(f'infrared.curve[{i}]: expected {{distance, volts}}, got {point!r}')
+                raise ValueError(
+                    f'infrared.curve[{i}]: expected {{distance, volts}}, got {point!r}')
             points.append((_number(point, 'distance', f'infrared.curve[{i}]'),
                            _number(point, 'volts', f'infrared.curve[{i}]')))
         distances = np.array([p[0] for p in points])
         volts = np.array([p[1] for p in points])
         if np.any(np.diff(distances) <= 0) or np.any(np.diff(volts) >= 0):
-            raise ValueError('infrared.curve: distance must strictly increase and volts strictly decrease')
+            raise ValueError(
+                'infrared.curve: distance must strictly increase and volts strictly decrease')
         if distances[0] > min_range + 1e-9 or distances[-1] < max_range - 1e-9:
             raise ValueError(f'infrared.curve: covers {distances[0]}-{distances[-1]} m, '
                              f'must cover the reliable range {min_range}-{max_range} m')

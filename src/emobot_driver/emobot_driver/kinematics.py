@@ -54,7 +54,7 @@ class EncoderOdometry:
         self.state = OdomState()
         self.restarts = 0
         self.resyncs = 0
-        self._last = None          # (enc_left, enc_right, board ms, receiver s) of the previous frame
+        self._last = None  # (enc_left, enc_right, board ms, receiver s) of the previous frame
 
     def update(self, enc_left: int, enc_right: int, time_ms: int, received: float) -> OdomState:
         """One frame: counters, the board clock (ms), and the receiver's clock at receipt (s)."""

@@ -30,7 +30,8 @@ class LinkState(str, enum.Enum):
 class LinkMonitor:
     def __init__(self, link_timeout: float, backoff_min: float, backoff_max: float):
         if not 0.0 < backoff_min <= backoff_max:
-            raise ValueError(f'reconnect back-off: need 0 < min ({backoff_min}) <= max ({backoff_max})')
+            raise ValueError(
+                f'reconnect back-off: need 0 < min ({backoff_min}) <= max ({backoff_max})')
         self.link_timeout = link_timeout
         self.backoff_min = backoff_min
         self.backoff_max = backoff_max

@@ -31,8 +31,9 @@ ERROR = 0x83
 
 _MOTOR = struct.Struct('<Hhh')                       # seq, left mm/s, right mm/s
 _HEARTBEAT = struct.Struct('<IB')                    # uptime ms, flags
-_SENSOR = struct.Struct(f'<HI{NUM_IR}HHHiiB')        # seq, time ms, ir raw, light raw x2, enc l/r, status
-_ERROR_HEAD = struct.Struct('<B')                    # code, then up to ERROR_TEXT_MAX bytes of ASCII
+# seq, time ms, ir raw, light raw x2, enc l/r, status
+_SENSOR = struct.Struct(f'<HI{NUM_IR}HHHiiB')
+_ERROR_HEAD = struct.Struct('<B')  # code, then up to ERROR_TEXT_MAX bytes of ASCII
 ERROR_TEXT_MAX = 32
 
 # Payload length per type: a fixed size, or (min, max) for the error report.
@@ -67,7 +68,8 @@ def crc16(data: bytes) -> int:
 def encode(msg_type: int, payload: bytes) -> bytes:
     lo, hi = PAYLOAD_SIZES.get(msg_type, (0, 255))
     if not lo <= len(payload) <= hi:
-        raise ValueError(f'message type 0x{msg_type:02x}: payload of {len(payload)} bytes, expected {lo}-{hi}')
+        raise ValueError(
+            f'message type 0x{msg_type:02x}: payload of {len(payload)} bytes, expected {lo}-{hi}')
     body = bytes((msg_type, len(payload))) + payload
     return SYNC + body + struct.pack('<H', crc16(body))
 
@@ -109,7 +111,8 @@ class ErrorReport:
 
 
 def encode_motor(cmd: MotorCommand) -> bytes:
-    return encode(MOTOR, _MOTOR.pack(cmd.seq & 0xFFFF, _clamp16(cmd.left_mm_s), _clamp16(cmd.right_mm_s)))
+    return encode(MOTOR,
+                  _MOTOR.pack(cmd.seq & 0xFFFF, _clamp16(cmd.left_mm_s), _clamp16(cmd.right_mm_s)))
 
 
 def encode_heartbeat(hb: Heartbeat) -> bytes:
@@ -118,9 +121,11 @@ def encode_heartbeat(hb: Heartbeat) -> bytes:
 
 
 def encode_sensor(pkt: SensorPacket) -> bytes:
-    return encode(SENSOR, _SENSOR.pack(pkt.seq & 0xFFFF, pkt.time_ms & 0xFFFFFFFF, *pkt.ir_raw,
-                                       pkt.light_right_raw, pkt.light_ceiling_raw,
-                                       _wrap32(pkt.enc_left), _wrap32(pkt.enc_right), pkt.status & 0xFF))
+    return encode(
+        SENSOR,
+        _SENSOR.pack(pkt.seq & 0xFFFF, pkt.time_ms & 0xFFFFFFFF, *pkt.ir_raw,
+                     pkt.light_right_raw, pkt.light_ceiling_raw, _wrap32(pkt.enc_left),
+                     _wrap32(pkt.enc_right), pkt.status & 0xFF))
 
 
 def encode_error(report: ErrorReport) -> bytes:
@@ -147,8 +152,9 @@ def decode_payload(msg_type: int, payload: bytes):
     if msg_type == SENSOR:
         fields = _SENSOR.unpack(payload)
         return SensorPacket(seq=fields[0], time_ms=fields[1], ir_raw=tuple(fields[2:2 + NUM_IR]),
-                            light_right_raw=fields[2 + NUM_IR], light_ceiling_raw=fields[3 + NUM_IR],
-                            enc_left=fields[4 + NUM_IR], enc_right=fields[5 + NUM_IR], status=fields[6 + NUM_IR])
+                            light_right_raw=fields[2 + NUM_IR],
+                            light_ceiling_raw=fields[3 + NUM_IR], enc_left=fields[4 + NUM_IR],
+                            enc_right=fields[5 + NUM_IR], status=fields[6 + NUM_IR])
     if msg_type == ERROR:
         return ErrorReport(payload[0], payload[1:].decode('ascii', 'replace'))
     raise ValueError(f'unknown message type 0x{msg_type:02x}')

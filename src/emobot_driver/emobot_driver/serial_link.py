@@ -23,8 +23,9 @@ WRITE_TIMEOUT = 0.5
 class SerialLink:
     def __init__(self, port: str, baud: int, wake):
         """Open the port (raises serial.SerialException / OSError / ValueError) and start reading."""
-        self._serial = serial.Serial(port, baud, timeout=READ_WAIT, write_timeout=WRITE_TIMEOUT, exclusive=True)
-        self.pending = collections.deque()      # bytes chunks, and at the end possibly an exception
+        self._serial = serial.Serial(port, baud, timeout=READ_WAIT, write_timeout=WRITE_TIMEOUT,
+                                     exclusive=True)
+        self.pending = collections.deque()  # bytes chunks, and at the end possibly an exception
         self._wake = wake
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._read, name=f'serial-{port}', daemon=True)
@@ -37,7 +38,8 @@ class SerialLink:
             except (serial.SerialException, OSError, TypeError) as exc:
                 # (pyserial raises TypeError when the port is closed under a blocked read.)
                 if not self._stop.is_set():
-                    self.pending.append(exc if not isinstance(exc, TypeError) else OSError(str(exc)))
+                    self.pending.append(
+                        exc if not isinstance(exc, TypeError) else OSError(str(exc)))
                     self._wake()
                 return
             if data:

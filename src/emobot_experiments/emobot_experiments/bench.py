@@ -51,12 +51,15 @@ from emobot_common.files import write_json_atomic
 
 from emobot_experiments.framework import machine_info
 
-GOALS = {'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0), 'composed_lockstep_rtf': ('>=', 50.0),
-         'realtime_latency_p99_ms': ('<=', 5.0), 'recorder_dropped': ('<=', 0)}
+GOALS = {
+    'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0),
+    'composed_lockstep_rtf': ('>=', 50.0), 'realtime_latency_p99_ms': ('<=', 5.0),
+    'recorder_dropped': ('<=', 0)
+}
 HOPS_PER_TICK = 5
 """One lockstep tick: sim -> virtual_sensors -> ivs -> selector -> behaviours -> sim (cmd_vel)."""
-PARTS = ('headless', 'physics', 'simulator', 'profile', 'sweep', 'lockstep', 'composed_lockstep', 'pingpong',
-         'realtime', 'recorder')
+PARTS = ('headless', 'physics', 'simulator', 'profile', 'sweep', 'lockstep', 'composed_lockstep',
+         'pingpong', 'realtime', 'recorder')
 GRAPH_PARTS = PARTS[5:]
 PACKAGES = ('emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours',
             'emobot_experiments', 'emobot_common', 'pymunk', 'numpy')
@@ -94,17 +97,19 @@ def headless_profile(duration: float, seed: int = 1) -> dict:
 
 
 STAGES = (('sim_physics', 'sim', 'step_physics'), ('sim_sensing', 'sim', '_sense'),
-          ('virtual_sensors', 'virtual', 'update'), ('ivs', 'ivs', 'on_input'), ('selector', 'selector', 'step'),
-          ('bank', 'bank', 'step'), ('safety_memory', 'bank.safety.memory', 'update'),
-          ('safety_apply', 'bank.safety', 'apply'))
+          ('virtual_sensors', 'virtual', 'update'), ('ivs', 'ivs',
+                                                     'on_input'), ('selector', 'selector', 'step'),
+          ('bank', 'bank', 'step'), ('safety_memory', 'bank.safety.memory',
+                                     'update'), ('safety_apply', 'bank.safety', 'apply'))
 """The stages of headless_stages: (name, the loop's attribute holding the core, the core's method)."""
 
 
 def headless_stages(duration: float, seed: int = 1) -> dict:
-    """CPU µs per tick of each stage of the headless loop: every stage's method is wrapped, on the loop's own
-    objects, in a thread-time clock. `bank_primitives` is the bank less the safety layer (memory update and
-    apply), `loop` the tick less its stages (building the selector's observation, the weights, the Tick);
-    `tick` is the whole tick. The clocks add about 1 µs a stage to `tick`."""
+    """CPU µs per tick of each stage of the headless loop: every stage's method is wrapped, on the
+    loop's own objects, in a thread-time clock. `bank_primitives` is the bank less the safety layer
+    (memory update and apply), `loop` the tick less its stages (building the selector's
+    observation, the weights, the Tick); `tick` is the whole tick. The clocks add about 1 µs a
+    stage to `tick`."""
     loop = _closed_loop(seed)
     spent = dict.fromkeys([name for name, _, _ in STAGES] + ['tick'], 0.0)
 
@@ -120,7 +125,8 @@ def headless_stages(duration: float, seed: int = 1) -> dict:
         owner = loop
         for attr in path.split('.'):
             owner = getattr(owner, attr)
-        setattr(owner, name, timed(key, getattr(owner, name)))     # an instance attribute shadows the method
+        # an instance attribute shadows the method
+        setattr(owner, name, timed(key, getattr(owner, name)))
     tick = timed('tick', loop.tick)
     end = loop.sim.time + duration - 1e-9
     ticks = 0
@@ -129,8 +135,9 @@ def headless_stages(duration: float, seed: int = 1) -> dict:
         ticks += 1
     us = {key: value / ticks * 1e6 for key, value in spent.items()}
     us['bank_primitives'] = us['bank'] - us['safety_memory'] - us['safety_apply']
-    us['loop'] = us['tick'] - sum(us[key] for key in ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs',
-                                                        'selector', 'bank'))
+    us['loop'] = us['tick'] - sum(
+        us[key]
+        for key in ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank'))
     order = ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank_primitives',
              'safety_memory', 'safety_apply', 'loop', 'tick')
     return {key: round(us[key], 1) for key in order}
@@ -167,7 +174,8 @@ def sweep_seeds_per_minute(duration: float = 300.0, seeds: int = 6) -> dict:
     tasks = homeostasis.tasks(dict(homeostasis.PARAMS, duration=duration), seeds)
     jobs = os.cpu_count() or 1
     rates = {}
-    for key, executor in (('pool', PoolExecutor(jobs)), ('ray', RayExecutor('local', num_cpus=jobs))):
+    for key, executor in (('pool', PoolExecutor(jobs)), ('ray',
+                                                         RayExecutor('local', num_cpus=jobs))):
         try:
             with executor:
                 start = time.perf_counter()
@@ -197,7 +205,8 @@ def _graph_env(domain_id: int) -> dict:
 
 
 def _executable(name: str) -> str:
-    path = os.path.join(_root(), 'install', 'emobot_experiments', 'lib', 'emobot_experiments', name)
+    path = os.path.join(_root(), 'install', 'emobot_experiments', 'lib', 'emobot_experiments',
+                        name)
     if not os.access(path, os.X_OK):
         raise BenchError(f'{path} is not installed (is the workspace built?)')
     return path
@@ -214,8 +223,9 @@ def pingpong_rtt_ms(count: int = 500, timeout: float = 60.0) -> dict:
     from emobot_bringup.domains import DomainLease
     with DomainLease() as domain_id:
         env = _graph_env(domain_id)
-        pong = subprocess.Popen([_executable('bench_pingpong'), '--ros-args', '-p', 'role:=pong'], env=env,
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        pong = subprocess.Popen([_executable('bench_pingpong'), '--ros-args', '-p', 'role:=pong'],
+                                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                text=True)
         try:
             ping = subprocess.run([_executable('bench_pingpong'), '--ros-args', '-p', 'role:=ping',
                                    '-p', f'count:={count}', '-p', f'timeout:={timeout}'],
@@ -231,8 +241,11 @@ def pingpong_rtt_ms(count: int = 500, timeout: float = 60.0) -> dict:
     if result.get('error') or not result['rtt_ms']:
         raise BenchError(f"ping-pong: {result.get('error') or 'no round trip'}")
     rtt = np.array(result['rtt_ms'])
-    return {'p50': round(float(np.percentile(rtt, 50)), 3), 'p99': round(float(np.percentile(rtt, 99)), 3),
-            'mean': round(float(rtt.mean()), 3), 'count': int(rtt.size)}
+    return {
+        'p50': round(float(np.percentile(rtt, 50)), 3),
+        'p99': round(float(np.percentile(rtt, 99)), 3), 'mean': round(float(rtt.mean()),
+                                                                      3), 'count': int(rtt.size)
+    }
 
 
 def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: float):
@@ -240,7 +253,8 @@ def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: flo
                '--domain-id', str(domain_id), '--run-dir', run_dir] + args
     start = time.perf_counter()
     try:
-        done = subprocess.run(command, env=_graph_env(domain_id), capture_output=True, text=True, timeout=timeout)
+        done = subprocess.run(command, env=_graph_env(domain_id), capture_output=True, text=True,
+                              timeout=timeout)
     except subprocess.TimeoutExpired:
         raise BenchError(f'`{" ".join(command)}` did not end within {timeout:g} s') from None
     wall = time.perf_counter() - start
@@ -250,7 +264,9 @@ def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: flo
     return wall
 
 
-TICKING = re.compile(r'^\[INFO\] \[(\d+\.\d+)\] \[sim\]: (lockstep: starting|end_time \S+ s reached after (\d+) ticks)')
+TICKING = re.compile(
+    r'^\[INFO\] \[(\d+\.\d+)\] \[sim\]: (lockstep: starting|end_time \S+ s reached after (\d+) ticks)'
+)
 """The simulator's log lines of its first tick and of end_time (ROS log stamps: wall seconds)."""
 
 
@@ -283,16 +299,21 @@ def lockstep_rtf(duration: float, work: str, timeout: float, compose: bool = Fal
     key = 'composed_lockstep' if compose else 'lockstep'
     run_dir = os.path.join(work, key)
     with DomainLease() as domain_id:
-        wall = _run_graph(['--speed', 'max', '--no-record', '--no-foxglove'] + (['--compose'] * compose),
-                          duration, domain_id, run_dir, timeout)
+        wall = _run_graph(['--speed', 'max', '--no-record', '--no-foxglove'] +
+                          (['--compose'] * compose), duration, domain_id, run_dir, timeout)
     # "starting" comes with the tick of t = 0, "end_time" with the one of t = D.
-    ticking, _ = ticking_time(os.path.join(run_dir, 'logs', 'compose.log' if compose else 'sim.log'))
-    return {f'{key}_rtf': round(duration / ticking, 1), f'{key}_rtf_incl_startup': round(duration / wall, 1),
-            f'{key}_startup_s': round(wall - ticking, 2)}
+    ticking, _ = ticking_time(
+        os.path.join(run_dir, 'logs', 'compose.log' if compose else 'sim.log'))
+    return {
+        f'{key}_rtf': round(duration / ticking,
+                            1), f'{key}_rtf_incl_startup': round(duration / wall, 1),
+        f'{key}_startup_s': round(wall - ticking, 2)
+    }
 
 
 def floor_ratios(results: dict, sensor_rate: float = 20.0) -> dict:
-    """Each lockstep graph's wall time a tick, and that as a multiple of the ping-pong floor of a tick."""
+    """Each lockstep graph's wall time a tick, and that as a multiple of the ping-pong floor of a
+    tick."""
     out = {}
     rtt = (results.get('pingpong_rtt_ms') or {}).get('p50')
     floor = HOPS_PER_TICK / 2.0 * rtt if rtt else None
@@ -328,18 +349,21 @@ def recorder(duration: float, work: str, timeout: float) -> dict:
             'recorder_closed': bool(tally.get('closed'))}
 
 
-def realtime_latency(duration: float, work: str, timeout: float, threshold_ms: float = 5.0) -> dict:
-    """Latency at real time over the run, and what its stalls were (emobot_experiments.stalls): while the run
-    lasts, a thread samples the scheduler's accounting of every process started here (the graph, the probe)."""
+def realtime_latency(duration: float, work: str, timeout: float,
+                     threshold_ms: float = 5.0) -> dict:
+    """Latency at real time over the run, and what its stalls were (emobot_experiments.stalls):
+    while the run lasts, a thread samples the scheduler's accounting of every process started here
+    (the graph, the probe)."""
     from emobot_bringup.domains import DomainLease
     from emobot_experiments import stalls
     load_at_start = os.getloadavg()[0]
     with DomainLease() as domain_id:
         env = _graph_env(domain_id)
         # The probe listens from the first frame for a little less than the run ticks.
-        probe = subprocess.Popen([_executable('bench_latency_probe'), '--ros-args',
-                                  '-p', f'duration:={max(duration - 1.0, 1.0)}', '-p', f'timeout:={timeout}'],
-                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        probe = subprocess.Popen([
+            _executable('bench_latency_probe'), '--ros-args', '-p',
+            f'duration:={max(duration - 1.0, 1.0)}', '-p', f'timeout:={timeout}'
+        ], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             with stalls.ProcSampler(os.getpid()) as sampler:
                 _run_graph(['--speed', '1', '--no-record'], duration, domain_id,
@@ -352,28 +376,33 @@ def realtime_latency(duration: float, work: str, timeout: float, threshold_ms: f
     result = _json_line(out, 'bench_latency_probe')
     latency = np.array(result['latency_ms'])
     if latency.size == 0:
-        raise BenchError('the latency probe saw no cmd_vel answering a sensor tick (is cmd_vel stamped?)')
+        raise BenchError(
+            'the latency probe saw no cmd_vel answering a sensor tick (is cmd_vel stamped?)')
     path = {pid for pid, name in sampler.names.items() if name in stalls.TICK_PATH}
     spans = stalls.intervals(sampler.samples, path)
-    found = stalls.attribute_stalls(result['sensed_s'], latency, [(g[0], g[1]) for g in result['gc']],
+    found = stalls.attribute_stalls(result['sensed_s'], latency,
+                                    [(g[0], g[1]) for g in result['gc']],
                                     [(t0, t1, wait) for t0, t1, wait, *_ in spans], threshold_ms)
     origin = result['sensed_s'][0]
     found['worst'] = [stalls.describe(s, spans, sampler.names, origin) for s in found['worst']]
     busy = [s[4] for s in spans if s[4] is not None]
-    return {'realtime_latency_p50_ms': round(float(np.percentile(latency, 50)), 3),
-            'realtime_latency_p99_ms': round(float(np.percentile(latency, 99)), 3),
-            'realtime_latency_max_ms': round(float(latency.max()), 3),
-            'realtime_ticks': int(result['frames']),
-            'realtime_latency_samples': int(latency.size),
-            'realtime_unanswered_ticks': int(result['unanswered']),
-            'realtime_stalls': found,
-            'realtime_probe_gc': {'collections': result['gc_counts'],
-                                  'listed_ms': round(sum(g[1] - g[0] for g in result['gc']) * 1000.0, 3)},
-            'realtime_machine': {'load_average_1m_at_start': round(load_at_start, 2),
-                                 'load_average_1m_at_end': round(os.getloadavg()[0], 2),
-                                 'busy_share': round(float(np.mean(busy)), 3) if busy else None,
-                                 'sampled_processes': sorted(set(sampler.names.values())),
-                                 'samples': len(sampler.samples), 'sampler_cpu_s': round(sampler.cpu_s, 2)}}
+    return {
+        'realtime_latency_p50_ms': round(float(np.percentile(latency, 50)), 3),
+        'realtime_latency_p99_ms': round(float(np.percentile(latency, 99)), 3),
+        'realtime_latency_max_ms': round(float(latency.max()), 3),
+        'realtime_ticks': int(result['frames']), 'realtime_latency_samples': int(latency.size),
+        'realtime_unanswered_ticks': int(result['unanswered']), 'realtime_stalls': found,
+        'realtime_probe_gc': {
+            'collections': result['gc_counts'],
+            'listed_ms': round(sum(g[1] - g[0] for g in result['gc']) * 1000.0, 3)
+        }, 'realtime_machine': {
+            'load_average_1m_at_start': round(load_at_start, 2),
+            'load_average_1m_at_end': round(os.getloadavg()[0], 2),
+            'busy_share': round(float(np.mean(busy)), 3) if busy else None,
+            'sampled_processes': sorted(set(sampler.names.values())),
+            'samples': len(sampler.samples), 'sampler_cpu_s': round(sampler.cpu_s, 2)
+        }
+    }
 
 
 def goals(results: dict) -> dict:
@@ -388,15 +417,19 @@ def goals(results: dict) -> dict:
 def build_parser():
     parser = argparse.ArgumentParser(prog='bench', description=__doc__.splitlines()[0])
     parser.add_argument('--json', default=None, help='write the results to this file as well')
-    parser.add_argument('--headless-duration', type=float, default=300.0, help='simulated s (default 300)')
+    parser.add_argument('--headless-duration', type=float, default=300.0,
+                        help='simulated s (default 300)')
     parser.add_argument('--graph-duration', type=float, default=60.0,
                         help='simulated s of each lockstep run (default 60)')
     parser.add_argument('--realtime-duration', type=float, default=60.0,
                         help='seconds of the real-time latency run (default 60)')
-    parser.add_argument('--pings', type=int, default=500, help='ping-pong round trips (default 500)')
-    parser.add_argument('--skip-graph', action='store_true', help='only the in-process measurements')
-    parser.add_argument('--only', default=None,
-                        help=f'comma-separated parts to measure, of: {",".join(PARTS)} (default: all)')
+    parser.add_argument('--pings', type=int, default=500,
+                        help='ping-pong round trips (default 500)')
+    parser.add_argument('--skip-graph', action='store_true',
+                        help='only the in-process measurements')
+    parser.add_argument(
+        '--only', default=None,
+        help=f'comma-separated parts to measure, of: {",".join(PARTS)} (default: all)')
     return parser
 
 
@@ -406,9 +439,12 @@ def main(argv=None):
         if not getattr(args, name) > 0:
             print(f'bench: --{name.replace("_", "-")} must be > 0', file=sys.stderr)
             return 2
-    chosen = set(PARTS) if args.only is None else {p.strip() for p in args.only.split(',') if p.strip()}
+    chosen = (set(PARTS)
+              if args.only is None else {p.strip()
+                                         for p in args.only.split(',') if p.strip()})
     if chosen - set(PARTS) or not chosen:
-        print(f'bench: --only takes parts of {",".join(PARTS)}, not {args.only!r}', file=sys.stderr)
+        print(f'bench: --only takes parts of {",".join(PARTS)}, not {args.only!r}',
+              file=sys.stderr)
         return 2
     if args.skip_graph:
         chosen -= set(GRAPH_PARTS)
@@ -425,7 +461,8 @@ def main(argv=None):
             errors[name] = str(error)
             print(f'bench: {name} failed: {error}', file=sys.stderr, flush=True)
             return
-        if isinstance(value, dict) and name not in ('headless_profile', 'headless_stage_us', 'pingpong_rtt_ms'):
+        if isinstance(value, dict) and name not in ('headless_profile', 'headless_stage_us',
+                                                    'pingpong_rtt_ms'):
             results.update(value)
         else:
             results[name] = round(value, 1) if isinstance(value, float) else value
@@ -439,10 +476,12 @@ def main(argv=None):
     if chosen & set(GRAPH_PARTS):
         timeout = 120.0 + 20.0 * args.graph_duration
         with tempfile.TemporaryDirectory(prefix='emobot-bench-') as work:
-            # The ping-pong floor between the two lockstep graphs, so that all three see the same machine.
+            # The ping-pong floor between the two lockstep graphs, so that all three see the same
+            # machine.
             part('lockstep', 'lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout)
             part('pingpong', 'pingpong_rtt_ms', pingpong_rtt_ms, args.pings)
-            part('composed_lockstep', 'composed_lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout, True)
+            part('composed_lockstep', 'composed_lockstep_rtf', lockstep_rtf, args.graph_duration,
+                 work, timeout, True)
             results.update(floor_ratios(results))
             part('realtime', 'realtime_latency', realtime_latency, args.realtime_duration, work,
                  args.realtime_duration + 120.0)

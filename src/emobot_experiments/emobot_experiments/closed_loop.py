@@ -7,8 +7,9 @@ Per control tick k (docs/interfaces.md, "The tick protocol"), with no DDS betwee
   4. the selector: internal values + observation (built by emobot_selector.reinforcement
      .reinforcement_input_from, as the node does) → behaviour (emobot_selector.selector.Selector,
      or anything with the same step(t, values, obs) method, e.g. the Q-learning baseline)
-  5. the behaviour bank: frame + the selection's weights → cmd_vel (emobot_behaviours.bank.BehaviourBank;
-     the selector's `weights()` as the node publishes them, one-hot for a selector without it)
+  5. the behaviour bank: frame + the selection's weights → cmd_vel
+     (emobot_behaviours.bank.BehaviourBank; the selector's `weights()` as the node publishes them,
+     one-hot for a selector without it)
   6. the simulator holds that command for one control period and senses tick k+1.
 Each core is the one its node calls, so an experiment here measures the same
 controller the node graph runs. With `as_graph` the cores get each frame as the
@@ -54,9 +55,9 @@ class Tick:
 
 
 class ClosedLoop:
-    """`robot`: a robot description (contract.ROBOTS name, path or RobotModel; None: the EMOBOT robot);
-    `value_set`: the IVS's value set (None: the `value_set` of ivs_params, by default emobot). The
-    selector gets the internal values of that set by name."""
+    """`robot`: a robot description (contract.ROBOTS name, path or RobotModel; None: the EMOBOT
+    robot); `value_set`: the IVS's value set (None: the `value_set` of ivs_params, by default
+    emobot). The selector gets the internal values of that set by name."""
 
     def __init__(self, selector, world: str = 'default', seed: int = 0, ivs_params: dict = None,
                  sensor_params: dict = None, gains: dict = None, controller: str = 'switch_before',
@@ -71,9 +72,11 @@ class ClosedLoop:
         self.selector = selector
         mixes = getattr(getattr(selector, 'config', None), 'controller', None)
         if mixes is not None and (mixes == 'mix') != (controller == 'mix'):
-            raise ValueError(f"the bank's controller is {controller!r} but the selector's is {mixes!r}: "
-                             'graded weights and the mix go together')
-        self.bank = BehaviourBank(robot=self.sim.robot, seed=seed, controller=controller, gains=gains)
+            raise ValueError(
+                f"the bank's controller is {controller!r} but the selector's is {mixes!r}: "
+                'graded weights and the mix go together')
+        self.bank = BehaviourBank(robot=self.sim.robot, seed=seed, controller=controller,
+                                  gains=gains)
         self.as_graph = as_graph
         self.frame = self.sim.observe()
         self.ticks = 0
@@ -81,13 +84,14 @@ class ClosedLoop:
     def tick(self) -> Tick:
         frame = as_carried(self.frame) if self.as_graph else self.frame
         reading = self.virtual.update(frame)
-        values, _ = self.ivs.on_input(frame.stamp, Inputs(reading.active, reading.food, reading.home,
-                                                          reading.distraction))
+        values, _ = self.ivs.on_input(
+            frame.stamp, Inputs(reading.active, reading.food, reading.home, reading.distraction))
         named = dict(zip(self.names, values))
-        # The observation as the selector node builds it from virtual/state, contacts and the frame.
-        obs = reinforcement_input_from(dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
-                                       {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)},
-                                       frame)
+        # The observation as the selector node builds it from virtual/state, contacts and the
+        # frame.
+        obs = reinforcement_input_from(
+            dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
+            {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)}, frame)
         behaviour = self.selector.step(frame.stamp, named, obs)
         weights = getattr(self.selector, 'weights', None)
         command = self.bank.step(frame, {behaviour: 1.0} if weights is None else
@@ -116,7 +120,8 @@ SATURATED = 0.95
 
 
 class Metrics:
-    """Running sums over ticks: how well the loop regulates itself (homeostasis) and how it behaves.
+    """Running sums over ticks: how well the loop regulates itself (homeostasis) and how it
+    behaves.
 
     `summary(period)` gives, over the ticks added:
     - mean_abs_drive: the mean over ticks of the mean |drive| of the four drives, and

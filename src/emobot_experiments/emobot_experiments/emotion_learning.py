@@ -1,4 +1,5 @@
-"""The full 256-box matrix learned from emotions, against three other ways to choose (paper §5.5, §6.3).
+"""The full 256-box matrix learned from emotions, against three other ways to choose (paper §5.5,
+§6.3).
 
 Policies, each run for `duration` simulated seconds per seed in the closed loop:
 - `emotion_learned`: the selector core from uniformly random priorities [95, 100],
@@ -36,7 +37,13 @@ import math
 import os
 
 from emobot_experiments.closed_loop import ClosedLoop, Metrics
-from emobot_experiments.framework import ExperimentError, plot_policies, policy_names, save_figure, spread
+from emobot_experiments.framework import (
+    ExperimentError,
+    plot_policies,
+    policy_names,
+    save_figure,
+    spread,
+)
 from emobot_experiments.qlearning import QConfig, QLearner
 from emobot_selector.layout import MatrixLayout
 from emobot_selector.selector import Selector, SelectorConfig
@@ -44,25 +51,27 @@ from emobot_selector.selector import Selector, SelectorConfig
 NAME = 'emotion_learning'
 DESCRIPTION = 'Emotion-learned 256-box matrix vs Fig. 10 vs uniform random vs Q-learning'
 DEFAULT_SEEDS = 10
-POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state', 'fig10', 'random',
-            'q_learning')
+POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state', 'fig10',
+            'random', 'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
-NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
-               'periodic': 0.0}
+NO_LEARNING = {
+    'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
+    'periodic': 0.0
+}
 PARAMS = {
-    'duration': 7200.0,            # simulated seconds a run (2 h)
+    'duration': 7200.0,  # simulated seconds a run (2 h)
     'policies': 'emotion_learned,emotion_learned_som,emotion_valence,emotion_state,fig10,random,q_learning',
     'world': 'default',
-    'emotion_gain': 100.0,         # priority per unit of relief (weight of the 'relief' source)
-    'valence_gain': 1000.0,        # priority per unit of valence change (weight of the 'valence' source)
-    'valence_temperature': 10.0,   # priority units
-    'trace_tau': 6.0,              # s: the eligibility trace (the emotions relax with 6 s)
-    'q_alpha': 0.1,                # Sutton & Barto's tabular settings (α 0.1, ε 0.1) ...
-    'q_gamma': 0.99,               # ... and γ for a horizon 1/(1 − γ) = 100 decisions, the drives' time scale
+    'emotion_gain': 100.0,  # priority per unit of relief (weight of the 'relief' source)
+    'valence_gain': 1000.0,  # priority per unit of valence change (weight of the 'valence' source)
+    'valence_temperature': 10.0,  # priority units
+    'trace_tau': 6.0,  # s: the eligibility trace (the emotions relax with 6 s)
+    'q_alpha': 0.1,  # Sutton & Barto's tabular settings (α 0.1, ε 0.1) ...
+    'q_gamma': 0.99,  # ... and γ for a horizon 1/(1 − γ) = 100 decisions, the drives' time scale
     'q_epsilon': 0.1,
-    'decision_period': 1.0,        # s a decision of the temporal-difference learners lasts
-    'som_units': 64,               # emotion_learned_som: units of the map (8 x 8), the rows of its matrix
+    'decision_period': 1.0,  # s a decision of the temporal-difference learners lasts
+    'som_units': 64,  # emotion_learned_som: units of the map (8 x 8), the rows of its matrix
     'first_seed': 1,
 }
 
@@ -70,30 +79,38 @@ PARAMS = {
 def make_policy(name: str, seed: int, params: dict):
     if name in ('emotion_learned', 'emotion_learned_som'):
         period = params['decision_period']
-        partition = dict(partition='som', som_units=int(params['som_units'])) if name.endswith('_som') else {}
-        return Selector(SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
-                                       reward_step=1.0, punish_step=1.0, min_dwell=period, td_rate=params['q_alpha'],
-                                       td_horizon=-period / math.log(params['q_gamma']),
-                                       weights=dict(NO_LEARNING, relief=params['emotion_gain']), **partition),
-                        seed=seed)
+        partition = (dict(partition='som', som_units=int(params['som_units']))
+                     if name.endswith('_som') else {})
+        return Selector(
+            SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
+                           reward_step=1.0, punish_step=1.0, min_dwell=period,
+                           td_rate=params['q_alpha'],
+                           td_horizon=-period / math.log(params['q_gamma']),
+                           weights=dict(NO_LEARNING, relief=params['emotion_gain']), **partition),
+            seed=seed)
     if name == 'emotion_valence':
-        return Selector(SelectorConfig(init='random', rule='softmax', temperature=params['valence_temperature'],
-                                       reward_step=1.0, punish_step=1.0, trace_tau=params['trace_tau'],
-                                       weights=dict(NO_LEARNING, valence=params['valence_gain'])), seed=seed)
+        return Selector(
+            SelectorConfig(init='random', rule='softmax',
+                           temperature=params['valence_temperature'], reward_step=1.0,
+                           punish_step=1.0, trace_tau=params['trace_tau'],
+                           weights=dict(NO_LEARNING, valence=params['valence_gain'])), seed=seed)
     if name == 'emotion_state':
         return Selector(SelectorConfig(init='random', rule='proportional',
                                        weights=dict(NO_LEARNING, emotion=1.0)), seed=seed)
     if name == 'fig10':
-        return Selector(SelectorConfig(init='file', rule='wta', weights=dict(NO_LEARNING)), seed=seed)
+        return Selector(SelectorConfig(init='file', rule='wta', weights=dict(NO_LEARNING)),
+                        seed=seed)
     if name == 'random':
-        return Selector(SelectorConfig(init='random', init_low=100.0, init_high=100.0, rule='proportional',
-                                       weights=dict(NO_LEARNING)), seed=seed)
+        return Selector(
+            SelectorConfig(init='random', init_low=100.0, init_high=100.0, rule='proportional',
+                           weights=dict(NO_LEARNING)), seed=seed)
     if name == 'q_learning':
         c = SelectorConfig()
         layout = MatrixLayout(c.axes, behaviours=c.behaviours)
-        return QLearner(layout, QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'],
-                                        epsilon=params['q_epsilon'], decision_period=params['decision_period']),
-                        seed=seed)
+        return QLearner(
+            layout,
+            QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'], epsilon=params['q_epsilon'],
+                    decision_period=params['decision_period']), seed=seed)
     raise ExperimentError(f'unknown policy {name!r} (one of {list(POLICIES)})')
 
 
@@ -110,7 +127,10 @@ def tasks(params, seeds):
             make_policy(name, 0, params)
         except ValueError as error:
             raise ExperimentError(f'{name}: {error}') from None
-    return [dict(params, policy=name, seed=params['first_seed'] + i) for name in names for i in range(seeds)]
+    return [
+        dict(params, policy=name, seed=params['first_seed'] + i) for name in names
+        for i in range(seeds)
+    ]
 
 
 def run_task(task):
@@ -146,8 +166,15 @@ def summarise(params, seeds, results):
                 share[behaviour] = share.get(behaviour, 0.0) + fraction / len(runs)
         entry['behaviour_fraction'] = {k: round(v, 4) for k, v in sorted(share.items())}
         policies[name] = entry
-    means = {name: {metric: entry[metric]['mean'] for metric in METRICS} for name, entry in policies.items()}
-    return {'policies': policies, 'policies_mean': means, 'simulated_hours_per_run': params['duration'] / 3600.0}
+    means = {
+        name: {metric: entry[metric]['mean']
+               for metric in METRICS}
+        for name, entry in policies.items()
+    }
+    return {
+        'policies': policies, 'policies_mean': means,
+        'simulated_hours_per_run': params['duration'] / 3600.0
+    }
 
 
 def figures(params, summary, results, out_dir):

@@ -37,7 +37,8 @@ def parse_overrides(defaults: dict, pairs) -> dict:
         if not sep:
             raise ExperimentError(f"--set expects key=value, got '{pair}'")
         if key not in defaults:
-            raise ExperimentError(f"unknown parameter '{key}' (known: {', '.join(sorted(defaults))})")
+            raise ExperimentError(
+                f"unknown parameter '{key}' (known: {', '.join(sorted(defaults))})")
         default = defaults[key]
         try:
             if isinstance(default, bool):
@@ -53,7 +54,8 @@ def parse_overrides(defaults: dict, pairs) -> dict:
             else:
                 value = text
         except ValueError:
-            raise ExperimentError(f"parameter '{key}': cannot read '{text}' as {type(default).__name__}") from None
+            raise ExperimentError(
+                f"parameter '{key}': cannot read '{text}' as {type(default).__name__}") from None
         if isinstance(value, float) and value != value:
             raise ExperimentError(f"parameter '{key}': NaN is not a value")
         params[key] = value
@@ -112,8 +114,10 @@ class PoolExecutor:
                 results[index] = func(task)
                 progress.advance()
             return results
-        with multiprocessing.get_context('fork').Pool(processes=min(self.jobs, len(tasks))) as pool:
-            for index, result in pool.imap_unordered(_indexed, [(func, i, t) for i, t in enumerate(tasks)]):
+        with multiprocessing.get_context('fork').Pool(
+                processes=min(self.jobs, len(tasks))) as pool:
+            for index, result in pool.imap_unordered(_indexed,
+                                                     [(func, i, t) for i, t in enumerate(tasks)]):
                 results[index] = result
                 progress.advance()
         return results
@@ -140,20 +144,24 @@ class RayExecutor:
         try:
             import ray
         except ImportError as error:
-            raise ExperimentError(f'--ray needs the package ray (requirements.txt): {error}') from None
+            raise ExperimentError(
+                f'--ray needs the package ray (requirements.txt): {error}') from None
         self._ray = ray
         if not ray.is_initialized():
             try:
                 if self.address == 'local':
-                    # The workers import from where this process imports (an installed workspace or src/).
-                    path = os.pathsep.join(entry for entry in sys.path if entry and os.path.isdir(entry))
+                    # The workers import from where this process imports (an installed workspace or
+                    # src/).
+                    path = os.pathsep.join(entry for entry in sys.path
+                                           if entry and os.path.isdir(entry))
                     ray.init(num_cpus=self.num_cpus, include_dashboard=False, log_to_driver=False,
                              runtime_env={'env_vars': {'PYTHONPATH': path}})
                 else:
                     _reachable(self.address)
                     ray.init(address=self.address, log_to_driver=False)
             except (ConnectionError, RuntimeError, ValueError) as error:
-                raise ExperimentError(f'cannot join the Ray cluster at {self.address!r}: {error}') from None
+                raise ExperimentError(
+                    f'cannot join the Ray cluster at {self.address!r}: {error}') from None
             self._owned = True
         return self
 
@@ -164,8 +172,11 @@ class RayExecutor:
         return False
 
     def describe(self) -> dict:
-        cpus = self._ray.cluster_resources().get('CPU') if self._ray and self._ray.is_initialized() else None
-        return {'kind': 'ray', 'address': self.address, 'cpus': None if cpus is None else int(cpus)}
+        cpus = (self._ray.cluster_resources().get('CPU')
+                if self._ray and self._ray.is_initialized() else None)
+        return {
+            'kind': 'ray', 'address': self.address, 'cpus': None if cpus is None else int(cpus)
+        }
 
     def map(self, func, tasks, progress: Progress):
         ray = self._ray
@@ -183,23 +194,27 @@ class RayExecutor:
                 ray.cancel(ref, force=True)
             cause = getattr(error, 'cause', None)
             if isinstance(cause, ImportError) or 'No module named' in str(error):
-                raise ExperimentError('the Ray workers cannot import the experiment: start every node of the '
-                                      'cluster with `scripts/emobot ray start` from the same checkout, built '
-                                      f'({_last_line(error, "No module named")})') from None
-            if isinstance(cause, Exception):                  # the task's own error, as the pool raises it
+                raise ExperimentError(
+                    'the Ray workers cannot import the experiment: start every node of the '
+                    'cluster with `scripts/emobot ray start` from the same checkout, built '
+                    f'({_last_line(error, "No module named")})') from None
+            if isinstance(cause, Exception):  # the task's own error, as the pool raises it
                 raise cause from None
             raise ExperimentError(f'a Ray task failed: {_last_line(error, "Error")}') from None
         return results
 
 
 def _last_line(error, word: str) -> str:
-    """The last line of a Ray error (its text holds the remote traceback) that has `word`, else its last."""
+    """The last line of a Ray error (its text holds the remote traceback) that has `word`, else its
+    last."""
     lines = [line.strip() for line in str(error).splitlines() if line.strip() not in ('', ')')]
-    return next((line for line in reversed(lines) if word in line), lines[-1] if lines else type(error).__name__)
+    return next((line for line in reversed(lines) if word in line),
+                lines[-1] if lines else type(error).__name__)
 
 
 def _reachable(address: str, timeout: float = 10.0):
-    """Refuse a HOST:PORT (or ray://HOST:PORT) that takes no connection: Ray itself would retry for minutes."""
+    """Refuse a HOST:PORT (or ray://HOST:PORT) that takes no connection: Ray itself would retry for
+    minutes."""
     if address == 'auto':
         return
     host, sep, port = address.split('://', 1)[-1].rpartition(':')
@@ -212,7 +227,8 @@ def _reachable(address: str, timeout: float = 10.0):
 
 
 def make_executor(ray_address, jobs: int):
-    """The pool, or Ray when ``ray_address`` is given (``--jobs`` is then the CPUs of a ``local`` instance)."""
+    """The pool, or Ray when ``ray_address`` is given (``--jobs`` is then the CPUs of a ``local``
+    instance)."""
     if ray_address:
         return RayExecutor(ray_address, num_cpus=max(int(jobs), 1))
     return PoolExecutor(jobs)
@@ -259,31 +275,39 @@ def parse_sweep(defaults: dict, pairs) -> list:
 def sweep_points(axes) -> list:
     """Every point of the grid, as {key: value}, the last key varying fastest."""
     keys = [key for key, _ in axes]
-    return [dict(zip(keys, values)) for values in itertools.product(*(values for _, values in axes))]
+    return [
+        dict(zip(keys, values)) for values in itertools.product(*(values for _, values in axes))
+    ]
 
 
 def point_label(point: dict) -> str:
     """A directory name for a grid point, e.g. ``duration=60,world=open_room``."""
-    text = ','.join(f"{key}={';'.join(map(str, v)) if isinstance(v, list) else v}" for key, v in point.items())
+    text = ','.join(f"{key}={';'.join(map(str, v)) if isinstance(v, list) else v}"
+                    for key, v in point.items())
     return re.sub(r'[^A-Za-z0-9._=,;+-]', '_', text)
 
 
 def policy_names(text: str, allowed) -> list:
-    """The policies of a comma-separated `policies` parameter; ExperimentError unless a non-empty subset of allowed."""
+    """The policies of a comma-separated `policies` parameter; ExperimentError unless a non-empty
+    subset of allowed."""
     names = [name.strip() for name in text.split(',') if name.strip()]
     if not names or any(name not in allowed for name in names):
-        raise ExperimentError(f'policies must be a comma-separated subset of {list(allowed)}, got {text!r}')
+        raise ExperimentError(
+            f'policies must be a comma-separated subset of {list(allowed)}, got {text!r}')
     return names
 
 
 def spread(values) -> dict:
-    """Mean, sample standard deviation (0 for one value), min and max of per-seed values, rounded to 4 places."""
+    """Mean, sample standard deviation (0 for one value), min and max of per-seed values, rounded
+    to 4 places."""
     import numpy as np
 
     values = np.asarray(values, dtype=float)
-    return {'mean': round(float(values.mean()), 4), 'std': round(float(values.std(ddof=1)) if len(values) > 1
-                                                                 else 0.0, 4),
-            'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
+    return {
+        'mean': round(float(values.mean()),
+                      4), 'std': round(float(values.std(ddof=1)) if len(values) > 1 else 0.0, 4),
+        'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)
+    }
 
 
 def plot_policies(axes, metrics, summary: dict, results: list):
@@ -296,10 +320,12 @@ def plot_policies(axes, metrics, summary: dict, results: list):
     for ax, metric in zip(axes, metrics):
         for i, name in enumerate(names):
             values = [r['whole'][metric] for r in results if r['policy'] == name]
-            ax.scatter(np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
-                       color='gray', zorder=3)
+            ax.scatter(
+                np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
+                color='gray', zorder=3)
             entry = summary['policies'][name][metric]
-            ax.bar(i, entry['mean'], yerr=entry['std'], color=plt.get_cmap('tab10')(i), alpha=0.7, capsize=4)
+            ax.bar(i, entry['mean'], yerr=entry['std'], color=plt.get_cmap('tab10')(i), alpha=0.7,
+                   capsize=4)
         ax.set_xticks(range(len(names)), names, rotation=30, ha='right', fontsize=8)
         ax.set_title(metric, fontsize=9)
 

@@ -50,16 +50,19 @@ def load_grid(path: str = GRID_FILE) -> np.ndarray:
     except OSError as error:
         raise ExperimentError(f'{path}: cannot read grid ({error.strerror})') from None
     # Comment lines start with '# ' (a grid row never has a space).
-    rows = [(number, line) for number, line in enumerate(lines, 1) if line and not line.startswith('# ')]
+    rows = [(number, line) for number, line in enumerate(lines, 1)
+            if line and not line.startswith('# ')]
     if not rows:
         raise ExperimentError(f'{path}: no grid rows')
     width = len(rows[0][1])
     for number, line in rows:
         if len(line) != width:
-            raise ExperimentError(f'{path}:{number}: row has {len(line)} cells, the first row has {width}')
+            raise ExperimentError(
+                f'{path}:{number}: row has {len(line)} cells, the first row has {width}')
         bad = set(line) - {'#', '.'}
         if bad:
-            raise ExperimentError(f"{path}:{number}: unknown cell character(s) {''.join(sorted(bad))!r}")
+            raise ExperimentError(
+                f"{path}:{number}: unknown cell character(s) {''.join(sorted(bad))!r}")
     free = np.array([[c == '.' for c in line] for _, line in rows], dtype=bool)
     if free[0].any() or free[-1].any() or free[:, 0].any() or free[:, -1].any():
         raise ExperimentError(f'{path}: the boundary must be all obstacles')
@@ -179,14 +182,16 @@ def explorative_steps_to(free, starts_x, starts_y, heading, target_cells, max_st
         steps[(steps < 0) & (robots.distinct >= target_cells)] = step
         if (steps >= 0).all():
             return steps
-    raise ExperimentError(f'explorative behaviour did not reach {target_cells} cells within {max_steps} steps')
+    raise ExperimentError(
+        f'explorative behaviour did not reach {target_cells} cells within {max_steps} steps')
 
 
 CURIOSITY_LIMIT = 1e9
 """Curiosity is clipped to ±this, far beyond any threshold, so that q > 0 cannot overflow."""
 
 
-def combined_outcomes(free, starts_x, starts_y, heading, p, q, threshold, c0, steps, window, cycle_of):
+def combined_outcomes(free, starts_x, starts_y, heading, p, q, threshold, c0, steps, window,
+                      cycle_of):
     """R and X switched by curiosity (9): the trail each start ends on, or −1 for explorative.
 
     A robot counts as caught in a trail when it used R only during the last ``window``
@@ -200,7 +205,8 @@ def combined_outcomes(free, starts_x, starts_y, heading, p, q, threshold, c0, st
         explore = curiosity > threshold
         rx, ry, rh = reactive_step(free, robots.x, robots.y, robots.h)
         ex, ey, eh = explorative_step(free, robots.visits, robots.x, robots.y, robots.h)
-        robots.move_to(np.where(explore, ex, rx), np.where(explore, ey, ry), np.where(explore, eh, rh))
+        robots.move_to(np.where(explore, ex, rx), np.where(explore, ey, ry),
+                       np.where(explore, eh, rh))
         last_explorative[explore] = step
         curiosity = np.clip(curiosity + p + q * curiosity / robots.here_count(),    # eq. (9)
                             -CURIOSITY_LIMIT, CURIOSITY_LIMIT)
@@ -234,9 +240,13 @@ def tasks(params, seeds):
         raise ExperimentError('coverage must be in (0, 1]')
     if params['combined_steps'] < 1 or not params['p_values'] or not params['q_values']:
         raise ExperimentError('combined_steps must be positive and p_values, q_values non-empty')
-    base = {key: params[key] for key in ('start_heading', 'threshold', 'initial_curiosity', 'combined_steps')}
+    base = {
+        key: params[key]
+        for key in ('start_heading', 'threshold', 'initial_curiosity', 'combined_steps')
+    }
     return ([('baseline', dict(base, coverage=params['coverage'], max_steps=params['max_steps']))]
-            + [('combined', dict(base, p=p, q=q)) for q in params['q_values'] for p in params['p_values']])
+            + [('combined', dict(base, p=p, q=q)) for q in params['q_values']
+               for p in params['p_values']])
 
 
 def run_task(task):
@@ -246,14 +256,18 @@ def run_task(task):
     cycle_of, attractor, cycles, longest = reactive_attractors(free)
     if kind == 'baseline':
         target = int(round(args['coverage'] * len(xs)))
-        steps = explorative_steps_to(free, xs, ys, args['start_heading'], target, args['max_steps'])
+        steps = explorative_steps_to(free, xs, ys, args['start_heading'], target,
+                                     args['max_steps'])
         reached = attractor[state_index(free, xs, ys, args['start_heading'])]
-        return {'target_cells': target, 'steps': steps.tolist(), 'trail_of_start': reached.tolist(),
-                'trail_of_any_heading': sorted(set(attractor[attractor >= 0].tolist())),
-                'cycles': [[int(s) for s in c] for c in cycles], 'longest_transient': longest}
+        return {
+            'target_cells': target, 'steps': steps.tolist(), 'trail_of_start': reached.tolist(),
+            'trail_of_any_heading': sorted(set(attractor[attractor >= 0].tolist())),
+            'cycles': [[int(s) for s in c] for c in cycles], 'longest_transient': longest
+        }
     window = longest + max(len(c) for c in cycles)
-    outcome = combined_outcomes(free, xs, ys, args['start_heading'], args['p'], args['q'], args['threshold'],
-                                args['initial_curiosity'], args['combined_steps'], window, cycle_of)
+    outcome = combined_outcomes(free, xs, ys, args['start_heading'], args['p'], args['q'],
+                                args['threshold'], args['initial_curiosity'],
+                                args['combined_steps'], window, cycle_of)
     return {'p': args['p'], 'q': args['q'], 'outcome': outcome.tolist()}
 
 
@@ -281,14 +295,18 @@ def summarise(params, seeds, results):
         for value in cell['outcome']:
             key = 'X' if value < 0 else labels[value]
             counts[key] = counts.get(key, 0) + 1
-        outcome_map.append({'p': cell['p'], 'q': cell['q'], 'counts': dict(sorted(counts.items()))})
+        outcome_map.append(
+            {'p': cell['p'], 'q': cell['q'], 'counts': dict(sorted(counts.items()))})
     return {
         'deterministic': True,
         'grid_size': [int(free.shape[1]), int(free.shape[0])],
         'free_cells': int(free.sum()),
         'coverage_target_cells': baseline['target_cells'],
         'explorative_mean_steps_to_90pct': round(float(steps.mean()), 1),
-        'explorative_steps_min_median_max': [int(steps.min()), float(np.median(steps)), int(steps.max())],
+        'explorative_steps_min_median_max': [
+            int(steps.min()), float(np.median(steps)),
+            int(steps.max())
+        ],
         'reactive_trails': len(set(baseline['trail_of_start'])),
         'reactive_trails_any_heading': len(baseline['trail_of_any_heading']),
         'trails': trails,
@@ -321,8 +339,8 @@ def figures(params, summary, results, out_dir):
         cx = [(s // 8) % width for s in states]
         cy = [(s // 8) // width for s in states]
         ax_trails.plot(cx, cy, '-o', color=colour[letter], lw=2, ms=3, label=f'trail {letter}')
-        ax_trails.annotate(letter, (cx[0], cy[0]), color=colour[letter], fontsize=14, weight='bold',
-                           xytext=(4, 4), textcoords='offset points')
+        ax_trails.annotate(letter, (cx[0], cy[0]), color=colour[letter], fontsize=14,
+                           weight='bold', xytext=(4, 4), textcoords='offset points')
     ax_trails.set_title('Reactive behaviour R: the stable trails (cf. Fig. 5)')
     ax_trails.legend(loc='lower left', fontsize=8)
     xs, ys = free_cells(free)
@@ -331,7 +349,8 @@ def figures(params, summary, results, out_dir):
     for x, y, cycle in zip(xs, ys, baseline['trail_of_start']):
         start_map[y, x] = colour[labels[cycle]]
     ax_starts.imshow(start_map, interpolation='nearest')
-    ax_starts.set_title(f'Trail reached from each start cell (heading {HEADING_NAMES[params["start_heading"]]})')
+    ax_starts.set_title(
+        f'Trail reached from each start cell (heading {HEADING_NAMES[params["start_heading"]]})')
     paths.append(save_figure(fig, os.path.join(out_dir, 'gridworld_trails.png')))
 
     p_values, q_values = params['p_values'], params['q_values']
@@ -344,20 +363,23 @@ def figures(params, summary, results, out_dir):
         majority[row, col] = keys.index(max(counts, key=counts.get))
         text = ','.join(k for k in keys if k in counts)
         ax.text(col, row, text, ha='center', va='center', fontsize=8)
-    ax.imshow(majority, cmap=ListedColormap([colour[k] for k in keys]), vmin=-0.5, vmax=len(keys) - 0.5,
-              origin='lower', aspect='auto')
+    ax.imshow(majority, cmap=ListedColormap([colour[k] for k in keys]), vmin=-0.5,
+              vmax=len(keys) - 0.5, origin='lower', aspect='auto')
     ax.set_xticks(range(len(p_values)), [f'{p:g}' for p in p_values])
     ax.set_yticks(range(len(q_values)), [f'{q:g}' for q in q_values])
     ax.set_xlabel('p'), ax.set_ylabel('q')
-    ax.set_title(f'Outcome over all starts after {params["combined_steps"]} steps, threshold '
-                 f'{params["threshold"]:g} (cf. Fig. 6)\ncolour: most frequent; text: every outcome reached')
+    ax.set_title(
+        f'Outcome over all starts after {params["combined_steps"]} steps, threshold '
+        f'{params["threshold"]:g} (cf. Fig. 6)\ncolour: most frequent; text: every outcome reached'
+    )
     paths.append(save_figure(fig, os.path.join(out_dir, 'gridworld_pq_map.png')))
 
     fig, ax = plt.subplots(figsize=(6, 3.5))
     ax.hist(baseline['steps'], bins=30, color='tab:blue')
     ax.axvline(summary['explorative_mean_steps_to_90pct'], color='k', ls='--', label='mean (ours)')
     ax.axvline(550, color='tab:red', ls=':', label='paper: 550')
-    ax.set_xlabel(f'steps of X to visit {baseline["target_cells"]} of {summary["free_cells"]} cells')
+    ax.set_xlabel(
+        f'steps of X to visit {baseline["target_cells"]} of {summary["free_cells"]} cells')
     ax.set_ylabel('start cells'), ax.legend()
     paths.append(save_figure(fig, os.path.join(out_dir, 'gridworld_explorative.png')))
     return paths

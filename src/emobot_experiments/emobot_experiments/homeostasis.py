@@ -1,4 +1,5 @@
-"""Homeostasis: how well the designed Fig. 10 matrix keeps the drives in balance in the closed loop.
+"""Homeostasis: how well the designed Fig. 10 matrix keeps the drives in balance in the closed
+loop.
 
 The designed matrix (winner-takes-all, no learning) drives the bank of behaviours
 in the closed loop for `duration` simulated seconds per seed. Reported per seed
@@ -49,9 +50,12 @@ READING_PARTS = {'sensors': SENSOR_DEFAULTS, 'ivs': IVS_DEFAULTS, 'gains': GAIN_
 GOALS = (
     # (key, what, test)
     ('mean_abs_drive', '<= 0.45', lambda s: s['mean_abs_drive'] <= 0.45),
-    ('balanced_fraction', 'every drive >= 0.20', lambda s: min(s['balanced_fraction'].values()) >= 0.20),
-    ('saturated_fraction', 'every emotion <= 0.30', lambda s: max(s['saturated_fraction'].values()) <= 0.30),
-    ('good_emotion_fraction', '0.05 .. 0.95', lambda s: 0.05 <= s['good_emotion_fraction'] <= 0.95),
+    ('balanced_fraction', 'every drive >= 0.20',
+     lambda s: min(s['balanced_fraction'].values()) >= 0.20),
+    ('saturated_fraction', 'every emotion <= 0.30',
+     lambda s: max(s['saturated_fraction'].values()) <= 0.30),
+    ('good_emotion_fraction', '0.05 .. 0.95',
+     lambda s: 0.05 <= s['good_emotion_fraction'] <= 0.95),
     ('home_visits_per_hour', '>= 6', lambda s: s['home_visits_per_hour'] >= 6.0),
     ('switches_per_minute', '<= 6', lambda s: s['switches_per_minute'] <= 6.0),
     ('contacts_per_hour', '<= 1', lambda s: s['contacts_per_hour'] <= 1.0),
@@ -59,20 +63,24 @@ GOALS = (
 
 
 def designed_selector(seed: int, **readings) -> Selector:
-    """Fig. 10 as designed: winner-takes-all, every reinforcement source off; `readings` are parameters."""
-    config = replace(from_params(SelectorConfig, readings), init='file', rule='wta', weights=dict(NO_LEARNING))
+    """Fig. 10 as designed: winner-takes-all, every reinforcement source off; `readings` are
+    parameters."""
+    config = replace(from_params(SelectorConfig, readings), init='file', rule='wta',
+                     weights=dict(NO_LEARNING))
     return Selector(config, seed=seed)
 
 
 def parse_readings(text: str) -> dict:
-    """{part: {name: value}} from "PART.NAME=VALUE ..."; an unknown part or name raises ExperimentError."""
+    """{part: {name: value}} from "PART.NAME=VALUE ..."; an unknown part or name raises
+    ExperimentError."""
     parts = {part: {} for part in READING_PARTS}
     for item in text.split():
         key, sep, value = item.partition('=')
         part, dot, name = key.partition('.')
         if not (sep and dot) or part not in READING_PARTS:
-            raise ExperimentError(f"readings: expected PART.NAME=VALUE with PART one of {list(READING_PARTS)}, "
-                                  f"got {item!r}")
+            raise ExperimentError(
+                f"readings: expected PART.NAME=VALUE with PART one of {list(READING_PARTS)}, "
+                f"got {item!r}")
         if name not in READING_PARTS[part]:
             raise ExperimentError(f"readings: {part} has no parameter {name!r} "
                                   f"(known: {', '.join(sorted(READING_PARTS[part]))})")
@@ -86,8 +94,8 @@ def parse_readings(text: str) -> dict:
 def closed_loop(task) -> ClosedLoop:
     readings = parse_readings(task['readings'])
     return ClosedLoop(designed_selector(task['seed'], **readings['selector']), world=task['world'],
-                      seed=task['seed'], sensor_params=readings['sensors'], ivs_params=readings['ivs'],
-                      gains=readings['gains'])
+                      seed=task['seed'], sensor_params=readings['sensors'],
+                      ivs_params=readings['ivs'], gains=readings['gains'])
 
 
 def tasks(params, seeds):
@@ -148,7 +156,8 @@ def figures(params, summary, results, out_dir):
     trace = first['trace']
     minutes = np.asarray(trace['t']) / 60.0
     behaviours = sorted(set(trace['behaviour']))
-    fig, axes = plt.subplots(3, 1, figsize=(11, 7.5), sharex=True, gridspec_kw={'height_ratios': [3, 3, 1.4]})
+    fig, axes = plt.subplots(3, 1, figsize=(11, 7.5), sharex=True,
+                             gridspec_kw={'height_ratios': [3, 3, 1.4]})
     for ax, names, label in ((axes[0], DRIVES, 'drives'), (axes[1], EMOTIONS, 'emotions')):
         for name in names:
             ax.plot(minutes, trace[name], label=name, linewidth=1.0)

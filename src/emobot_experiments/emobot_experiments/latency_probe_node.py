@@ -29,10 +29,10 @@ from emobot_common.ros.spin import main_for
 from emobot_interfaces.msg import SensorFrame
 
 PARAMS = [
-    ParamSpec('duration', 20.0, 'wall seconds to listen from the first sensor frame', min=0.5, max=3600.0,
-              read_only=True),
-    ParamSpec('timeout', 120.0, 'wall seconds to wait for a first sensor frame', min=0.5, max=3600.0,
-              read_only=True),
+    ParamSpec('duration', 20.0, 'wall seconds to listen from the first sensor frame', min=0.5,
+              max=3600.0, read_only=True),
+    ParamSpec('timeout', 120.0, 'wall seconds to wait for a first sensor frame', min=0.5,
+              max=3600.0, read_only=True),
 ]
 GC_KEPT_S = 0.05e-3
 """Collections shorter than this are only counted (gc_counts), not listed."""
@@ -79,9 +79,12 @@ class LatencyProbeNode(Node):
 
     def finish(self):
         gc.callbacks.remove(self.on_gc)
-        print(json.dumps({'latency_ms': self.latencies, 'sensed_s': self.answered_at,
-                          'unanswered': len(self.sensed), 'unmatched_cmd_vel': self.unmatched,
-                          'frames': self.frames, 'gc': self.collections, 'gc_counts': self.gc_counts}), flush=True)
+        print(
+            json.dumps({
+                'latency_ms': self.latencies, 'sensed_s': self.answered_at,
+                'unanswered': len(self.sensed), 'unmatched_cmd_vel': self.unmatched,
+                'frames': self.frames, 'gc': self.collections, 'gc_counts': self.gc_counts
+            }), flush=True)
         self.timer.cancel()
         rclpy.try_shutdown()
 

@@ -18,10 +18,13 @@ from emobot_common.ros.qos import PIPELINE
 from emobot_common.ros.spin import main_for
 
 PARAMS = [
-    ParamSpec('role', 'ping', 'ping measures, pong echoes', choices=('ping', 'pong'), read_only=True),
+    ParamSpec('role', 'ping', 'ping measures, pong echoes', choices=('ping', 'pong'),
+              read_only=True),
     ParamSpec('count', 500, 'round trips to measure (ping)', min=1, max=1000000, read_only=True),
-    ParamSpec('warmup', 50, 'round trips sent first and not measured (ping)', min=0, max=100000, read_only=True),
-    ParamSpec('timeout', 30.0, 'give up after this many wall seconds (ping)', min=0.1, max=3600.0, read_only=True),
+    ParamSpec('warmup', 50, 'round trips sent first and not measured (ping)', min=0, max=100000,
+              read_only=True),
+    ParamSpec('timeout', 30.0, 'give up after this many wall seconds (ping)', min=0.1, max=3600.0,
+              read_only=True),
 ]
 
 
@@ -48,7 +51,8 @@ class PingPongNode(Node):
     def on_timer(self):
         if time.monotonic() > self.deadline:
             self.finish(f'timed out after {len(self.rtts)} of {self.count} round trips')
-        elif not self.started and self.pub.get_subscription_count() and self.sub.get_publisher_count():
+        elif not self.started and self.pub.get_subscription_count(
+        ) and self.sub.get_publisher_count():
             self.started = True
             self.send()
 

@@ -15,7 +15,8 @@ def ramp(value: float, dt: float, rising: bool, rise_time: float, fall_time: flo
     return clamp(value + (dt / rise_time if rising else -dt / fall_time))
 
 
-def fatigue(fa: float, dt: float, active: bool, rise_time: float = 120.0, fall_time: float = 40.0) -> float:
+def fatigue(fa: float, dt: float, active: bool, rise_time: float = 120.0,
+            fall_time: float = 40.0) -> float:
     """(1) Fa += Δt/120 s·Active − Δt/40 s·(1 − Active); printed with + on the resting term."""
     return ramp(fa, dt, active, rise_time, fall_time)
 
@@ -34,11 +35,13 @@ def hunger(hu: float, dt: float, food: bool, food_edge: bool, rise_time: float =
     return clamp(hu + (0.0 if food else dt / rise_time) - (food_reduction if meal else 0.0))
 
 
-def homesickness(ho: float, dt: float, home: bool, rise_time: float = 240.0, fall_time: float = 20.0) -> float:
+def homesickness(ho: float, dt: float, home: bool, rise_time: float = 240.0,
+                 fall_time: float = 20.0) -> float:
     """(3) Ho += Δt/240 s·(1 − Home) − Δt/20 s·Home; printed with Home and (Home − 1) swapped."""
     return ramp(ho, dt, not home, rise_time, fall_time)
 
 
-def curiosity(cu: float, dt: float, distraction: bool, rise_time: float = 60.0, fall_time: float = 1.0) -> float:
+def curiosity(cu: float, dt: float, distraction: bool, rise_time: float = 60.0,
+              fall_time: float = 1.0) -> float:
     """(4) Cu += Δt/60 s·(1 − Distr) − Δt/1 s·Distr; printed with + on the distraction term."""
     return ramp(cu, dt, not distraction, rise_time, fall_time)

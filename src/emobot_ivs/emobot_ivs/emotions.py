@@ -24,7 +24,8 @@ def _pos2(x: float) -> float:
 
 
 def _relax(value: float, dt: float, rate: float, relaxation_time: float) -> float:
-    """One step of dX/dt = rate − X/τ, exact for the rate held over dt (so stable at any dt), clamped."""
+    """One step of dX/dt = rate − X/τ, exact for the rate held over dt (so stable at any dt),
+    clamped."""
     if dt == 0.0 or math.isinf(relaxation_time):
         return clamp(value + dt * rate)
     target = rate * relaxation_time
@@ -35,28 +36,30 @@ def fear(fe: float, dt: float, fa: float, ho: float, cu: float, fatigue_divisor:
          homesickness_divisor: float = 20.0, curiosity_divisor: float = 30.0, decay: float = 0.0,
          relaxation_time: float = math.inf) -> float:
     """(5) dFe/dt = Fa/15 + (Ho + |Ho|)/20 + |Cu|/30 − dec_Fe, dec_Fe = decay + Fe/τ."""
-    rate = fa / fatigue_divisor + _pos2(ho) / homesickness_divisor + abs(cu) / curiosity_divisor - decay
+    rate = (fa / fatigue_divisor + _pos2(ho) / homesickness_divisor + abs(cu) / curiosity_divisor
+            - decay)
     return _relax(fe, dt, rate, relaxation_time)
 
 
-def anger(an: float, dt: float, fa: float, hu: float, ho: float, cu: float, hunger_divisor: float = 10.0,
-          homesickness_divisor: float = 35.0, curiosity_divisor: float = 100.0, fatigue_divisor: float = 30.0,
-          decay: float = 0.0, relaxation_time: float = math.inf) -> float:
+def anger(an: float, dt: float, fa: float, hu: float, ho: float, cu: float,
+          hunger_divisor: float = 10.0, homesickness_divisor: float = 35.0,
+          curiosity_divisor: float = 100.0, fatigue_divisor: float = 30.0, decay: float = 0.0,
+          relaxation_time: float = math.inf) -> float:
     """(6) dAn/dt = Hu/10 + Ho/35 + (Cu + |Cu|)/100 − Fa/30 − dec_An, dec_An = decay + An/τ."""
     rate = (hu / hunger_divisor + ho / homesickness_divisor + _pos2(cu) / curiosity_divisor
             - fa / fatigue_divisor - decay)
     return _relax(an, dt, rate, relaxation_time)
 
 
-def boredom(bo: float, dt: float, fa: float, hu: float, ho: float, cu: float, divisor: float = 30.0,
-            decay: float = 0.0, relaxation_time: float = math.inf) -> float:
+def boredom(bo: float, dt: float, fa: float, hu: float, ho: float, cu: float,
+            divisor: float = 30.0, decay: float = 0.0, relaxation_time: float = math.inf) -> float:
     """(7) dBo/dt = (−Hu − Ho − Cu − Fa)/30 − dec_Bo, dec_Bo = decay + Bo/τ."""
     return _relax(bo, dt, (-hu - ho - cu - fa) / divisor - decay, relaxation_time)
 
 
-def happiness(ha: float, dt: float, fa: float, hu: float, ho: float, cu: float, fe: float, an: float, bo: float,
-              major_divisor: float = 40.0, minor_divisor: float = 100.0, rise: float = 0.0,
-              relaxation_time: float = math.inf) -> float:
+def happiness(ha: float, dt: float, fa: float, hu: float, ho: float, cu: float, fe: float,
+              an: float, bo: float, major_divisor: float = 40.0, minor_divisor: float = 100.0,
+              rise: float = 0.0, relaxation_time: float = math.inf) -> float:
     """(8) dHa/dt = −((Hu+|Hu|) + (Ho+|Ho|) + 2An + 2Fe)/40 − ((Cu+|Cu|) + (Fa+|Fa|) + 2Bo)/100 + dec_Ha,
     dec_Ha = rise − Ha/τ (the constant part added, as printed)."""
     rate = (-(_pos2(hu) + _pos2(ho) + 2.0 * an + 2.0 * fe) / major_divisor

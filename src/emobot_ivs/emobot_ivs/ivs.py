@@ -21,7 +21,8 @@ from emobot_ivs.value_sets import VALUE_SETS, Inputs
 
 class InternalValueSystem:
     def __init__(self, params: dict = None):
-        """`params`: {node parameter name: value}; missing ones take their defaults; all are checked."""
+        """`params`: {node parameter name: value}; missing ones take their defaults; all are
+        checked."""
         self.params = resolve(params or {})
         self.value_set = VALUE_SETS[self.params['value_set']]
         self.names = self.value_set.names
@@ -36,7 +37,8 @@ class InternalValueSystem:
         count = max(1, math.ceil(dt * self.params['update_rate'] - 1e-9))
         h = dt / count
         for i in range(count):
-            self.values = self.value_set.step(self.values, h, inputs, food_edge and i == 0, self.params)
+            self.values = self.value_set.step(self.values, h, inputs, food_edge and i == 0,
+                                              self.params)
         return self.values
 
 

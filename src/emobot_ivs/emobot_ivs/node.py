@@ -31,17 +31,22 @@ class IvsNode(LeanEntities, Node):
         self._value_set = params['value_set']
         self._names = self._ivs.ivs.names
         self._stage = TickStage(('virtual',))
-        self._value_pubs = [self.create_publisher(Float32, ivs_topic(name), PIPELINE) for name in self._names]
+        self._value_pubs = [
+            self.create_publisher(Float32, ivs_topic(name), PIPELINE) for name in self._names
+        ]
         self._state_pub = self.create_publisher(InternalValues, TOPIC_IVS_STATE, PIPELINE)
-        self._sub = self.create_subscription(VirtualSensors, TOPIC_VIRTUAL_STATE, self._on_virtual, PIPELINE)
+        self._sub = self.create_subscription(VirtualSensors, TOPIC_VIRTUAL_STATE, self._on_virtual,
+                                             PIPELINE)
         self.get_logger().info(f"value set {params['value_set']!r}: {', '.join(self._names)}")
 
     def _step(self, stamp, inputs):
         msg = inputs['virtual']
-        values, status = self._ivs.on_input(stamp, Inputs(msg.active, msg.food, msg.home, msg.distraction))
+        values, status = self._ivs.on_input(
+            stamp, Inputs(msg.active, msg.food, msg.home, msg.distraction))
         if status == 'stale':
-            self.get_logger().warning(f'{TOPIC_VIRTUAL_STATE} stamp {stamp:.3f} is older than the last one: '
-                                      'values re-published without a step', throttle_duration_sec=5.0)
+            self.get_logger().warning(
+                f'{TOPIC_VIRTUAL_STATE} stamp {stamp:.3f} is older than the last one: '
+                'values re-published without a step', throttle_duration_sec=5.0)
         return values
 
     def _on_virtual(self, msg):

@@ -23,7 +23,8 @@ def read_columns(lines, source: str) -> dict:
     columns = {name: [] for name in header}
     for index, fields in enumerate(reader):
         if len(fields) != len(header):
-            raise ValueError(f'{source}: row {index} has {len(fields)} fields, expected {len(header)}')
+            raise ValueError(
+                f'{source}: row {index} has {len(fields)} fields, expected {len(header)}')
         try:
             for name, field in zip(header, fields):
                 columns[name].append(float(field))
@@ -39,11 +40,14 @@ def plot_values(values: dict, out_path: str, inputs: dict = None, title: str = N
     import matplotlib.pyplot as plt
 
     names = [name for name in values if name != 't']
-    groups = [g for g in ([n for n in names if n in DRIVES], [n for n in names if n in EMOTIONS]) if g]
+    groups = [
+        g for g in ([n for n in names if n in DRIVES], [n for n in names if n in EMOTIONS]) if g
+    ]
     rest = [n for n in names if n not in DRIVES + EMOTIONS]
     groups += [rest] if rest else []
     ratios = [3] * len(groups) + ([1] if inputs else [])
-    fig, axes = plt.subplots(len(ratios), 1, sharex=True, figsize=(11, 2.4 * len(groups) + (1.5 if inputs else 0)),
+    fig, axes = plt.subplots(len(ratios), 1, sharex=True, figsize=(11, 2.4 * len(groups) +
+                                                                   (1.5 if inputs else 0)),
                              gridspec_kw={'height_ratios': ratios}, squeeze=False)
     minutes = [t / 60.0 for t in values['t']]
     for ax, group, label in zip(axes[:, 0], groups, ('drives', 'emotions', 'values')):
@@ -58,7 +62,8 @@ def plot_values(values: dict, out_path: str, inputs: dict = None, title: str = N
         ax = axes[-1, 0]
         t_in = [t / 60.0 for t in inputs['t']]
         for row, name in enumerate(VIRTUAL_SENSORS):
-            ax.fill_between(t_in, row + 0.1, [row + 0.1 + 0.8 * v for v in inputs[name]], step='pre', linewidth=0)
+            ax.fill_between(t_in, row + 0.1, [row + 0.1 + 0.8 * v for v in inputs[name]],
+                            step='pre', linewidth=0)
         ax.set_yticks([row + 0.5 for row in range(len(VIRTUAL_SENSORS))], VIRTUAL_SENSORS)
         ax.set_ylim(0, len(VIRTUAL_SENSORS))
     axes[-1, 0].set_xlabel('time (min)')
@@ -83,7 +88,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog='ivs_plot', description=__doc__.split('\n\n')[0])
     parser.add_argument('values', help="ivs_replay output CSV, or '-' for stdin")
     parser.add_argument('out', help='PNG to write')
-    parser.add_argument('--inputs', help='the input CSV (t,active,food,home,distraction) to draw below')
+    parser.add_argument('--inputs',
+                        help='the input CSV (t,active,food,home,distraction) to draw below')
     parser.add_argument('--title')
     args = parser.parse_args(argv)
     try:

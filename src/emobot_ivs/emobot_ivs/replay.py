@@ -34,7 +34,8 @@ def read_inputs(lines) -> list:
     reader = csv.reader(lines)
     header = next(reader, None)
     if header is None or tuple(field.strip() for field in header) != INPUT_HEADER:
-        raise InputError(f'header must be {",".join(INPUT_HEADER)!r}, got {",".join(header or [])!r}')
+        raise InputError(
+            f'header must be {",".join(INPUT_HEADER)!r}, got {",".join(header or [])!r}')
     rows, last_t = [], -math.inf
     for index, fields in enumerate(reader):
         where = f'row {index} (line {reader.line_num})'

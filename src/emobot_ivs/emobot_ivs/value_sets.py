@@ -23,20 +23,24 @@ class Inputs:
 
 
 def emobot_step(values, dt: float, x: Inputs, food_edge: bool, p: dict) -> tuple:
-    """Drives first (1)-(4), then the emotions from the new drives; Fear, Anger, Boredom before Happiness."""
+    """Drives first (1)-(4), then the emotions from the new drives; Fear, Anger, Boredom before
+    Happiness."""
     fa, hu, ho, cu, fe, an, bo, ha = values
     fa = d.fatigue(fa, dt, x.active, p['fatigue_rise_time'], p['fatigue_fall_time'])
-    hu = d.hunger(hu, dt, x.food, food_edge, p['hunger_rise_time'], p['hunger_food_reduction'], p['hunger_satiety'])
+    hu = d.hunger(hu, dt, x.food, food_edge, p['hunger_rise_time'], p['hunger_food_reduction'],
+                  p['hunger_satiety'])
     ho = d.homesickness(ho, dt, x.home, p['homesickness_rise_time'], p['homesickness_fall_time'])
     cu = d.curiosity(cu, dt, x.distraction, p['curiosity_rise_time'], p['curiosity_fall_time'])
     fe = e.fear(fe, dt, fa, ho, cu, p['fear_fatigue_divisor'], p['fear_homesickness_divisor'],
                 p['fear_curiosity_divisor'], p['fear_decay'], p['fear_relaxation_time'])
-    an = e.anger(an, dt, fa, hu, ho, cu, p['anger_hunger_divisor'], p['anger_homesickness_divisor'],
-                 p['anger_curiosity_divisor'], p['anger_fatigue_divisor'], p['anger_decay'],
-                 p['anger_relaxation_time'])
-    bo = e.boredom(bo, dt, fa, hu, ho, cu, p['boredom_divisor'], p['boredom_decay'], p['boredom_relaxation_time'])
+    an = e.anger(an, dt, fa, hu, ho, cu, p['anger_hunger_divisor'],
+                 p['anger_homesickness_divisor'], p['anger_curiosity_divisor'],
+                 p['anger_fatigue_divisor'], p['anger_decay'], p['anger_relaxation_time'])
+    bo = e.boredom(bo, dt, fa, hu, ho, cu, p['boredom_divisor'], p['boredom_decay'],
+                   p['boredom_relaxation_time'])
     ha = e.happiness(ha, dt, fa, hu, ho, cu, fe, an, bo, p['happiness_major_divisor'],
-                     p['happiness_minor_divisor'], p['happiness_decay'], p['happiness_relaxation_time'])
+                     p['happiness_minor_divisor'], p['happiness_decay'],
+                     p['happiness_relaxation_time'])
     return fa, hu, ho, cu, fe, an, bo, ha
 
 
@@ -44,13 +48,16 @@ def sim62_step(values, dt: float, x: Inputs, food_edge: bool, p: dict) -> tuple:
     """The §6.2 values from the same four virtual sensors (docs/ivs.md, 'The §6.2 value set')."""
     bo, cu, hh, jo, ti = values
     exploring = x.active and x.distraction
-    bo = d.ramp(bo, dt, not x.distraction, p['sim62_boredom_rise_time'], p['sim62_boredom_fall_time'])
-    cu = d.ramp(cu, dt, not exploring, p['sim62_curiosity_rise_time'], p['sim62_curiosity_fall_time'])
+    bo = d.ramp(bo, dt, not x.distraction, p['sim62_boredom_rise_time'],
+                p['sim62_boredom_fall_time'])
+    cu = d.ramp(cu, dt, not exploring, p['sim62_curiosity_rise_time'],
+                p['sim62_curiosity_fall_time'])
     if x.home:
         hh = d.clamp(hh - dt / p['sim62_home_sweet_home_fall_time'])
     elif x.active:
         hh = d.clamp(hh + dt / p['sim62_home_sweet_home_rise_time'])
-    jo = d.hunger(jo, dt, x.food, food_edge, p['sim62_joy_rise_time'], p['sim62_joy_food_reduction'])
+    jo = d.hunger(jo, dt, x.food, food_edge, p['sim62_joy_rise_time'],
+                  p['sim62_joy_food_reduction'])
     ti = d.ramp(ti, dt, x.active, p['sim62_tiredness_rise_time'], p['sim62_tiredness_fall_time'])
     return bo, cu, hh, jo, ti
 

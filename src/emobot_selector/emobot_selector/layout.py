@@ -24,7 +24,8 @@ class MatrixLayout:
     axes: tuple
     levels: tuple = LEVELS
     behaviours: tuple = ()
-    partition = 'tiling'        # class attributes, not fields: the fixed partition (som.SomLayout adapts)
+    # class attributes, not fields: the fixed partition (som.SomLayout adapts)
+    partition = 'tiling'
     adaptive = False
 
     def __post_init__(self):
@@ -35,7 +36,8 @@ class MatrixLayout:
             raise ValueError('a matrix needs at least one axis')
         for name in self.axes:
             if name not in ALL_INTERNAL_VALUES:
-                raise ValueError(f'axis {name!r} is not an internal value (one of {list(ALL_INTERNAL_VALUES)})')
+                raise ValueError(
+                    f'axis {name!r} is not an internal value (one of {list(ALL_INTERNAL_VALUES)})')
         if len(set(self.axes)) != len(self.axes):
             raise ValueError(f'axes repeat a value: {list(self.axes)}')
         if len(set(self.levels)) != len(self.levels) or not self.levels:
@@ -44,7 +46,8 @@ class MatrixLayout:
             raise ValueError('a matrix needs at least one behaviour')
         for name in self.behaviours:
             if name not in BEHAVIOURS:
-                raise ValueError(f'behaviour {name!r} is not a behaviour id (one of {list(BEHAVIOURS)})')
+                raise ValueError(
+                    f'behaviour {name!r} is not a behaviour id (one of {list(BEHAVIOURS)})')
         if len(set(self.behaviours)) != len(self.behaviours):
             raise ValueError(f'behaviours repeat an id: {list(self.behaviours)}')
         object.__setattr__(self, '_edges', level_edges(len(self.levels)))
@@ -137,15 +140,17 @@ class MatrixLayout:
                 out.append(f'{field}: configured {list(mine)}, file has {list(theirs)}')
         return out
 
-    # --- the partition in a saved file (the tiling has none; som.SomLayout has its prototypes) ------------
+    # --- the partition in a saved file (the tiling has none; som.SomLayout has its prototypes)
+    # ------------
     def partition_state(self):
         return None
 
     def read_partition(self, state, path: str):
         if state is not None:
             kind = state.get('kind') if isinstance(state, dict) else state
-            raise StateFileError(f'{path}: the file is a matrix over a {kind!r} partition (field "partition"); the '
-                                 'configured partition is the 4 x 4 x 4 x 4 tiling (partition: tiling)')
+            raise StateFileError(
+                f'{path}: the file is a matrix over a {kind!r} partition (field "partition"); the '
+                'configured partition is the 4 x 4 x 4 x 4 tiling (partition: tiling)')
         return None
 
     def apply_partition(self, parsed):

@@ -66,7 +66,8 @@ def read_assignment(path: str):
     """
     try:
         with open(path, newline='') as src:
-            lines = [(n, line) for n, line in enumerate(src, start=1) if line.strip() and not line.startswith('#')]
+            lines = [(n, line) for n, line in enumerate(src, start=1)
+                     if line.strip() and not line.startswith('#')]
     except OSError as exc:
         raise StateFileError(f'{path}: cannot read: {exc.strerror}') from None
     if not lines:
@@ -74,17 +75,20 @@ def read_assignment(path: str):
     rows = list(csv.reader(line for _, line in lines))
     header = [cell.strip() for cell in rows[0]]
     if len(header) < 2 or header[-1] not in ('behaviour', 'label'):
-        raise StateFileError(f'{path}: line {lines[0][0]}: header must be the axes then "behaviour", got {header}')
+        raise StateFileError(
+            f'{path}: line {lines[0][0]}: header must be the axes then "behaviour", got {header}')
     axes = tuple(header[:-1])
     table = {}
     for (number, _), row in zip(lines[1:], rows[1:]):
         cells = [cell.strip() for cell in row]
         if len(cells) != len(header):
-            raise StateFileError(f'{path}: line {number}: {len(cells)} fields, expected {len(header)}')
+            raise StateFileError(
+                f'{path}: line {number}: {len(cells)} fields, expected {len(header)}')
         levels = tuple(cells[:-1])
         for axis, level in zip(axes, levels):
             if level not in LEVELS:
-                raise StateFileError(f'{path}: line {number}: {axis} level {level!r} is not one of {list(LEVELS)}')
+                raise StateFileError(
+                    f'{path}: line {number}: {axis} level {level!r} is not one of {list(LEVELS)}')
         if levels in table:
             raise StateFileError(f'{path}: line {number}: box {",".join(levels)} given twice')
         try:
@@ -110,7 +114,8 @@ class PriorityMatrix:
                         assigned: float = 100.0, unassigned: float = 10.0) -> 'PriorityMatrix':
         axes, table = read_assignment(path)
         if axes != layout.axes:
-            raise StateFileError(f'{path}: axes {list(axes)} differ from the configured axes {list(layout.axes)}')
+            raise StateFileError(
+                f'{path}: axes {list(axes)} differ from the configured axes {list(layout.axes)}')
         priorities = np.full((layout.n_boxes, len(layout.behaviours)), float(unassigned))
         missing = []
         for box, levels in enumerate(layout.all_box_levels()):
@@ -119,15 +124,17 @@ class PriorityMatrix:
                 continue
             behaviour = table[levels]
             if behaviour not in layout.behaviours:
-                raise StateFileError(f'{path}: box {",".join(levels)} assigns {behaviour!r}, which is not one of '
-                                     f'the configured behaviours {list(layout.behaviours)}')
+                raise StateFileError(
+                    f'{path}: box {",".join(levels)} assigns {behaviour!r}, which is not one of '
+                    f'the configured behaviours {list(layout.behaviours)}')
             priorities[box, layout.behaviours.index(behaviour)] = assigned
         if missing:
             raise StateFileError(f'{path}: {len(missing)} boxes missing, e.g. {missing[:3]}')
         return cls(layout, priorities)
 
     @classmethod
-    def uniform_random(cls, layout: MatrixLayout, low: float, high: float, rng) -> 'PriorityMatrix':
+    def uniform_random(cls, layout: MatrixLayout, low: float, high: float,
+                       rng) -> 'PriorityMatrix':
         """Fig. 11's start: every priority uniformly at random in [low, high] (paper-readings §4)."""
         return cls(layout, rng.uniform(low, high, size=(layout.n_boxes, len(layout.behaviours))))
 
@@ -140,10 +147,12 @@ class PriorityMatrix:
         return [self.layout.behaviours[i] for i in np.argmax(self.priorities, axis=1)]
 
     def adjust(self, box: int, behaviour: int, delta: float, low: float, high: float, kernel=None):
-        """Add delta to one priority, or with a spread `kernel` (MatrixLayout.spread_kernel) delta·kernel[box]
-        to the behaviour's priority in every box; clamped to [low, high]."""
+        """Add delta to one priority, or with a spread `kernel` (MatrixLayout.spread_kernel)
+        delta·kernel[box] to the behaviour's priority in every box; clamped to [low, high]."""
         if kernel is None:
-            self.priorities[box, behaviour] = min(high, max(low, self.priorities[box, behaviour] + delta))
+            self.priorities[box,
+                            behaviour] = min(high, max(low,
+                                                       self.priorities[box, behaviour] + delta))
         else:
             column = self.priorities[:, behaviour] + delta * kernel[box]
             self.priorities[:, behaviour] = np.clip(column, low, high)
@@ -155,7 +164,7 @@ class PriorityMatrix:
                'priorities': self.priorities.tolist(), 'learner': learner or {}}
         partition = self.layout.partition_state()
         if partition is not None:
-            out['partition'] = partition          # an adaptive partition (som.SomLayout): its prototypes
+            out['partition'] = partition  # an adaptive partition (som.SomLayout): its prototypes
         return out
 
     def save(self, path: str, learner: dict = None):
@@ -163,8 +172,8 @@ class PriorityMatrix:
 
     @classmethod
     def load(cls, path: str, layout: MatrixLayout = None):
-        """Load a priority file; with `layout`, refuse one that does not match it (axes, levels, behaviours
-        and partition); a SOM `layout` takes the file's prototypes.
+        """Load a priority file; with `layout`, refuse one that does not match it (axes, levels,
+        behaviours and partition); a SOM `layout` takes the file's prototypes.
 
         Returns (matrix, learner state dict).
         """
@@ -173,14 +182,17 @@ class PriorityMatrix:
         state = content.get('partition')
         if layout is None:
             if state is not None:
-                raise StateFileError(f'{path}: a matrix over an adaptive partition (field "partition") has no '
-                                     'tiling boxes; load it with the partition it was saved with')
+                raise StateFileError(
+                    f'{path}: a matrix over an adaptive partition (field "partition") has no '
+                    'tiling boxes; load it with the partition it was saved with')
             layout = found
         differences = layout.differences(found)
         if differences:
-            raise StateFileError(f'{path}: does not match the configured matrix: ' + '; '.join(differences))
+            raise StateFileError(f'{path}: does not match the configured matrix: '
+                                 + '; '.join(differences))
         parsed = layout.read_partition(state, path)
-        rows = finite_rows(content.get('priorities'), layout.n_boxes, len(layout.behaviours), path, 'priorities',
-                           layout.box_label if state is None else (lambda u: f'unit {u}'))
+        rows = finite_rows(content.get('priorities'), layout.n_boxes, len(layout.behaviours), path,
+                           'priorities', layout.box_label if state is None else
+                           (lambda u: f'unit {u}'))
         layout.apply_partition(parsed)
         return cls(layout, rows), learner_of(content, path)

@@ -8,13 +8,13 @@ takes-all, 1 out of n). There is no teacher, so one is made from reinforcement
 time t_ref pushes the outputs of the recent decisions toward their DV (δ > 0) or
 away from it (δ < 0), discounted in time,
 
-    T_i = clip(Y(X_i) + δ · exp(−(t_ref − t_i)/τ) · DV_i, −1, 1)   for t_ref − window < t_i ≤ t_ref,
+    T_i = clip(Y(X_i) + δ · exp(−(t_ref − t_i)/τ) · DV_i, −1, 1) for t_ref − window < t_i ≤ t_ref,
 
 and one gradient step on ½‖Y(X_i) − T_i‖² per decision (`teacher = 'decision'`). With `teacher =
-'winner'` only the chosen component moves, T_i = Y(X_i) + δ·exp(−(t_ref − t_i)/τ)·e_w (clipped): with
-many outputs and a reinforcement every tick, the whole decision vector lifts the n − 1 others on every
-punishment, and the outputs drift together into tanh's saturation, where they no longer differ (the
-toy task of tests/realvalued/test_sim62_selector.py shows it). `hidden = 0` is the
+'winner'` only the chosen component moves, T_i = Y(X_i) + δ·exp(−(t_ref − t_i)/τ)·e_w (clipped):
+with many outputs and a reinforcement every tick, the whole decision vector lifts the n − 1 others
+on every punishment, and the outputs drift together into tanh's saturation, where they no longer
+differ (the toy task of tests/realvalued/test_sim62_selector.py shows it). `hidden = 0` is the
 single-layer perceptron. The selection rules see (Y + 1)/2 as priorities in [0, 1].
 
 With `rangers` = n > 0 the input is the axes' values followed by the nearness of the robot's n
@@ -50,8 +50,8 @@ TEACHERS = ('decision', 'winner')
 
 
 def nearness(ranges, count: int) -> tuple:
-    """The `count` ranges (m, REP 117) as inputs in [0, 1]: 1 at IR_MIN_RANGE or nearer, 0 at IR_MAX_RANGE,
-    beyond it (+inf) or invalid (nan)."""
+    """The `count` ranges (m, REP 117) as inputs in [0, 1]: 1 at IR_MIN_RANGE or nearer, 0 at
+    IR_MAX_RANGE, beyond it (+inf) or invalid (nan)."""
     if ranges is None or len(ranges) != count:
         raise ValueError(f'the neural selector takes {count} ranges as input, the observation has '
                          f'{"none" if ranges is None else len(ranges)}')
@@ -65,8 +65,10 @@ def nearness(ranges, count: int) -> tuple:
 
 
 class NeuralPolicy:
-    def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float, window: float, rng,
-                 baseline_tau: float = 0.0, teacher: str = 'decision', rangers: int = 0):
+
+    def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float,
+                 window: float, rng, baseline_tau: float = 0.0, teacher: str = 'decision',
+                 rangers: int = 0):
         if hidden < 0:
             raise ValueError(f'hidden units must be >= 0, got {hidden}')
         if not (tau > 0.0 and window >= 0.0 and learning_rate > 0.0):
@@ -89,7 +91,10 @@ class NeuralPolicy:
         self._dt = 0.0
         n_in, n_out = len(layout.axes) + rangers, len(layout.behaviours)
         sizes = [n_in] + ([hidden] if hidden else []) + [n_out]
-        self.weights = [rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1)) for a, b in zip(sizes, sizes[1:])]
+        self.weights = [
+            rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1))
+            for a, b in zip(sizes, sizes[1:])
+        ]
 
     # --- the network -----------------------------------------------------------------
     def _forward(self, x):
@@ -157,47 +162,58 @@ class NeuralPolicy:
                          for levels in self.layout.all_box_levels()])
 
     def save(self, path: str, learner: dict = None):
-        write_json_atomic(path, {
-            'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
-            'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
-            'hidden': self.hidden, 'rangers': self.rangers, 'weights': [w.tolist() for w in self.weights],
-            'baseline': self.baseline,
-            'learner': learner or {}},
-            separators=(',', ':'))
+        write_json_atomic(
+            path, {
+                'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes), 'levels': list(
+                    self.layout.levels), 'behaviours': list(self.layout.behaviours),
+                'hidden': self.hidden, 'rangers': self.rangers, 'weights': [
+                    w.tolist() for w in self.weights
+                ], 'baseline': self.baseline, 'learner': learner or {}
+            }, separators=(',', ':'))
 
     @classmethod
     def from_file(cls, path: str) -> 'NeuralPolicy':
-        """A network as saved, whatever its layout (for matrix_dump); training settings are defaults."""
+        """A network as saved, whatever its layout (for matrix_dump); training settings are
+        defaults."""
         content = read_json(path, MLP_FORMAT)
         hidden = content.get('hidden')
         if isinstance(hidden, bool) or not isinstance(hidden, int):
             raise StateFileError(f'{path}: field "hidden" must be an integer, got {hidden!r}')
         rangers = content.get('rangers', 0)
         if isinstance(rangers, bool) or not isinstance(rangers, int) or rangers < 0:
-            raise StateFileError(f'{path}: field "rangers" must be an integer >= 0, got {rangers!r}')
-        net = cls(layout_of(content, path, MatrixLayout), hidden, 0.05, 1.0, 1.0, np.random.default_rng(0),
-                  rangers=rangers)
+            raise StateFileError(
+                f'{path}: field "rangers" must be an integer >= 0, got {rangers!r}')
+        net = cls(layout_of(content, path, MatrixLayout), hidden, 0.05, 1.0, 1.0,
+                  np.random.default_rng(0), rangers=rangers)
         net.load(path)
         return net
 
     def load(self, path: str) -> dict:
-        """Replace the weights by a file's; refuse a file of another layout or shape. Returns the learner state."""
+        """Replace the weights by a file's; refuse a file of another layout or shape. Returns the
+        learner state."""
         content = read_json(path, MLP_FORMAT)
         found = layout_of(content, path, MatrixLayout)
         differences = self.layout.differences(found)
         if content.get('hidden') != self.hidden:
-            differences.append(f'hidden: configured {self.hidden}, file has {content.get("hidden")!r}')
+            differences.append(
+                f'hidden: configured {self.hidden}, file has {content.get("hidden")!r}')
         if content.get('rangers', 0) != self.rangers:
-            differences.append(f'rangers: configured {self.rangers}, file has {content.get("rangers")!r}')
+            differences.append(
+                f'rangers: configured {self.rangers}, file has {content.get("rangers")!r}')
         if differences:
-            raise StateFileError(f'{path}: does not match the configured selector: ' + '; '.join(differences))
+            raise StateFileError(f'{path}: does not match the configured selector: '
+                                 + '; '.join(differences))
         layers = field(content, 'weights', path)
         if len(layers) != len(self.weights):
-            raise StateFileError(f'{path}: {len(layers)} weight layers, expected {len(self.weights)}')
+            raise StateFileError(
+                f'{path}: {len(layers)} weight layers, expected {len(self.weights)}')
         self.weights = [np.array(finite_rows(rows, w.shape[0], w.shape[1], path, f'weights[{i}]'))
                         for i, (rows, w) in enumerate(zip(layers, self.weights))]
         baseline = content.get('baseline', 0.0)
-        if isinstance(baseline, bool) or not isinstance(baseline, (int, float)) or not math.isfinite(baseline):
-            raise StateFileError(f'{path}: field "baseline" must be a finite number, got {baseline!r}')
+        if isinstance(baseline,
+                      bool) or not isinstance(baseline,
+                                              (int, float)) or not math.isfinite(baseline):
+            raise StateFileError(
+                f'{path}: field "baseline" must be a finite number, got {baseline!r}')
         self.baseline = float(baseline)
         return learner_of(content, path)

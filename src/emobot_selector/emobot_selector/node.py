@@ -56,18 +56,23 @@ LEARNING_INPUTS = ('virtual', 'contacts', 'frame')
 PARAMS = [
     ParamSpec('seed', 0, 'seed of the selection and initialisation random generators', min=0,
               max=contract.SEED_MAX, read_only=True),
-    ParamSpec('lockstep', False, 'wait for every learning input of a stamp before deciding (tick protocol)',
+    ParamSpec('lockstep', False,
+              'wait for every learning input of a stamp before deciding (tick protocol)',
               read_only=True),
-    ParamSpec('learning_inputs', list(LEARNING_INPUTS),
-              'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame (IR + odom; left '
-              'out while weight_objective is 0, since only the objective function reads it)',
-              read_only=True),
+    ParamSpec(
+        'learning_inputs', list(LEARNING_INPUTS),
+        'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame (IR + odom; left '
+        'out while weight_objective is 0, since only the objective function reads it)',
+        read_only=True),
     *param_specs(SelectorConfig),
     SENSOR_INPUT_PARAM,
     ParamSpec('matrix_period', 1.0, 's of stamp time between selector/matrix snapshots', min=1e-3,
               read_only=True),
-    ParamSpec('reload_mode', 'replace', 'what setting matrix_file at run time does with the learnt priorities: '
-              'replace them all, or keep the boxes learning changed', choices=RELOAD_MODES, read_only=False),
+    ParamSpec(
+        'reload_mode', 'replace',
+        'what setting matrix_file at run time does with the learnt priorities: '
+        'replace them all, or keep the boxes learning changed', choices=RELOAD_MODES,
+        read_only=False),
 ]
 """The node's own parameters, then the core's (SelectorConfig's schema)."""
 
@@ -79,7 +84,8 @@ class SelectorNode(LeanEntities, Node):
         inputs = tuple(p['learning_inputs'] or ())      # `name:=[]` arrives as None
         for name in inputs:
             if name not in LEARNING_INPUTS:
-                raise StartupError(f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
+                raise StartupError(
+                    f'learning_inputs: {name!r} is not one of {list(LEARNING_INPUTS)}')
         if p['weight_objective'] == 0.0 and p['neural_rangers'] == 0:
             # The sensor frame feeds only the objective function and a network with ranger inputs:
             # without them its subscription would cost a callback per tick for nothing.
@@ -103,11 +109,13 @@ class SelectorNode(LeanEntities, Node):
 
         self.create_subscription(InternalValues, TOPIC_IVS_STATE, self._on_ivs, PIPELINE)
         if 'virtual' in inputs:
-            self.create_subscription(VirtualSensors, TOPIC_VIRTUAL_STATE, self._on_virtual, PIPELINE)
+            self.create_subscription(VirtualSensors, TOPIC_VIRTUAL_STATE, self._on_virtual,
+                                     PIPELINE)
         if 'contacts' in inputs:
             self.create_subscription(Contacts, TOPIC_CONTACTS, self._on_contacts, SENSOR_SUB)
         if 'frame' in inputs:
-            self.sensors = SensorSubscriber(self, lambda frame: self._add('frame', frame.stamp, frame),
+            self.sensors = SensorSubscriber(self,
+                                            lambda frame: self._add('frame', frame.stamp, frame),
                                             source=p['sensor_input'])
         self._reward_log = LogBudget()      # every bad reward is shown, up to 5 per 5 s
         self.create_subscription(Float32, TOPIC_REWARD, self._on_reward, PIPELINE)
@@ -115,14 +123,18 @@ class SelectorNode(LeanEntities, Node):
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self.pub_info.publish(String(data=json.dumps({
-            'axes': list(self.layout.axes), 'levels': list(LEVELS), 'behaviours': list(self.layout.behaviours)})))
+        self.pub_info.publish(
+            String(data=json.dumps({
+                'axes': list(self.layout.axes), 'levels': list(LEVELS), 'behaviours': list(
+                    self.layout.behaviours)
+            })))
         self._publish_matrix()
         source = self.selector.restored_from
-        self.get_logger().info(f'{p["policy"]} selector over {list(self.layout.axes)} '
-                               f'({self.layout.n_boxes} boxes, {len(self.layout.behaviours)} behaviours), rule '
-                               f'{p["rule"]}' + (f', continuing from {source} (stamp {self.selector.resume_stamp})'
-                                                  if source else ''))
+        self.get_logger().info(
+            f'{p["policy"]} selector over {list(self.layout.axes)} '
+            f'({self.layout.n_boxes} boxes, {len(self.layout.behaviours)} behaviours), rule '
+            f'{p["rule"]}' +
+            (f', continuing from {source} (stamp {self.selector.resume_stamp})' if source else ''))
 
     # --- inputs ----------------------------------------------------------------------
     def _on_ivs(self, msg):
@@ -142,7 +154,8 @@ class SelectorNode(LeanEntities, Node):
     def _add(self, stream, stamp, value):
         answer = self.stage.offer(stream, stamp, value, self._tick)
         if answer is not None and answer.repeat:
-            self._publish_selection(answer.value, answer.stamp)   # a repeated stamp: the same answer, no learning
+            # a repeated stamp: the same answer, no learning
+            self._publish_selection(answer.value, answer.stamp)
 
     def _on_reward(self, msg):
         last = self.selector.decision
@@ -152,31 +165,40 @@ class SelectorNode(LeanEntities, Node):
         held = self._reward_log.take(time.monotonic())
         if held is None:
             return
-        text = f'dropped a non-finite reward ({msg.data})' if used is None else f'reward {msg.data} clipped to {used}'
+        text = (f'dropped a non-finite reward ({msg.data})'
+                if used is None else f'reward {msg.data} clipped to {used}')
         self.get_logger().warning(text + LogBudget.suffix(held))
 
     # --- the tick --------------------------------------------------------------------
     def _tick(self, stamp, inputs):
-        """Tick `stamp` (called once per stamp by the TickStage): decide, publish, return the Decision."""
+        """Tick `stamp` (called once per stamp by the TickStage): decide, publish, return the
+        Decision."""
         last = self.selector.decision
-        values = {name: value for name, value in inputs['ivs'].items() if name in ALL_INTERNAL_VALUES}
+        values = {
+            name: value
+            for name, value in inputs['ivs'].items() if name in ALL_INTERNAL_VALUES
+        }
         restarts = self.selector.clock_restarts
         try:
-            self.selector.step(stamp, values, reinforcement_input_from(inputs.get('virtual'), inputs.get('contacts'),
-                                                                       inputs.get('frame')))
+            self.selector.step(
+                stamp, values,
+                reinforcement_input_from(inputs.get('virtual'), inputs.get('contacts'),
+                                         inputs.get('frame')))
             if self.selector.clock_restarts != restarts:
-                self.get_logger().warning(f'time went back from {last.stamp:.3f} to {stamp:.3f} s: keeping the '
-                                          'matrix, starting history, dwell and timers again')
+                self.get_logger().warning(
+                    f'time went back from {last.stamp:.3f} to {stamp:.3f} s: keeping the '
+                    'matrix, starting history, dwell and timers again')
                 self._matrix_at = None
         except ValueError as exc:
-            self.get_logger().warning(f'ivs/state at {stamp:.3f}: {exc}; keeping the last decision',
-                                      throttle_duration_sec=5.0)
+            self.get_logger().warning(
+                f'ivs/state at {stamp:.3f}: {exc}; keeping the last decision',
+                throttle_duration_sec=5.0)
             if last is not None:
                 self._publish_selection(last, stamp)
             return None
         decision = self.selector.decision
         self._publish_selection(decision, stamp)
-        if decision.behaviour != self._latched:           # also the first after a restart from a checkpoint
+        if decision.behaviour != self._latched:  # also the first after a restart from a checkpoint
             self._latched = decision.behaviour
             self.pub_behaviour.publish(String(data=decision.behaviour))
         # Introspection for plots and bags: built only when someone listens.
@@ -188,11 +210,12 @@ class SelectorNode(LeanEntities, Node):
         return decision
 
     def _publish_selection(self, decision, stamp):
-        """`selection` for tick `stamp`: the weights (Selector.weights: one-hot, or the shares for the mix), the
-        chosen id, the box and its priorities."""
+        """`selection` for tick `stamp`: the weights (Selector.weights: one-hot, or the shares for
+        the mix), the chosen id, the box and its priorities."""
         levels = [self._level_index[level] for level in self.layout.box_levels(decision.box)]
-        self.pub_selection.publish(selection_msg(stamp, self.layout.behaviours, self.selector.weights(decision),
-                                                 decision.behaviour, self.layout.axes, levels, decision.priorities))
+        self.pub_selection.publish(
+            selection_msg(stamp, self.layout.behaviours, self.selector.weights(decision),
+                          decision.behaviour, self.layout.axes, levels, decision.priorities))
 
     def _publish_matrix(self):
         """The whole matrix, to those who listen (a plot, the recorder); nobody else reads it."""
@@ -201,8 +224,10 @@ class SelectorNode(LeanEntities, Node):
         matrix = self.selector.matrix()
         msg = Float32MultiArray()
         boxes, behaviours = matrix.shape
-        msg.layout.dim = [MultiArrayDimension(label='box', size=boxes, stride=boxes * behaviours),
-                          MultiArrayDimension(label='behaviour', size=behaviours, stride=behaviours)]
+        msg.layout.dim = [
+            MultiArrayDimension(label='box', size=boxes, stride=boxes * behaviours),
+            MultiArrayDimension(label='behaviour', size=behaviours, stride=behaviours)
+        ]
         # array('f') goes into the message as it is; a list is checked element by element.
         msg.data = array('f', np.asarray(matrix, dtype=np.float32).tobytes())
         self.pub_matrix.publish(msg)
@@ -228,12 +253,14 @@ class SelectorNode(LeanEntities, Node):
         return response
 
     def _on_set_parameters(self, params):
-        """matrix_file set at run time: load it now (with reload_mode, from the same call or as it is); a
-        file that does not parse or does not match the matrix is refused and nothing changes."""
+        """matrix_file set at run time: load it now (with reload_mode, from the same call or as it
+        is); a file that does not parse or does not match the matrix is refused and nothing
+        changes."""
         by_name = {param.name: param.value for param in params}
         mode = by_name.get('reload_mode', self.get_parameter('reload_mode').value)
         if mode not in RELOAD_MODES:
-            return SetParametersResult(successful=False, reason=f'reload_mode must be one of {list(RELOAD_MODES)}')
+            return SetParametersResult(successful=False,
+                                       reason=f'reload_mode must be one of {list(RELOAD_MODES)}')
         if 'matrix_file' not in by_name:
             return SetParametersResult(successful=True)
         try:

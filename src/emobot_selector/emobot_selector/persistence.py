@@ -40,7 +40,8 @@ def field(content: dict, name: str, path: str, kind=list):
 
 
 def layout_of(content: dict, path: str, layout_class):
-    """The (axes, levels, behaviours) a state file declares, as a layout_class; errors name the file."""
+    """The (axes, levels, behaviours) a state file declares, as a layout_class; errors name the
+    file."""
     try:
         return layout_class(field(content, 'axes', path), field(content, 'levels', path),
                             field(content, 'behaviours', path))
@@ -63,7 +64,8 @@ so a larger entry would be published as an infinity."""
 
 
 def finite_rows(rows, n_rows: int, n_cols: int, path: str, name: str, row_label=str):
-    """Check a list of lists of finite numbers (within float32) of the given shape; return it as floats."""
+    """Check a list of lists of finite numbers (within float32) of the given shape; return it as
+    floats."""
     if not isinstance(rows, list) or len(rows) != n_rows:
         got = len(rows) if isinstance(rows, list) else type(rows).__name__
         raise StateFileError(f'{path}: field {name!r} has {got} rows, expected {n_rows}')
@@ -71,13 +73,17 @@ def finite_rows(rows, n_rows: int, n_cols: int, path: str, name: str, row_label=
     for i, row in enumerate(rows):
         if not isinstance(row, list) or len(row) != n_cols:
             got = len(row) if isinstance(row, list) else type(row).__name__
-            raise StateFileError(f'{path}: {name} row {i} ({row_label(i)}) has {got} entries, expected {n_cols}')
+            raise StateFileError(
+                f'{path}: {name} row {i} ({row_label(i)}) has {got} entries, expected {n_cols}')
         for j, value in enumerate(row):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise StateFileError(f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, '
-                                     'expected a finite number')
+            if isinstance(value, bool) or not isinstance(value,
+                                                         (int, float)) or not math.isfinite(value):
+                raise StateFileError(
+                    f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, '
+                    'expected a finite number')
             if abs(value) > FLOAT32_MAX:
-                raise StateFileError(f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, out of '
-                                     f'range (at most {FLOAT32_MAX:.4g} in magnitude, a float32)')
+                raise StateFileError(
+                    f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, out of '
+                    f'range (at most {FLOAT32_MAX:.4g} in magnitude, a float32)')
         out.append([float(v) for v in row])
     return out

@@ -20,7 +20,8 @@ import numpy as np
 RULES = ('wta', 'proportional', 'softmax', 'epsilon')
 
 
-def probabilities(priorities, rule: str, temperature: float = 1.0, epsilon: float = 0.1) -> np.ndarray:
+def probabilities(priorities, rule: str, temperature: float = 1.0,
+                  epsilon: float = 0.1) -> np.ndarray:
     """The rule's probabilities of a priority vector, or of each row of a matrix of them."""
     p = np.asarray(priorities, dtype=float)
     if rule in ('wta', 'epsilon'):
@@ -44,17 +45,20 @@ def probabilities(priorities, rule: str, temperature: float = 1.0, epsilon: floa
 
 
 def choose(priorities, rule: str, temperature: float, rng, epsilon: float = 0.1) -> int:
-    """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by the random rules."""
+    """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by the random
+    rules."""
     if rule == 'epsilon' and rng.random() < epsilon:
         return int(rng.integers(len(priorities)))
     if rule in ('wta', 'epsilon'):
-        values = np.asarray(priorities, dtype=float).tolist()   # plain max over ~10 finite priorities beats np.argmax
+        # plain max over ~10 finite priorities beats np.argmax
+        values = np.asarray(priorities, dtype=float).tolist()
         return values.index(max(values))                      # the first of equals, as np.argmax
     p = probabilities(priorities, rule, temperature)
     return int(rng.choice(p.size, p=p))
 
 
 def shares(priorities, rule: str, temperature: float = 1.0, epsilon: float = 0.1) -> np.ndarray:
-    """Graded weights over the behaviours for a mixing controller: the rule's probabilities, and for
-    'wta' the priorities' proportional shares (see the module docstring). They sum to 1."""
-    return probabilities(priorities, 'proportional' if rule == 'wta' else rule, temperature, epsilon)
+    """Graded weights over the behaviours for a mixing controller: the rule's probabilities, and
+    for 'wta' the priorities' proportional shares (see the module docstring). They sum to 1."""
+    return probabilities(priorities, 'proportional' if rule == 'wta' else rule, temperature,
+                         epsilon)

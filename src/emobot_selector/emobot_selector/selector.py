@@ -72,78 +72,105 @@ RELOAD_MODES = ('replace', 'keep')
 """What `Selector.reload` does with the priorities learnt so far (docs/selector.md, "Loading a matrix at run time")."""
 TRACE_FLOOR = 1e-6
 """Eligibility below this is dropped (after about 14 time constants), so a trace spans a few boxes."""
-DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
-                   'periodic': 0.0}
+DEFAULT_WEIGHTS = {
+    'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
+    'periodic': 0.0
+}
 
 
 @dataclass
 class SelectorConfig:
-    """The selector's configuration and the node's parameters (emobot_common.schema; docs/selector.md)."""
+    """The selector's configuration and the node's parameters (emobot_common.schema;
+    docs/selector.md)."""
     axes: tuple = setting(DRIVES, 'internal values spanning the matrix, outermost first')
     behaviours: tuple = setting(DEFAULT_BEHAVIOURS, 'canonical ids the selector chooses from')
-    policy: str = setting('matrix', 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)', choices=POLICIES)
-    init: str = setting('file', 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
-                        choices=INITS)
-    matrix_file: str = setting('', 'assignment CSV or priority JSON to start from ("" = Fig. 10); set at run time '
-                               'to load one (reload_mode)', read_only=False)
-    assigned_priority: float = setting(100.0, 'priority of the behaviour an assignment gives a box')
+    policy: str = setting('matrix', 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)',
+                          choices=POLICIES)
+    init: str = setting(
+        'file', 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
+        choices=INITS)
+    matrix_file: str = setting(
+        '', 'assignment CSV or priority JSON to start from ("" = Fig. 10); set at run time '
+        'to load one (reload_mode)', read_only=False)
+    assigned_priority: float = setting(100.0,
+                                       'priority of the behaviour an assignment gives a box')
     unassigned_priority: float = setting(10.0, 'priority of the other behaviours of a box')
     init_low: float = setting(95.0, 'lower end of the random initial priorities (Fig. 11: 95)')
     init_high: float = setting(100.0, 'upper end of the random initial priorities (Fig. 11: 100)')
     rule: str = setting('wta', 'selection rule', choices=RULES)
-    controller: str = setting('switch_before', "the behaviours' controller (paper 5.2): with mix, `selection` "
-                              "carries each behaviour's share under the selection rule instead of one-hot weights (the "
-                              "behaviour node's parameter of the same name; `run --controller` sets both)",
-                              choices=CONTROLLERS)
+    controller: str = setting(
+        'switch_before', "the behaviours' controller (paper 5.2): with mix, `selection` "
+        "carries each behaviour's share under the selection rule instead of one-hot weights (the "
+        "behaviour node's parameter of the same name; `run --controller` sets both)",
+        choices=CONTROLLERS)
     temperature: float = setting(10.0, 'softmax temperature (priority units)', min=1e-6)
-    epsilon: float = setting(0.1, 'epsilon rule: probability of a uniformly drawn behaviour', min=0.0, max=1.0)
+    epsilon: float = setting(0.1, 'epsilon rule: probability of a uniformly drawn behaviour',
+                             min=0.0, max=1.0)
     reward_step: float = setting(1.0, 'priority increase per unit of weighted reward', min=0.0)
     punish_step: float = setting(2.0, 'priority decrease per unit of weighted punishment', min=0.0)
     priority_min: float = setting(0.0, 'priorities are clamped to [priority_min, priority_max]')
     priority_max: float = setting(1000.0, 'upper clamp of the priorities')
-    credit_delay: float = setting(1.5, 's: a reinforcement goes to the pair active this long before',
+    credit_delay: float = setting(1.5,
+                                  's: a reinforcement goes to the pair active this long before',
                                   min=0.0, max=60.0)
     current_credit: tuple = setting(('periodic',), 'sources credited to the current pair instead')
-    trace_credit: tuple = setting(('valence',), 'sources credited to every pair by its eligibility trace')
-    td_credit: tuple = setting(('relief',), 'sources credited by temporal difference (the priorities become '
+    trace_credit: tuple = setting(('valence',),
+                                  'sources credited to every pair by its eligibility trace')
+    td_credit: tuple = setting(('relief',),
+                               'sources credited by temporal difference (the priorities become '
                                'action values around the middle of the initial range)')
-    td_horizon: float = setting(100.0, 's: temporal-difference discount, exp(-elapsed/td_horizon) per decision',
-                                min=1e-3, max=1e6)
-    td_rate: float = setting(0.1, 'temporal-difference step size (the fraction of the error applied)',
+    td_horizon: float = setting(
+        100.0, 's: temporal-difference discount, exp(-elapsed/td_horizon) per decision', min=1e-3,
+        max=1e6)
+    td_rate: float = setting(0.1,
+                             'temporal-difference step size (the fraction of the error applied)',
                              min=1e-6, max=1.0)
-    trace_tau: float = setting(6.0, "s: time constant of the eligibility trace (the emotions' relaxation time)",
-                               min=1e-3, max=3600.0)
-    credit_spread: float = setting(0.0, 'level steps: a credit reaches the neighbouring boxes, weighted '
-                                   'exp(-d^2/2 sigma^2) (0 = the box alone, the paper)', min=0.0, max=10.0)
-    weights: dict = setting_map(DEFAULT_WEIGHTS, 'weight of the {key} reinforcement source', name='weight_{key}')
+    trace_tau: float = setting(
+        6.0, "s: time constant of the eligibility trace (the emotions' relaxation time)", min=1e-3,
+        max=3600.0)
+    credit_spread: float = setting(
+        0.0, 'level steps: a credit reaches the neighbouring boxes, weighted '
+        'exp(-d^2/2 sigma^2) (0 = the box alone, the paper)', min=0.0, max=10.0)
+    weights: dict = setting_map(DEFAULT_WEIGHTS, 'weight of the {key} reinforcement source',
+                                name='weight_{key}')
     reinforcement: ReinforcementConfig = settings_of(ReinforcementConfig)
     min_dwell: float = setting(0.5, 's a decision is held before the next one', min=0.0, max=60.0)
-    hysteresis: float = setting(0.15, 'a level is kept until the value is this far beyond it (0 = the paper; '
-                                'docs/regulation.md)', min=0.0, max=0.25)
-    partition: str = setting('tiling', 'boxes of the matrix: tiling (4 levels per axis, paper 5.4) or som (a '
-                             'self-organising map adapted online from the states visited, paper 5.7)',
-                             choices=PARTITIONS)
-    som_units: int = setting(64, 'som: units (rows of the matrix), on a near-square map (64: 8 x 8)',
+    hysteresis: float = setting(
+        0.15, 'a level is kept until the value is this far beyond it (0 = the paper; '
+        'docs/regulation.md)', min=0.0, max=0.25)
+    partition: str = setting(
+        'tiling', 'boxes of the matrix: tiling (4 levels per axis, paper 5.4) or som (a '
+        'self-organising map adapted online from the states visited, paper 5.7)',
+        choices=PARTITIONS)
+    som_units: int = setting(64,
+                             'som: units (rows of the matrix), on a near-square map (64: 8 x 8)',
                              min=2, max=4096)
     som_rate: float = setting(0.2, 'som: learning rate of the first update', min=1e-6, max=1.0)
-    som_rate_end: float = setting(0.001, 'som: learning rate from som_decay updates on', min=1e-6, max=1.0)
-    som_width: float = setting(4.0, 'som: neighbourhood width (map steps) of the first update', min=1e-3,
-                               max=1000.0)
-    som_width_end: float = setting(0.5, 'som: neighbourhood width from som_decay updates on', min=1e-3,
-                                   max=1000.0)
-    som_decay: int = setting(36000, 'som: updates (one a tick) over which rate and width fall exponentially '
-                             'to their end values', min=1, max=1000000000)
+    som_rate_end: float = setting(0.001, 'som: learning rate from som_decay updates on', min=1e-6,
+                                  max=1.0)
+    som_width: float = setting(4.0, 'som: neighbourhood width (map steps) of the first update',
+                               min=1e-3, max=1000.0)
+    som_width_end: float = setting(0.5, 'som: neighbourhood width from som_decay updates on',
+                                   min=1e-3, max=1000.0)
+    som_decay: int = setting(
+        36000, 'som: updates (one a tick) over which rate and width fall exponentially '
+        'to their end values', min=1, max=1000000000)
     reward_bound: float = setting(10.0, 'human rewards are clipped to +-this', min=1e-6)
     hidden: int = setting(8, 'neural: hidden units (0 = perceptron)', min=0, max=1024)
     learning_rate: float = setting(0.05, 'neural: gradient step size', min=1e-9)
-    discount_tau: float = setting(0.5, 'neural: s, time constant of the temporal discount', min=1e-6)
-    discount_window: float = setting(1.0, 'neural: s of decisions a reinforcement reaches', min=0.0)
-    neural_rangers: int = setting(0, "neural: the robot's rangers whose nearness are inputs besides the axes "
-                                  '(0 = the internal values alone; 5 for the five-sensor robot)', min=0, max=NUM_IR)
-    teacher: str = setting('decision', 'neural: the teacher moves the whole decision vector (+1 winner, -1 '
-                           'the others) or only the winner', choices=TEACHERS)
-    baseline_tau: float = setting(0.0, 'neural: s, time constant of the running mean a trace reinforcement is '
-                                  'taken relative to (0 = none)', min=0.0, max=3600.0)
+    discount_tau: float = setting(0.5, 'neural: s, time constant of the temporal discount',
+                                  min=1e-6)
+    discount_window: float = setting(1.0, 'neural: s of decisions a reinforcement reaches',
+                                     min=0.0)
+    neural_rangers: int = setting(
+        0, "neural: the robot's rangers whose nearness are inputs besides the axes "
+        '(0 = the internal values alone; 5 for the five-sensor robot)', min=0, max=NUM_IR)
+    teacher: str = setting(
+        'decision', 'neural: the teacher moves the whole decision vector (+1 winner, -1 '
+        'the others) or only the winner', choices=TEACHERS)
+    baseline_tau: float = setting(
+        0.0, 'neural: s, time constant of the running mean a trace reinforcement is '
+        'taken relative to (0 = none)', min=0.0, max=3600.0)
     checkpoint_path: str = setting('', 'state file; loaded at start when present ("" = none)')
     checkpoint_interval: float = setting(60.0, 's of stamp time between checkpoints', min=1e-3)
 
@@ -155,7 +182,8 @@ class SelectorConfig:
         for field, names in credits.items():
             for name in names:
                 if name not in SOURCES:
-                    raise ValueError(f'{field}: reinforcement source {name!r} is not one of {list(SOURCES)}')
+                    raise ValueError(
+                        f'{field}: reinforcement source {name!r} is not one of {list(SOURCES)}')
         for first, second in (('current_credit', 'trace_credit'), ('current_credit', 'td_credit'),
                               ('trace_credit', 'td_credit')):
             both = sorted(set(credits[first]) & set(credits[second]))
@@ -165,24 +193,42 @@ class SelectorConfig:
             raise ValueError('temporal-difference credit (td_credit) needs the matrix policy')
         if self.partition == 'som':
             if self.policy == 'neural':
-                raise ValueError('partition=som partitions the matrix; the neural policy has no boxes '
-                                 '(policy=matrix)')
+                raise ValueError(
+                    'partition=som partitions the matrix; the neural policy has no boxes '
+                    '(policy=matrix)')
             if self.init == 'file' and not self.matrix_file.endswith('.json'):
-                what = f'the assignment {self.matrix_file}' if self.matrix_file else 'Fig. 10 (matrix_file "")'
-                raise ValueError(f'partition=som cannot start from {what}: an assignment is defined box by box on '
-                                 'the 4 x 4 x 4 x 4 tiling, which a SOM does not have; use init=random, or a '
-                                 'priority JSON saved with partition=som')
+                what = (f'the assignment {self.matrix_file}'
+                        if self.matrix_file else 'Fig. 10 (matrix_file "")')
+                raise ValueError(
+                    f'partition=som cannot start from {what}: an assignment is defined box by box on '
+                    'the 4 x 4 x 4 x 4 tiling, which a SOM does not have; use init=random, or a '
+                    'priority JSON saved with partition=som')
         if not self.priority_max > self.priority_min:
-            raise ValueError(f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}')
+            raise ValueError(
+                f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}'
+            )
         if not self.init_high >= self.init_low:
-            raise ValueError(f'init_high = {self.init_high} must be at least init_low = {self.init_low}')
+            raise ValueError(
+                f'init_high = {self.init_high} must be at least init_low = {self.init_low}')
 
 
 SIM62_PRESET = {
-    'axes': SIM62_VALUES, 'behaviours': SIM62_BEHAVIOURS, 'policy': 'neural', 'hidden': 8, 'learning_rate': 0.05,
-    'discount_tau': 10.0, 'discount_window': 20.0, 'baseline_tau': 30.0, 'teacher': 'winner', 'rule': 'softmax',
+    'axes': SIM62_VALUES,
+    'behaviours': SIM62_BEHAVIOURS,
+    'policy': 'neural',
+    'hidden': 8,
+    'learning_rate': 0.05,
+    'discount_tau': 10.0,
+    'discount_window': 20.0,
+    'baseline_tau': 30.0,
+    'teacher': 'winner',
+    'rule': 'softmax',
     'temperature': 0.15,
-    'reward_step': 1.0, 'punish_step': 1.0, 'min_dwell': 3.0, 'weight_events': 0.0, 'weight_valence': 200.0,
+    'reward_step': 1.0,
+    'punish_step': 1.0,
+    'min_dwell': 3.0,
+    'weight_events': 0.0,
+    'weight_valence': 200.0,
 }
 """The selector of the real-valued simulation (paper §5.8, §6.2; docs/selector.md): the MLP over the five
 §6.2 values choosing among its 12 primitives, trained from the change of the §6.2 valence (minus the mean
@@ -213,11 +259,13 @@ def _key(saved):
 
 
 class _MatrixPolicy:
-    """The priority matrix behind the policy interface the Selector uses (the neural one is NeuralPolicy).
+    """The priority matrix behind the policy interface the Selector uses (the neural one is
+    NeuralPolicy).
 
-    `trace[box, behaviour]` is the eligibility of each pair: the exponentially weighted share of the
-    last `trace_tau` seconds it was active (it sums to at most 1; shares below TRACE_FLOOR are dropped).
-    A trace credit is centred box by box on what the selection rule expected (see reinforce_trace).
+    `trace[box, behaviour]` is the eligibility of each pair: the exponentially weighted share of
+    the last `trace_tau` seconds it was active (it sums to at most 1; shares below TRACE_FLOOR are
+    dropped). A trace credit is centred box by box on what the selection rule expected (see
+    reinforce_trace).
     """
 
     def __init__(self, matrix: PriorityMatrix, low: float, high: float, spread: float = 0.0,
@@ -246,11 +294,12 @@ class _MatrixPolicy:
         self.trace[entry[1], entry[2]] += 1.0 - decay
 
     def reinforce_trace(self, history, t, delta):
-        """δ to every pair by its eligibility, centred in each box on the selection rule's expectation:
-        box b's share E_b = Σ_a e[b, a] is split as the rule would have split it, π_b(a)·E_b, and pair
-        (b, a) gets δ·(e[b, a] − π_b(a)·E_b). A change common to every behaviour of a box (the emotions
-        relaxing, whatever the robot does) then moves none of them; the behaviour chosen there more than
-        the rule expected gains, the others lose (the gradient bandit of Sutton & Barto, §2.8)."""
+        """δ to every pair by its eligibility, centred in each box on the selection rule's
+        expectation: box b's share E_b = Σ_a e[b, a] is split as the rule would have split it,
+        π_b(a)·E_b, and pair (b, a) gets δ·(e[b, a] − π_b(a)·E_b). A change common to every
+        behaviour of a box (the emotions relaxing, whatever the robot does) then moves none of
+        them; the behaviour chosen there more than the rule expected gains, the others lose (the
+        gradient bandit of Sutton & Barto, §2.8)."""
         priorities = self.matrix.priorities
         boxes = np.flatnonzero(self.trace.any(axis=1))
         share = self.trace[boxes]
@@ -262,9 +311,10 @@ class _MatrixPolicy:
         np.clip(priorities + delta * centred, self.low, self.high, out=priorities)
 
     def reinforce_td(self, pair, earned, discount, box, rate, zero):
-        """One Q-learning step of `pair` (box, behaviour), a decision that has just ended in `box`: its
-        priority moves by `rate` towards zero + earned + discount·(max priority of box − zero). `zero` is
-        the priority of an action value 0, so the priorities stay in their usual range and clamps."""
+        """One Q-learning step of `pair` (box, behaviour), a decision that has just ended in `box`:
+        its priority moves by `rate` towards zero + earned + discount·(max priority of box − zero).
+        `zero` is the priority of an action value 0, so the priorities stay in their usual range
+        and clamps."""
         p = self.matrix.priorities
         b0, a0 = pair
         target = zero + earned + discount * (p[box].max() - zero)
@@ -299,13 +349,14 @@ class Selector:
         self.seed = int(seed)
         c = self.config
         if c.partition == 'som':
-            self.layout = SomLayout(c.axes, c.behaviours, c.som_units, self.seed, c.som_rate, c.som_rate_end,
-                                    c.som_width, c.som_width_end, c.som_decay)
+            self.layout = SomLayout(c.axes, c.behaviours, c.som_units, self.seed, c.som_rate,
+                                    c.som_rate_end, c.som_width, c.som_width_end, c.som_decay)
         else:
             self.layout = MatrixLayout(c.axes, LEVELS, c.behaviours)
         self._labels = {}           # box -> its label, formatted once: the layout never changes
         self.restored_from = None
-        self.reloaded_from = None   # the file last loaded at run time (reload), which reset() goes back to
+        # the file last loaded at run time (reload), which reset() goes back to
+        self.reloaded_from = None
         self._reloaded = None       # its priorities (or network weights), as loaded
         self.reset()
         path = self.config.checkpoint_path
@@ -319,8 +370,9 @@ class Selector:
         init_rng = np.random.default_rng([self.seed, 1])
         self._baseline = None
         if c.policy == 'neural':
-            policy = NeuralPolicy(self.layout, c.hidden, c.learning_rate, c.discount_tau, c.discount_window, init_rng,
-                                  c.baseline_tau, c.teacher, c.neural_rangers)
+            policy = NeuralPolicy(self.layout, c.hidden, c.learning_rate, c.discount_tau,
+                                  c.discount_window, init_rng, c.baseline_tau, c.teacher,
+                                  c.neural_rangers)
             if self._reloaded is not None:
                 policy.weights = [w.copy() for w in self._reloaded]
             elif c.init == 'file' and c.matrix_file:
@@ -333,44 +385,47 @@ class Selector:
         else:
             matrix = PriorityMatrix.uniform_random(self.layout, c.init_low, c.init_high, init_rng)
         self._baseline = matrix.priorities.copy()
-        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule, c.temperature,
-                             c.epsilon)
+        return _MatrixPolicy(matrix, c.priority_min, c.priority_max, c.credit_spread, c.rule,
+                             c.temperature, c.epsilon)
 
     def _file_matrix(self, path: str) -> PriorityMatrix:
-        """The matrix of a priority JSON or an assignment CSV ("" = Fig. 10); StateFileError (a ValueError)
-        naming the file for one that does not parse or does not match the layout."""
+        """The matrix of a priority JSON or an assignment CSV ("" = Fig. 10); StateFileError (a
+        ValueError) naming the file for one that does not parse or does not match the layout."""
         c = self.config
         if path.endswith('.json'):
             return PriorityMatrix.load(path, self.layout)[0]
         if not path and self.layout.axes != DRIVES:
-            raise ValueError(f'the default matrix (Fig. 10) spans the four drives; for axes {list(c.axes)} '
-                             'give a matrix_file or init=random')
+            raise ValueError(
+                f'the default matrix (Fig. 10) spans the four drives; for axes {list(c.axes)} '
+                'give a matrix_file or init=random')
         return PriorityMatrix.from_assignment(self.layout, path or FIG10_FILE, c.assigned_priority,
                                               c.unassigned_priority)
 
     def learned_boxes(self) -> np.ndarray:
-        """The boxes whose priorities learning has changed: those that differ from the matrix the selector
-        started from (the initial matrix, or the file last loaded at run time). Matrix policy only."""
+        """The boxes whose priorities learning has changed: those that differ from the matrix the
+        selector started from (the initial matrix, or the file last loaded at run time). Matrix
+        policy only."""
         return np.flatnonzero((self.policy.matrix.priorities != self._baseline).any(axis=1))
 
     def reload(self, path: str, mode: str = 'replace') -> str:
         """Load a matrix file while running; returns what was done, in words.
 
-        `path`: an assignment CSV or a priority JSON (its priorities only; a checkpoint's learner state
-        is not taken), "" for Fig. 10; for the neural policy a saved network. `mode`:
+        `path`: an assignment CSV or a priority JSON (its priorities only; a checkpoint's learner
+        state is not taken), "" for Fig. 10; for the neural policy a saved network. `mode`:
         - replace: the file's priorities everywhere; what was learnt is dropped;
-        - keep: the boxes learning has changed (learned_boxes) keep their priorities, every other box
-          takes the file's (matrix policy only).
+        - keep: the boxes learning has changed (learned_boxes) keep their priorities, every other
+          box takes the file's (matrix policy only).
         The file is read and checked in full first: one that does not parse or does not match the
-        axes, levels and behaviours raises ValueError (StateFileError, naming the file and the entry)
-        and changes nothing. Decision, dwell, history, eligibility trace and timers go on; the next
-        decision uses the new priorities. reset() afterwards goes back to this file."""
+        axes, levels and behaviours raises ValueError (StateFileError, naming the file and the
+        entry) and changes nothing. Decision, dwell, history, eligibility trace and timers go on;
+        the next decision uses the new priorities. reset() afterwards goes back to this file."""
         if mode not in RELOAD_MODES:
             raise ValueError(f'reload_mode {mode!r}: must be one of {list(RELOAD_MODES)}')
         if self.config.policy == 'neural':
             if mode != 'replace':
-                raise ValueError('reload_mode keep is defined per box of a matrix; the neural policy can only '
-                                 'replace its network')
+                raise ValueError(
+                    'reload_mode keep is defined per box of a matrix; the neural policy can only '
+                    'replace its network')
             if not path:
                 raise ValueError('the neural policy needs a network file (JSON) to load')
             self.policy.load(path)         # checks the whole file before it replaces the weights
@@ -385,26 +440,30 @@ class Selector:
             current[...] = priorities
             self._baseline, self._reloaded = loaded, loaded.copy()
             name = path or 'Fig. 10'
-            done = (f'{len(learned)} learned boxes kept, {self.layout.n_boxes - len(learned)} taken from {name}'
-                    if mode == 'keep' else f'all {self.layout.n_boxes} boxes replaced from {name}')
+            done = (
+                f'{len(learned)} learned boxes kept, {self.layout.n_boxes - len(learned)} taken from {name}'
+                if mode == 'keep' else f'all {self.layout.n_boxes} boxes replaced from {name}')
         self.config.matrix_file = path
         self.reloaded_from = path
         return done
 
     def reset(self):
-        """Back to the initial matrix (or network), forgetting history, edges, timers and queued rewards."""
+        """Back to the initial matrix (or network), forgetting history, edges, timers and queued
+        rewards."""
         c = self.config
         if self.layout.adaptive:
-            self.layout.initialise()        # the map's start (a priority JSON of init=file replaces it)
+            self.layout.initialise()  # the map's start (a priority JSON of init=file replaces it)
         self.policy = self._initial_policy()
         self.rng = np.random.default_rng([self.seed, 2])
         self.sources = ReinforcementSources(c.reinforcement)
-        horizon = max(c.credit_delay, c.credit_delay + c.discount_window if c.policy == 'neural' else 0.0)
+        horizon = max(c.credit_delay,
+                      c.credit_delay + c.discount_window if c.policy == 'neural' else 0.0)
         self.history = History(horizon + 1.0)
         self.decision = None
         self._decided_at = None
         self._pending_rewards = []
-        self._td_pair = None        # (box, behaviour) of the running decision, for temporal-difference credit
+        # (box, behaviour) of the running decision, for temporal-difference credit
+        self._td_pair = None
         self._td_return = 0.0       # what the running decision has earned so far
         self._last_checkpoint = None
         self.resume_stamp = None
@@ -453,7 +512,8 @@ class Selector:
         return behaviour
 
     def _td_update(self, t, box):
-        """The running decision ends at t in `box`: its temporal-difference step (Selector docstring)."""
+        """The running decision ends at t in `box`: its temporal-difference step (Selector
+        docstring)."""
         c = self.config
         discount = math.exp(-(t - self._decided_at) / c.td_horizon)
         self.policy.reinforce_td(self._td_pair, self._td_return, discount, box, c.td_rate,
@@ -470,9 +530,9 @@ class Selector:
         return label
 
     def _restart_clock(self):
-        """Time went back (a new run or episode on a restored matrix, a simulator reset): what was learnt
-        stays, everything that refers to earlier stamps (decision, dwell, history, edges, timers, queued
-        rewards) starts again."""
+        """Time went back (a new run or episode on a restored matrix, a simulator reset): what was
+        learnt stays, everything that refers to earlier stamps (decision, dwell, history, edges,
+        timers, queued rewards) starts again."""
         self.decision = None
         self._decided_at = None
         self.history.clear()
@@ -483,7 +543,8 @@ class Selector:
         self.clock_restarts += 1
 
     def reward(self, t: float, r: float) -> Optional[float]:
-        """Queue a human reinforcement given at time t; returns the value used, None if dropped (NaN/inf).
+        """Queue a human reinforcement given at time t; returns the value used, None if dropped
+        (NaN/inf).
 
         A value beyond ±reward_bound is clipped to it.
         """
@@ -496,7 +557,8 @@ class Selector:
 
     def _learn(self, t, dt, values, obs):
         c = self.config
-        wanted = {source for source, weight in c.weights.items() if weight != 0.0}   # weight 0: not computed
+        # weight 0: not computed
+        wanted = {source for source, weight in c.weights.items() if weight != 0.0}
         if dt > 0.0 and wanted & set(c.trace_credit):
             self.policy.track(dt, self.history.at(t), c.trace_tau)
         reinforcements = self.sources.update(t, dt, values, obs, wanted)
@@ -521,13 +583,16 @@ class Selector:
     # --- persistence -----------------------------------------------------------------
     def _learner_state(self) -> dict:
         d = self.decision
-        return {'seed': self.seed, 'stamp': d.stamp if d else None, 'updates': self.updates,
-                'sources': self.sources.state(), 'rng': self.rng.bit_generator.state,
-                'history': [[t, _jsonable(key), b] for t, key, b in self.history.entries()],
-                'td': None if self._td_pair is None else {'pair': list(self._td_pair), 'earned': self._td_return},
-                'decision': None if d is None else {
-                    'stamp': d.stamp, 'box': d.box, 'index': d.index, 'decided_at': self._decided_at,
-                    'priorities': [float(p) for p in d.priorities]}}
+        return {
+            'seed': self.seed, 'stamp': d.stamp if d else None, 'updates': self.updates,
+            'sources': self.sources.state(), 'rng': self.rng.bit_generator.state,
+            'history': [[t, _jsonable(key), b] for t, key, b in self.history.entries()], 'td': None
+            if self._td_pair is None else {'pair': list(self._td_pair), 'earned': self._td_return},
+            'decision': None if d is None else {
+                'stamp': d.stamp, 'box': d.box, 'index': d.index, 'decided_at': self._decided_at,
+                'priorities': [float(p) for p in d.priorities]
+            }
+        }
 
     def save(self, path: str):
         """Write the matrix (or network) and the learner's state, atomically."""
@@ -536,9 +601,9 @@ class Selector:
             self._last_checkpoint = self.decision.stamp
 
     def load(self, path: str):
-        """Continue from a saved state: priorities (or weights), the last decision and its dwell, the
-        credit history, timers, edge detectors and random generator, so that a restarted selector
-        goes on as the uninterrupted one would have from the checkpoint's stamp."""
+        """Continue from a saved state: priorities (or weights), the last decision and its dwell,
+        the credit history, timers, edge detectors and random generator, so that a restarted
+        selector goes on as the uninterrupted one would have from the checkpoint's stamp."""
         learner = self.policy.load(path)
         try:
             self.sources.restore(learner.get('sources') or {})
@@ -549,8 +614,8 @@ class Selector:
             if d is not None:
                 box, index = int(d['box']), int(d['index'])
                 self.decision = Decision(float(d['stamp']), box, self.layout.box_label(box),
-                                         self.layout.behaviours[index], index, np.array(d['priorities'], float),
-                                         False)
+                                         self.layout.behaviours[index], index,
+                                         np.array(d['priorities'], float), False)
                 self._decided_at = float(d['decided_at'])
             td = learner.get('td')
             if td is not None:
@@ -573,12 +638,14 @@ class Selector:
 
     # --- views -----------------------------------------------------------------------
     def weights(self, decision: Optional[Decision] = None) -> np.ndarray:
-        """The selection's weights over `behaviours` for a decision (default: the last one): one-hot on the
-        chosen behaviour for the switching controllers; for 'mix' the shares of the box's priorities
-        under the selection rule (selection.shares), so the bank blends the behaviours."""
+        """The selection's weights over `behaviours` for a decision (default: the last one):
+        one-hot on the chosen behaviour for the switching controllers; for 'mix' the shares of the
+        box's priorities under the selection rule (selection.shares), so the bank blends the
+        behaviours."""
         d = decision if decision is not None else self.decision
         if self.config.controller == 'mix':
-            return shares(d.priorities, self.config.rule, self.config.temperature, self.config.epsilon)
+            return shares(d.priorities, self.config.rule, self.config.temperature,
+                          self.config.epsilon)
         out = np.zeros(len(self.layout.behaviours))
         out[d.index] = 1.0
         return out

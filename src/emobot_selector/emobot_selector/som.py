@@ -45,7 +45,8 @@ PARTITIONS = ('tiling', 'som')
 
 
 def map_shape(units: int) -> tuple:
-    """(rows, cols) of the most nearly square map of `units` units: 64 → (8, 8), 32 → (4, 8), 7 → (1, 7)."""
+    """(rows, cols) of the most nearly square map of `units` units: 64 → (8, 8), 32 → (4, 8), 7 →
+    (1, 7)."""
     if units < 1:
         raise ValueError(f'a map needs at least one unit, got {units}')
     rows = max(r for r in range(1, math.isqrt(units) + 1) if units % r == 0)
@@ -59,16 +60,19 @@ def _abbreviations(axes) -> list:
 
 
 class SomLayout:
-    """A Kohonen map over `axes`: `units` prototypes, the box of a state its winning unit (module docstring)."""
+    """A Kohonen map over `axes`: `units` prototypes, the box of a state its winning unit (module
+    docstring)."""
     partition = 'som'
     adaptive = True
 
     def __init__(self, axes, behaviours, units: int = 64, seed: int = 0, rate: float = 0.2,
-                 rate_end: float = 0.001, width: float = 4.0, width_end: float = 0.5, decay: int = 36000,
-                 levels=LEVELS):
-        self.base = MatrixLayout(axes, levels, behaviours)       # the checks of axes, levels and behaviours
+                 rate_end: float = 0.001, width: float = 4.0, width_end: float = 0.5,
+                 decay: int = 36000, levels=LEVELS):
+        # the checks of axes, levels and behaviours
+        self.base = MatrixLayout(axes, levels, behaviours)
         self.axes, self.levels, self.behaviours = self.base.axes, self.base.levels, self.base.behaviours
-        for name, value in (('rate', rate), ('rate_end', rate_end), ('width', width), ('width_end', width_end)):
+        for name, value in (('rate', rate), ('rate_end', rate_end), ('width', width), ('width_end',
+                                                                                       width_end)):
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'som {name} must be a finite number > 0, got {value}')
         if rate > 1.0 or rate_end > 1.0:
@@ -111,7 +115,8 @@ class SomLayout:
         return out
 
     def box_of(self, values: dict, previous: Optional[int] = None, hysteresis: float = 0.0) -> int:
-        """The winning unit of a state (the first of equals), or `previous` while the state is less than
+        """The winning unit of a state (the first of equals), or `previous` while the state is less
+        than
         2·hysteresis·|p − w| beyond their boundary (module docstring)."""
         diff = self.vector(values) - self.prototypes
         return self._box(np.einsum('ij,ij->i', diff, diff), previous, hysteresis)
@@ -138,10 +143,12 @@ class SomLayout:
     def schedule(self, k: Optional[int] = None) -> tuple:
         """(η, σ) at update k (default: the next one)."""
         f = min((self.updates if k is None else k) / self.decay, 1.0)
-        return (self.rate0 * (self.rate_end / self.rate0) ** f, self.width0 * (self.width_end / self.width0) ** f)
+        return (self.rate0 * (self.rate_end / self.rate0)**f, self.width0 *
+                (self.width_end / self.width0)**f)
 
     def adapt(self, values) -> int:
-        """One Kohonen step towards a state (a dict of values or a vector over the axes); returns the winner."""
+        """One Kohonen step towards a state (a dict of values or a vector over the axes); returns
+        the winner."""
         x = self.vector(values) if isinstance(values, dict) else np.asarray(values, dtype=float)
         diff = x - self.prototypes
         winner = int(np.einsum('ij,ij->i', diff, diff).argmin())
@@ -150,7 +157,8 @@ class SomLayout:
 
     def _step(self, diff, winner):
         """w_u += η·h(u, winner)·(x − w_u), diff = x − w."""
-        if self.updates >= self.decay:          # the schedule is over: the pulls of every winner, computed once
+        # the schedule is over: the pulls of every winner, computed once
+        if self.updates >= self.decay:
             if self._final is None:
                 self._final = self.rate_end * np.exp(-self._grid_sq / (2.0 * self.width_end ** 2))
             pull = self._final[winner]
@@ -167,11 +175,14 @@ class SomLayout:
         return f'unit {unit} (' + ','.join(f'{a}={v:+.2f}' for a, v in zip(self._short, w)) + ')'
 
     def box_levels(self, unit: int) -> tuple:
-        """The tiling's level names of the unit's prototype, one per axis (for `selection`'s box levels)."""
-        return tuple(self.levels[level_index(v, self._edges)] for v in self.prototypes[unit].tolist())
+        """The tiling's level names of the unit's prototype, one per axis (for `selection`'s box
+        levels)."""
+        return tuple(self.levels[level_index(v, self._edges)]
+                     for v in self.prototypes[unit].tolist())
 
     def spread_kernel(self, sigma: float) -> np.ndarray:
-        """kernel[u, v] = exp(−g²/2σ²), g the distance of the units on the map in grid steps (σ = 0: identity)."""
+        """kernel[u, v] = exp(−g²/2σ²), g the distance of the units on the map in grid steps (σ =
+        0: identity)."""
         if not (math.isfinite(sigma) and sigma >= 0.0):
             raise ValueError(f'spread sigma must be a finite number >= 0, got {sigma}')
         if sigma == 0.0:
@@ -183,25 +194,32 @@ class SomLayout:
 
     # --- files -------------------------------------------------------------------------
     def partition_state(self) -> dict:
-        return {'kind': 'som', 'units': self.units, 'map': list(self.shape), 'updates': self.updates,
-                'prototypes': self.prototypes.tolist()}
+        return {
+            'kind': 'som', 'units': self.units, 'map': list(self.shape), 'updates': self.updates,
+            'prototypes': self.prototypes.tolist()
+        }
 
     def read_partition(self, state, path: str):
-        """Check a file's partition against this map; returns (prototypes, updates) for apply_partition."""
+        """Check a file's partition against this map; returns (prototypes, updates) for
+        apply_partition."""
         if state is None:
-            raise StateFileError(f'{path}: the file is a matrix over the 4 x 4 x 4 x 4 tiling (no "partition"); the '
-                                 f'configured partition is a SOM of {self.units} units')
+            raise StateFileError(
+                f'{path}: the file is a matrix over the 4 x 4 x 4 x 4 tiling (no "partition"); the '
+                f'configured partition is a SOM of {self.units} units')
         if not isinstance(state, dict) or state.get('kind') != 'som':
             kind = state.get('kind') if isinstance(state, dict) else state
-            raise StateFileError(f'{path}: field "partition" is {kind!r}, the configured partition is a SOM')
+            raise StateFileError(
+                f'{path}: field "partition" is {kind!r}, the configured partition is a SOM')
         if state.get('units') != self.units:
-            raise StateFileError(f'{path}: the file\'s SOM has {state.get("units")!r} units, the configured one '
-                                 f'{self.units} (som_units)')
-        rows = finite_rows(state.get('prototypes'), self.units, len(self.axes), path, 'partition.prototypes',
-                           lambda u: f'unit {u}')
+            raise StateFileError(
+                f'{path}: the file\'s SOM has {state.get("units")!r} units, the configured one '
+                f'{self.units} (som_units)')
+        rows = finite_rows(state.get('prototypes'), self.units, len(self.axes), path,
+                           'partition.prototypes', lambda u: f'unit {u}')
         updates = state.get('updates', 0)
         if isinstance(updates, bool) or not isinstance(updates, int) or updates < 0:
-            raise StateFileError(f'{path}: field "partition.updates" is {updates!r}, expected a count >= 0')
+            raise StateFileError(
+                f'{path}: field "partition.updates" is {updates!r}, expected a count >= 0')
         return np.array(rows, dtype=float), updates
 
     def apply_partition(self, parsed):

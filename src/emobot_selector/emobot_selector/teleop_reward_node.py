@@ -18,8 +18,9 @@ from emobot_selector.teleop_keys import RewardKeys, banner, judging
 
 PARAMS = [
     ParamSpec('reward_size', 1.0, 'size of one reward or punishment at start', min=0.01, max=10.0),
-    ParamSpec('reward_bound', 10.0, 'largest size the q key can reach (the selector clips to its own bound)',
-              min=0.01, max=1000.0),
+    ParamSpec('reward_bound', 10.0,
+              'largest size the q key can reach (the selector clips to its own bound)', min=0.01,
+              max=1000.0),
 ]
 
 
@@ -30,7 +31,8 @@ class TeleopReward(Node):
         self.keys = RewardKeys(min(p['reward_size'], p['reward_bound']), p['reward_bound'])
         self.show = show
         self.pub = self.create_publisher(Float32, TOPIC_REWARD, PIPELINE)
-        self.create_subscription(String, TOPIC_BEHAVIOUR, lambda msg: self.show(judging(msg.data)), LATCHED)
+        self.create_subscription(String, TOPIC_BEHAVIOUR, lambda msg: self.show(judging(msg.data)),
+                                 LATCHED)
 
     def key(self, key: str):
         value, line = self.keys.handle(key)

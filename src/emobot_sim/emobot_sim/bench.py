@@ -16,15 +16,17 @@ from emobot_sim.world import load_world
 
 
 def _drive(frame):
-    """A cheap reactive command, so the robot moves through the arena and the rays see changing walls."""
+    """A cheap reactive command, so the robot moves through the arena and the rays see changing
+    walls."""
     front = min(frame.ranges[0], frame.ranges[1], frame.ranges[17])
     return (0.05, 1.5) if front < 0.4 else (0.2, 0.3 * math.sin(frame.stamp))
 
 
-def measure(world: str = 'default', sim_seconds: float = 120.0, physics_steps: int = 20000, seed: int = 0,
-            physics_rate: float = 100.0, sensor_rate: float = 20.0) -> dict:
+def measure(world: str = 'default', sim_seconds: float = 120.0, physics_steps: int = 20000,
+            seed: int = 0, physics_rate: float = 100.0, sensor_rate: float = 20.0) -> dict:
     """Run the core for sim_seconds (all sensors every tick), then physics_steps bare steps."""
-    sim = Simulator(load_world(world), seed=seed, physics_rate=physics_rate, sensor_rate=sensor_rate)
+    sim = Simulator(load_world(world), seed=seed, physics_rate=physics_rate,
+                    sensor_rate=sensor_rate)
     ticks = int(round(sim_seconds * sensor_rate))
     frame = sim.observe()
     cpu0, wall0 = time.process_time(), time.perf_counter()
@@ -36,8 +38,12 @@ def measure(world: str = 'default', sim_seconds: float = 120.0, physics_steps: i
         sim.step_physics(0.1, 0.5)
     physics = time.process_time() - cpu0
     return {
-        'world': world, 'sim_seconds': sim.period * ticks, 'physics_rate': physics_rate, 'sensor_rate': sensor_rate,
-        'num_ir': len(frame.ranges), 'contacts': sim.contacts,
+        'world': world,
+        'sim_seconds': sim.period * ticks,
+        'physics_rate': physics_rate,
+        'sensor_rate': sensor_rate,
+        'num_ir': len(frame.ranges),
+        'contacts': sim.contacts,
         'real_time_factor': sim.period * ticks / cpu if cpu > 0 else math.inf,
         'real_time_factor_wall': sim.period * ticks / wall if wall > 0 else math.inf,
         'tick_cost_us': cpu / ticks * 1e6,
@@ -48,7 +54,8 @@ def measure(world: str = 'default', sim_seconds: float = 120.0, physics_steps: i
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--world', default='default')
-    parser.add_argument('--seconds', type=float, default=120.0, help='simulated seconds to run (default 120)')
+    parser.add_argument('--seconds', type=float, default=120.0,
+                        help='simulated seconds to run (default 120)')
     parser.add_argument('--json', action='store_true', help='print the result as JSON')
     args = parser.parse_args(argv)
     try:
@@ -59,8 +66,9 @@ def main(argv=None):
     if args.json:
         print(json.dumps(result, indent=2))
     else:
-        print(f"headless core, world {result['world']}, {result['num_ir']} IR at {result['sensor_rate']:g} Hz, "
-              f"physics {result['physics_rate']:g} Hz: {result['real_time_factor']:.0f}x real time (CPU), "
-              f"{result['real_time_factor_wall']:.0f}x (wall); one tick {result['tick_cost_us']:.0f} us; "
-              f"bare physics step {result['physics_step_us']:.1f} us")
+        print(
+            f"headless core, world {result['world']}, {result['num_ir']} IR at {result['sensor_rate']:g} Hz, "
+            f"physics {result['physics_rate']:g} Hz: {result['real_time_factor']:.0f}x real time (CPU), "
+            f"{result['real_time_factor_wall']:.0f}x (wall); one tick {result['tick_cost_us']:.0f} us; "
+            f"bare physics step {result['physics_step_us']:.1f} us")
     return 0

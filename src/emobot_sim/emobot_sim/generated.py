@@ -38,7 +38,10 @@ def _box(rng, cx, cy, sx, sy):
 
 def _layout(rng):
     width, height = round(rng.uniform(3.0, 5.0), 2), round(rng.uniform(2.5, 4.0), 2)
-    walls = [{'id': 'outer', 'closed': True, 'points': [[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]]}]
+    walls = [{
+        'id': 'outer', 'closed': True, 'points': [[0.0, 0.0], [width, 0.0], [width, height],
+                                                  [0.0, height]]
+    }]
 
     def inside(margin):
         return rng.uniform(margin, width - margin), rng.uniform(margin, height - margin)
@@ -49,7 +52,8 @@ def _layout(rng):
         slant = rng.uniform(-math.pi / 4.0, math.pi / 4.0) if rng.random() < 0.5 else 0.0
         along = rng.uniform(0.3, 0.7)
         base, normal = [((along * width, 0.0), math.pi / 2.0), ((width, along * height), math.pi),
-                        ((along * width, height), -math.pi / 2.0), ((0.0, along * height), 0.0)][side]
+                        ((along * width, height), -math.pi / 2.0),
+                        ((0.0, along * height), 0.0)][side]
         heading = normal + slant
         tip = (base[0] + length * math.cos(heading), base[1] + length * math.sin(heading))
         walls.append({'id': f'stub_{i}', 'points': [[round(base[0], 4), round(base[1], 4)],
@@ -70,7 +74,7 @@ def _layout(rng):
         walls.append({'id': f'post_{i}', 'closed': True, 'points': _box(rng, cx, cy, size, size)})
     if rng.random() < 0.6:
         gap = rng.uniform(0.5, 0.9)
-        if rng.random() < 0.5:                      # a divider at x = const, the passage somewhere along it
+        if rng.random() < 0.5:  # a divider at x = const, the passage somewhere along it
             x = round(rng.uniform(0.35, 0.65) * width, 4)
             y0 = rng.uniform(0.3, height - 0.3 - gap)
             walls += [{'id': 'divider_a', 'points': [[x, 0.0], [x, round(y0, 4)]]},
@@ -84,7 +88,8 @@ def _layout(rng):
 
 
 def _enclosed(world, x, y) -> np.ndarray:
-    """Whether each point lies inside an odd number of the closed walls: in a room, not in a pillar."""
+    """Whether each point lies inside an odd number of the closed walls: in a room, not in a
+    pillar."""
     count = np.zeros(np.shape(x), dtype=int)
     for wall in world.walls:
         if not wall.closed:
@@ -98,27 +103,34 @@ def _enclosed(world, x, y) -> np.ndarray:
 
 
 def free_pose(world, rng, min_clearance: float = 0.25, robot=None, tries: int = 10000) -> tuple:
-    """A pose (x, y, yaw) in the world's room (inside its closed outer wall, outside its pillars) whose
-    body is at least min_clearance from every wall."""
+    """A pose (x, y, yaw) in the world's room (inside its closed outer wall, outside its pillars)
+    whose body is at least min_clearance from every wall."""
     robot = robot or load_robot()
     for _ in range(tries // 100):
-        poses = np.column_stack([rng.uniform(0.0, world.size[0], 100), rng.uniform(0.0, world.size[1], 100),
-                                 rng.uniform(-math.pi, math.pi, 100)])
+        poses = np.column_stack([
+            rng.uniform(0.0, world.size[0], 100),
+            rng.uniform(0.0, world.size[1], 100),
+            rng.uniform(-math.pi, math.pi, 100)
+        ])
         good = np.flatnonzero((clearance(poses, robot, world.walls) >= min_clearance)
                               & _enclosed(world, poses[:, 0], poses[:, 1]))
         if good.size:
             return tuple(float(v) for v in poses[good[0]])
-    raise ValueError(f'{world.name}: no pose {min_clearance} m clear of the walls in {tries} tries')
+    raise ValueError(
+        f'{world.name}: no pose {min_clearance} m clear of the walls in {tries} tries')
 
 
 def random_world(seed: int, start_clearance: float = 0.25, robot=None) -> World:
     """A random arena (see the module docstring), the same for the same seed."""
     rng = np.random.default_rng([int(seed), STREAM])
     width, height, walls = _layout(rng)
-    doc = {'name': f'generated_{seed}', 'description': f'random_world({seed})', 'size': [width, height],
-           'walls': walls, 'lights': [],
-           'home': {'x': round(width / 2.0, 2), 'y': round(height / 2.0, 2), 'rx': 0.3, 'ry': 0.2, 'lux': 400.0},
-           'start': {'x': width / 2.0, 'y': height / 2.0, 'yaw': 0.0}}
+    doc = {
+        'name': f'generated_{seed}', 'description': f'random_world({seed})',
+        'size': [width, height], 'walls': walls, 'lights': [], 'home': {
+            'x': round(width / 2.0, 2), 'y': round(height / 2.0, 2), 'rx': 0.3, 'ry': 0.2,
+            'lux': 400.0
+        }, 'start': {'x': width / 2.0, 'y': height / 2.0, 'yaw': 0.0}
+    }
     world = World.from_dict(doc, source=f'<random_world({seed})>')
     x, y, yaw = free_pose(world, rng, start_clearance, robot)
     doc['start'] = {'x': x, 'y': y, 'yaw': math.degrees(yaw)}

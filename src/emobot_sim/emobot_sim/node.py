@@ -37,8 +37,8 @@ from emobot_sim.parameters import PARAMS
 from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 
-STAGE_TOPICS = ((contract.TOPIC_VIRTUAL_STATE, VirtualSensors), (contract.TOPIC_IVS_STATE, InternalValues),
-                (contract.TOPIC_SELECTION, Selection))
+STAGE_TOPICS = ((contract.TOPIC_VIRTUAL_STATE, VirtualSensors),
+                (contract.TOPIC_IVS_STATE, InternalValues), (contract.TOPIC_SELECTION, Selection))
 """The outputs of the stages between a tick and its cmd_vel, in pipeline order, with their types."""
 
 
@@ -48,21 +48,23 @@ class SimNode(LeanEntities, Node):
         p = declare_parameters(self, PARAMS)
         try:
             world = load_world(p['world'])
-            self.sim = Simulator(world, robot=p['robot'], seed=p['seed'], physics_rate=p['physics_rate'],
-                                 sensor_rate=p['sensor_rate'])
+            self.sim = Simulator(world, robot=p['robot'], seed=p['seed'],
+                                 physics_rate=p['physics_rate'], sensor_rate=p['sensor_rate'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         robot = self.sim.robot
         self.gate = CommandGate(robot.max_speed, robot.max_turn_rate, p['cmd_timeout'])
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
         if self.lockstep and not self.stamped:
-            raise StartupError('lockstep needs stamped:=true: only the stamp of a cmd_vel tells which tick it '
-                               'answers (plain Twist is for third-party tools at real time)')
+            raise StartupError(
+                'lockstep needs stamped:=true: only the stamp of a cmd_vel tells which tick it '
+                'answers (plain Twist is for third-party tools at real time)')
         self.wait_for_nodes = node_names(p['wait_for_nodes'])
         self.start_gate = StartGate(self, self.wait_for_nodes, p['start_delay'],
                                     'lockstep' if p['lockstep'] else 'start')
         self.end_time = p['end_time']
-        self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate'])) if p['marker_rate'] > 0 else 0)
+        self.marker_every = ((max(1, round(p['sensor_rate']
+                                           / p['marker_rate'])) if p['marker_rate'] > 0 else 0))
         self.ticks = 0
         self.finished = False
         # What ends the run once end_time is reached: this process's context, which ends its spin;
@@ -81,17 +83,20 @@ class SimNode(LeanEntities, Node):
         self.create_subscription(TwistStamped if self.stamped else Twist, contract.TOPIC_CMD_VEL,
                                  self.on_cmd_vel, PIPELINE)
         if max_recorder_lag:
-            self.create_subscription(ClockMsg, contract.TOPIC_RECORDER_PROGRESS, self.on_recorder_progress, PIPELINE)
+            self.create_subscription(ClockMsg, contract.TOPIC_RECORDER_PROGRESS,
+                                     self.on_recorder_progress, PIPELINE)
         self._declare_wall_parameters(world)
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.stage_stamps = None     # lockstep stall diagnosis: the last stamp seen on each stage's output
+        # lockstep stall diagnosis: the last stamp seen on each stage's output
+        self.stage_stamps = None
         self.real_time_period = self.sim.period / p['speed']
         if self.lockstep:
-            self.create_timer(min(0.02, p['lockstep_timeout'] / 4), self.on_lockstep_watchdog, clock=steady)
+            self.create_timer(min(0.02, p['lockstep_timeout'] / 4), self.on_lockstep_watchdog,
+                              clock=steady)
         elif self.wait_for_nodes:
-            # The runner's graph: the first tick waits for it as in lockstep, so that the recorder and
-            # the controller have the run from its first tick; then the clock runs.
+            # The runner's graph: the first tick waits for it as in lockstep, so that the recorder
+            # and the controller have the run from its first tick; then the clock runs.
             self.start_timer = self.create_timer(0.02, self.on_real_time_start, clock=steady)
         else:
             self.start_real_time()
@@ -119,7 +124,8 @@ class SimNode(LeanEntities, Node):
         self.sensor_pub.publish(frame, stamp)
         if self.truth_pub.get_subscription_count():
             (x, y, yaw), (v, vy, omega) = self.sim.pose, self.sim.twist
-            self.truth_pub.publish(odometry_msg(stamp, contract.FRAME_WORLD, x, y, yaw, v, omega, vy=vy))
+            self.truth_pub.publish(
+                odometry_msg(stamp, contract.FRAME_WORLD, x, y, yaw, v, omega, vy=vy))
         if self.contacts_pub.get_subscription_count():
             self.contacts_pub.publish(contacts_msg(stamp, self.sim.contacts, self.sim.in_contact))
         tick = round(frame.stamp * self.sim.sensor_rate)
@@ -134,17 +140,20 @@ class SimNode(LeanEntities, Node):
     def publish_markers(self, stamp=None, frame=None):
         frame = frame or self.sim.observe()
         stamp = stamp or sec_to_stamp(frame.stamp)
-        self.marker_pub.publish(scene(stamp, self.sim.walls(), self.sim.world, self.sim.robot, self.sim.pose,
-                                      frame.ranges))
+        self.marker_pub.publish(
+            scene(stamp, self.sim.walls(), self.sim.world, self.sim.robot, self.sim.pose,
+                  frame.ranges))
 
     def finish(self):
         self.finished = True
         if self.ticker is not None:
             self.ticker.stop()
-        self.get_logger().info(f'end_time {self.end_time:g} s reached after {self.ticks} ticks: shutting down')
+        self.get_logger().info(
+            f'end_time {self.end_time:g} s reached after {self.ticks} ticks: shutting down')
         # Leave a moment for the reliable publishers to deliver the last tick (and the rest of the
         # graph to answer it), then end the run.
-        self._end_timer = self.create_timer(0.2, self._on_end_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._end_timer = self.create_timer(0.2, self._on_end_timer,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _on_end_timer(self):
         self._end_timer.cancel()
@@ -153,7 +162,8 @@ class SimNode(LeanEntities, Node):
     # --- real time ---------------------------------------------------------------
     def start_real_time(self):
         self.publish_tick()
-        self.create_timer(self.real_time_period, self.on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(self.real_time_period, self.on_timer,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def on_real_time_start(self):
         if self.start_gate.ready(time.monotonic()):
@@ -181,17 +191,21 @@ class SimNode(LeanEntities, Node):
                 f't={self.sim.time:.2f} s): going on without pacing; the bag may miss ticks')
             self.advance()
         elif action == REPEAT:
-            text = (f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within {self.ticker.answer_timeout:g} s: '
-                    'publishing the tick again')
+            text = (
+                f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within {self.ticker.answer_timeout:g} s: '
+                'publishing the tick again')
             if self.ticks == 1:     # the first tick: the rest of the graph is still starting up
-                self.get_logger().info(text + ' (the graph is starting)', throttle_duration_sec=5.0)
+                self.get_logger().info(text + ' (the graph is starting)',
+                                       throttle_duration_sec=5.0)
             else:
-                self.get_logger().warning(f'{text}; {self.stall_diagnosis()}', throttle_duration_sec=5.0)
+                self.get_logger().warning(f'{text}; {self.stall_diagnosis()}',
+                                          throttle_duration_sec=5.0)
             self.ticks -= 1
             self.publish_tick()
 
     def stall_diagnosis(self) -> str:
-        """Which node of the pipeline has not answered the tick (docs/interfaces.md, the tick protocol).
+        """Which node of the pipeline has not answered the tick (docs/interfaces.md, the tick
+        protocol).
 
         Nodes of wait_for_nodes gone from the graph are named at once. The stages' outputs are
         read only from the first stall on (a reader costs every tick), so the first warning of a
@@ -215,7 +229,8 @@ class SimNode(LeanEntities, Node):
                 if topic != contract.TOPIC_CMD_VEL:
                     parts.append(f'{", ".join(nodes)} has not answered ({topic}: {seen})')
                 else:
-                    parts.append(f'{", ".join(nodes)} has not answered (every stage before it has)')
+                    parts.append(
+                        f'{", ".join(nodes)} has not answered (every stage before it has)')
                 break
         return '; '.join(parts)
 
@@ -232,11 +247,12 @@ class SimNode(LeanEntities, Node):
     def on_cmd_vel(self, msg):
         twist = msg.twist if self.stamped else msg
         if self.ticker is not None and not self.ticker.answer(stamp_to_sec(msg.header.stamp)):
-            return                                  # not the answer to the awaited tick (e.g. to a repeated one)
+            return  # not the answer to the awaited tick (e.g. to a repeated one)
         problem = self.gate.offer(twist.linear.x, twist.angular.z, self.sim.time)
         if problem:
-            self.get_logger().warning(f'cmd_vel ignored, holding the last valid command: {problem}',
-                                      throttle_duration_sec=2.0)
+            self.get_logger().warning(
+                f'cmd_vel ignored, holding the last valid command: {problem}',
+                throttle_duration_sec=2.0)
         if self.ticker is not None and self.ticker.release(time.monotonic()):
             self.advance()
 
@@ -272,7 +288,8 @@ class SimNode(LeanEntities, Node):
             wall_id, _, field = name[len('walls.'):].rpartition('.')
             state = self.wall_state.get(wall_id)
             if state is None:
-                return SetParametersResult(successful=False, reason=f'{name}: no movable wall {wall_id!r}')
+                return SetParametersResult(successful=False,
+                                           reason=f'{name}: no movable wall {wall_id!r}')
             offset, present = state
             if field == 'offset':
                 offset = [float(v) if isinstance(v, (int, float)) else v for v in param.value]
@@ -282,7 +299,8 @@ class SimNode(LeanEntities, Node):
             if problem:
                 return SetParametersResult(successful=False, reason=f'{name}: {problem}')
             state[:] = [offset, present]
-            self.get_logger().info(f'wall {wall_id!r} ' + (f'moved by {offset}' if present else 'removed'))
+            self.get_logger().info(f'wall {wall_id!r} '
+                                   + (f'moved by {offset}' if present else 'removed'))
             self.publish_markers()
         return SetParametersResult(successful=True)
 

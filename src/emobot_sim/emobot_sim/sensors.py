@@ -12,9 +12,12 @@ import math
 
 import numpy as np
 
-NOISE_REFERENCE_RANGE = 0.5  # m: the robot model's noise_std holds here, growing with the square of the distance
-LIGHT_ACCEPTANCE_POWER = 4   # right sensor's response cos^k of the incidence angle: half power at 33°
-NOISE_CEILING = 2.0          # readings beyond this many max_range are +inf whatever the noise (8 sigma away)
+# m: the robot model's noise_std holds here, growing with the square of the distance
+NOISE_REFERENCE_RANGE = 0.5
+# right sensor's response cos^k of the incidence angle: half power at 33°
+LIGHT_ACCEPTANCE_POWER = 4
+# readings beyond this many max_range are +inf whatever the noise (8 sigma away)
+NOISE_CEILING = 2.0
 LIGHT_NOISE = 0.01           # relative std of both light sensors
 
 
@@ -69,7 +72,7 @@ class WallEdges:
         self.count = len(edges)
         terms = np.zeros((4, self.count, RAY_TERMS))
         terms[0, :, 0:3] = np.column_stack([-ey, ex, qx * ey - qy * ex])   # . [ox, oy, 1] = T
-        terms[1, :, 3:6] = np.column_stack([qx, qy, np.ones_like(qx)])     # . [dy, -dx, -(o x d)] = S
+        terms[1, :, 3:6] = np.column_stack([qx, qy, np.ones_like(qx)])  # . [dy, -dx, -(o x d)] = S
         terms[2, :, 6:8] = np.column_stack([ey, -ex])                      # . [dx, dy] = D
         terms[3] = terms[2] - terms[1]                                     # D - S
         self._terms = terms.reshape(4 * self.count, RAY_TERMS)
@@ -82,10 +85,10 @@ class WallEdges:
         t_num, s_num, denom, rest = (self._terms @ rays).reshape(4, self.count, rays.shape[1])
         with np.errstate(divide='ignore', invalid='ignore'):
             t = t_num / denom
-        # both conditions in one comparison; a NaN t (0 / 0: a ray along the edge's line) compares false,
-        # and D = 0 (parallel) passes S (D - S) >= 0 only with S = 0, where t is +-inf or NaN: no finite hit.
-        # In place in the product's rows, and the misses left out of the minimum rather than set to inf:
-        # two passes fewer, the same minimum.
+        # both conditions in one comparison; a NaN t (0 / 0: a ray along the edge's line) compares
+        # false, and D = 0 (parallel) passes S (D - S) >= 0 only with S = 0, where t is +-inf or
+        # NaN: no finite hit. In place in the product's rows, and the misses left out of the
+        # minimum rather than set to inf: two passes fewer, the same minimum.
         np.multiply(s_num, rest, out=s_num)
         np.minimum(s_num, t, out=s_num)
         return np.minimum.reduce(t, axis=0, where=s_num >= 0.0, initial=np.inf)
@@ -113,14 +116,18 @@ class RayFan:
         ox, oy, dx, dy = origins[:, 0], origins[:, 1], directions[:, 0], directions[:, 1]
         wdx, wdy = c * dx - s * dy, s * dx + c * dy
         # -(o' x d') = -(o x d) + (y cos - x sin) dx + (-x cos - y sin) dy: rotation keeps o x d
-        return np.array([c * ox - s * oy + x, s * ox + c * oy + y, np.full_like(ox, one), wdy, -wdx,
-                         -(ox * dy - oy * dx) * one + cross_x * dx + cross_y * dy, wdx, wdy])
+        return np.array([
+            c * ox - s * oy + x, s * ox + c * oy + y,
+            np.full_like(ox, one), wdy, -wdx,
+            -(ox * dy - oy * dx) * one + cross_x * dx + cross_y * dy, wdx, wdy
+        ])
 
     def rays(self, x, y, yaw) -> np.ndarray:
         """The fan's ray terms (RAY_TERMS x rays) at pose (x, y, yaw)."""
         c, s = math.cos(yaw), math.sin(yaw)
         pose = np.array([c, s, x, y, 1.0, y * c - x * s, -x * c - y * s])
-        return np.dot(self._map, pose).reshape(RAY_TERMS, self.size)   # np.dot: less overhead than @ here
+        # np.dot: less overhead than @ here
+        return np.dot(self._map, pose).reshape(RAY_TERMS, self.size)
 
 
 def fold_back(distance, min_range):
@@ -139,16 +146,18 @@ def fold_back(distance, min_range):
 
 
 class IrModel:
-    """The infrared rangers of the robot description: each beam is rays_per_beam parallel rays spread over
-    beam_width; a beam reads the nearest of its rays (REP 117 values)."""
+    """The infrared rangers of the robot description: each beam is rays_per_beam parallel rays
+    spread over beam_width; a beam reads the nearest of its rays (REP 117 values)."""
 
     def __init__(self, robot):
         self.min_range, self.max_range = robot.ir_min_range, robot.ir_max_range
         self.noise_std = robot.ir_noise_std
         n = robot.ir_rays_per_beam
-        spread = np.linspace(-robot.ir_beam_width / 2, robot.ir_beam_width / 2, n) if n > 1 else np.zeros(1)
+        spread = (np.linspace(-robot.ir_beam_width / 2, robot.ir_beam_width
+                              / 2, n) if n > 1 else np.zeros(1))
         origins, directions = [], []
-        for lateral in spread:              # ray-major: row j of (rays_per_beam, count) is offset j of every beam
+        # ray-major: row j of (rays_per_beam, count) is offset j of every beam
+        for lateral in spread:
             for pose in robot.ir:
                 c, s = math.cos(pose.heading), math.sin(pose.heading)
                 origins.append((pose.x - s * lateral, pose.y + c * lateral))
@@ -162,7 +171,8 @@ class IrModel:
         return self.fan.rays(x, y, yaw)
 
     def true_distances(self, hits) -> np.ndarray:
-        """Noise-free distance of each beam to the nearest wall (m, inf if none), from the rays' hits."""
+        """Noise-free distance of each beam to the nearest wall (m, inf if none), from the rays'
+        hits."""
         return hits.reshape(self.rays_per_beam, self.count).min(axis=0)
 
     def readings(self, hits, noise=None) -> np.ndarray:
@@ -171,9 +181,11 @@ class IrModel:
         standard normal draws (None: exact readings)."""
         reading = fold_back(self.true_distances(hits), self.min_range)
         if noise is not None:
-            reading = np.minimum(reading, NOISE_CEILING * self.max_range)   # keeps inf out of the arithmetic
+            # keeps inf out of the arithmetic
+            reading = np.minimum(reading, NOISE_CEILING * self.max_range)
             reading += (self.noise_std / NOISE_REFERENCE_RANGE ** 2) * np.square(reading) * noise
-            np.maximum(reading, self.min_range, out=reading)   # the peak of the curve: nothing reads nearer
+            # the peak of the curve: nothing reads nearer
+            np.maximum(reading, self.min_range, out=reading)
         reading[reading > self.max_range] = np.inf
         return reading
 
@@ -198,7 +210,8 @@ class LightModel:
         self.ids = tuple(light.id for light in lights)
         self.facing = [(math.cos(light.facing), math.sin(light.facing)) for light in lights]
         self.intensity = [light.intensity for light in lights]
-        # The lamp's glass sits just off its wall's surface, so the line of sight does not hit its own wall.
+        # The lamp's glass sits just off its wall's surface, so the line of sight does not hit its
+        # own wall.
         offset = max(w.thickness for w in world.walls) / 2.0 + 0.002
         self.position = [(light.x + fx * offset, light.y + fy * offset)
                          for light, (fx, fy) in zip(lights, self.facing)]
@@ -212,7 +225,8 @@ class LightModel:
         sx, sy = x + c * self.right.x - s * self.right.y, y + s * self.right.x + c * self.right.y
         ax, ay = math.cos(yaw + self.right.heading), math.sin(yaw + self.right.heading)
         lux, lit, rays = [], [], []
-        for i, ((lx, ly), (fx, fy), intensity) in enumerate(zip(self.position, self.facing, self.intensity)):
+        for i, ((lx, ly), (fx, fy),
+                intensity) in enumerate(zip(self.position, self.facing, self.intensity)):
             wx, wy = lx - sx, ly - sy
             dist = max(math.hypot(wx, wy), 0.02)
             cos_in, cos_out = (wx * ax + wy * ay) / dist, -(wx * fx + wy * fy) / dist
@@ -241,7 +255,8 @@ class LightModel:
         """The ceiling sensor's lux, noise-free."""
         home = self.world.home
         outside = home.normalised_radius(*self.ceiling_position(x, y, yaw)) - 1.0
-        fade = 1.0 if outside <= 0.0 else math.exp(-(outside * math.sqrt(home.rx * home.ry) / home.falloff) ** 2)
+        fade = (1.0 if outside <= 0.0 else
+                math.exp(-(outside * math.sqrt(home.rx * home.ry) / home.falloff)**2))
         return self.world.ambient_lux + home.lux * fade
 
     def in_view(self, edges, x, y, yaw, min_lux=None) -> tuple:
@@ -262,7 +277,8 @@ class Sensors:
 
     def read(self, edges, x, y, yaw, ir_noise=None) -> tuple:
         """(ranges, right lux, ceiling lux) at pose (x, y, yaw): the IR rays and the
-        lines of sight to the lights cast together; lux noise-free, ir_noise as IrModel.readings."""
+        lines of sight to the lights cast together; lux noise-free, ir_noise as IrModel.readings.
+        """
         rays = self.ir.rays(x, y, yaw)
         lux, lit, sight = self.light.sight_lines(x, y, yaw)
         if sight is not None:

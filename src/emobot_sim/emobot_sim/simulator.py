@@ -25,9 +25,11 @@ from emobot_sim.sensors import Sensors, WallEdges
 
 GRAVITY = 9.81
 ROBOT_TYPE, WALL_TYPE = 1, 2
-COLLISION_SLOP = 0.0005      # m of overlap pymunk tolerates before pushing apart (its default, 0.1, is 10 cm)
+# m of overlap pymunk tolerates before pushing apart (its default, 0.1, is 10 cm)
+COLLISION_SLOP = 0.0005
 ODOM_SCALE_NOISE = 0.02      # relative std of each track's travelled distance per control tick
-ODOM_GAIN_ERROR = 0.005      # relative std of each track's calibration error, fixed for a run (the drift)
+# relative std of each track's calibration error, fixed for a run (the drift)
+ODOM_GAIN_ERROR = 0.005
 
 
 def _finite_positive(name, value):
@@ -40,8 +42,8 @@ def _finite_positive(name, value):
 class Simulator:
     """One robot in one world; time advances only through step() and step_physics()."""
 
-    def __init__(self, world, robot=None, seed: int = 0, physics_rate: float = 100.0, sensor_rate: float = 20.0,
-                 *, noise: bool = True):
+    def __init__(self, world, robot=None, seed: int = 0, physics_rate: float = 100.0,
+                 sensor_rate: float = 20.0, *, noise: bool = True):
         """Build the arena and put the robot at world.start.
 
         physics_rate / sensor_rate must be a whole number: a control period is that
@@ -54,10 +56,13 @@ class Simulator:
         self.sensor_rate = _finite_positive('sensor_rate', sensor_rate)
         ratio = self.physics_rate / self.sensor_rate
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(f'physics_rate ({physics_rate}) must be a whole multiple of sensor_rate ({sensor_rate})')
+            raise ValueError(
+                f'physics_rate ({physics_rate}) must be a whole multiple of sensor_rate ({sensor_rate})'
+            )
         self.substeps = int(round(ratio))
         self.dt = 1.0 / self.physics_rate
-        self._accel_step = self.robot.max_track_accel * self.dt    # the most a track's speed changes in a step
+        # the most a track's speed changes in a step
+        self._accel_step = self.robot.max_track_accel * self.dt
         self.period = 1.0 / self.sensor_rate
         self.noise = bool(noise)
         self._rng = np.random.Generator(np.random.PCG64(seed))
@@ -76,7 +81,8 @@ class Simulator:
         """Cumulative number of contact events: times the body went from touching no wall to touching one."""
         self._touching = 0
         self._check_start_clear()
-        self.space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._on_begin, separate=self._on_separate)
+        self.space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._on_begin,
+                                separate=self._on_separate)
 
         self._sensors = Sensors(self.robot, world)
         self._light = self._sensors.light
@@ -114,19 +120,21 @@ class Simulator:
         self.space.add(self.body, shape, self.control, pivot, gear)
 
     def _check_start_clear(self):
-        """A start pose with the footprint inside a wall would leave the robot stuck (or shot out by
-        the contact solver): refuse it, naming the world file and the wall."""
+        """A start pose with the footprint inside a wall would leave the robot stuck (or shot out
+        by the contact solver): refuse it, naming the world file and the wall."""
         shape = next(iter(self.body.shapes))
         for hit in self.space.shape_query(shape):
             if hit.shape.collision_type != WALL_TYPE:
                 continue
-            depth = max((abs(p.distance) for p in hit.contact_point_set.points), default=0.0)   # penetration
+            # penetration
+            depth = max((abs(p.distance) for p in hit.contact_point_set.points), default=0.0)
             if depth > COLLISION_SLOP:
                 wall = next(w for w, shapes in self._wall_shapes.items() if hit.shape in shapes)
                 x, y, yaw = self.world.start
-                raise ValueError(f'{self.world.source}: start: the robot ({self.robot.length} x {self.robot.width} m) '
-                                 f'at ({x:g}, {y:g}, {math.degrees(yaw):g} deg) overlaps wall {wall!r} by '
-                                 f'{depth * 100:.1f} cm: move the start pose clear of the walls')
+                raise ValueError(
+                    f'{self.world.source}: start: the robot ({self.robot.length} x {self.robot.width} m) '
+                    f'at ({x:g}, {y:g}, {math.degrees(yaw):g} deg) overlaps wall {wall!r} by '
+                    f'{depth * 100:.1f} cm: move the start pose clear of the walls')
 
     def _current_walls(self):
         out = []
@@ -193,7 +201,8 @@ class Simulator:
     def track_targets(self, v: float, omega: float) -> tuple:
         """(left, right) track speeds for a command (emobot_common.drive.track_speeds)."""
         r = self.robot
-        return track_speeds(v, omega, r.track_width, r.max_track_speed, r.max_speed, r.max_turn_rate)
+        return track_speeds(v, omega, r.track_width, r.max_track_speed, r.max_speed,
+                            r.max_turn_rate)
 
     def step_physics(self, v: float, omega: float):
         """One physics step of 1/physics_rate with command (v m/s, omega rad/s); no sensing."""
@@ -204,17 +213,21 @@ class Simulator:
         left, right = self._track
         change_left, change_right = self._targets[0] - left, self._targets[1] - right
         if change_left:
-            left += limit if change_left > limit else (-limit if change_left < -limit else change_left)
+            left += (limit if change_left > limit else
+                     (-limit if change_left < -limit else change_left))
         if change_right:
-            right += limit if change_right > limit else (-limit if change_right < -limit else change_right)
+            right += (limit if change_right > limit else
+                      (-limit if change_right < -limit else change_right))
         self._track[0], self._track[1] = left, right
         travelled = self._travelled
         travelled[0] += left * dt
         travelled[1] += right * dt
         speed = (left + right) / 2.0
         angle = self.body.angle
-        self.control.velocity = (speed * math.cos(angle), speed * math.sin(angle))   # follows the heading
-        if change_left or change_right:     # the kinematic body keeps its angular velocity until set again
+        # follows the heading
+        self.control.velocity = (speed * math.cos(angle), speed * math.sin(angle))
+        # the kinematic body keeps its angular velocity until set again
+        if change_left or change_right:
             self.control.angular_velocity = (right - left) / self.robot.track_width
         self.space.step(dt)
         self._steps += 1
@@ -230,22 +243,25 @@ class Simulator:
         """The SensorFrame of the current time (a copy; the same readings until the next step)."""
         f = self._frame
         return SensorFrame(stamp=f.stamp, ranges=f.ranges.copy(), light_right=f.light_right,
-                           light_ceiling=f.light_ceiling, x=f.x, y=f.y, yaw=f.yaw, v=f.v, omega=f.omega)
+                           light_ceiling=f.light_ceiling, x=f.x, y=f.y, yaw=f.yaw, v=f.v,
+                           omega=f.omega)
 
     # --- sensors -------------------------------------------------------------
     def _sense(self) -> SensorFrame:
         x, y, yaw = self.pose
         n = self._num_ir
         noise = self._rng.standard_normal(n + 4) if self.noise else None
-        ranges, right, ceiling = self._sensors.read(self._edges, x, y, yaw, None if noise is None else noise[:n])
-        scalars = None if noise is None else noise[n:].tolist()    # Python floats: cheaper than numpy scalars
+        ranges, right, ceiling = self._sensors.read(self._edges, x, y, yaw,
+                                                    None if noise is None else noise[:n])
+        # Python floats: cheaper than numpy scalars
+        scalars = None if noise is None else noise[n:].tolist()
         odom = self._odometry(None if scalars is None else scalars[:2])
         if scalars is not None:
             right *= 1.0 + self._light.noise * scalars[2]
             ceiling *= 1.0 + self._light.noise * scalars[3]
         return SensorFrame(stamp=self.time, ranges=ranges, light_right=max(0.0, float(right)),
-                           light_ceiling=max(0.0, float(ceiling)), x=odom[0], y=odom[1], yaw=odom[2],
-                           v=odom[3], omega=odom[4])
+                           light_ceiling=max(0.0, float(ceiling)), x=odom[0], y=odom[1],
+                           yaw=odom[2], v=odom[3], omega=odom[4])
 
     def _odometry(self, noise):
         """Dead reckoning from the track distances of the last tick (wheels, not ground truth:
@@ -309,7 +325,8 @@ class Simulator:
             raise ValueError(f'no wall {wall_id!r} in world {self.world.name!r} '
                              f'(walls: {list(self.world.walls_by_id)})')
         if not wall.movable:
-            raise ValueError(f'wall {wall_id!r} of world {self.world.name!r} is not marked movable')
+            raise ValueError(
+                f'wall {wall_id!r} of world {self.world.name!r} is not marked movable')
         return wall
 
     def _drop_wall_shapes(self, wall_id):

@@ -43,7 +43,8 @@ class Wall:
         c, s = math.cos(dyaw), math.sin(dyaw)
         origin = self.points[0]
         rel = self.points - origin
-        points = np.column_stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]]) + origin + (dx, dy)
+        points = (np.column_stack([c * rel[:, 0] - s * rel[:, 1], s * rel[:, 0] + c * rel[:, 1]])
+                  + origin + (dx, dy))
         points.setflags(write=False)
         return replace(self, points=points)
 
@@ -81,7 +82,7 @@ class Home:
 class World:
     name: str
     source: str                 # file the world came from, or '<dict>'
-    size: tuple                 # the floor [0, x] x [0, y] in m: start and home lie on it; drawn as a marker
+    size: tuple  # the floor [0, x] x [0, y] in m: start and home lie on it; drawn as a marker
     walls: tuple                # Wall
     lights: tuple               # Light
     home: Home
@@ -131,7 +132,8 @@ def _mapping(source, where, value, required, optional=()):
 
 def _identifier(source, where, value):
     if not isinstance(value, str) or not _ID.match(value):
-        _fail(source, where, f'{value!r} is not an identifier (letters, digits, _; a letter first)')
+        _fail(source, where,
+              f'{value!r} is not an identifier (letters, digits, _; a letter first)')
     return value
 
 
@@ -155,8 +157,10 @@ def _parse_wall(source, where, doc, default_thickness):
             _fail(source, f'{where}.{key}', f'expected true or false, got {flag!r}')
     if closed and len(pts) < 3:
         _fail(source, f'{where}.points', 'a closed wall needs at least three points')
-    wall = Wall(wall_id, pts, closed, movable,
-                _number(source, f'{where}.thickness', doc.get('thickness', default_thickness), 0.0, 1.0, True))
+    wall = Wall(
+        wall_id, pts, closed, movable,
+        _number(source, f'{where}.thickness', doc.get('thickness', default_thickness), 0.0, 1.0,
+                True))
     lengths = np.hypot(*(wall.segments()[:, 2:] - wall.segments()[:, :2]).T)
     if np.any(lengths < 1e-6):
         _fail(source, f'{where}.points', 'two consecutive points coincide')
@@ -185,7 +189,8 @@ def _parse(doc, source):
 
     if not isinstance(doc['walls'], list) or not doc['walls']:
         _fail(source, 'walls', 'expected a non-empty list')
-    walls = tuple(_parse_wall(source, f'walls[{i}]', w, thickness) for i, w in enumerate(doc['walls']))
+    walls = tuple(
+        _parse_wall(source, f'walls[{i}]', w, thickness) for i, w in enumerate(doc['walls']))
     ids = [w.id for w in walls]
     for i, wall_id in enumerate(ids):
         if wall_id in ids[:i]:
@@ -197,18 +202,23 @@ def _parse(doc, source):
     for i, entry in enumerate(doc['lights']):
         where = f'lights[{i}]'
         _mapping(source, where, entry, ('id', 'x', 'y', 'facing', 'intensity'))
-        light = Light(_identifier(source, f'{where}.id', entry['id']),
-                      _number(source, f'{where}.x', entry['x']), _number(source, f'{where}.y', entry['y']),
-                      math.radians(_number(source, f'{where}.facing', entry['facing'], -360.0, 360.0)),
-                      _number(source, f'{where}.intensity', entry['intensity'], 0.0, 1e6, True))
+        light = Light(
+            _identifier(source, f'{where}.id', entry['id']),
+            _number(source, f'{where}.x', entry['x']), _number(source, f'{where}.y', entry['y']),
+            math.radians(_number(source, f'{where}.facing', entry['facing'], -360.0, 360.0)),
+            _number(source, f'{where}.intensity', entry['intensity'], 0.0, 1e6, True))
         if light.id in [other.id for other in lights]:
             _fail(source, f'{where}.id', f'duplicate id {light.id!r}')
         gap = min(_distance_to_wall(w, light.x, light.y) - w.thickness / 2 for w in walls)
         if gap > LIGHT_ON_WALL_TOLERANCE:
-            _fail(source, where, f'light {light.id!r} is {gap:.3f} m from the nearest wall: food lights sit in walls')
+            _fail(
+                source, where,
+                f'light {light.id!r} is {gap:.3f} m from the nearest wall: food lights sit in walls'
+            )
         lights.append(light)
 
-    home = _mapping(source, 'home', doc['home'], ('x', 'y', 'rx', 'ry', 'lux'), ('angle', 'falloff'))
+    home = _mapping(source, 'home', doc['home'], ('x', 'y', 'rx', 'ry', 'lux'),
+                    ('angle', 'falloff'))
     home = Home(_number(source, 'home.x', home['x']), _number(source, 'home.y', home['y']),
                 _number(source, 'home.rx', home['rx'], 0.0, 10.0, True),
                 _number(source, 'home.ry', home['ry'], 0.0, 10.0, True),
@@ -221,15 +231,20 @@ def _parse(doc, source):
              math.radians(_number(source, 'start.yaw', start.get('yaw', 0.0), -360.0, 360.0)))
     for where, (x, y) in (('start', start[:2]), ('home', (home.x, home.y))):
         if not (0.0 <= x <= size[0] and 0.0 <= y <= size[1]):
-            _fail(source, where, f'({x}, {y}) is off the floor [0, {size[0]}] x [0, {size[1]}] given by size')
+            _fail(source, where,
+                  f'({x}, {y}) is off the floor [0, {size[0]}] x [0, {size[1]}] given by size')
     description = doc.get('description', '')
     if not isinstance(description, str):
         _fail(source, 'description', 'expected a string')
-    return World(name=name, source=source, size=size, walls=walls, lights=tuple(lights), home=home, start=start,
-                 floor_friction=_number(source, 'floor_friction', doc.get('floor_friction', 0.8), 0.0, 5.0, True),
-                 wall_friction=_number(source, 'wall_friction', doc.get('wall_friction', 0.3), 0.0, 5.0),
-                 ambient_lux=_number(source, 'ambient_lux', doc.get('ambient_lux', 20.0), 0.0, 1e6),
-                 description=description)
+    return World(
+        name=name, source=source, size=size, walls=walls, lights=tuple(lights),
+        home=home, start=start, floor_friction=_number(source, 'floor_friction',
+                                                       doc.get('floor_friction', 0.8), 0.0, 5.0,
+                                                       True),
+        wall_friction=_number(source, 'wall_friction', doc.get('wall_friction', 0.3), 0.0,
+                              5.0), ambient_lux=_number(source, 'ambient_lux',
+                                                        doc.get('ambient_lux', 20.0), 0.0,
+                                                        1e6), description=description)
 
 
 def world_names() -> tuple:
@@ -248,6 +263,7 @@ def load_world(name_or_path: str = 'default') -> World:
     else:
         path = os.path.join(WORLDS_DIR, name_or_path + '.yaml')
         if not os.path.exists(path):
-            raise ValueError(f'unknown world {name_or_path!r}: shipped worlds are {list(world_names())}, '
-                             'or give a path to a .yaml file')
+            raise ValueError(
+                f'unknown world {name_or_path!r}: shipped worlds are {list(world_names())}, '
+                'or give a path to a .yaml file')
     return World.from_dict(read_yaml(path, 'world file'), source=path)

@@ -39,9 +39,10 @@ def quaternion_from_yaw(yaw: float):
     return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
 
 
-def odometry_msg(stamp: Time, frame_id: str, x: float, y: float, yaw: float, v: float, omega: float,
-                 vy: float = 0.0) -> Odometry:
-    """nav_msgs/Odometry of base_link in `frame_id` (REP 105): the pose, and the twist in base_link."""
+def odometry_msg(stamp: Time, frame_id: str, x: float, y: float, yaw: float, v: float,
+                 omega: float, vy: float = 0.0) -> Odometry:
+    """nav_msgs/Odometry of base_link in `frame_id` (REP 105): the pose, and the twist in
+    base_link."""
     msg = Odometry()
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     msg.child_frame_id = FRAME_BASE
@@ -73,7 +74,8 @@ def virtual_sensors_msg(stamp: float, values: dict) -> VirtualSensors:
 
 
 def virtual_values(msg: VirtualSensors) -> dict:
-    """{name: float} of a virtual/state, the sensors as 0.0 / 1.0 (the selector's and the IVS's input)."""
+    """{name: float} of a virtual/state, the sensors as 0.0 / 1.0 (the selector's and the IVS's
+    input)."""
     return {name: float(getattr(msg, name)) for name in VIRTUAL_FIELDS}
 
 
@@ -103,8 +105,10 @@ def contacts_values(msg: Contacts) -> dict:
     return {'count': float(msg.count), 'in_contact': 1.0 if msg.in_contact else 0.0}
 
 
-def selection_msg(stamp: float, behaviours, weights, behaviour: str, axes=(), levels=(), priorities=()) -> Selection:
-    """`selection`: the weights over the bank, the chosen id, the box (axes, level indices 0..3), its priorities."""
+def selection_msg(stamp: float, behaviours, weights, behaviour: str, axes=(), levels=(),
+                  priorities=()) -> Selection:
+    """`selection`: the weights over the bank, the chosen id, the box (axes, level indices 0..3),
+    its priorities."""
     msg = _header(Selection(), stamp)
     msg.behaviours = list(behaviours)
     msg.weights = [float(w) for w in weights]
@@ -118,7 +122,8 @@ def selection_msg(stamp: float, behaviours, weights, behaviour: str, axes=(), le
 def selection_weights(msg: Selection) -> dict:
     """{behaviour id: weight} of a `selection`; ValueError when they do not pair up."""
     if len(msg.behaviours) != len(msg.weights):
-        raise ValueError(f'selection with {len(msg.behaviours)} behaviours and {len(msg.weights)} weights')
+        raise ValueError(
+            f'selection with {len(msg.behaviours)} behaviours and {len(msg.weights)} weights')
     return dict(zip(msg.behaviours, msg.weights))
 
 
@@ -135,14 +140,14 @@ def sensor_frame_msg(frame: SensorFrame, stamp: Time = None) -> SensorFrameMsg:
     msg.header.frame_id = FRAME_BASE
     msg.ranges = array('f', np.asarray(frame.ranges, dtype=np.float32).tobytes())
     msg.light_right, msg.light_ceiling = float(frame.light_right), float(frame.light_ceiling)
-    msg.x, msg.y, msg.yaw, msg.v, msg.omega = (float(frame.x), float(frame.y), float(frame.yaw), float(frame.v),
-                                               float(frame.omega))
+    msg.x, msg.y, msg.yaw, msg.v, msg.omega = (float(frame.x), float(frame.y), float(frame.yaw),
+                                               float(frame.v), float(frame.omega))
     return msg
 
 
 def sensor_frame_from_msg(msg: SensorFrameMsg) -> SensorFrame:
     """The SensorFrame of a `sensors/frame` message (ranges as float64 of the float32 carried)."""
-    return SensorFrame(stamp=stamp_to_sec(msg.header.stamp), ranges=np.asarray(msg.ranges, dtype=float),
-                       light_right=msg.light_right, light_ceiling=msg.light_ceiling, x=msg.x, y=msg.y,
-                       yaw=msg.yaw, v=msg.v, omega=msg.omega)
-
+    return SensorFrame(stamp=stamp_to_sec(msg.header.stamp),
+                       ranges=np.asarray(msg.ranges, dtype=float), light_right=msg.light_right,
+                       light_ceiling=msg.light_ceiling, x=msg.x, y=msg.y, yaw=msg.yaw, v=msg.v,
+                       omega=msg.omega)

@@ -24,8 +24,9 @@ def show(line: str) -> None:
 
 
 def run_keyboard(name: str, make_node, banner, args=None) -> None:
-    """init, build the node (`make_node(show)`), show `banner(node)`, then feed each key to `node.key(key)`
-    until Ctrl-C, Ctrl-D or the end of the input; exits 0, or 1 with one line for a bad setting (ValueError)."""
+    """init, build the node (`make_node(show)`), show `banner(node)`, then feed each key to
+    `node.key(key)` until Ctrl-C, Ctrl-D or the end of the input; exits 0, or 1 with one line for a
+    bad setting (ValueError)."""
     rclpy.init(args=args)
     fd = sys.stdin.fileno()
     saved = termios.tcgetattr(fd) if os.isatty(fd) else None

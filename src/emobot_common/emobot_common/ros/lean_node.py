@@ -27,5 +27,6 @@ class LeanEntities:
         return super().create_publisher(*args, **kwargs)
 
     def create_subscription(self, *args, **kwargs):
-        kwargs.setdefault('event_callbacks', SubscriptionEventCallbacks(use_default_callbacks=False))
+        kwargs.setdefault('event_callbacks',
+                          SubscriptionEventCallbacks(use_default_callbacks=False))
         return super().create_subscription(*args, **kwargs)

@@ -31,9 +31,13 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
         if isinstance(spec.default, bool):
             pass
         elif isinstance(spec.default, int):
-            descriptor.integer_range = [IntegerRange(from_value=int(lo), to_value=int(min(hi, 2**62)), step=0)]
+            descriptor.integer_range = [
+                IntegerRange(from_value=int(lo), to_value=int(min(hi, 2**62)), step=0)
+            ]
         else:
-            descriptor.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+            descriptor.floating_point_range = [
+                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)
+            ]
     return descriptor
 
 
@@ -44,7 +48,8 @@ def _accept_whole_numbers_for_doubles(overrides: dict, spec: ParamSpec) -> None:
     time; a whole number given for a double is turned into that double first.
     """
     given = overrides.get(spec.name)
-    if (given is not None and isinstance(spec.default, float) and given.type_ == Parameter.Type.INTEGER):
+    if (given is not None and isinstance(spec.default, float)
+            and given.type_ == Parameter.Type.INTEGER):
         overrides[spec.name] = Parameter(spec.name, Parameter.Type.DOUBLE, float(given.value))
 
 
@@ -65,14 +70,15 @@ def declare_parameters(node, specs: Sequence[ParamSpec]) -> dict:
             raise ValueError(f'parameter {spec.name!r}: {exc}') from None
         values[spec.name] = param.value
         if spec.choices and param.value not in spec.choices:
-            raise ValueError(f'parameter {spec.name!r} = {param.value!r}: must be one of {list(spec.choices)}')
+            raise ValueError(
+                f'parameter {spec.name!r} = {param.value!r}: must be one of {list(spec.choices)}')
 
     def check_choices(params):
         for param in params:
             spec = by_name.get(param.name)
             if spec and spec.choices and param.value not in spec.choices:
-                return SetParametersResult(successful=False,
-                                           reason=f'{param.name} must be one of {list(spec.choices)}')
+                return SetParametersResult(
+                    successful=False, reason=f'{param.name} must be one of {list(spec.choices)}')
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(check_choices)

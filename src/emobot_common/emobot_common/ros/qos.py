@@ -24,13 +24,16 @@ LATCHED_WRITER_DEPTH = 10
 
 SENSOR_SUB = qos_profile_sensor_data
 SENSOR_PUB = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=WRITER_DEPTH,
-                        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
 PIPELINE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=WRITER_DEPTH,
                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED_PUB = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LATCHED_WRITER_DEPTH,
-                         reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """The writer's side of LATCHED. With depth 1 a change published before a reliable reader
 (the recorder, under load) acknowledged the previous one replaced it, and the reader saw a
 gap; a late joiner still gets the last LATCHED_WRITER_DEPTH samples in order, and a LATCHED

@@ -57,12 +57,16 @@ class SensorPublisher:
         self.frame_pub = node.create_publisher(SensorFrameMsg, TOPIC_SENSOR_FRAME, qos)
         count = len(robot.ir)     # one Range topic per ranger of the robot description
         self.range_pubs = [node.create_publisher(Range, ir_topic(i), qos) for i in range(count)]
-        self.light_pubs = ((node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, qos), FRAME_LIGHT_RIGHT),
-                           (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, qos), FRAME_LIGHT_CEILING))
+        self.light_pubs = ((node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT,
+                                                  qos), FRAME_LIGHT_RIGHT),
+                           (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING,
+                                                  qos), FRAME_LIGHT_CEILING))
         self.odom_pub = node.create_publisher(Odometry, TOPIC_ODOM, qos)
         fov = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
-        self._ranges = [Range(radiation_type=Range.INFRARED, field_of_view=fov, min_range=robot.ir_min_range,
-                              max_range=robot.ir_max_range) for _ in range(count)]
+        self._ranges = [
+            Range(radiation_type=Range.INFRARED, field_of_view=fov, min_range=robot.ir_min_range,
+                  max_range=robot.ir_max_range) for _ in range(count)
+        ]
         for i, msg in enumerate(self._ranges):
             msg.header.frame_id = ir_frame(i)
 
@@ -80,7 +84,8 @@ class SensorPublisher:
                 msg.header.stamp, msg.header.frame_id = stamp, frame_id
                 pub.publish(msg)
         if self.odom_pub.get_subscription_count():
-            self.odom_pub.publish(odometry_msg(stamp, FRAME_ODOM, frame.x, frame.y, frame.yaw, frame.v, frame.omega))
+            self.odom_pub.publish(
+                odometry_msg(stamp, FRAME_ODOM, frame.x, frame.y, frame.yaw, frame.v, frame.omega))
 
 
 class SensorSubscriber:
@@ -88,20 +93,26 @@ class SensorSubscriber:
 
     `num_ir`: the rangers of the robot (the topics source subscribes to that many Range topics)."""
 
-    def __init__(self, node, on_frame, qos=SENSOR_SUB, source: str = SENSOR_INPUTS[0], num_ir: int = NUM_IR):
+    def __init__(self, node, on_frame, qos=SENSOR_SUB, source: str = SENSOR_INPUTS[0],
+                 num_ir: int = NUM_IR):
         if source not in SENSOR_INPUTS:
             raise ValueError(f'sensor_input {source!r}: must be one of {list(SENSOR_INPUTS)}')
         self._node = node
         self._on_frame = on_frame
         self.source = source
         if source == 'frame':
-            self.subscriptions = [node.create_subscription(SensorFrameMsg, TOPIC_SENSOR_FRAME, self._bundle, qos)]
+            self.subscriptions = [
+                node.create_subscription(SensorFrameMsg, TOPIC_SENSOR_FRAME, self._bundle, qos)
+            ]
             return
         self._assembler = FrameAssembler(num_ir=num_ir)
         self.subscriptions = [
-            node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos) for i in range(num_ir)]
+            node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos)
+            for i in range(num_ir)
+        ]
         for topic, side in ((TOPIC_LIGHT_RIGHT, 'right'), (TOPIC_LIGHT_CEILING, 'ceiling')):
-            self.subscriptions.append(node.create_subscription(Illuminance, topic, partial(self._light, side), qos))
+            self.subscriptions.append(
+                node.create_subscription(Illuminance, topic, partial(self._light, side), qos))
         self.subscriptions.append(node.create_subscription(Odometry, TOPIC_ODOM, self._odom, qos))
 
     def _bundle(self, msg):
@@ -115,9 +126,13 @@ class SensorSubscriber:
         self._deliver(self._assembler.add_range(stamp_to_sec(msg.header.stamp), index, msg.range))
 
     def _light(self, which, msg):
-        self._deliver(self._assembler.add_light(stamp_to_sec(msg.header.stamp), which, msg.illuminance))
+        self._deliver(
+            self._assembler.add_light(stamp_to_sec(msg.header.stamp), which, msg.illuminance))
 
     def _odom(self, msg):
         pose, twist = msg.pose.pose, msg.twist.twist
-        self._deliver(self._assembler.add_odom(stamp_to_sec(msg.header.stamp), pose.position.x, pose.position.y,
-                                               yaw_from_quaternion(pose.orientation), twist.linear.x, twist.angular.z))
+        self._deliver(
+            self._assembler.add_odom(stamp_to_sec(msg.header.stamp),
+                                     pose.position.x, pose.position.y,
+                                     yaw_from_quaternion(pose.orientation), twist.linear.x,
+                                     twist.angular.z))

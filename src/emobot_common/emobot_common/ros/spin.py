@@ -59,7 +59,8 @@ def spin_until(executor, logger, done=None, timeout_sec=None) -> None:
             if not _is_failed_take(exc):
                 raise
             failed_in_a_row += 1
-            logger.error(f'dropped a message rclpy could not take ({failed_in_a_row} in a row): {exc}')
+            logger.error(
+                f'dropped a message rclpy could not take ({failed_in_a_row} in a row): {exc}')
             if failed_in_a_row >= MAX_FAILED_TAKES:
                 raise
 
@@ -81,10 +82,11 @@ def check_parameter_overrides(node, argv) -> None:
         sections += param_files.load(path)
     overrides = getattr(node, '_parameter_overrides', {})
     declared = [name for name in overrides if node.has_parameter(name)]
-    refused, ignored = param_files.unknown_overrides(node.get_fully_qualified_name(), overrides, declared,
-                                                     sections)
+    refused, ignored = param_files.unknown_overrides(node.get_fully_qualified_name(), overrides,
+                                                     declared, sections)
     for name, where in ignored:
-        node.get_logger().info(f'parameter {name!r} ({where}) is not a parameter of this node: not used here')
+        node.get_logger().info(
+            f'parameter {name!r} ({where}) is not a parameter of this node: not used here')
     if refused:
         names = sorted(node._parameters)
         text = '; '.join(f'{name!r} from {where}' for name, where in refused)
@@ -97,7 +99,8 @@ def run_node(node_class, args=None) -> int:
     name = os.path.basename(argv[0] if argv else '') or node_class.__name__
 
     def say(text):
-        print(f'[{node.get_name() if node is not None else name}] {text}', file=sys.stderr, flush=True)
+        print(f'[{node.get_name() if node is not None else name}] {text}', file=sys.stderr,
+              flush=True)
 
     node = None
     try:
@@ -134,7 +137,8 @@ def run_node(node_class, args=None) -> int:
             try:
                 if closer is not None:
                     closer()
-            except (ValueError, OSError) as exc:     # e.g. a bag that cannot be finished: the disk is full
+            # e.g. a bag that cannot be finished: the disk is full
+            except (ValueError, OSError) as exc:
                 say(f'error: {exc}')
                 code = 1
             node.destroy_node()

@@ -14,8 +14,8 @@ import math
 from emobot_common import contract
 
 WAITING_LOG_PERIOD = 5.0        # wall s between "waiting for ..." messages
-WATCHED_TOPICS = (contract.TOPIC_SENSOR_FRAME, contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0), contract.TOPIC_ODOM,
-                  contract.TOPIC_CLOCK)
+WATCHED_TOPICS = (contract.TOPIC_SENSOR_FRAME, contract.TOPIC_GROUND_TRUTH, contract.ir_topic(0),
+                  contract.TOPIC_ODOM, contract.TOPIC_CLOCK)
 READER_TOPICS = (contract.TOPIC_CLOCK, contract.TOPIC_SENSOR_FRAME, contract.ir_topic(0),
                  contract.TOPIC_VIRTUAL_STATE, contract.TOPIC_IVS_STATE)
 """A node of wait_for_nodes is up once it reads one of these: the /clock of a node on
@@ -30,7 +30,9 @@ def node_names(text: str) -> set:
 
 
 class StartGate:
-    def __init__(self, node, wait_for_nodes: set, start_delay: float, what: str = 'the first tick'):
+
+    def __init__(self, node, wait_for_nodes: set, start_delay: float,
+                 what: str = 'the first tick'):
         self.node = node
         self.wait_for_nodes = set(wait_for_nodes)
         self.start_delay = start_delay
@@ -48,16 +50,21 @@ class StartGate:
                  *(node.count_subscribers(topic) for topic in WATCHED_TOPICS))
         if graph != self._seen:
             self._seen, self._still_since = graph, now
-        readers = {info.node_name for topic in READER_TOPICS for info in node.get_subscriptions_info_by_topic(topic)}
+        readers = {
+            info.node_name
+            for topic in READER_TOPICS
+            for info in node.get_subscriptions_info_by_topic(topic)
+        }
         missing = self.wait_for_nodes - readers
         if graph[0] > 0 and not missing and now - self._still_since >= self.start_delay:
-            node.get_logger().info(f'{self.what}: starting; subscribers of {", ".join(WATCHED_TOPICS)}: '
-                                   f'{", ".join(map(str, graph[1:]))}')
+            node.get_logger().info(
+                f'{self.what}: starting; subscribers of {", ".join(WATCHED_TOPICS)}: '
+                f'{", ".join(map(str, graph[1:]))}')
             self.open = True
             return True
         if now - self._last_log >= WAITING_LOG_PERIOD:
             self._last_log = now
-            node.get_logger().info(f'{self.what}: waiting for a cmd_vel publisher' if graph[0] == 0 else
-                                   f'{self.what}: waiting for {", ".join(sorted(missing))}' if missing else
-                                   f'{self.what}: waiting for the graph to settle')
+            node.get_logger().info(f'{self.what}: waiting for a cmd_vel publisher' if graph[0] ==
+                                   0 else f'{self.what}: waiting for {", ".join(sorted(missing))}'
+                                   if missing else f'{self.what}: waiting for the graph to settle')
         return False
