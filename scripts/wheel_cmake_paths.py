@@ -31,16 +31,15 @@ def wanted_paths():
     """(python include, numpy include) of this interpreter; SystemExit naming what is missing."""
     python_include = sysconfig.get_paths()['include']
     if not os.path.isfile(os.path.join(python_include, 'Python.h')):
-        sys.exit(
-            f'wheel_cmake_paths: {python_include}/Python.h not found: this Python ({sys.executable}) has '
-            'no development headers, which building a message package needs (Debian/Ubuntu: apt-get '
-            f'install python{sys.version_info[0]}.{sys.version_info[1]}-dev)')
+        sys.exit(f'wheel_cmake_paths: {python_include}/Python.h not found: '
+                 f'this Python ({sys.executable}) has no development headers, '
+                 'which building a message package needs (Debian/Ubuntu: '
+                 f'apt-get install python{sys.version_info[0]}.{sys.version_info[1]}-dev)')
     try:
         import numpy
     except ImportError:
-        sys.exit(
-            f'wheel_cmake_paths: numpy is not installed for {sys.executable} (requirements.txt pins it)'
-        )
+        sys.exit(f'wheel_cmake_paths: numpy is not installed for {sys.executable} '
+                 '(requirements.txt pins it)')
     numpy_include = numpy.get_include()
     if not os.path.isdir(numpy_include):
         sys.exit(f'wheel_cmake_paths: numpy include directory {numpy_include} not found')
@@ -84,13 +83,11 @@ def main(argv):
                 for directory in match.group(2).split(';'):
                     if (_PYTHON_INCLUDE.search(directory) or _NUMPY_INCLUDE.search(directory)) \
                             and not os.path.isdir(directory):
-                        sys.exit(
-                            f'wheel_cmake_paths: {path} still names {directory}, which does not exist'
-                        )
+                        sys.exit(f'wheel_cmake_paths: {path} still names {directory}, '
+                                 'which does not exist')
     if changed:
-        print(
-            f'wheel_cmake_paths: {changed} CMake files now name {python_include} and {numpy_include}',
-            file=sys.stderr)
+        print(f'wheel_cmake_paths: {changed} CMake files now name {python_include} '
+              f'and {numpy_include}', file=sys.stderr)
     return 0
 
 

@@ -32,7 +32,7 @@ def ros_env(tmp_path):
 
 
 def pytest_collection_modifyitems(items):
-    """Every test that starts ROS processes (it takes `ros_env`) is `slow`; pytest.ini says more."""
+    """Every test that starts ROS processes (it takes `ros_env`) is `slow` (more in pytest.ini)."""
     for item in items:
         if 'ros_env' in getattr(item, 'fixturenames', ()):
             item.add_marker(pytest.mark.slow)

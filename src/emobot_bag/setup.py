@@ -17,8 +17,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description=
-    'Records EMOBOT runs to rosbag2-compatible MCAP bags, recovers them and analyses them.',
+    description='Records EMOBOT runs to rosbag2-compatible MCAP bags, recovers them and '
+                'analyses them.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

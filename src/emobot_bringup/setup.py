@@ -19,8 +19,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description=
-    'Starts the EMOBOT node graph as separate processes, supervises it and shows it live.',
+    description='Starts the EMOBOT node graph as separate processes, supervises it and '
+                'shows it live.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -15,10 +15,11 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description=
-    'Shared contract of the EMOBOT graph: names, robot description, QoS and node helpers.',
+    description='Shared contract of the EMOBOT graph: names, robot description, QoS and '
+                'node helpers.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+        ],
     },
 )

@@ -15,8 +15,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description=
-    'Hardware driver for the EMOBOT six-wheel robot over a serial line; replaces the simulator.',
+    description='Hardware driver for the EMOBOT six-wheel robot over a serial line; '
+                'replaces the simulator.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -18,8 +18,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description=
-    'Reproductions of the EMOBOT paper experiments, baselines and benchmarks, on the pure cores.',
+    description=('Reproductions of the EMOBOT paper experiments, baselines and benchmarks, '
+                 'on the pure cores.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -18,8 +18,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description=
-    'The EMOBOT action-selection matrix, its reinforcement learning and the human trainer reward.',
+    description=('The EMOBOT action-selection matrix, its reinforcement learning and the human '
+                 'trainer reward.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -17,7 +17,8 @@ setup(
     zip_safe=False,
     maintainer='EMOBOT developers',
     maintainer_email='emobot@example.org',
-    description='Virtual sensors (Active, Food, Home, Distraction) of the EMOBOT sensory upstream.',
+    description=('Virtual sensors (Active, Food, Home, Distraction) of the EMOBOT sensory '
+                 'upstream.'),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -41,8 +41,8 @@ def start_publisher(env, ticks, require=(), twist=False):
 
 def wait_done(publisher):
     line = publisher.stdout.readline().strip()
-    assert (line == 'DONE'
-            ), f'publisher said {line!r}: {publisher.stderr.read() if line == "" else ""}'
+    assert line == 'DONE', (
+        f'publisher said {line!r}: {publisher.stderr.read() if line == "" else ""}')
 
 
 def read_tally(bag):
@@ -93,14 +93,13 @@ def read_with_rosbags(bag):
     with AnyReader([Path(bag)]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
         for connection, _, raw in reader.messages():
-            decoded.setdefault(connection.topic,
-                               []).append(reader.deserialize(raw, connection.msgtype))
+            decoded.setdefault(connection.topic, []).append(
+                reader.deserialize(raw, connection.msgtype))
     return decoded, counts
 
 
 def read_with_mcap(bag):
-    """{topic: [decoded messages]}, {topic: count from the summaries}, [(schema, channel)],
-    headers."""
+    """{topic: [decoded messages]}, {topic: summaries' count}, [(schema, channel)], headers."""
     decoded, counts, channels, headers = {}, {}, [], []
     for path in sorted(glob.glob(os.path.join(bag, '*.mcap'))):
         with open(path, 'rb') as handle:

@@ -87,11 +87,9 @@ def main():
     markers.publish(MarkerArray(markers=[outline]))
     matrix_info.publish(String(data=scenario.matrix_info_json()))
     layout = Float32MultiArray()
-    layout.layout.dim = [
-        MultiArrayDimension(label='box', size=len(scenario.MATRIX),
-                            stride=len(scenario.MATRIX) * 2),
-        MultiArrayDimension(label='behaviour', size=2, stride=2)
-    ]
+    layout.layout.dim = [MultiArrayDimension(label='box', size=len(scenario.MATRIX),
+                                             stride=len(scenario.MATRIX) * 2),
+                         MultiArrayDimension(label='behaviour', size=2, stride=2)]
     layout.data = [v for row in scenario.MATRIX for v in row]
     matrix.publish(layout)
 

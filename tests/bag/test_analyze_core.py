@@ -24,8 +24,8 @@ def test_time_per_behaviour_holds_each_choice_until_the_next():
 
 def test_segments_merge_consecutive_ticks_of_one_behaviour():
     timeline = [(0.0, 'a'), (0.05, 'a'), (0.1, 'b'), (0.15, 'a')]
-    assert (analyze.segments(timeline, 0.15) == [('a', 0.0, 0.1), ('b', 0.1, 0.15),
-                                                 ('a', 0.15, 0.15)])
+    assert analyze.segments(timeline, 0.15) == [('a', 0.0, 0.1), ('b', 0.1, 0.15),
+                                                ('a', 0.15, 0.15)]
 
 
 def test_behaviours_at():

@@ -24,9 +24,9 @@ def string(text):
 
 
 def reading(k):
-    msg = Range(header=Header(stamp=Time(sec=k, nanosec=0),
-                              frame_id='ir_00_link'), radiation_type=1, field_of_view=0.1,
-                min_range=0.1, max_range=0.8, range=float(k), variance=0.0)
+    msg = Range(header=Header(stamp=Time(sec=k, nanosec=0), frame_id='ir_00_link'),
+                radiation_type=1, field_of_view=0.1, min_range=0.1, max_range=0.8,
+                range=float(k), variance=0.0)
     return bytes(STORE.serialize_cdr(msg, 'sensor_msgs/msg/Range'))
 
 
@@ -74,11 +74,12 @@ def test_offered_qos_is_stored_as_rosbag2_v9_yaml(tmp_path):
     write_bag(tmp_path / 'b', 3)
     _, _, channels, _ = harness.read_with_mcap(str(tmp_path / 'b'))
     text = {c.topic: c.metadata['offered_qos_profiles'] for _, c in channels}['/text']
-    assert yaml.safe_load(text) == [{
-        'history': 'keep_last', 'depth': 10, 'reliability': 'reliable', 'durability': 'volatile',
-        'deadline': qos.INFINITE, 'lifespan': qos.INFINITE, 'liveliness': 'automatic',
-        'liveliness_lease_duration': qos.INFINITE, 'avoid_ros_namespace_conventions': False
-    }]
+    assert yaml.safe_load(text) == [{'history': 'keep_last', 'depth': 10,
+                                     'reliability': 'reliable', 'durability': 'volatile',
+                                     'deadline': qos.INFINITE, 'lifespan': qos.INFINITE,
+                                     'liveliness': 'automatic',
+                                     'liveliness_lease_duration': qos.INFINITE,
+                                     'avoid_ros_namespace_conventions': False}]
 
 
 def test_a_recording_is_never_overwritten(tmp_path):
@@ -106,10 +107,10 @@ def test_recording_qos_adapts_to_the_publishers():
     latched = qos.profile(durability='transient_local')
     volatile = qos.profile()
     best_effort = qos.profile(reliability='best_effort')
-    assert (qos.recording_qos([latched
-                               ]) == {'reliability': 'reliable', 'durability': 'transient_local'})
-    assert (qos.recording_qos([latched,
-                               volatile]) == {'reliability': 'reliable', 'durability': 'volatile'})
+    assert qos.recording_qos([latched]) == {'reliability': 'reliable',
+                                            'durability': 'transient_local'}
+    assert qos.recording_qos([latched, volatile]) == {'reliability': 'reliable',
+                                                      'durability': 'volatile'}
     assert qos.recording_qos([best_effort, volatile])['reliability'] == 'best_effort'
 
 

@@ -19,11 +19,10 @@ def test_dependencies_follow_once_each_in_rosbag2_order():
     text = msgdefs.full_definition('nav_msgs/msg/Odometry')
     names = re.findall(r'^MSG: (\S+)$', text, re.M)
     # Depth first over the sorted field types of each definition, each type once.
-    assert names == [
-        'geometry_msgs/PoseWithCovariance', 'geometry_msgs/Pose', 'geometry_msgs/Point',
-        'geometry_msgs/Quaternion', 'geometry_msgs/TwistWithCovariance', 'geometry_msgs/Twist',
-        'geometry_msgs/Vector3', 'std_msgs/Header', 'builtin_interfaces/Time'
-    ]
+    assert names == ['geometry_msgs/PoseWithCovariance', 'geometry_msgs/Pose',
+                     'geometry_msgs/Point', 'geometry_msgs/Quaternion',
+                     'geometry_msgs/TwistWithCovariance', 'geometry_msgs/Twist',
+                     'geometry_msgs/Vector3', 'std_msgs/Header', 'builtin_interfaces/Time']
     for block in text.split(DELIMITER)[1:]:
         assert block.split('\n', 1)[0] in names
 

@@ -16,8 +16,8 @@ def test_progress_reports_the_first_stamp_then_at_most_one_per_period():
 
 def test_progress_with_period_zero_reports_every_new_stamp_but_never_a_repeat_or_a_step_back():
     progress = Progress(0)
-    assert ([progress.due(s)
-             for s in (0, 50, 50, 100, 20, 150)] == [True, True, False, True, False, True])
+    assert ([progress.due(s) for s in (0, 50, 50, 100, 20, 150)]
+            == [True, True, False, True, False, True])
     assert progress.reported_ns == 150
 
 
@@ -34,8 +34,8 @@ def test_the_drain_ends_once_the_readers_are_idle():
     assert not drain.over(100.8)
     assert drain.over(100.85)
     assert drain.taken == 3
-    assert (
-        drain.summary(100.85) == 'took 3 queued messages in 0.85 s before closing (readers idle)')
+    assert (drain.summary(100.85)
+            == 'took 3 queued messages in 0.85 s before closing (readers idle)')
 
 
 def test_the_drain_ends_at_its_bound_while_messages_still_come():

@@ -1,4 +1,4 @@
-"""recorder_node against real publisher processes: complete bags, SIGKILL and recovery (issue 8)."""
+"""recorder_node with real publisher processes: complete bags, SIGKILL and recovery (issue 8)."""
 import os
 import signal
 import subprocess
@@ -17,10 +17,8 @@ from emobot_bag.analyze import analyze  # noqa: E402
 import harness  # noqa: E402
 import scenario  # noqa: E402
 
-pytestmark = [
-    pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built'),
-    pytest.mark.slow
-]
+pytestmark = [pytest.mark.skipif(not harness.RECORDER.exists(), reason='workspace not built'),
+              pytest.mark.slow]
 
 TICKS = 120
 
@@ -73,10 +71,8 @@ def test_every_topic_is_recorded_with_the_published_count(recorded):
 def test_counts_agree_between_metadata_summary_tally_and_both_readers(recorded):
     bag = recorded[0]
     meta = harness.metadata(bag)
-    from_metadata = {
-        t['topic_metadata']['name']: t['message_count']
-        for t in meta['topics_with_message_count']
-    }
+    from_metadata = {t['topic_metadata']['name']: t['message_count']
+                     for t in meta['topics_with_message_count']}
     tally = {name: t['written'] for name, t in harness.read_tally(bag)['topics'].items()}
     by_rosbags, rosbags_counts = harness.read_with_rosbags(bag)
     by_mcap, summary_counts, _, _ = harness.read_with_mcap(bag)
@@ -85,8 +81,8 @@ def test_counts_agree_between_metadata_summary_tally_and_both_readers(recorded):
     recorded_topics = {t for t, n in from_metadata.items() if n}
     assert recorded_topics == set(tally) == set(decoded_rosbags) == set(decoded_mcap)
     for topic in recorded_topics:
-        assert (from_metadata[topic] == tally[topic] == rosbags_counts[topic] ==
-                summary_counts[topic] == decoded_rosbags[topic] == decoded_mcap[topic]), topic
+        assert (from_metadata[topic] == tally[topic] == rosbags_counts[topic]
+                == summary_counts[topic] == decoded_rosbags[topic] == decoded_mcap[topic]), topic
     assert meta['message_count'] == sum(from_metadata.values())
     assert sum(f['message_count'] for f in meta['files']) == meta['message_count']
 
@@ -98,9 +94,8 @@ def test_the_bag_has_the_rosbag2_jazzy_form(recorded):
             and meta['ros_distro'] == 'jazzy')
     name = os.path.basename(bag)
     assert len(meta['relative_file_paths']) > 1, 'split_size should have split the run'
-    assert (meta['relative_file_paths'] == [
-        f'{name}_{i}.mcap' for i in range(len(meta['relative_file_paths']))
-    ])
+    assert meta['relative_file_paths'] == [f'{name}_{i}.mcap'
+                                           for i in range(len(meta['relative_file_paths']))]
     assert sorted(os.listdir(bag)) == sorted(meta['relative_file_paths'] + ['metadata.yaml',
                                                                            'recorder_tally.json'])
     _, _, channels, headers = harness.read_with_mcap(bag)
@@ -204,16 +199,14 @@ def test_sigkill_leaves_complete_chunks_that_bag_recover_makes_a_complete_bag(ro
     by_rosbags, counts = harness.read_with_rosbags(bag)
     by_mcap, summary_counts, _, _ = harness.read_with_mcap(bag)
     meta = harness.metadata(bag)
-    assert (meta['message_count'] == in_chunks == sum(counts.values()) == sum(
-        summary_counts.values()))
-    # The tally the killed recorder left, corrected by bag_recover, says exactly what the bag
-    # holds.
+    assert (meta['message_count'] == in_chunks == sum(counts.values())
+            == sum(summary_counts.values()))
+    # The tally the killed recorder left, corrected by bag_recover, says just what the bag holds.
     after = harness.read_tally(bag)
     assert after['recovered'] is True and after['totals']['written'] == in_chunks
     assert {t: e['written'] for t, e in after['topics'].items() if e['written']} == counts
-    assert (sum(len(m)
-                for m in by_rosbags.values()) == sum(len(m)
-                                                     for m in by_mcap.values()) == in_chunks)
+    assert (sum(len(m) for m in by_rosbags.values()) == sum(len(m) for m in by_mcap.values())
+            == in_chunks)
     kept = [m.range for m in by_mcap['/ir/range_00']]
     assert kept == [float(k) for k in range(len(kept))] and len(kept) > ticks // 2
 

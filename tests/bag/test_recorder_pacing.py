@@ -1,5 +1,4 @@
-"""recorder_node's side of a lossless lockstep run: progress on recorder/progress, and the drain at
-SIGINT."""
+"""recorder_node in a lossless lockstep run: progress on recorder/progress, the drain at SIGINT."""
 import os
 import signal
 import sys
@@ -53,9 +52,9 @@ def test_progress_reports_the_written_clock_once_per_period_and_is_not_recorded(
     try:
         recorder = harness.start_recorder(ros_env, bag, progress_period=0.5)
         # The first reports go out as soon as the scenario starts: the probe must be matched
-        # before. (Its reader seen by the recorder is what counts; the probe seeing the recorder's
-        # writer comes with the same discovery exchange, and a moment more lets both sides finish
-        # it.)
+        # before. (Its reader seen by the recorder is what counts; the probe seeing the
+        # recorder's writer comes with the same discovery exchange, and a moment more lets both
+        # sides finish it.)
         assert probe.spin_until(lambda: probe.node.count_publishers(TOPIC_RECORDER_PROGRESS) > 0,
                                 harness.TIMEOUT), 'the probe never saw the recorder'
         probe.spin_until(lambda: False, 1.0)
@@ -63,10 +62,9 @@ def test_progress_reports_the_written_clock_once_per_period_and_is_not_recorded(
         harness.wait_done(publisher)
         harness.wait_for_tally(bag, {'/clock': ticks}, recorder)
         last = round(scenario.stamp(ticks - 1) // 0.5 * 0.5, 3)
-        probe.spin_until(
-            lambda: any(
-                round(stamp_to_sec(m.clock), 3) == last
-                for m in probe.messages[TOPIC_RECORDER_PROGRESS]), harness.TIMEOUT)
+        probe.spin_until(lambda: any(round(stamp_to_sec(m.clock), 3) == last
+                                     for m in probe.messages[TOPIC_RECORDER_PROGRESS]),
+                         harness.TIMEOUT)
         code, log = harness.stop(recorder, signal.SIGINT)
         harness.finish_publisher(publisher)
     finally:

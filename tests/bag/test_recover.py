@@ -81,8 +81,8 @@ def test_only_the_broken_file_of_a_split_bag_is_rewritten(tmp_path):
     recovered, rewritten = recover.recover(str(bag))
     assert rewritten == [last]
     assert recovered['relative_file_paths'] == meta['relative_file_paths']
-    assert ([f['message_count']
-             for f in recovered['files'][:-1]] == [f['message_count'] for f in meta['files'][:-1]])
+    assert ([f['message_count'] for f in recovered['files'][:-1]]
+            == [f['message_count'] for f in meta['files'][:-1]])
     _, counts = w.harness.read_with_rosbags(bag)
     assert sum(counts.values()) == recovered['message_count'] < meta['message_count']
 

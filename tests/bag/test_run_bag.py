@@ -1,9 +1,7 @@
-"""A real `scripts/emobot run --speed max` records a complete bag, and analyze agrees with its
-ground truth.
+"""A real `scripts/emobot run --speed max` records a full bag; analyze matches its ground truth.
 
 The run is the issue's 10 simulated minutes (about 2-5 minutes of wall time);
-`EMOBOT_BAG_RUN_DURATION=20 scripts/emobot test tests/bag/test_run_bag.py` makes a quick check of
-it.
+`EMOBOT_BAG_RUN_DURATION=20 scripts/emobot test tests/bag/test_run_bag.py` is a quick check of it.
 """
 import json
 import math
@@ -32,12 +30,9 @@ def run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('run')
     bag, run_dir = tmp / 'bag', tmp / 'run'
     env = dict(os.environ, ROS_LOG_DIR=str(tmp / 'ros_log'), PYTHONUNBUFFERED='1')
-    done = subprocess.run([
-        str(RUN), '--duration',
-        str(DURATION), '--speed', 'max', '--bag',
-        str(bag), '--run-dir',
-        str(run_dir)
-    ], env=env, capture_output=True, text=True, timeout=120 + 2 * DURATION)
+    done = subprocess.run([str(RUN), '--duration', str(DURATION), '--speed', 'max',
+                           '--bag', str(bag), '--run-dir', str(run_dir)],
+                          env=env, capture_output=True, text=True, timeout=120 + 2 * DURATION)
     assert done.returncode == 0, done.stdout + done.stderr
     sim_log = (run_dir / 'logs' / 'sim.log').read_text()
     ticks = int(re.search(r'reached after (\d+) ticks', sim_log).group(1))
@@ -47,10 +42,8 @@ def run(tmp_path_factory):
 def test_the_run_bag_is_complete_for_both_readers_and_the_counts_agree(run):
     bag, run_dir, _ = run
     meta = harness.metadata(bag)
-    from_metadata = {
-        t['topic_metadata']['name']: t['message_count']
-        for t in meta['topics_with_message_count']
-    }
+    from_metadata = {t['topic_metadata']['name']: t['message_count']
+                     for t in meta['topics_with_message_count']}
     tally = harness.read_tally(bag)
     assert tally['closed']
     assert tally['totals']['received'] == tally['totals']['written'] == meta['message_count']
@@ -59,12 +52,9 @@ def test_the_run_bag_is_complete_for_both_readers_and_the_counts_agree(run):
     # a latched topic is still let off, because its writer holds only 10 changes and cannot repair
     # an 11th on a machine loaded enough to starve the recorder. (The graph reports no depth of
     # remote endpoints.)
-    latched = {
-        t['topic_metadata']['name']
-        for t in meta['topics_with_message_count']
-        if any(q['durability'] == 'transient_local'
-               for q in t['topic_metadata']['offered_qos_profiles'])
-    }
+    latched = {t['topic_metadata']['name'] for t in meta['topics_with_message_count']
+               if any(q['durability'] == 'transient_local'
+                      for q in t['topic_metadata']['offered_qos_profiles'])}
     dropped = {topic: t['dropped'] for topic, t in tally['topics'].items() if t['dropped']}
     assert set(dropped) <= latched, dropped
     print(f'dropped on latched topics: {dropped}')
@@ -72,8 +62,8 @@ def test_the_run_bag_is_complete_for_both_readers_and_the_counts_agree(run):
     by_mcap, summary_counts, _, _ = harness.read_with_mcap(bag)
     for topic, count in from_metadata.items():
         assert (count == tally['topics'].get(topic, {}).get('written', 0) == rosbags_counts[topic]
-                == summary_counts[topic] == len(by_rosbags.get(topic, [])) == len(
-                    by_mcap.get(topic, []))), topic
+                == summary_counts[topic] == len(by_rosbags.get(topic, []))
+                == len(by_mcap.get(topic, []))), topic
     log = (run_dir / 'logs' / 'recorder.log').read_text()
     assert (f'total: received {meta["message_count"]}, written {meta["message_count"]}, '
             f'dropped {tally["totals"]["dropped"]}') in log
@@ -126,10 +116,8 @@ def test_analyze_matches_the_ground_truth_of_the_run(run, tmp_path):
     selection = by_rosbags['/selection']
     assert sum(summary['time_per_behaviour'].values()) == pytest.approx(
         seconds(selection[-1]) - seconds(selection[0]), abs=1e-6)
-    chosen = {
-        m.behaviours[list(m.weights).index(max(m.weights))]
-        for m in by_rosbags['/selection']
-    }
+    chosen = {m.behaviours[list(m.weights).index(max(m.weights))]
+              for m in by_rosbags['/selection']}
     assert set(summary['time_per_behaviour']) == chosen
     ivs = [dict(zip(m.names, m.values)) for m in by_rosbags['/ivs/state']]
     drives = [sum(abs(v[d]) for v in ivs) / len(ivs) for d in contract.DRIVES]

@@ -1,5 +1,4 @@
-"""Closed-loop runs of the behaviour bank on the simulator's headless core, and ground-truth
-measures.
+"""Closed-loop runs of the behaviour bank on the headless simulator core; ground-truth measures.
 
 The primitives see only the simulated sensors (SensorFrame); the measures
 (emobot_sim.clearance) use the simulator's ground truth (pose, contacts, walls),
@@ -33,7 +32,7 @@ def world(name='default', start=None, walls=None):
 
 @dataclass
 class Run:
-    poses: np.ndarray  # (N, 3) ground truth x, y, yaw after each tick (row 0: the start)
+    poses: np.ndarray                  # (N, 3) true x, y, yaw after each tick (row 0: the start)
     statuses: list
     commands: np.ndarray               # (N-1, 2) v, omega sent
     contacts: int
@@ -46,8 +45,7 @@ class Run:
 
 def run(w, weights, seconds, *, seed=0, controller='switch_before', gains=None, until=None,
         noise=True, override=None):
-    """Drive the bank on the simulator for `seconds` of simulated time (or until until(sim,
-    status)).
+    """Drive the bank on the simulator for `seconds` of sim time (or until until(sim, status)).
 
     weights: a behaviour id, {id: weight}, or a function of the tick number giving {id: weight};
     override: a function of the tick number giving a teleoperated (v, omega) or None (the bank's).

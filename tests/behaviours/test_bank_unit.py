@@ -1,4 +1,4 @@
-"""The bank, the safety layer and the primitives on synthetic SensorFrames (no simulator, no ROS)."""
+"""The bank, safety layer and primitives on synthetic SensorFrames (no simulator, no ROS)."""
 import math
 
 import numpy as np
@@ -25,7 +25,7 @@ REAR = (8, 9, 10)
 
 
 def frame(stamp=0.0, **ranges):
-    """A frame with nothing in view except ranges given as r<index>=metres; odometry at the origin."""
+    """A frame seeing nothing except ranges given as r<index>=metres; odometry at the origin."""
     r = np.full(NUM_IR, math.inf)
     for key, value in ranges.items():
         r[int(key[1:])] = value
@@ -33,8 +33,7 @@ def frame(stamp=0.0, **ranges):
 
 
 def front_wall(d, stamp=0.0):
-    """A wall across the front at distance d from the front face (what the front rangers would
-    read)."""
+    """A wall across the front, d from the front face (what the front rangers would read)."""
     r = np.full(NUM_IR, math.inf)
     for i in FRONT:
         r[i] = d / math.cos(ROBOT.ir[i].heading)
@@ -47,8 +46,8 @@ def drive(bank, weights, seconds, ranges=None, dt=0.05):
     statuses = []
     for k in range(int(round(seconds / dt))):
         f = SensorFrame(stamp=k * dt,
-                        ranges=np.full(NUM_IR, math.inf) if ranges is None else ranges, x=x, y=y,
-                        yaw=yaw)
+                        ranges=np.full(NUM_IR, math.inf) if ranges is None else ranges,
+                        x=x, y=y, yaw=yaw)
         cmd = bank.step(f, weights)
         statuses.append(cmd.status)
         x += cmd.v * math.cos(yaw) * dt
@@ -147,13 +146,12 @@ def test_forward_motion_is_limited_by_the_front_rangers(controller):
 
 def test_backward_motion_is_limited_by_the_rear_rangers():
     assert BehaviourBank().step(frame(r8=0.11, r9=0.11, r10=0.11), {'backward': 1.0}).v == 0.0
-    assert (BehaviourBank().step(front_wall(0.11),
-                                 {'backward': 1.0}).v == pytest.approx(-NOMINAL_SPEED))
+    assert (BehaviourBank().step(front_wall(0.11), {'backward': 1.0}).v
+            == pytest.approx(-NOMINAL_SPEED))
 
 
 def corners_advance(cmd):
-    """Whether the command moves a front corner forward: the x velocity of (L/2, -+W/2) is v +- W/2
-    omega."""
+    """Whether a front corner moves forward: the x velocity of (L/2, -+W/2) is v +- W/2 omega."""
     return cmd.v + ROBOT.width / 2.0 * abs(cmd.omega) > 1e-9
 
 
@@ -206,8 +204,8 @@ def test_track_limit_scales_v_and_omega_together():
 
 def test_a_non_finite_command_becomes_zero():
     bank = BehaviourBank()
-    assert (bank.safety.apply(math.nan, 0.3,
-                              Perception(frame(), bank.sectors)) == (0.0, 0.0, 'invalid command'))
+    assert (bank.safety.apply(math.nan, 0.3, Perception(frame(), bank.sectors))
+            == (0.0, 0.0, 'invalid command'))
 
 
 # --- the controllers --------------------------------------------------------------------
@@ -223,14 +221,14 @@ def test_mix_is_the_weighted_linear_combination():
 
 def test_switching_controllers_take_the_highest_weight():
     for controller in ('switch_before', 'switch_after'):
-        cmd = BehaviourBank(controller=controller).step(frame(),
-                                                        {'forward': 0.25, 'turn_left': 0.75})
+        cmd = BehaviourBank(controller=controller).step(
+            frame(), {'forward': 0.25, 'turn_left': 0.75})
         assert (cmd.v, cmd.omega) == pytest.approx((0.0, TURN)), controller
 
 
 def test_switch_before_computes_only_the_selected_switch_after_all():
-    before, after = BehaviourBank(controller='switch_before'), BehaviourBank(
-        controller='switch_after')
+    before, after = (BehaviourBank(controller='switch_before'),
+                     BehaviourBank(controller='switch_after'))
     before.step(frame(), {'wall_follow_left': 1.0})
     after.step(frame(), {'wall_follow_left': 1.0})
     assert list(before.last_outputs) == ['wall_follow_left']
@@ -329,8 +327,8 @@ def test_wander_drives_and_turns_right_before_bumping():
 @pytest.mark.parametrize('name, phase', [('forward_4', 'driving'), ('turn_left_20', 'turning')])
 def test_a_step_that_makes_no_progress_ends(name, phase):
     """Odometry that does not move while the step commands motion (the safety layer holds it back,
-    a wheel against a wall): the step gives up after a second instead of holding the robot there.
-    """
+    a wheel against a wall): the step gives up after a second instead of holding the robot
+    there."""
     bank = BehaviourBank()
     statuses = [bank.step(frame(stamp=0.05 * k), {name: 1.0}).status for k in range(40)]
     assert statuses[0] == f'{name}: {phase}' and statuses[-1] == f'{name}: done'

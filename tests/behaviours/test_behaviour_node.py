@@ -80,9 +80,8 @@ class Source:
             self.frame = node.create_publisher(SensorFrameMsg, TOPIC_SENSOR_FRAME, SENSOR_PUB)
             self.all = [self.frame, self.selection]
             return
-        self.ranges = [
-            node.create_publisher(Range, ir_topic(i), SENSOR_PUB) for i in range(NUM_IR)
-        ]
+        self.ranges = [node.create_publisher(Range, ir_topic(i), SENSOR_PUB)
+                       for i in range(NUM_IR)]
         self.lights = [node.create_publisher(Illuminance, t, SENSOR_PUB)
                        for t in (TOPIC_LIGHT_RIGHT, TOPIC_LIGHT_CEILING)]
         self.odom = node.create_publisher(Odometry, TOPIC_ODOM, SENSOR_PUB)
@@ -99,10 +98,8 @@ class Source:
         if self.bundle:
             ranges = np.full(NUM_IR, math.inf)
             ranges[9] = math.nan
-            self.frame.publish(
-                sensor_frame_msg(
-                    SensorFrame(stamp=t, ranges=ranges, light_right=20.0, light_ceiling=20.0),
-                    stamp))
+            self.frame.publish(sensor_frame_msg(
+                SensorFrame(stamp=t, ranges=ranges, light_right=20.0, light_ceiling=20.0), stamp))
         else:
             self._standard_topics(stamp)
         if weights is not None:
@@ -112,13 +109,9 @@ class Source:
 
     def _standard_topics(self, stamp):
         for i, pub in enumerate(self.ranges):
-            msg = Range(
-                radiation_type=Range.INFRARED,
-                field_of_view=0.1,
-                min_range=0.1,
-                max_range=0.8,
-                # nothing seen; one invalid rear ranger
-                range=math.inf if i != 9 else math.nan)
+            # nothing seen; one invalid rear ranger
+            msg = Range(radiation_type=Range.INFRARED, field_of_view=0.1, min_range=0.1,
+                        max_range=0.8, range=math.inf if i != 9 else math.nan)
             msg.header.stamp, msg.header.frame_id = stamp, f'ir_{i:02d}_link'
             pub.publish(msg)
         for pub in self.lights:
@@ -132,8 +125,8 @@ class Source:
 
 
 def start(env, *params):
-    assert os.access(EXE,
-                     os.X_OK), f'{EXE} not installed: run the tests through scripts/emobot test'
+    assert os.access(EXE, os.X_OK), (
+        f'{EXE} not installed: run the tests through scripts/emobot test')
     argv = [EXE, '--ros-args', '-p', 'use_sim_time:=true'] + [a for p in params for a in ('-p', p)]
     return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
@@ -168,9 +161,9 @@ def test_behaviour_node_answers_every_tick_and_stops_on_an_unknown_id(ros_env):
             before = len(cmds)
             for _ in range(5):
                 stamp = source.tick(k, PLAN[k][0])
-                if probe.spin_until(
-                        lambda: len(cmds) > before and stamp_to_sec(cmds[-1].header.stamp) ==
-                        stamp, timeout=5.0):
+                if probe.spin_until(lambda: (len(cmds) > before
+                                             and stamp_to_sec(cmds[-1].header.stamp) == stamp),
+                                    timeout=5.0):
                     break
             else:
                 pytest.fail(f'no cmd_vel for tick {k}; node: {node.poll()}')
@@ -191,12 +184,12 @@ def test_behaviour_node_answers_every_tick_and_stops_on_an_unknown_id(ros_env):
     for msg in cmds[:-1]:
         by_stamp.setdefault(stamp_to_sec(msg.header.stamp), []).append(
             (msg.twist.linear.x, msg.twist.angular.z))
-    assert len(by_stamp) == len(PLAN)                                  # every tick answered
+    assert len(by_stamp) == len(PLAN)                        # every tick answered
     repeated = by_stamp[stamp_to_sec(sec_to_stamp(T0 + REPEATED * DT))]
-    assert len(repeated) >= 2 and len(set(repeated)) == 1  # the re-sent tick: the cached answer
+    assert len(repeated) >= 2 and len(set(repeated)) == 1    # the re-sent tick: the cached answer
     for k, (weights, expected) in enumerate(PLAN):
         v, omega = by_stamp[stamp_to_sec(sec_to_stamp(T0 + k * DT))][0]
-        if expected is None:                                          # the mix: half of each
+        if expected is None:                                 # the mix: half of each
             expected = (NOMINAL_SPEED / 2.0, TURN / 2.0)
         assert (v, omega) == pytest.approx(expected, abs=1e-6), (k, weights)
     assert any('unknown behaviour' in s.data and 'moonwalk' in s.data for s in statuses)
@@ -206,19 +199,19 @@ def test_behaviour_node_answers_every_tick_and_stops_on_an_unknown_id(ros_env):
 
 
 def test_behaviour_node_follows_a_behaviour_chosen_by_hand(ros_env):
-    """No selector: a `behaviour` message selects; without lockstep every frame is answered (plain
-    Twist); the primitives' gains are node parameters."""
+    """No selector: a `behaviour` message selects; without lockstep every frame is answered
+    (plain Twist); the primitives' gains are node parameters."""
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), {TOPIC_CMD_VEL: (Twist, False)},
                        keep=[TOPIC_CMD_VEL])
-    # a primitive gain, as a parameter
+    # speed: a primitive gain, as a parameter
     node = start(ros_env, 'speed:=0.15', 'sensor_input:=topics', 'stamped:=false')
     cmds = probe.messages[TOPIC_CMD_VEL]
     try:
         source = Source(probe.node, bundle=False)
         by_hand = probe.node.create_publisher(String, TOPIC_BEHAVIOUR, LATCHED)
         assert probe.spin_until(
-            lambda: all(p.get_subscription_count() > 0 for p in source.all[:-1] + [by_hand]
-                        ) and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions),
+            lambda: (all(p.get_subscription_count() > 0 for p in source.all[:-1] + [by_hand])
+                     and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions)),
             timeout=60), node.poll()
         expected = {'turn_right': (0.0, -TURN), 'moonwalk': (0.0, 0.0), 'backward': (-0.15, 0.0)}
         k, answers = 0, []
@@ -281,9 +274,9 @@ def test_a_key_of_teleop_keyboard_takes_over_cmd_vel_and_the_bank_resumes_after_
         before, said = len(cmds), len(statuses)
         for _ in range(5):
             stamp = source.tick(k, {'forward': 1.0})
-            if probe.spin_until(
-                    lambda: len(cmds) > before and stamp_to_sec(cmds[-1].header.stamp) == stamp and
-                    len(statuses) > said, timeout=5.0):
+            if probe.spin_until(lambda: (len(cmds) > before
+                                         and stamp_to_sec(cmds[-1].header.stamp) == stamp
+                                         and len(statuses) > said), timeout=5.0):
                 k += 1
                 answers.append(
                     (cmds[-1].twist.linear.x, cmds[-1].twist.angular.z, statuses[-1].data))
@@ -304,10 +297,10 @@ def test_a_key_of_teleop_keyboard_takes_over_cmd_vel_and_the_bank_resumes_after_
     try:
         source = Source(probe.node)
         assert probe.spin_until(
-            lambda: source.connected() and 'currently:' in term.read() and probe.node.
-            count_publishers(TOPIC_TELEOP_CMD_VEL) == 1 and probe.node.count_subscribers(
-                TOPIC_TELEOP_CMD_VEL) == 2 and all(s.get_publisher_count() > 0
-                                                   for s in probe.node.subscriptions),
+            lambda: (source.connected() and 'currently:' in term.read()
+                     and probe.node.count_publishers(TOPIC_TELEOP_CMD_VEL) == 1
+                     and probe.node.count_subscribers(TOPIC_TELEOP_CMD_VEL) == 2
+                     and all(s.get_publisher_count() > 0 for s in probe.node.subscriptions)),
             timeout=60), (node.poll(), teleop.poll(), term.read())
         assert 'u    i    o' in term.text and 'no holonomic keys' in term.text
         until(lambda v, omega, status: status.startswith('forward'), 'the bank driving forward')

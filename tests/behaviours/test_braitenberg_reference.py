@@ -24,9 +24,8 @@ def reference(braitenberg, percept):
         distances = percept.distance_list
         capped = [distances[i] if distances[i] < reach else reach for i in indices]
         return max(w * min(1.0, (reach - d) / span) for w, d in zip(weights, capped))
-
-    return strongest(braitenberg.left,
-                     braitenberg.w_left), strongest(braitenberg.right, braitenberg.w_right)
+    return (strongest(braitenberg.left, braitenberg.w_left),
+            strongest(braitenberg.right, braitenberg.w_right))
 
 
 def random_frames(count, seed=0):

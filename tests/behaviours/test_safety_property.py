@@ -33,7 +33,7 @@ WORLD_SEEDS = 500                      # world of case k: random_world(WORLD_SEE
 
 
 def schedule(seed, ids):
-    """[(start tick, end tick, {id: weight})] covering SECONDS, and the controller, from the seed."""
+    """(the controller, [(start tick, end tick, {id: weight})] covering SECONDS) from the seed."""
     rng = np.random.default_rng([seed, 14])
     controller = CONTROLLERS[seed % len(CONTROLLERS)]
     segments, tick, end = [], 0, int(SECONDS * 20)
@@ -42,9 +42,8 @@ def schedule(seed, ids):
         count = int(rng.integers(1, 4)) if controller == 'mix' else 1
         names = rng.choice(len(ids), size=count, replace=False)
         weights = rng.dirichlet(np.ones(count))
-        segments.append(
-            (tick, min(end, tick + length), {ids[i]: float(w)
-                                             for i, w in zip(names, weights)}))
+        segments.append((tick, min(end, tick + length),
+                         {ids[i]: float(w) for i, w in zip(names, weights)}))
         tick += length
     return controller, segments
 
@@ -60,22 +59,20 @@ def run_case(seed):
             cmd = bank.step(frame, weights)
             frame = sim.step(cmd.v, cmd.omega)
             poses.append(sim.pose)
-    return world, controller, segments, clearance(np.array(poses), ROBOT,
-                                                  sim.walls()), sim.contacts
+    return (world, controller, segments, clearance(np.array(poses), ROBOT, sim.walls()),
+            sim.contacts)
 
 
 def check(seed):
     world, controller, segments, cl, contacts = run_case(seed)
     worst = int(np.argmin(cl))
     segment = next(s for s in segments if s[0] <= max(worst - 1, 0) < s[1])
-    where = (
-        f'case {seed}: {controller}, worst clearance {cl[worst]:.3f} m at t={worst / 20:.2f} s during '
-        f'{segment[2]} ({segment[0] / 20:.1f}-{segment[1] / 20:.1f} s), {contacts} contacts; world '
-        f'random_world({WORLD_SEEDS + seed}): ' + json.dumps({
-            'start': [round(v, 3) for v in world.start],
-            'walls': {w.id: w.points.round(3).tolist()
-                      for w in world.walls}
-        }))
+    where = (f'case {seed}: {controller}, worst clearance {cl[worst]:.3f} m '
+             f'at t={worst / 20:.2f} s during {segment[2]} '
+             f'({segment[0] / 20:.1f}-{segment[1] / 20:.1f} s), {contacts} contacts; '
+             f'world random_world({WORLD_SEEDS + seed}): ' +
+             json.dumps({'start': [round(v, 3) for v in world.start],
+                         'walls': {w.id: w.points.round(3).tolist() for w in world.walls}}))
     assert contacts == 0 and cl[worst] > IR_MIN_RANGE, where
 
 

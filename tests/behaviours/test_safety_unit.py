@@ -1,5 +1,4 @@
-"""The obstacle memory and the swept-body rule of the safety layer, on synthetic frames and exact
-sensing."""
+"""The safety layer's obstacle memory and swept-body rule on synthetic frames and exact sensing."""
 from dataclasses import replace
 import math
 
@@ -49,8 +48,8 @@ def test_beam_points_hold_where_the_beam_hit_in_generated_worlds():
             sim = Simulator(replace(w, start=pose), noise=False)
             x, y, yaw = pose
             ir = sim._sensors.ir
-            hits = sim._edges.solve(ir.rays(x, y,
-                                            yaw))[:ir.fan.size].reshape(ir.rays_per_beam, NUM_IR)
+            hits = (sim._edges.solve(ir.rays(x, y, yaw))[:ir.fan.size]
+                    .reshape(ir.rays_per_beam, NUM_IR))
             d = list(sim.observe().ranges)
             for i, (a, b) in beam_points(memory.rangers, d, ROBOT.ir_max_range).items():
                 if d[i] < ROBOT.ir_min_range + 0.01:
@@ -79,9 +78,9 @@ def history(bank, turn):
 def test_a_thin_object_is_remembered_after_it_slips_between_the_beams():
     bank = BehaviourBank()
     left = history(bank, 'turn_left')
-    assert 0.13 < nearest_remembered(bank) < 0.16  # it is still known, in the gap
+    assert 0.13 < nearest_remembered(bank) < 0.16      # it is still known, in the gap
     assert left.omega < 0.5 * bank.gains['turn_rate'] and 'safety' in left.status
-    right = history(BehaviourBank(), 'turn_right')  # turning away from it is free
+    right = history(BehaviourBank(), 'turn_right')     # turning away from it is free
     assert right.omega == pytest.approx(-bank.gains['turn_rate']) and 'safety' not in right.status
 
 
@@ -120,9 +119,9 @@ def test_what_a_beam_sees_through_is_forgotten_when_it_holds_a_command_back():
 
 def test_an_end_seen_by_one_beam_is_not_forgotten_when_the_beam_then_reads_free():
     """One front beam alone sees something at 0.2 m (an end: the memory keeps both edges of the
-    beam there). The next frame that beam reads free: the end may sit between two of its lines (a 2
-    cm wall end met head-on), so both edge points stay; a wall seen by several beams (a surface)
-    goes when seen through."""
+    beam there). The next frame that beam reads free: the end may sit between two of its lines
+    (a 2 cm wall end met head-on), so both edge points stay; a wall seen by several beams (a
+    surface) goes when seen through."""
     bank = BehaviourBank()
     (front,) = ROBOT.sensors_facing(-5, 5)
     bank.step(frame(**{f'r{front}': 0.2}), {'sit_and_rest': 1.0})
@@ -180,11 +179,11 @@ def test_backing_towards_a_slanted_face_keeps_the_rear_corner_clear():
 
 def test_wall_following_past_a_wall_end_beside_its_front_corner_steers_clear_instead_of_creeping():
     """The default world from the `clearance` experiment's start of seed 2: following the wooden
-    wall on its left, the robot passes the tip of wall_west 0.14 m beside its front right corner.
-    Driving on nearly straight would bring the corner within stop_distance of the tip; steering
-    clear of it (left, the way the wall follower turns anyway) keeps it going. Without that it
-    crept at 1-2 cm/s for 9 s there and drove 7.9 m in the minute (9.4 m without the safety layer).
-    """
+    wall on its left, the robot passes the tip of wall_west 0.14 m beside its front right
+    corner. Driving on nearly straight would bring the corner within stop_distance of the tip;
+    steering clear of it (left, the way the wall follower turns anyway) keeps it going. Without
+    that it crept at 1-2 cm/s for 9 s there and drove 7.9 m in the minute (9.4 m without the
+    safety layer)."""
     w = world('default', start=(1.409, 2.068, math.degrees(-1.8538)))
     r = run(w, {'wall_follow_left': 1.0}, 60, seed=2)
     assert any('steering clear' in n for n in r.statuses)
@@ -216,8 +215,7 @@ def test_a_curve_held_back_by_a_wall_end_backs_off_and_keeps_clear_of_it():
 
 
 def test_the_sweep_check_uses_the_observation_it_was_given():
-    """apply() is a pure function of the memory and the command: the same call twice gives the
-    same."""
+    """apply() is a pure function of memory and command: the same call twice gives the same."""
     bank = BehaviourBank()
     f = frame(r2=0.2, r3=0.18)
     percept = Perception(f, bank.sectors)

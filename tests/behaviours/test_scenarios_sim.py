@@ -1,5 +1,4 @@
-"""Scenario tests: each primitive in closed loop with the simulator's headless core (issue 6,
-Acceptance).
+"""Scenarios: each primitive in closed loop with the headless simulator core (issue 6, Acceptance).
 
 The primitives get only the simulated sensors; every measure here is taken on
 the simulator's ground truth (pose, walls, contacts), which they never see.
@@ -21,8 +20,9 @@ from emobot_sim.simulator import Simulator
 
 ROBOT = load_robot()
 HALF_W = ROBOT.width / 2.0
+# a 0.8 m gap at x 2.0-2.8
 WALL_GAP = [{'id': 'divider_west', 'points': [[0.0, 1.5], [2.0, 1.5]]},
-            {'id': 'divider_east', 'points': [[2.8, 1.5], [4.0, 1.5]]}]  # a 0.8 m gap at x 2.0-2.8
+            {'id': 'divider_east', 'points': [[2.8, 1.5], [4.0, 1.5]]}]
 # a wall standing in the room
 FREE_WALL = [{'id': 'free_wall', 'points': [[1.0, 1.5], [3.0, 1.5]]}]
 
@@ -35,8 +35,7 @@ def unwrapped_yaw(r):
     return np.unwrap(r.poses[:, 2])
 
 
-# --- the low-level primitives and the finite moves of §6.2, in the open
-# ---------------------------
+# --- the low-level primitives and the finite moves of §6.2, in the open ------------------------
 
 def ramped(rate, track_speed, seconds):
     """What a constant command achieves in `seconds` from rest: each track reaches its speed at the
@@ -45,7 +44,7 @@ def ramped(rate, track_speed, seconds):
 
 
 def along_and_across(r):
-    """Ground-truth displacement in the start's frame (forward, left) and the turn (rad) of a run."""
+    """A run's ground-truth displacement in the start frame (forward, left) and its turn (rad)."""
     (x0, y0, yaw0), (x1, y1, _) = r.poses[0], r.poses[-1]
     dx, dy = x1 - x0, y1 - y0
     c, s = math.cos(yaw0), math.sin(yaw0)
@@ -55,8 +54,7 @@ def along_and_across(r):
 @pytest.mark.parametrize('name, start, sign', [('forward', (0.8, 0.8, 0.0), 1),
                                                ('backward', (3.0, 0.8, 0.0), -1)])
 def test_forward_and_backward_drive_their_distance_straight(name, start, sign):
-    """5 s at 0.2 m/s: 1 m less the acceleration ramp (0.987 m), within 2 %, straight within 1 cm
-    and 1°."""
+    """5 s at 0.2 m/s: 1 m less the ramp (0.987 m) within 2 %, straight within 1 cm and 1°."""
     speed = BehaviourBank().gains['speed']
     r = run(world('open_room', start=start), name, 5.0)
     along, across, turned = along_and_across(r)
@@ -70,8 +68,8 @@ def test_turns_turn_their_angle_on_the_spot(name, sign):
     rate = BehaviourBank().gains['turn_rate']
     r = run(world('open_room', start=(1.0, 1.0, 0.0)), name, 2.0)
     along, across, turned = along_and_across(r)
-    assert (sign * turned == pytest.approx(ramped(rate, rate * ROBOT.track_width / 2.0, 2.0),
-                                           rel=0.02))
+    assert sign * turned == pytest.approx(ramped(rate, rate * ROBOT.track_width / 2.0, 2.0),
+                                          rel=0.02)
     assert math.hypot(along, across) < 0.01 and r.contacts == 0
 
 
@@ -85,12 +83,12 @@ def test_curves_turn_their_angle_on_their_radius(name, start, sign):
     rate = g['speed'] / g['curve_radius']
     r = run(world('open_room', start=start), name, 4.0)
     _, across, turned = along_and_across(r)
-    assert (sign * turned == pytest.approx(
-        ramped(rate, g['speed'] + rate * ROBOT.track_width / 2.0, 4.0), rel=0.02))
+    assert sign * turned == pytest.approx(
+        ramped(rate, g['speed'] + rate * ROBOT.track_width / 2.0, 4.0), rel=0.02)
     assert sign * across > 0.3                                      # to the side it curves to
     steps = np.hypot(*np.diff(r.poses[10:, :2], axis=0).T).sum()
-    assert (steps / abs(np.diff(unwrapped_yaw(r)[10:]).sum()) == pytest.approx(
-        g['curve_radius'], rel=0.05))
+    assert (steps / abs(np.diff(unwrapped_yaw(r)[10:]).sum())
+            == pytest.approx(g['curve_radius'], rel=0.05))
     assert r.contacts == 0
 
 
@@ -139,8 +137,8 @@ def test_wall_following_keeps_its_clearance_along_3_m_and_a_corner(name, start, 
 def test_braitenberg_3b_drives_ten_minutes_in_the_default_arena_without_contact():
     r = run(world('default'), 'braitenberg_3b', 600.0)
     assert r.contacts == 0
-    assert r.path_length > 30.0                                    # it drives, it does not stall
-    assert clearances(r).min() > ROBOT.ir_min_range  # the safety layer's promise (paper §6.2)
+    assert r.path_length > 30.0                         # it drives, it does not stall
+    assert clearances(r).min() > ROBOT.ir_min_range     # the safety layer's promise (paper §6.2)
 
 
 @pytest.mark.parametrize('name', ['random_move', 'wander'])
@@ -153,7 +151,6 @@ def test_random_move_and_wander_roam_the_default_arena_without_contact(name):
 
 
 # --- escape ---------------------------------------------------------------------------------
-
 
 @pytest.mark.parametrize('start', [(3.4, 1.5, 0.0), (3.4, 0.5, -30.0), (0.6, 0.6, -135.0),
                                    (2.0, 2.6, 90.0)])
@@ -170,7 +167,7 @@ def test_escape_turns_about_180_degrees_then_moves_away(start):
     assert np.hypot(*(r.poses[end_turn, :2] - start_xy)) < 0.1    # the turn is on the spot
     run_path = np.concatenate([[0.0],
                                np.cumsum(np.hypot(*np.diff(r.poses[end_turn:, :2], axis=0).T))])
-    away = end_turn + int(np.argmax(run_path >= 0.8))  # after the first 0.8 m of the run
+    away = end_turn + int(np.argmax(run_path >= 0.8))           # after the run's first 0.8 m
     assert run_path[-1] >= 0.8
     assert np.hypot(*(r.poses[away, :2] - start_xy)) > 0.5        # then away
     room = clearances(r)
@@ -243,17 +240,16 @@ def test_search_passage_finds_the_gap_and_goes_through(start):
 
 
 def test_search_passage_does_not_take_a_gap_narrower_than_passage_width():
+    # a 0.45 m gap: the body is 0.35 m wide
     narrow = [{'id': 'divider_west', 'points': [[0.0, 1.5], [2.0, 1.5]]},
-              # 0.45 m: the body is 0.35 m wide
               {'id': 'divider_east', 'points': [[2.45, 1.5], [4.0, 1.5]]}]
     r = run(world(start=(0.8, 1.075, 0.0), walls=narrow), 'search_passage', 40.0)
-    assert any('measuring gap' in s for s in r.statuses)            # it found the gap ...
-    assert r.poses[:, 1].max() < 1.5 - HALF_W  # ... and did not squeeze into it
+    assert any('measuring gap' in s for s in r.statuses)        # it found the gap ...
+    assert r.poses[:, 1].max() < 1.5 - HALF_W                   # ... and did not squeeze into it
     assert r.contacts == 0 and r.statuses[-1] == 'search_passage: following'
 
 
 # --- position_at_object ---------------------------------------------------------------------
-
 
 @pytest.mark.parametrize('start', [(1.0, 1.5, 0.0), (1.0, 1.2, 35.0), (2.0, 0.6, 60.0),
                                    (2.9, 1.9, 150.0)])
@@ -271,7 +267,6 @@ def test_position_at_object_ends_facing_the_object_at_the_set_distance(start):
 
 
 # --- round_trip -------------------------------------------------------------------------------
-
 
 @pytest.mark.parametrize('start', [(1.0, 1.0, 0.0), (3.0, 2.0, 90.0), (2.8, 1.5, 180.0),
                                    (1.0, 2.5, -20.0)])
@@ -353,8 +348,7 @@ def test_mix_combines_the_outputs_of_the_primitives_with_their_weights():
 
 
 def test_wall_following_copes_with_a_wall_taken_away_during_the_run():
-    """The paper moves walls during a run: the primitives rely on no map, only on what they sense
-    now."""
+    """The paper moves walls during a run: the primitives use no map, only what they sense now."""
     w = world(start=(1.2, 1.925, 0.0), walls=[dict(FREE_WALL[0], movable=True)])
     sim, bank = Simulator(w, seed=0), BehaviourBank()
     frame, statuses = sim.observe(), []
@@ -367,6 +361,6 @@ def test_wall_following_copes_with_a_wall_taken_away_during_the_run():
         statuses.append(cmd.status)
     after = statuses[int(6.0 * sim.sensor_rate):]
     lost = next(i for i, s in enumerate(after) if 'following' not in s)
-    assert lost < 10                                               # it noticed at once
-    assert 'wall_follow_right: following' in after[lost:]  # and found another wall (the room's)
+    assert lost < 10                                         # it noticed at once
+    assert 'wall_follow_right: following' in after[lost:]    # and found another wall (the room's)
     assert sim.contacts == 0

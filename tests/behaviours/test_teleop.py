@@ -23,10 +23,8 @@ GAINS = BehaviourBank().gains
 
 def test_the_move_keys_are_teleop_twist_keyboards_without_the_holonomic_ones():
     keys = TwistKeys(speed=0.2, turn=1.0)
-    expected = {
-        'i': (0.2, 0.0), 'o': (0.2, -1.0), 'j': (0.0, 1.0), 'l': (0.0, -1.0), 'u': (0.2, 1.0),
-        ',': (-0.2, 0.0), '.': (-0.2, 1.0), 'm': (-0.2, -1.0)
-    }
+    expected = {'i': (0.2, 0.0), 'o': (0.2, -1.0), 'j': (0.0, 1.0), 'l': (0.0, -1.0),
+                'u': (0.2, 1.0), ',': (-0.2, 0.0), '.': (-0.2, 1.0), 'm': (-0.2, -1.0)}
     assert set(MOVE_KEYS) == set(expected)
     for key, command in expected.items():
         assert keys.handle(key, 0.0) == (pytest.approx(command), None), key
@@ -58,11 +56,11 @@ def test_a_key_holds_its_command_for_key_timeout_and_a_repeat_renews_it():
     assert keys.repeat(0.0) is None                                 # no key yet
     keys.handle('i', 10.0)
     assert keys.repeat(10.3) == (0.2, 0.0) and keys.repeat(10.6) == (0.2, 0.0)
-    keys.handle('i', 10.5)  # the terminal repeats the held key
+    keys.handle('i', 10.5)                                          # the terminal repeats the key
     assert keys.repeat(11.0) == (0.2, 0.0)
     assert keys.repeat(11.2) is None and keys.repeat(11.0) is None  # let go: lapsed, and stays so
     keys.handle('k', 20.0)
-    assert keys.repeat(20.5) == (0.0, 0.0)  # k held: standing still is held too
+    assert keys.repeat(20.5) == (0.0, 0.0)                          # k: standing still is held too
     keys.handle('q', 30.0)
     assert keys.repeat(30.1) is None                                # a speed key does not drive
 
@@ -92,9 +90,9 @@ def test_an_override_replaces_the_primitives_and_they_start_afresh_after_it():
     assert bank.step(frame(stamp=0.0), {'forward': 1.0}).v == pytest.approx(0.2)
     cmd = bank.step(frame(stamp=0.05), {'forward': 1.0}, override=(0.0, 0.8))
     assert (cmd.v, cmd.omega, cmd.status) == (0.0, 0.8, 'teleop')
-    assert bank.active == frozenset()  # the next selection resets its primitive
+    assert bank.active == frozenset()                   # the next selection resets its primitive
     cmd = bank.step(frame(stamp=0.10), {'moonwalk': 1.0}, override=(-0.1, 0.0))
-    assert (cmd.v, cmd.status) == (-0.1, 'teleop')  # a refused selection does not matter
+    assert (cmd.v, cmd.status) == (-0.1, 'teleop')      # a refused selection does not matter
     assert bank.step(frame(stamp=0.15), {'forward': 1.0}).v == pytest.approx(0.2)
     assert bank.step(frame(stamp=0.2), {}, override=(math.nan, 0.0)).v == 0.0
 

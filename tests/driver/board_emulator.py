@@ -37,7 +37,6 @@ NEAR_VOLTS = 2.80       # an object at 6-10 cm: above the 10 cm point of the cur
 
 
 class BoardEmulator:
-
     def __init__(self, path, rate=20.0, seed=0, encoder_noise=0.01, room=(3.0, 4.0),
                  start=(1.5, 2.0, 0.3)):
         self.path = str(path)
@@ -51,8 +50,8 @@ class BoardEmulator:
         self._stop = threading.Event()
         self._thread = None
         self._master = self._slave = None
-        self._parser = protocol.StreamParser(accept_types=(protocol.MOTOR,
-                                                           protocol.HOST_HEARTBEAT))
+        self._parser = protocol.StreamParser(
+            accept_types=(protocol.MOTOR, protocol.HOST_HEARTBEAT))
         self._pending = []                   # injected byte strings, written before the next frame
         self._stalled = False
         self._reset_pending = False
@@ -66,7 +65,7 @@ class BoardEmulator:
         self._last_motor_rx = float('-inf')
         self._watchdog_tripped = False
         # What the tests look at.
-        self.motor_log = []  # (monotonic time, connection number, left mm/s, right mm/s)
+        self.motor_log = []                  # (monotonic time, connection, left mm/s, right mm/s)
         self.connection = 0                  # increments with every replug
         self.frames_sent = 0
         self.watchdog_stops = 0
@@ -209,9 +208,8 @@ class BoardEmulator:
                 with self._lock:
                     stalled = self._stalled
                 if not stalled:
-                    self._send(
-                        protocol.encode_heartbeat(
-                            protocol.Heartbeat(self._time_ms(), 1, from_board=True)))
+                    self._send(protocol.encode_heartbeat(
+                        protocol.Heartbeat(self._time_ms(), 1, from_board=True)))
 
     def _receive(self, master):
         try:
@@ -255,8 +253,8 @@ class BoardEmulator:
             self.yaw += dyaw
             self.travelled += abs(ds)
             self.turned += abs(dyaw)
-            noise = (self._rng.normal(0.0, self.encoder_noise, 2) if self.encoder_noise else
-                     (0.0, 0.0))
+            noise = (self._rng.normal(0.0, self.encoder_noise, 2) if self.encoder_noise
+                     else (0.0, 0.0))
             self._enc[0] += left * dt * (1.0 + noise[0])
             self._enc[1] += right * dt * (1.0 + noise[1])
 
@@ -328,9 +326,9 @@ def _distance_to_walls(x, y, heading, room):
 def main(argv=None):
     """Run the emulated board until SIGINT/SIGTERM (for trying the driver by hand).
 
-    PYTHONPATH=src/emobot_common:src/emobot_driver .venv/bin/python tests/driver/board_emulator.py
-    /tmp/ttyEMOBOT then: scripts/emobot run --driver hardware --port /tmp/ttyEMOBOT --duration 20
-    --no-record
+    PYTHONPATH=src/emobot_common:src/emobot_driver \\
+        .venv/bin/python tests/driver/board_emulator.py /tmp/ttyEMOBOT
+    then: scripts/emobot run --driver hardware --port /tmp/ttyEMOBOT --duration 20 --no-record
     """
     import argparse
     import signal

@@ -97,8 +97,8 @@ class Probe:
         self.node.create_subscription(Range, 'ir/range_09', self.range_msgs.append, SENSOR_SUB)
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self.diagnostics.append, 10)
         self._stamped = stamped     # one participant cannot have both types on one topic
-        self.cmd = self.node.create_publisher(TwistStamped if stamped else Twist, 'cmd_vel',
-                                              PIPELINE)
+        self.cmd = self.node.create_publisher(TwistStamped if stamped else Twist,
+                                              'cmd_vel', PIPELINE)
 
     def spin_until(self, condition, what, timeout=TIMEOUT, every=None):
         """Spin until condition() is true; `every` is called on each turn (e.g. to publish)."""

@@ -1,4 +1,4 @@
-"""The whole EMOBOT graph on the emulated board: `run --driver hardware` in place of the simulator."""
+"""The whole EMOBOT graph on the emulated board: `run --driver hardware`, not the simulator."""
 import json
 import os
 import subprocess
@@ -9,13 +9,11 @@ DURATION = 12.0    # wall seconds
 
 
 def test_the_graph_drives_the_robot_through_the_driver(board, ros_env, tmp_path):
-    # The installed runner, as `scripts/emobot run` starts it (the test command has prepared the
-    # workspace).
-    args = [
-        RUN_EXE, '--driver', 'hardware', '--port', board.path, '--duration',
-        str(DURATION), '--no-record', '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
-    ]
+    # The installed runner, as `scripts/emobot run` starts it (the test command has prepared
+    # the workspace).
+    args = [RUN_EXE, '--driver', 'hardware', '--port', board.path, '--duration', str(DURATION),
+            '--no-record', '--run-dir', str(tmp_path / 'run'),
+            '--domain-id', ros_env['ROS_DOMAIN_ID']]
     result = subprocess.run(args, env=ros_env, capture_output=True, text=True,
                             timeout=DURATION + 60)
     assert result.returncode == 0, result.stderr

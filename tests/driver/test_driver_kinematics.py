@@ -38,7 +38,7 @@ def test_wrap_delta_across_the_int32_edge():
 
 
 def drive(odom, left_m, right_m, steps, start=(0, 0, 0), dt_ms=50):
-    """`steps` frames of (left_m, right_m) metres each; the receiver's clock follows the board's."""
+    """`steps` frames of (left_m, right_m) metres each; the receiver clock follows the board's."""
     el, er, t = start
     for _ in range(steps):
         el, er, t = el + left_m * CPM, er + right_m * CPM, t + dt_ms

@@ -36,7 +36,7 @@ def test_a_port_that_opens_but_stays_silent_keeps_backing_off():
     link.opened(0.0)
     link.received(0.0)
     link.failed(1.0, 'read failed')                 # lost: waits 0.25
-    for expected in (0.5, 1.0, 2.0):  # reopens, stays silent: retrying, longer each time
+    for expected in (0.5, 1.0, 2.0):                # reopened, silent: retrying, longer each time
         now = link.next_attempt()
         link.opened(now)
         assert link.timed_out(now + 0.51)

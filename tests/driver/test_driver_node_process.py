@@ -21,14 +21,14 @@ def test_one_tick_per_frame_on_the_contract_topics(board, start_driver, probe):
     driver = start_driver(board.path, **FAST_DIAG)
     probe.spin_until(lambda: len(probe.frames) >= 10 and probe.diag().get('state') == 'connected',
                      'ten complete sensor ticks')
-    assert 'driver' in probe.node.get_node_names()  # the name docs/interfaces.md gives it
+    assert 'driver' in probe.node.get_node_names()             # the name in docs/interfaces.md
     stamps = [f.stamp for f in probe.frames]
     assert stamps == sorted(set(stamps))                        # one tick per stamp, in order
     frame = probe.frames[-1]
-    # The rear rangers (heading 180 deg) see the wall 0.285 m behind; the front ones nothing (REP
-    # 117).
-    assert (frame.ranges[9] == pytest.approx((0.5 - 0.225 * math.cos(0.2)) / math.cos(0.2),
-                                             abs=0.01))
+    # The rear rangers (heading 180 deg) see the wall 0.285 m behind; the front ones nothing
+    # (REP 117).
+    assert frame.ranges[9] == pytest.approx((0.5 - 0.225 * math.cos(0.2)) / math.cos(0.2),
+                                            abs=0.01)
     assert frame.ranges[0] == math.inf
     assert frame.light_ceiling == pytest.approx(400.0)         # the emulator's home light, gain 1
     assert (frame.x, frame.y, frame.yaw) == (0.0, 0.0, 0.0)    # standing still
@@ -41,7 +41,7 @@ def test_one_tick_per_frame_on_the_contract_topics(board, start_driver, probe):
     probe.spin_until(lambda: board.driving() != (0.0, 0.0), 'the motors to run',
                      every=lambda: probe.send(0.1, 0))
     assert driver.stop() == 0                                  # SIGINT: clean exit
-    assert board.motor_log[-1][2:] == (0, 0)  # and the motors were stopped on the way out
+    assert board.motor_log[-1][2:] == (0, 0)                   # and the motors stopped on exit
 
 
 def drive_arc(board, probe, metres):
@@ -88,7 +88,7 @@ def test_the_command_timeout_stops_the_motors(board, start_driver, probe):
     first_zero = next(entry for entry in log if entry[2:] == (0, 0))
     assert probe.diag()['link_losses'] == '0'                  # (a reconnect would also send zero)
     assert first_zero[0] - last_cmd >= 0.5                     # not before the timeout
-    assert board.watchdog_stops == 0  # the driver stopped them, not the board
+    assert board.watchdog_stops == 0                           # the driver's stop, not the board's
     # The driver keeps commanding zero (the board's keep-alive), it does not just fall silent.
     mark = len(board.motor_log)
     probe.spin_until(lambda: len(board.motors_since(mark)) >= 5, 'more motor commands')
@@ -115,9 +115,9 @@ def test_unplug_and_replug_mid_run_the_node_recovers(board, start_driver, probe)
     moving = lambda: probe.send(0.1, 0.2)   # noqa: E731
     probe.spin_until(lambda: board.driving() != (0.0, 0.0), 'the motors to run', every=moving)
     board.unplug()
-    probe.spin_until(
-        lambda: probe.diag().get('state') == 'retrying' and int(probe.diag()['failed_attempts']) >=
-        2, 'the driver to retry', every=moving)
+    probe.spin_until(lambda: (probe.diag().get('state') == 'retrying'
+                              and int(probe.diag()['failed_attempts']) >= 2),
+                     'the driver to retry', every=moving)
     assert 'open' in probe.diag()['last_error']
     assert probe.diag()['link_losses'] == '1'
     ticks = len(probe.frames)
@@ -127,7 +127,7 @@ def test_unplug_and_replug_mid_run_the_node_recovers(board, start_driver, probe)
         'ticks after the replug', every=moving)
     assert driver.proc.poll() is None                          # the same process all along
     after = [entry for entry in board.motor_log if entry[1] == 1]
-    assert after[0][2:] == (0, 0)  # the motors start stopped on the new link
+    assert after[0][2:] == (0, 0)                              # stopped at first on the new link
     probe.spin_until(lambda: board.driving() != (0.0, 0.0), 'the motors to run again',
                      every=moving)
     assert probe.diag()['reconnects'] == '1'
@@ -212,8 +212,7 @@ def test_bad_configuration_stops_with_one_line(start_driver, tmp_path, params, m
 
 
 def test_the_bundle_and_the_standard_topics_agree(board, start_driver, probe):
-    """sensors/frame (the probe's default reader) and the 21 standard topics give one SensorFrame a
-    tick."""
+    """The bundle (the probe's reader) and the 21 standard topics give one SensorFrame a tick."""
     from emobot_common.ros.sensors import SensorSubscriber
     by_topics = {}
     SensorSubscriber(probe.node, lambda f: by_topics.__setitem__(f.stamp, f), source='topics')

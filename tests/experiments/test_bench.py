@@ -21,10 +21,8 @@ def test_in_process_part_reports_every_rate_and_the_goals(tmp_path, capsys):
         assert results[key] > 0
     assert abs(sum(results['headless_profile'].values()) - 1.0) < 0.01
     stages = results['headless_stage_us']
-    assert list(stages) == [
-        'sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank_primitives',
-        'safety_memory', 'safety_apply', 'loop', 'tick'
-    ]
+    assert list(stages) == ['sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector',
+                            'bank_primitives', 'safety_memory', 'safety_apply', 'loop', 'tick']
     assert all(stages[key] > 0 for key in stages if key != 'loop')     # every stage's clock ran
     assert document['goals']['headless_rtf']['met'] == (results['headless_rtf'] >= 500)
     assert document['goals']['lockstep_rtf']['met'] is None and document['errors'] == {}
@@ -40,10 +38,9 @@ def test_pingpong_processes_measure_round_trips(ros_env):
     pong = subprocess.Popen([PINGPONG, '--ros-args', '-p', 'role:=pong'], env=ros_env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        ping = subprocess.run([
-            PINGPONG, '--ros-args', '-p', 'role:=ping', '-p', 'count:=20', '-p', 'warmup:=5', '-p',
-            'timeout:=60.0'
-        ], env=ros_env, capture_output=True, text=True, timeout=90)
+        ping = subprocess.run([PINGPONG, '--ros-args', '-p', 'role:=ping', '-p', 'count:=20',
+                               '-p', 'warmup:=5', '-p', 'timeout:=60.0'],
+                              env=ros_env, capture_output=True, text=True, timeout=90)
     finally:
         pong.terminate()
         pong.wait(timeout=20)
@@ -75,10 +72,9 @@ def test_the_ticking_time_is_read_from_the_simulators_log(tmp_path):
 def test_the_floor_ratios_put_each_graphs_tick_beside_the_pingpong_floor():
     ratios = bench.floor_ratios({'lockstep_rtf': 20.0, 'composed_lockstep_rtf': 40.0,
                                  'pingpong_rtt_ms': {'p50': 0.2, 'p99': 1.0}})
-    assert ratios == {
-        'pingpong_floor_tick_ms': 0.5, 'lockstep_tick_ms': 2.5, 'lockstep_tick_over_floor': 5.0,
-        'composed_lockstep_tick_ms': 1.25, 'composed_lockstep_tick_over_floor': 2.5
-    }
+    assert ratios == {'pingpong_floor_tick_ms': 0.5, 'lockstep_tick_ms': 2.5,
+                      'lockstep_tick_over_floor': 5.0, 'composed_lockstep_tick_ms': 1.25,
+                      'composed_lockstep_tick_over_floor': 2.5}
     assert bench.floor_ratios({'lockstep_rtf': 20.0}) == {'lockstep_tick_ms': 2.5}
 
 
@@ -86,11 +82,8 @@ def test_the_floor_ratios_put_each_graphs_tick_beside_the_pingpong_floor():
 def test_the_bench_reports_both_lockstep_graphs_against_the_floor_of_the_same_run(
         tmp_path, capsys):
     out = tmp_path / 'bench.json'
-    assert bench.main([
-        '--only', 'lockstep,pingpong,composed_lockstep', '--graph-duration', '4', '--pings', '50',
-        '--json',
-        str(out)
-    ]) == 0
+    assert bench.main(['--only', 'lockstep,pingpong,composed_lockstep', '--graph-duration', '4',
+                       '--pings', '50', '--json', str(out)]) == 0
     document = json.loads(out.read_text())
     results, goals = document['results'], document['goals']
     assert document['errors'] == {}
@@ -102,12 +95,11 @@ def test_the_bench_reports_both_lockstep_graphs_against_the_floor_of_the_same_ru
         rtf = results[f'{key}_rtf']
         assert rtf > 0 and results[f'{key}_startup_s'] > 0
         assert results[f'{key}_tick_ms'] == pytest.approx(1000.0 / (20.0 * rtf), rel=0.01)
-        assert (results[f'{key}_tick_over_floor'] == pytest.approx(
-            results[f'{key}_tick_ms'] / floor, abs=0.1))
-    assert goals['composed_lockstep_rtf'] == {
-        'goal': '>= 50', 'value': results['composed_lockstep_rtf'],
-        'met': results['composed_lockstep_rtf'] >= 50
-    }
+        assert (results[f'{key}_tick_over_floor']
+                == pytest.approx(results[f'{key}_tick_ms'] / floor, abs=0.1))
+    assert goals['composed_lockstep_rtf'] == {'goal': '>= 50',
+                                              'value': results['composed_lockstep_rtf'],
+                                              'met': results['composed_lockstep_rtf'] >= 50}
     assert goals['lockstep_rtf']['met'] == (results['lockstep_rtf'] >= 25)
     err = capsys.readouterr().err
     assert 'bench: goal composed_lockstep_rtf >= 50: ' in err
@@ -145,8 +137,8 @@ def test_the_samples_become_the_wait_of_the_tick_path_per_interval():
     # (monotonic s, {pid: (cpu ns, wait ns)}, (busy, total) jiffies); pid 3 comes late, pid 2 is
     # off the path.
     samples = [(0.0, {1: (0, 0), 2: (0, 0)}, (0, 100)),
-               (0.02, {1: (5_000_000, 2_000_000), 2: (1_000_000, 7_000_000),
-                       3: (0, 0)}, (50, 200)),
+               (0.02, {1: (5_000_000, 2_000_000), 2: (1_000_000, 7_000_000), 3: (0, 0)},
+                (50, 200)),
                (0.04, {1: (6_000_000, 2_500_000), 3: (2_000_000, 1_000_000)}, (150, 300))]
     spans = stalls.intervals(samples, path={1, 3})
     assert [s[:5] for s in spans] == [(0.0, 0.02, 2.0, 5.0, 0.5), (0.02, 0.04, 1.5, 3.0, 1.0)]

@@ -29,12 +29,12 @@ def test_hunger_learning_reduced(tmp_path):
     for seed in doc['per_seed']:
         assert seed['updates'] >= 2                      # punished at 30 s and 60 s at least
         assert set(seed['winners'].values()) <= {'braitenberg_3b', 'wall_follow_right'}
-        assert (seed['success'] == (list(seed['winners'].values()) == list(
-            doc['expected_winners'].values())))
+        assert seed['success'] == (list(seed['winners'].values())
+                                   == list(doc['expected_winners'].values()))
     assert doc['per_seed'][0]['final_priorities'] != doc['per_seed'][1]['final_priorities']
     assert sum(doc['time_share_by_box'].values()) == pytest.approx(1.0, abs=1e-3)
-    # the overall rate is the rate of all four boxes being right together, so it cannot exceed any
-    # box's
+    # the overall rate is the rate of all four boxes being right together, so it cannot exceed
+    # any box's
     assert doc['success_rate'] <= min(doc['box_success_rate'].values())
     assert set(doc['winner_kept_from_initial_by_box']) == set(doc['expected_winners'])
     assert sorted(os.path.basename(f) for f in doc['figures']) == [
@@ -90,24 +90,21 @@ def test_the_trainers_presses_land_on_the_behaviour_it_saw(tmp_path):
 
 
 def test_human_training_rejects_an_unknown_target(tmp_path, capsys):
-    assert (experiment_main(['human_training', '--out',
-                             str(tmp_path), '--set', 'target=dance']) == 1)
+    assert experiment_main(['human_training', '--out', str(tmp_path),
+                            '--set', 'target=dance']) == 1
     assert "target 'dance'" in capsys.readouterr().err
 
 
 def test_human_training_refuses_a_matrix_where_fig10_does_not_win(tmp_path, capsys):
-    assert (experiment_main(
-        ['human_training', '--out',
-         str(tmp_path), '--set', 'unassigned_priority=100']) == 1)
+    assert experiment_main(['human_training', '--out', str(tmp_path),
+                            '--set', 'unassigned_priority=100']) == 1
     assert 'assigned_priority must exceed unassigned_priority' in capsys.readouterr().err
 
 
 def test_emotion_learning_reduced(tmp_path):
     doc = _run(tmp_path, 'emotion_learning', '--seeds', '2', '--set', 'duration=20', '--jobs', '2')
-    assert set(doc['policies']) == {
-        'emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotion_state', 'fig10',
-        'random', 'q_learning'
-    }
+    assert set(doc['policies']) == {'emotion_learned', 'emotion_learned_som', 'emotion_valence',
+                                    'emotion_state', 'fig10', 'random', 'q_learning'}
     for entry in doc['policies'].values():
         assert entry['seeds'] == 2
         for metric in ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour',
@@ -118,13 +115,11 @@ def test_emotion_learning_reduced(tmp_path):
         assert sum(entry['behaviour_fraction'].values()) == pytest.approx(1.0, abs=1e-3)
     assert set(doc['policies']['fig10']['behaviour_fraction']) <= {
         'braitenberg_3b', 'wall_follow_left', 'wall_follow_right', 'position_at_object',
-        'random_move', 'escape', 'sit_and_rest'
-    }  # the 7 primitives Fig. 10 uses
+        'random_move', 'escape', 'sit_and_rest'}                # the 7 primitives Fig. 10 uses
 
 
 def test_the_emotion_learner_and_q_learning_differ_only_in_the_reward():
-    """Same boxes, decisions, ε, α and discount per decision: emotion_learned's selector and the Q
-    baseline."""
+    """emotion_learned's selector and the Q baseline share boxes, decisions, ε, α and discount."""
     from emobot_experiments.emotion_learning import PARAMS, make_policy
     learned, q = make_policy('emotion_learned', 1, PARAMS), make_policy('q_learning', 1, PARAMS)
     c = learned.config
@@ -136,8 +131,7 @@ def test_the_emotion_learner_and_q_learning_differ_only_in_the_reward():
 
 
 def test_emotion_learning_som_reduced(tmp_path):
-    """The SOM row alone: a map of som_units units gives the boxes, and it is adapted while the
-    robot lives."""
+    """The SOM row alone: a map of som_units units gives the boxes, adapted as the robot lives."""
     from emobot_experiments.closed_loop import ClosedLoop
     from emobot_experiments.emotion_learning import PARAMS, make_policy
 
@@ -184,9 +178,8 @@ def test_homeostasis_runs_in_a_world_given_by_path(tmp_path):
     doc = _run(tmp_path, 'homeostasis', '--seeds', '1', '--set', 'duration=10', '--set',
                f'world={path}')
     assert doc['world'] == 'open_room'
-    assert (experiment_main(
-        ['homeostasis', '--out',
-         str(tmp_path / 'bad'), '--set', 'world=nowhere']) == 1)
+    assert experiment_main(['homeostasis', '--out', str(tmp_path / 'bad'),
+                            '--set', 'world=nowhere']) == 1
 
 
 def test_homeostasis_takes_readings_of_the_cores_and_refuses_unknown_ones(tmp_path, capsys):
@@ -196,11 +189,10 @@ def test_homeostasis_takes_readings_of_the_cores_and_refuses_unknown_ones(tmp_pa
     assert (base['mean_abs_by_drive']['fatigue'] > 0.0
             and flat['mean_abs_by_drive']['fatigue'] == 0.0)
     for bad, message in (('ivs.nonsense=1', "ivs has no parameter 'nonsense'"),
-                         ('brain.x=1', 'PART one of'), ('sensors.home_on_lux=bright',
-                                                        'is not a number')):
-        assert (experiment_main(
-            ['homeostasis', '--out',
-             str(tmp_path / 'bad'), '--set', f'readings={bad}']) == 1)
+                         ('brain.x=1', 'PART one of'),
+                         ('sensors.home_on_lux=bright', 'is not a number')):
+        assert experiment_main(['homeostasis', '--out', str(tmp_path / 'bad'),
+                                '--set', f'readings={bad}']) == 1
         assert message in capsys.readouterr().err
 
 
@@ -215,20 +207,20 @@ def test_clearance_reduced_and_its_goal_can_fail(tmp_path, capsys):
     assert doc['worst_shipped']['forward'] == doc['worst_by_world']['forward']['default']
     assert doc['worst_generated']['forward'] == doc['worst_by_world']['forward']['generated:7']
     assert doc['goal_met'] is True
-    # in a box 0.66 m x 0.56 m the body (0.45 m x 0.35 m) is nearer than 0.10 m to a wall wherever
-    # it is
+    # in a box 0.66 m x 0.56 m the body (0.45 m x 0.35 m) is nearer than 0.10 m to a wall
+    # wherever it is
     box = tmp_path / 'box.yaml'
     box.write_text(
-        'name: box\nsize: [0.66, 0.56]\nwalls:\n  - {id: outer, closed: true, points: '
-        '[[0, 0], [0.66, 0], [0.66, 0.56], [0, 0.56]]}\nlights: []\n'
-        'home: {x: 0.33, y: 0.28, rx: 0.1, ry: 0.1, lux: 400.0}\nstart: {x: 0.33, y: 0.28, yaw: 0}\n'
-    )
-    near = _run(tmp_path / 'near', 'clearance', '--seeds', '1', '--set', 'duration=1', '--set',
-                f'worlds={box}', '--set', 'primitives=sit_and_rest', '--set',
-                'start_clearance=0.03')
+        'name: box\nsize: [0.66, 0.56]\nwalls:\n'
+        '  - {id: outer, closed: true, points: [[0, 0], [0.66, 0], [0.66, 0.56], [0, 0.56]]}\n'
+        'lights: []\nhome: {x: 0.33, y: 0.28, rx: 0.1, ry: 0.1, lux: 400.0}\n'
+        'start: {x: 0.33, y: 0.28, yaw: 0}\n')
+    near = _run(tmp_path / 'near', 'clearance', '--seeds', '1', '--set', 'duration=1',
+                '--set', f'worlds={box}', '--set', 'primitives=sit_and_rest',
+                '--set', 'start_clearance=0.03')
     assert near['worst_by_primitive']['sit_and_rest'] < 0.10 and near['goal_met'] is False
-    for bad, message in (('primitives=dance', "unknown primitives ['dance']"), ('worlds=nowhere',
-                                                                                'nowhere')):
+    for bad, message in (('primitives=dance', "unknown primitives ['dance']"),
+                         ('worlds=nowhere', 'nowhere')):
         assert experiment_main(['clearance', '--out', str(tmp_path / 'bad'), '--set', bad]) == 1
         assert message in capsys.readouterr().err
 
@@ -244,9 +236,8 @@ def test_realvalued_reduced(tmp_path):
             spread = entry[metric]
             assert spread['min'] <= spread['mean'] <= spread['max'] and spread['std'] >= 0.0
         assert 0.0 < entry['coverage']['mean'] < 1.0
-        assert (set(entry['mean_value']) == {
-            'boredom', 'curiosity', 'home_sweet_home', 'joy', 'tiredness'
-        })
+        assert set(entry['mean_value']) == {'boredom', 'curiosity', 'home_sweet_home', 'joy',
+                                            'tiredness'}
         assert len(entry['behaviour_fraction_by_bin']) == 2
         assert sum(entry['behaviour_fraction'].values()) == pytest.approx(1.0, abs=1e-3)
         # only the trained network learns

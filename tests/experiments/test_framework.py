@@ -105,13 +105,13 @@ def test_bad_sweeps_are_refused(pairs, message):
 
 
 def test_a_grid_point_names_a_directory():
-    assert (point_label({'duration': 60.0, 'world': '/tmp/my world.yaml'
-                         }) == 'duration=60.0,world=_tmp_my_world.yaml')
+    assert (point_label({'duration': 60.0, 'world': '/tmp/my world.yaml'})
+            == 'duration=60.0,world=_tmp_my_world.yaml')
     assert point_label({'values': [0.0, 1.0]}) == 'values=0.0;1.0'
 
 
 def test_the_executor_is_the_pool_unless_ray_is_asked_for():
-    assert isinstance(make_executor(None, 3), PoolExecutor) and make_executor(
-        None, 3).describe() == {'kind': 'pool', 'jobs': 3}
+    assert (isinstance(make_executor(None, 3), PoolExecutor)
+            and make_executor(None, 3).describe() == {'kind': 'pool', 'jobs': 3})
     ray = make_executor('local', 2)
     assert isinstance(ray, RayExecutor) and (ray.address, ray.num_cpus) == ('local', 2)

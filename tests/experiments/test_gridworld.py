@@ -139,11 +139,9 @@ def test_bad_grid_files_are_rejected_with_file_and_line(tmp_path):
 
 def test_cli_reduced_run_writes_json_and_figures(tmp_path, capsys):
     out = tmp_path / 'out'
-    code = experiment_main([
-        'gridworld', '--out',
-        str(out), '--jobs', '2', '--no-progress', '--set', 'p_values=0,0.05', '--set',
-        'q_values=-0.5,0', '--set', 'combined_steps=300'
-    ])
+    code = experiment_main(['gridworld', '--out', str(out), '--jobs', '2', '--no-progress',
+                            '--set', 'p_values=0,0.05', '--set', 'q_values=-0.5,0',
+                            '--set', 'combined_steps=300'])
     assert code == 0
     document = json.loads((out / 'gridworld.json').read_text())
     for key in ('free_cells', 'explorative_mean_steps_to_90pct', 'reactive_trails', 'outcome_map',
@@ -185,11 +183,10 @@ def test_installed_executable_finds_its_grid(tmp_path):
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     exe = os.path.join(root, 'install', 'emobot_experiments', 'lib', 'emobot_experiments',
                        'experiment')
-    done = subprocess.run([
-        exe, 'gridworld', '--out',
-        str(tmp_path), '--no-progress', '--jobs', '1', '--set', 'p_values=0', '--set',
-        'q_values=0', '--set', 'combined_steps=50'
-    ], capture_output=True, text=True, timeout=300)
+    done = subprocess.run([exe, 'gridworld', '--out', str(tmp_path), '--no-progress',
+                           '--jobs', '1', '--set', 'p_values=0', '--set', 'q_values=0',
+                           '--set', 'combined_steps=50'],
+                          capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)['free_cells'] == 419
     assert (tmp_path / 'gridworld.json').exists()

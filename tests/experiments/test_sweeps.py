@@ -1,5 +1,4 @@
-"""Experiments over a grid of parameters (--sweep), and as Ray tasks (--ray): the numbers of the
-local pool.
+"""Experiments over a parameter grid (--sweep) and as Ray tasks (--ray): the local pool's numbers.
 
 The Ray tests start a local Ray instance of 2 CPUs in a temporary directory of its own
 (RAY_TMPDIR) and check that none of its processes outlives the run.
@@ -47,8 +46,7 @@ def _names(pid: str, marker: str) -> bool:
 
 
 def _processes_of(marker: str) -> list:
-    """Live processes (not this one, not zombies) that name `marker` (Ray's renamed `ray::` ones
-    too)."""
+    """Live processes (not this one or zombies) naming `marker` (Ray's renamed `ray::` too)."""
     pids = []
     for entry in os.listdir('/proc'):
         if not entry.isdigit() or int(entry) == os.getpid():
@@ -66,8 +64,7 @@ def _processes_of(marker: str) -> list:
 
 @pytest.fixture
 def ray_tmp(monkeypatch):
-    """RAY_TMPDIR for the Ray instance a test starts (short: Ray's socket paths must fit 107
-    bytes)."""
+    """RAY_TMPDIR for a test's Ray instance (short: Ray's socket paths must fit 107 bytes)."""
     root = tempfile.mkdtemp(prefix='emray', dir='/tmp')
     monkeypatch.setenv('RAY_TMPDIR', root)
     yield root
@@ -80,8 +77,7 @@ def ray_tmp(monkeypatch):
 
 
 def _assert_ray_is_gone(root: str):
-    """The instance's processes (GCS, raylet, workers, agents) have all ended; they take a moment
-    to."""
+    """The instance's processes (GCS, raylet, workers, agents) are all gone (it takes a moment)."""
     assert not ray.is_initialized()
     deadline = time.monotonic() + 60.0
     while _processes_of(root) and time.monotonic() < deadline:
@@ -118,8 +114,8 @@ def test_a_sweep_gives_one_summary_per_point_the_same_on_ray(tmp_path, ray_tmp):
     last = pool['points'][3]
     assert {key: value for key, value in last.items() if key not in ('point', 'figures')} == {
         key: alone[key] for key in last if key not in ('point', 'figures')}
-    assert (set(last) - {'point'} == set(alone)
-            - {'experiment', 'params', 'seeds', 'jobs', *WHERE_AND_HOW_FAST})
+    assert (set(last) - {'point'}
+            == set(alone) - {'experiment', 'params', 'seeds', 'jobs', *WHERE_AND_HOW_FAST})
     assert len({entry['mean_abs_drive'] for entry in pool['points']}) > 1
     # each point's figures in a directory of its own
     figures = [figure for entry in pool['points'] for figure in entry['figures']]
@@ -134,20 +130,16 @@ def test_a_sweep_gives_one_summary_per_point_the_same_on_ray(tmp_path, ray_tmp):
 
 
 def test_a_parameter_cannot_be_both_set_and_swept(tmp_path, capsys):
-    code = experiment_main([
-        'homeostasis', '--out',
-        str(tmp_path), '--no-progress', '--set', 'duration=10', '--sweep', 'duration=10,20'
-    ])
+    code = experiment_main(['homeostasis', '--out', str(tmp_path), '--no-progress',
+                            '--set', 'duration=10', '--sweep', 'duration=10,20'])
     assert code == 1 and 'both --set and --sweep' in capsys.readouterr().err
     assert experiment_main(['homeostasis', '--out', str(tmp_path), '--sweep', 'nothing=1,2']) == 1
     assert not os.path.exists(tmp_path / 'homeostasis.json')
 
 
 def test_an_unreachable_cluster_is_a_one_line_error(tmp_path, capsys, ray_tmp):
-    code = experiment_main([
-        'homeostasis', '--out',
-        str(tmp_path), '--no-progress', '--set', 'duration=5', '--ray', '127.0.0.1:1'
-    ])
+    code = experiment_main(['homeostasis', '--out', str(tmp_path), '--no-progress',
+                            '--set', 'duration=5', '--ray', '127.0.0.1:1'])
     err = capsys.readouterr().err
     assert code == 1 and "cannot join the Ray cluster at '127.0.0.1:1'" in err
     _assert_ray_is_gone(ray_tmp)
@@ -157,8 +149,8 @@ def test_a_local_instance_runs_while_the_executor_is_open_and_ends_with_it(ray_t
     with RayExecutor('local', num_cpus=1) as executor:
         # what _assert_ray_is_gone looks for
         assert ray.is_initialized() and _processes_of(ray_tmp)
-        assert (executor.map(math.sqrt, [9.0, 1.0, 4.0],
-                             Progress(3, 't', enabled=False)) == [3.0, 1.0, 2.0])
+        assert (executor.map(math.sqrt, [9.0, 1.0, 4.0], Progress(3, 't', enabled=False))
+                == [3.0, 1.0, 2.0])
         assert executor.describe() == {'kind': 'ray', 'address': 'local', 'cpus': 1}
     _assert_ray_is_gone(ray_tmp)
 
@@ -172,8 +164,7 @@ def test_bench_reports_seeds_per_minute_on_the_pool_and_on_local_ray(ray_tmp):
 
 def test_workers_that_cannot_import_the_experiment_are_a_one_line_error(
         tmp_path, ray_tmp, monkeypatch):
-    """An open connection is used and left open; its workers lack the driver's module: the error
-    says so."""
+    """A connection used, left open, whose workers lack the driver's module: the error says so."""
     (tmp_path / 'only_the_driver_has_it.py').write_text('def task(x):\n    return x\n')
     monkeypatch.syspath_prepend(str(tmp_path))
     import only_the_driver_has_it

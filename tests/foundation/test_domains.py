@@ -1,5 +1,4 @@
-"""Domain leases (emobot_bringup.domains): the safe range, domain_coordinator's ports, explicit
-ids."""
+"""Domain leases (emobot_bringup.domains): safe range, domain_coordinator's ports, explicit ids."""
 import os
 import socket
 import subprocess
@@ -51,9 +50,8 @@ def test_an_explicit_domain_held_by_another_process_is_refused_naming_it():
         [sys.executable, '-c', HOLD, str(domain_id), *paths], stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == 'held'
-        with pytest.raises(
-                DomainBusy, match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run on this '
-                rf'machine \(pid {holder.pid} '):
+        with pytest.raises(DomainBusy, match=rf'ROS_DOMAIN_ID {domain_id} is in use by another '
+                                             rf'run on this machine \(pid {holder.pid} '):
             with DomainLease(domain_id):
                 pass
     finally:
@@ -78,8 +76,8 @@ def test_an_explicit_domain_out_of_range_is_refused():
 def test_the_parts_of_a_split_graph_share_a_domain_that_a_whole_run_cannot_take():
     with DomainLease() as domain_id:
         pass
-    with DomainLease(domain_id, shared=True) as first, DomainLease(domain_id,
-                                                                   shared=True) as second:
+    with (DomainLease(domain_id, shared=True) as first,
+          DomainLease(domain_id, shared=True) as second):
         assert first == second == domain_id
         with pytest.raises(DomainBusy,
                            match=rf'ROS_DOMAIN_ID {domain_id} is in use by another run'):

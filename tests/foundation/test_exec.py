@@ -1,5 +1,4 @@
-"""`scripts/emobot exec` runs an installed executable as `ros2 run` would: arguments, stdin and
-exit code."""
+"""`scripts/emobot exec` runs installed executables as `ros2 run` does: args, stdin, exit code."""
 import os
 import subprocess
 

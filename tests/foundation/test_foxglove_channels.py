@@ -1,5 +1,4 @@
-"""The Foxglove bridge's rules without ROS: the channel table, the demand per topic, the busy-port
-check."""
+"""The Foxglove bridge's rules without ROS: channel table, demand per topic, busy-port check."""
 import socket
 
 import pytest
@@ -25,10 +24,10 @@ def test_every_published_topic_becomes_a_cdr_channel_with_its_ros2msg_schema():
     table = ChannelTable(definition)
     changes = table.update({'/clock': ('rosgraph_msgs/msg/Clock',),
                             '/ivs/state': ('emobot_interfaces/msg/InternalValues',)})
-    assert [(c.topic, c.type_name, c.schema) for c in changes.added
-            ] == [('/clock', 'rosgraph_msgs/msg/Clock', '# the text of rosgraph_msgs/msg/Clock\n'),
-                  ('/ivs/state', 'emobot_interfaces/msg/InternalValues',
-                   '# the text of emobot_interfaces/msg/InternalValues\n')]
+    assert [(c.topic, c.type_name, c.schema) for c in changes.added] == [
+        ('/clock', 'rosgraph_msgs/msg/Clock', '# the text of rosgraph_msgs/msg/Clock\n'),
+        ('/ivs/state', 'emobot_interfaces/msg/InternalValues',
+         '# the text of emobot_interfaces/msg/InternalValues\n')]
     assert changes.removed == [] and changes.refused == []
     assert (MESSAGE_ENCODING, SCHEMA_ENCODING) == ('cdr', 'ros2msg')
 
@@ -60,9 +59,8 @@ def test_a_type_change_takes_the_channel_back_and_advertises_the_new_one():
 
 def test_topics_that_cannot_be_served_are_told_once():
     table = ChannelTable(definition)
-    published = {
-        '/two': ('std_msgs/msg/Bool', 'std_msgs/msg/String'), '/odd': ('missing_msgs/msg/Thing',)
-    }
+    published = {'/two': ('std_msgs/msg/Bool', 'std_msgs/msg/String'),
+                 '/odd': ('missing_msgs/msg/Thing',)}
     changes = table.update(published)
     assert changes.added == []
     assert [topic for topic, _ in changes.refused] == ['/odd', '/two']

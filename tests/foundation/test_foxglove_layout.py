@@ -1,5 +1,4 @@
-"""The Foxglove layout shipped in emobot_bringup/layouts shows topics the graph has, with fields
-they have."""
+"""The Foxglove layout in emobot_bringup/layouts shows the graph's topics, with their fields."""
 import json
 import os
 

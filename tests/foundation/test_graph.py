@@ -12,10 +12,9 @@ def by_name(nodes):
 
 def test_a_simulated_run_starts_the_contract_nodes_recorder_first_and_source_last():
     nodes = build_graph(RunOptions(bag='/tmp/b'))
-    assert ([n.name for n in nodes
-             ] == ['recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim'])
-    # Simulated time only for the nodes that read their clock; the others take the stamps of their
-    # inputs.
+    assert [n.name for n in nodes] == ['recorder', 'behaviours', 'selector', 'ivs',
+                                       'virtual_sensors', 'sim']
+    # Simulated time only for the nodes that read their clock; the others use their inputs' stamps.
     assert {n.name for n in nodes if n.params.get('use_sim_time')} == {'recorder', 'behaviours'}
     assert 'use_sim_time' not in nodes[-1].params   # the simulator is the clock
 
@@ -25,23 +24,23 @@ def test_max_speed_means_lockstep_for_the_simulator_and_the_stepped_nodes():
     assert nodes['sim'].params['lockstep'] and nodes['behaviours'].params['lockstep']
     assert nodes['selector'].params['lockstep']
     assert nodes['sim'].params['end_time'] == 30.0
-    assert (nodes['sim'].params['wait_for_nodes'] ==
-            'recorder,behaviours,selector,ivs,virtual_sensors')
+    assert (nodes['sim'].params['wait_for_nodes']
+            == 'recorder,behaviours,selector,ivs,virtual_sensors')
     assert {nodes[n].params['seed'] for n in ('sim', 'behaviours', 'selector')} == {7}
 
 
 def test_a_recorded_lockstep_run_paces_the_simulator_by_the_recorder_and_no_other_run_does():
-    assert (by_name(build_graph(RunOptions(speed='max')))['sim'].params['max_recorder_lag'] ==
-            RECORDER_MAX_LAG > 0)
-    for options in (RunOptions(speed='max',
-                               record=False), RunOptions(speed='1'), RunOptions(speed='8')):
+    assert (by_name(build_graph(RunOptions(speed='max')))['sim'].params['max_recorder_lag']
+            == RECORDER_MAX_LAG > 0)
+    for options in (RunOptions(speed='max', record=False), RunOptions(speed='1'),
+                    RunOptions(speed='8')):
         assert 'max_recorder_lag' not in by_name(build_graph(options))['sim'].params, options
 
 
 def test_the_controller_goes_to_the_behaviours_and_the_selector_together():
     nodes = by_name(build_graph(RunOptions(controller='mix')))
-    assert (nodes['behaviours'].params['controller'] == nodes['selector'].params['controller'] ==
-            'mix')
+    assert (nodes['behaviours'].params['controller'] == nodes['selector'].params['controller']
+            == 'mix')
     # unset: the nodes' default
     assert not any('controller' in n.params for n in build_graph(RunOptions()))
     with pytest.raises(ValueError, match='--controller'):

@@ -54,20 +54,17 @@ def test_a_launch_file_starts_the_nodes_of_the_graph(name, seed, world):
     assert [(n.get('pkg'), n.get('exec'), n.get('name')) for n in nodes] == [
         (spec.package, spec.executable, spec.name) for spec in expected]
     for node, spec in zip(nodes, expected):
-        params = {
-            p.get('name'): substituted(p.get('value'), arguments)
-            for p in node.findall('param')
-        }
-        assert (params == {
-            key: launch_file._text(value)
-            for key, value in spec.params.items() if value is not None
-        })
+        params = {p.get('name'): substituted(p.get('value'), arguments)
+                  for p in node.findall('param')}
+        assert params == {key: launch_file._text(value)
+                          for key, value in spec.params.items() if value is not None}
 
 
 def test_the_lockstep_file_is_lockstep_and_the_other_real_time():
     lockstep = ET.parse(os.path.join(LAUNCH_DIR, 'emobot_lockstep.launch.xml')).getroot()
     real_time = ET.parse(os.path.join(LAUNCH_DIR, 'emobot.launch.xml')).getroot()
-    sim_params = lambda root: {p.get('name'): p.get('value') for p in root.find("node[@name='sim']")}  # noqa: E731
+    sim_params = lambda root: {p.get('name'): p.get('value')  # noqa: E731
+                               for p in root.find("node[@name='sim']")}
     assert (sim_params(lockstep)['lockstep'] == 'true'
             and 'max_recorder_lag' in sim_params(lockstep))
     assert (sim_params(real_time)['lockstep'] == 'false'

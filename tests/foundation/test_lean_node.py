@@ -26,8 +26,8 @@ def test_no_default_event_handlers_unless_asked(ros_env):
         assert plain.create_publisher(Float32, 'x', PIPELINE).event_handlers
         assert plain.create_subscription(Float32, 'x', lambda m: None, PIPELINE).event_handlers
         assert lean.create_publisher(Float32, 'x', PIPELINE).event_handlers == []
-        assert (lean.create_subscription(Float32, 'x', lambda m: None,
-                                         PIPELINE).event_handlers == [])
+        assert (lean.create_subscription(Float32, 'x', lambda m: None, PIPELINE).event_handlers
+                == [])
         asked = lean.create_publisher(
             Float32, 'y', PIPELINE,
             event_callbacks=PublisherEventCallbacks(incompatible_qos=lambda event: None))

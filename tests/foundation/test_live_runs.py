@@ -23,8 +23,8 @@ def live_dir(tmp_path, monkeypatch):
 
 
 def test_the_newest_live_run_is_joined_and_gone_or_broken_records_are_skipped(live_dir):
-    assert (live_runs.join(
-        environ={}) == ({}, 'no live run found on this machine: ROS_DOMAIN_ID is the default, 0'))
+    assert live_runs.join(environ={}) == (
+        {}, 'no live run found on this machine: ROS_DOMAIN_ID is the default, 0')
     older = live_runs.record(17, 'localhost', '/runs/a')
     newer = live_runs.record(42, 'subnet', '/runs/b')
     entry = json.loads(open(older).read())
@@ -32,10 +32,9 @@ def test_the_newest_live_run_is_joined_and_gone_or_broken_records_are_skipped(li
     open(older, 'w').write(json.dumps(entry))
     gone = subprocess.Popen(['true'])
     gone.wait()
-    (live_dir / '7.json').write_text(
-        json.dumps(
-            {'domain_id': 7, 'pid': gone.pid, 'started': time.time() + 9,
-             'run_dir': '/runs/gone'}))
+    (live_dir / '7.json').write_text(json.dumps({'domain_id': 7, 'pid': gone.pid,
+                                                 'started': time.time() + 9,
+                                                 'run_dir': '/runs/gone'}))
     (live_dir / '8.json').write_text('{"domain_id": 8, "pid": ')         # a half-written record
     assert [r['domain_id'] for r in live_runs.live_runs()] == [42, 17]
     assignments, message = live_runs.join(environ={})
@@ -73,16 +72,13 @@ def _read_until(master, wanted, process, timeout):
 
 def test_teleop_from_another_terminal_joins_the_live_run(ros_env, tmp_path, live_dir):
     """The README's teleop command, as written, in a second terminal: no domain given anywhere."""
-    env = {
-        k: v
-        for k, v in ros_env.items() if k not in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')
-    }
+    env = {k: v for k, v in ros_env.items()
+           if k not in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')}
     env[live_runs.LIVE_DIR_ENV] = str(live_dir)
     run_dir = tmp_path / 'run'
-    run = subprocess.Popen(
-        [EMOBOT, 'run', '--run-dir',
-         str(run_dir), '--no-record', '--speed', '1'], env=env, stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE, text=True)
+    run = subprocess.Popen([EMOBOT, 'run', '--run-dir', str(run_dir), '--no-record',
+                            '--speed', '1'],
+                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     master, slave = pty.openpty()
     teleop = None
     try:

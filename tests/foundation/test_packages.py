@@ -19,17 +19,14 @@ PACKAGES = [p for p in ALL_PACKAGES if p != INTERFACES]
 LAYERS = (
     {INTERFACES},
     {'emobot_common'},
-    {
-        'emobot_sim', 'emobot_driver', 'emobot_sensors', 'emobot_ivs', 'emobot_selector',
-        'emobot_behaviours', 'emobot_bag'
-    },
+    {'emobot_sim', 'emobot_driver', 'emobot_sensors', 'emobot_ivs', 'emobot_selector',
+     'emobot_behaviours', 'emobot_bag'},
     {'emobot_bringup'},
     {'emobot_experiments'},
 )
 """Lowest first: a package may import only packages of the layers below its own."""
 REQUIRED = {'emobot_sim', 'emobot_sensors', 'emobot_ivs', 'emobot_selector', 'emobot_behaviours'}
-# Python modules that come from ROS packages: an import of them needs an exec_depend on the
-# package.
+# Python modules that come from ROS packages: importing one needs an exec_depend on the package.
 ROS_MODULE_PACKAGES = ('rclpy', 'std_msgs', 'sensor_msgs', 'nav_msgs', 'geometry_msgs',
                        'visualization_msgs', 'rosgraph_msgs', 'diagnostic_msgs', 'std_srvs',
                        'rcl_interfaces', 'builtin_interfaces', INTERFACES)
@@ -37,9 +34,8 @@ ROS_MODULE_PACKAGES = ('rclpy', 'std_msgs', 'sensor_msgs', 'nav_msgs', 'geometry
 
 def exec_depends(package):
     root = ET.parse(os.path.join(SRC, package, 'package.xml')).getroot()
-    return root, {e.text
-                  for e in root.findall('exec_depend')} | {e.text
-                                                           for e in root.findall('depend')}
+    return root, ({e.text for e in root.findall('exec_depend')}
+                  | {e.text for e in root.findall('depend')})
 
 
 def imported_ros_packages(package):
@@ -78,7 +74,8 @@ def test_every_package_has_a_layer():
 def test_no_package_imports_one_of_its_layer_or_above(package):
     upward = sorted(p for p in imported_ros_packages(package)
                     if p.startswith('emobot_') and layer_of(p) >= layer_of(package))
-    assert not upward, f'{package} (layer {layer_of(package)}) imports {upward}, of its own layer or above'
+    assert not upward, (f'{package} (layer {layer_of(package)}) imports {upward}, '
+                        'of its own layer or above')
 
 
 def test_the_layer_check_sees_an_upward_import(tmp_path, monkeypatch):
@@ -102,8 +99,7 @@ def test_the_interface_package_is_an_ament_cmake_message_package():
 
 @pytest.mark.parametrize('name', sorted(os.listdir(os.path.join(SRC, INTERFACES, 'msg'))))
 def test_every_field_of_the_messages_is_explained(name):
-    """A comment on the field's line or just above it: its unit, frame or meaning
-    (docs/interfaces.md)."""
+    """A comment on or above the field's line: its unit, frame or meaning (docs/interfaces.md)."""
     with open(os.path.join(SRC, INTERFACES, 'msg', name)) as stream:
         lines = stream.read().splitlines()
     for i, line in enumerate(lines):
@@ -125,7 +121,8 @@ def test_package_xml_is_format_3_ament_python(package):
 def test_exec_depends_cover_what_the_code_imports(package):
     _, depends = exec_depends(package)
     missing = imported_ros_packages(package) - depends
-    assert not missing, f'{package} imports {sorted(missing)} but package.xml has no exec_depend on them'
+    assert not missing, (f'{package} imports {sorted(missing)} '
+                         'but package.xml has no exec_depend on them')
 
 
 @pytest.mark.parametrize('package', PACKAGES)
@@ -143,15 +140,15 @@ def test_console_scripts_are_installed(package):
         tree = ast.parse(stream.read())
     scripts = []
     for item in ast.walk(tree):
-        if isinstance(item, ast.Constant) and isinstance(
-                item.value, str) and ' = ' in item.value and ':' in item.value:
+        if (isinstance(item, ast.Constant) and isinstance(item.value, str) and ' = ' in item.value
+                and ':' in item.value):
             scripts.append(item.value.split(' = ')[0].strip())
     install = os.path.join(ROOT, 'install', package, 'lib', package)
     if not os.path.isdir(os.path.join(ROOT, 'install', package)):
         pytest.skip('workspace not built (scripts/emobot test builds it)')
     for script in scripts:
-        assert os.access(os.path.join(install, script),
-                         os.X_OK), f'{script} not installed in {install}'
+        assert os.access(os.path.join(install, script), os.X_OK), (
+            f'{script} not installed in {install}')
 
 
 # The recorder needs the .msg definitions of the types it records (it reads them at run time).

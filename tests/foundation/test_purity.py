@@ -1,5 +1,4 @@
-"""Pure cores, thin nodes: no core module may import rclpy or the graph's messages
-(emobot_interfaces).
+"""Pure cores, thin nodes: no core imports rclpy or the graph's messages (emobot_interfaces).
 
 A node module is `node.py`, `*_node.py`, or anything under `emobot_common/ros/`;
 everything else in src/ is core (or a plain tool) and must run without ROS.
@@ -52,11 +51,9 @@ def test_there_are_cores_and_nodes():
 
 @pytest.mark.parametrize('path', CORES)
 def test_core_module_does_not_import_rclpy(path):
-    forbidden = [
-        name for name in imported_modules(path)
-        if name.split('.')[0] in ('rclpy',
-                                  'emobot_interfaces') or name.startswith('emobot_common.ros')
-    ]
+    forbidden = [name for name in imported_modules(path)
+                 if name.split('.')[0] in ('rclpy', 'emobot_interfaces')
+                 or name.startswith('emobot_common.ros')]
     assert not forbidden, f'{path} is a core module but imports {forbidden}'
 
 

@@ -34,9 +34,8 @@ def test_a_lockstep_run_ends_by_itself_and_every_topic_carries_messages(ros_env,
     assert probe.silent() == [], f'topics without messages: {probe.silent()}\n{err}'
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'duration'
-    assert set(summary['nodes']) == {
-        'recorder', 'behaviours', 'selector', 'ivs', 'virtual_sensors', 'sim', 'foxglove_bridge'
-    }
+    assert set(summary['nodes']) == {'recorder', 'behaviours', 'selector', 'ivs',
+                                     'virtual_sensors', 'sim', 'foxglove_bridge'}
     assert all(node['exit_code'] == 0 and not node['killed'] for node in summary['nodes'].values())
     for name in summary['nodes']:
         assert (run_dir / 'logs' / f'{name}.log').is_file()

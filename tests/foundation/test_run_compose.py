@@ -1,5 +1,4 @@
-"""`scripts/emobot run --compose`: the graph as rclpy nodes of one process, against the separate
-processes."""
+"""`scripts/emobot run --compose`: the graph as nodes of one process, against the separate ones."""
 import json
 import os
 import re
@@ -47,8 +46,7 @@ def stamp(msg) -> int:
 
 
 def check_bag(bag, ticks):
-    """Closed, everything received written, and from its first recorded tick on every tick on each
-    topic."""
+    """Closed, all received written, every tick on each topic from its first recorded tick on."""
     tally = harness.read_tally(bag)
     meta = harness.metadata(bag)
     assert tally['closed']
@@ -61,12 +59,12 @@ def check_bag(bag, ticks):
 
 
 def test_a_composed_lockstep_run_records_what_the_separate_processes_do(ros_env, tmp_path):
-    """Same topics, every tick of each, and (lockstep is deterministic for a seed) the same path."""
+    """Same topics, every tick of each and (lockstep is deterministic for a seed) the same path."""
     composed_dir, separate_dir = tmp_path / 'composed', tmp_path / 'separate'
     common = ('--speed', 'max', '--duration', f'{DURATION:g}', '--seed', '3', '--no-status')
     composed = start_run(ros_env, composed_dir, '--compose',
-                         '--bag', str(tmp_path / 'composed_bag'), '--foxglove-port',
-                         str(free_port()), *common)
+                         '--bag', str(tmp_path / 'composed_bag'),
+                         '--foxglove-port', str(free_port()), *common)
     separate = start_run(ros_env, separate_dir, '--bag', str(tmp_path / 'separate_bag'),
                          '--no-foxglove', *common, domain=False)
     _, composed_err = composed.communicate(timeout=600)
@@ -80,10 +78,9 @@ def test_a_composed_lockstep_run_records_what_the_separate_processes_do(ros_env,
     assert (summary['nodes']['compose']['exit_code'] == 0
             and not summary['nodes']['compose']['killed'])
     log = (composed_dir / 'logs' / 'compose.log').read_text()
-    assert (
-        '[compose] recorder, behaviours, selector, ivs, virtual_sensors, sim, foxglove_bridge in one process '
-        'on a EventsExecutor') in log
-    # said, since the tally cannot count gaps
+    assert ('[compose] recorder, behaviours, selector, ivs, virtual_sensors, sim, foxglove_bridge '
+            'in one process on a EventsExecutor') in log
+    # said in the log, since the tally cannot count gaps
     assert 'taking messages without their MessageInfo' in log
     ticks = int(re.search(r'reached after (\d+) ticks', log).group(1))
     separate_ticks = int(re.search(r'reached after (\d+) ticks',
@@ -97,10 +94,9 @@ def test_a_composed_lockstep_run_records_what_the_separate_processes_do(ros_env,
     assert set(composed_topics) ^ set(separate_topics) <= ONLY_COMPOSED_SEES
 
     def path(by_topic):
-        return {
-            stamp(m): (m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.orientation.z)
-            for m in by_topic['/ground_truth/odom']
-        }
+        return {stamp(m): (m.pose.pose.position.x, m.pose.pose.position.y,
+                           m.pose.pose.orientation.z)
+                for m in by_topic['/ground_truth/odom']}
 
     composed_path, separate_path = path(composed_topics), path(separate_topics)
     both = composed_path.keys() & separate_path.keys()

@@ -32,8 +32,8 @@ class Outer:
 
 def test_the_parameters_are_the_fields_flat_with_their_own_names():
     specs = param_specs(Outer)
-    assert ([s.name
-             for s in specs] == ['mode', 'names', 'count', 'weight_p', 'weight_q', 'inner_gain'])
+    assert [s.name for s in specs] == ['mode', 'names', 'count', 'weight_p', 'weight_q',
+                                       'inner_gain']
     by_name = {s.name: s for s in specs}
     assert by_name['names'].default == ['x']          # a ROS string array, not a tuple
     assert by_name['weight_q'].description == 'weight of q'

@@ -100,9 +100,8 @@ def test_the_virtual_sensors_keep_their_values():
 
 
 def test_internal_values_keep_names_values_and_value_set():
-    msg = wire(
-        internal_values_msg(1.0, 'emobot', contract.INTERNAL_VALUES,
-                            [0.1 * k - 0.4 for k in range(8)]))
+    msg = wire(internal_values_msg(1.0, 'emobot', contract.INTERNAL_VALUES,
+                                   [0.1 * k - 0.4 for k in range(8)]))
     assert msg.value_set == 'emobot' and internal_values(msg)['hunger'] == 0.1 - 0.4
     msg.values = msg.values[:-1]
     with pytest.raises(ValueError, match='ivs/state has 8 names but 7 values'):
@@ -110,9 +109,8 @@ def test_internal_values_keep_names_values_and_value_set():
 
 
 def test_a_selection_carries_weights_box_and_priorities():
-    msg = wire(
-        selection_msg(2.0, ('forward', 'escape'), (0.0, 1.0), 'escape', ('fatigue', 'hunger'),
-                      (0, 3), np.array([97.5, 99.0])))
+    msg = wire(selection_msg(2.0, ('forward', 'escape'), (0.0, 1.0), 'escape',
+                             ('fatigue', 'hunger'), (0, 3), np.array([97.5, 99.0])))
     assert selection_weights(msg) == {'forward': 0.0, 'escape': 1.0}
     assert (msg.behaviour == 'escape'
             and list(msg.levels) == [Selection.LEVEL_VERY_LOW, Selection.LEVEL_VERY_HIGH])

@@ -1,4 +1,4 @@
-"""scripts/emobot refuses, with a message that says what to install, where the wheels cannot work."""
+"""scripts/emobot refuses, with a message saying what to install, where the wheels cannot work."""
 import glob
 import os
 import shutil
@@ -13,8 +13,7 @@ TOOLS = ('bash', 'env', 'dirname', 'cat', 'sha1sum', 'grep', 'mkdir', 'flock', '
 
 
 def bare_checkout(tmp_path, python_target=None, machine=None):
-    """A copy of the entry script in a fresh checkout, with a PATH holding only the given python
-    and tools."""
+    """The entry script in a fresh checkout, with a PATH of only the given python and tools."""
     checkout = tmp_path / 'checkout'
     (checkout / 'scripts').mkdir(parents=True)
     shutil.copy(os.path.join(ROOT, 'scripts', 'emobot'), checkout / 'scripts' / 'emobot')
@@ -43,8 +42,8 @@ def python_outside_the_supported_range():
             continue
         probe = subprocess.run([path, '-c', 'import sys; print(sys.version_info[1])'],
                                capture_output=True, text=True)
-        if probe.returncode == 0 and probe.stdout.strip().isdigit() and int(
-                probe.stdout) not in (10, 11, 12):
+        if (probe.returncode == 0 and probe.stdout.strip().isdigit()
+                and int(probe.stdout) not in (10, 11, 12)):
             return os.path.realpath(path)
     return None
 

@@ -1,5 +1,4 @@
-"""The core of `scripts/emobot topic|param|service` (emobot_bringup.shell_tools): command line, YAML, values.
-"""
+"""emobot_bringup.shell_tools, core of `scripts/emobot topic|param|service`: CLI, YAML, values."""
 import array
 import math
 import os
@@ -41,9 +40,8 @@ def test_a_message_prints_as_block_yaml_in_field_order():
     msg.twist.linear.x = 0.25
     text = st.format_yaml(st.to_plain(msg))
     lines = text.splitlines()
-    assert (lines[:5] == [
-        'header:', '  stamp:', '    sec: 3', '    nanosec: 0', '  frame_id: base_link'
-    ])
+    assert lines[:5] == ['header:', '  stamp:', '    sec: 3', '    nanosec: 0',
+                         '  frame_id: base_link']
     assert lines[5:8] == ['twist:', '  linear:', '    x: 0.25']
 
 
@@ -157,8 +155,8 @@ def test_the_rate_over_a_window():
         window.add(t)
     rate, low, high, std, count = window.stats()
     assert (rate, low, high, std, count) == (2.0, 0.5, 0.5, 0.0, 3)
-    assert st.format_rate(
-        window.stats()).startswith('average rate: 2.000\n\tmin: 0.500s max: 0.500s')
+    assert st.format_rate(window.stats()).startswith(
+        'average rate: 2.000\n\tmin: 0.500s max: 0.500s')
 
 
 def test_the_subscription_hears_every_publisher():
@@ -174,11 +172,11 @@ def test_the_command_lines():
         ('topic', 'echo', 'ivs/state', 'values.1', True)
     args = st.parse_args(
         ['topic', 'pub', 'reward', 'std_msgs/msg/Float32', '{data: 1.0}', '--rate', '5'])
-    assert ((args.message_type, args.values, args.rate, args.once) == ('std_msgs/msg/Float32',
-                                                                       '{data: 1.0}', 5.0, False))
+    assert ((args.message_type, args.values, args.rate, args.once)
+            == ('std_msgs/msg/Float32', '{data: 1.0}', 5.0, False))
     args = st.parse_args(['param', 'set', 'sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]'])
-    assert ((args.node_name, args.parameter_name,
-             args.value) == ('sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]'))
+    assert ((args.node_name, args.parameter_name, args.value)
+            == ('sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]'))
     assert st.node_name('sim') == '/sim' and st.node_name('/ns/sim') == '/ns/sim'
 
 
@@ -216,10 +214,9 @@ def test_scripts_emobot_hands_over_to_a_real_ros2_in_the_chosen_domain(tmp_path)
         env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout == 'ros2 topic echo ivs/state --once --field data in 9\n'
-    done = subprocess.run([
-        EMOBOT, 'param', 'set', 'sim', 'walls.wooden_wall.offset', '[0.0, -0.4, 0.0]',
-        '--domain-id=11'
-    ], env=env, capture_output=True, text=True, timeout=120)
+    done = subprocess.run([EMOBOT, 'param', 'set', 'sim', 'walls.wooden_wall.offset',
+                           '[0.0, -0.4, 0.0]', '--domain-id=11'],
+                          env=env, capture_output=True, text=True, timeout=120)
     assert done.stdout == 'ros2 param set sim walls.wooden_wall.offset [0.0, -0.4, 0.0] in 11\n'
 
 

@@ -1,5 +1,4 @@
-"""Small faults of issue 16 in the shared pieces: YAML reading, temporary files, log budgets,
-pipes."""
+"""Small faults (issue 16) in the shared pieces: YAML reading, temp files, log budgets, pipes."""
 import os
 import signal
 import subprocess

@@ -39,12 +39,13 @@ class Probe(Node):
         print('closed', flush=True)
 
 sys.exit(run_node(Probe))
-'''
+'''  # noqa: E501
 
 
 def start(ros_env, *ros_args, env=None):
-    return subprocess.Popen([sys.executable, '-c', NODE, '--ros-args', *ros_args], env=env
-                            or ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen([sys.executable, '-c', NODE, '--ros-args', *ros_args],
+                            env=env or ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
 
 
 def finish(process, timeout=30):
@@ -130,8 +131,8 @@ def test_a_node_that_ignores_sigint_is_killed_after_the_grace(tmp_path):
     runner = subprocess.Popen(['sleep', '600'])
     env = dict(os.environ, EMOBOT_RUNNER_PID=str(runner.pid), EMOBOT_RUNNER_GRACE='0.5')
     src = os.path.join(
-        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'src',
-        'emobot_common')
+        os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+        'src', 'emobot_common')
     deaf = subprocess.Popen([sys.executable, '-c', code, src], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     assert deaf.stdout.readline().strip() == 'watching'

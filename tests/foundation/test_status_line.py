@@ -1,5 +1,4 @@
-"""The console status line of `scripts/emobot run`, without ROS: what it says, when and how it is
-written."""
+"""The console status line of `scripts/emobot run` without ROS: what it says, when, how written."""
 from emobot_common import contract
 
 from emobot_bringup.status_line import (

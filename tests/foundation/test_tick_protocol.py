@@ -27,8 +27,8 @@ def test_a_single_input_stage_computes_each_stamp_once_and_answers_a_repeat_the_
 
 
 def test_lockstep_pairs_by_stamp_whatever_the_arrival_order():
-    stage, compute = TickStage(('ivs', 'virtual', 'contacts'), trigger='ivs',
-                               lockstep=True), Calls()
+    stage, compute = (TickStage(('ivs', 'virtual', 'contacts'), trigger='ivs', lockstep=True),
+                      Calls())
     assert stage.offer('virtual', 0.10, 'v2', compute) is None
     assert stage.offer('ivs', 0.05, 'i1', compute) is None
     assert stage.offer('contacts', 0.05, 'c1', compute) is None
@@ -138,7 +138,7 @@ def test_pacing_holds_the_next_tick_until_the_recorder_catches_up():
     assert source.progress(0.0, now=4.0)                    # recorder at tick 0: 2 <= 0 + 2, go
     source.published(0.10, now=4.0)
     assert source.answer(0.10) and not source.release(4.0)  # tick 3 > 0 + 2: hold again
-    assert source.poll(8.9) is None  # silent for 4.9 s since its last report
+    assert source.poll(8.9) is None                         # silent 4.9 s since its last report
     assert source.poll(9.0) == STEP
 
 

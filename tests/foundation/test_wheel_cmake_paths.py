@@ -1,4 +1,4 @@
-"""scripts/wheel_cmake_paths.py points the wheels' exported CMake files at this Python and numpy."""
+"""scripts/wheel_cmake_paths.py points the wheels' CMake exports at this Python and numpy."""
 import os
 import runpy
 import sys

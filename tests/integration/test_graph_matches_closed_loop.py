@@ -38,13 +38,11 @@ WORLD = 'default'
 
 
 def recorded(bag):
-    """[(stamp, x, y, yaw)] of ground_truth/odom and {stamp: selected id} of selection, from the
-    bag."""
+    """[(stamp, x, y, yaw)] of ground_truth/odom, {stamp: chosen id} of selection, from the bag."""
     poses, selected = [], {}
     with AnyReader([Path(bag)]) as reader:
-        connections = [
-            c for c in reader.connections if c.topic in ('/ground_truth/odom', '/selection')
-        ]
+        connections = [c for c in reader.connections
+                       if c.topic in ('/ground_truth/odom', '/selection')]
         for connection, _, raw in reader.messages(connections=connections):
             msg = reader.deserialize(raw, connection.msgtype)
             stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
@@ -77,17 +75,16 @@ def closed_loop_path(ticks):
 
 def test_the_lockstep_graph_drives_the_closed_loops_path(ros_env, tmp_path):
     bag = tmp_path / 'bag'
-    run = subprocess.run([
-        EMOBOT, 'run', '--duration', f'{DURATION:g}', '--speed', 'max', '--seed',
-        str(SEED), '--world', WORLD, '--bag',
-        str(bag), '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
-    ], env=ros_env, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([EMOBOT, 'run', '--duration', f'{DURATION:g}', '--speed', 'max',
+                          '--seed', str(SEED), '--world', WORLD, '--bag', str(bag),
+                          '--run-dir', str(tmp_path / 'run'),
+                          '--domain-id', ros_env['ROS_DOMAIN_ID']],
+                         env=ros_env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     graph, selected = recorded(bag)
     ticks = round(DURATION * 20) + 1
-    assert ([round(p[0], 6) for p in graph] == [round(k * 0.05, 6)
-                                                for k in range(ticks)]), 'a tick is missing'
+    assert ([round(p[0], 6) for p in graph]
+            == [round(k * 0.05, 6) for k in range(ticks)]), 'a tick is missing'
     reference, chosen = closed_loop_path(ticks)
     travelled = sum(math.dist(a[1:3], b[1:3]) for a, b in zip(reference, reference[1:]))
     assert travelled > 1.0, f'the robot hardly moved ({travelled:.2f} m): nothing to compare'

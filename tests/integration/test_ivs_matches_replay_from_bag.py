@@ -1,5 +1,4 @@
-"""The IVS node in the running graph computes what ivs_replay computes from the same inputs (issue
-5).
+"""The running graph's IVS node computes what ivs_replay computes from the same inputs (issue 5).
 
 A lockstep run of the whole graph is recorded; the `virtual/state` inputs the
 IVS node received are taken from the bag, replayed through `ivs_replay`, and the
@@ -35,19 +34,17 @@ def stamped_values(bag_dir, topic):
                 if hasattr(msg, 'names'):       # emobot_interfaces/InternalValues
                     values[round(stamp, 6)] = dict(zip(msg.names, msg.values))
                 else:                           # emobot_interfaces/VirtualSensors
-                    values[round(
-                        stamp, 6)] = {name: float(getattr(msg, name))
-                                      for name in VIRTUAL_SENSORS}
+                    values[round(stamp, 6)] = {name: float(getattr(msg, name))
+                                               for name in VIRTUAL_SENSORS}
     return values
 
 
 def test_the_ivs_node_matches_ivs_replay_over_the_recorded_inputs(ros_env, tmp_path):
     bag = tmp_path / 'bag'
-    run = subprocess.run([
-        EMOBOT, 'run', '--duration', '60', '--speed', 'max', '--seed', '2', '--bag',
-        str(bag), '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
-    ], env=ros_env, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([EMOBOT, 'run', '--duration', '60', '--speed', 'max', '--seed', '2',
+                          '--bag', str(bag), '--run-dir', str(tmp_path / 'run'),
+                          '--domain-id', ros_env['ROS_DOMAIN_ID']],
+                         env=ros_env, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     inputs = stamped_values(bag, TOPIC_VIRTUAL_STATE)
     outputs = stamped_values(bag, TOPIC_IVS_STATE)
@@ -59,9 +56,8 @@ def test_the_ivs_node_matches_ivs_replay_over_the_recorded_inputs(ros_env, tmp_p
     stamps = stamps[start:]
     assert all(b > a for a, b in zip(stamps, stamps[1:]))
     rows = ['t,' + ','.join(VIRTUAL_SENSORS)]
-    rows += [
-        f'{t!r},' + ','.join(str(int(inputs[t][name])) for name in VIRTUAL_SENSORS) for t in stamps
-    ]
+    rows += [f'{t!r},' + ','.join(str(int(inputs[t][name])) for name in VIRTUAL_SENSORS)
+             for t in stamps]
     initial = [f'{name}_initial={outputs[stamps[0]][name]!r}' for name in INTERNAL_VALUES]
     replay = subprocess.run(
         [EMOBOT, 'exec', 'emobot_ivs', 'ivs_replay', *sum([['--set', s] for s in initial], [])],
@@ -78,8 +74,6 @@ def test_the_ivs_node_matches_ivs_replay_over_the_recorded_inputs(ros_env, tmp_p
             worst = max(worst, abs(replayed[name] - outputs[t][name]))
     assert worst < 1e-6, f'the node and ivs_replay differ by up to {worst}'
     # The run must have exercised the IVS: the values moved away from their start.
-    moved = {
-        name: abs(outputs[stamps[-1]][name] - outputs[stamps[0]][name])
-        for name in INTERNAL_VALUES
-    }
+    moved = {name: abs(outputs[stamps[-1]][name] - outputs[stamps[0]][name])
+             for name in INTERNAL_VALUES}
     assert sum(change > 0.05 for change in moved.values()) >= 3, moved

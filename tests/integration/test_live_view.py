@@ -63,11 +63,9 @@ def test_a_client_sees_every_topic_and_gets_the_messages_as_cdr_while_the_graph_
         with pytest.raises(InvalidStatus):
             connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.websocket.v1'],
                     legacy=True).close()
-        wanted = {
-            '/' + t
-            for t in (contract.TOPIC_IVS_STATE, contract.TOPIC_SELECTION, contract.TOPIC_MARKERS,
-                      contract.TOPIC_SENSOR_FRAME, contract.ivs_topic('hunger'))
-        } | {'/clock'}
+        wanted = {'/' + t for t in (contract.TOPIC_IVS_STATE, contract.TOPIC_SELECTION,
+                                    contract.TOPIC_MARKERS, contract.TOPIC_SENSOR_FRAME,
+                                    contract.ivs_topic('hunger'))} | {'/clock'}
         assert client.wait_for(lambda: wanted <= set(client.channels),
                                WAIT), sorted(client.channels)
         for topic, channel in client.channels.items():
@@ -88,8 +86,7 @@ def test_a_client_sees_every_topic_and_gets_the_messages_as_cdr_while_the_graph_
         assert all(-1.0 <= deserialize_message(p, Float32).data <= 1.0
                    for p in frames(client, hunger, 3))
 
-        # Bad input: a subscription to a channel that does not exist, an unsubscribe nobody asked
-        # for.
+        # Bad input: subscribing to a channel that does not exist, an unsubscribe nobody asked for.
         client.subscribe('/ivs/state', channel_id=999999)
         client.unsubscribe(424242)
         assert client.wait_for(lambda: client.statuses, WAIT)
@@ -163,8 +160,8 @@ def test_a_busy_port_is_told_in_one_line_and_the_run_goes_on_with_its_status_lin
         assert match, line
         assert 0 < float(match['t']) <= 12.0 + 1e-6
         assert match['behaviour'] in contract.CANONICAL_BEHAVIOURS
-        assert ([pair.split(':')[0]
-                 for pair in match['box'].split()] == [d[:2] for d in contract.DRIVES])
+        assert ([pair.split(':')[0] for pair in match['box'].split()]
+                == [d[:2] for d in contract.DRIVES])
         values = match['values'].split()
         assert values[0::2] == [name[:2] for name in contract.INTERNAL_VALUES]
         assert all(-1.0 <= float(v) <= 1.0 for v in values[1::2])
@@ -179,20 +176,16 @@ def test_on_a_terminal_the_line_is_redrawn_in_place_and_ctrl_c_ends_it_cleanly(r
     run_dir = tmp_path / 'run'
     master, slave = pty.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 100, 0, 0))        # 100 columns
-    argv = [
-        EMOBOT, 'run', '--run-dir',
-        str(run_dir), '--domain-id', ros_env['ROS_DOMAIN_ID'], '--speed', '1', '--no-record',
-        '--foxglove-port',
-        str(free_port())
-    ]
+    argv = [EMOBOT, 'run', '--run-dir', str(run_dir), '--domain-id', ros_env['ROS_DOMAIN_ID'],
+            '--speed', '1', '--no-record', '--foxglove-port', str(free_port())]
     run = subprocess.Popen(argv, env=ros_env, stdin=slave, stdout=slave, stderr=slave,
                            start_new_session=True)
     os.close(slave)
     terminal = Terminal(master)
     try:
         deadline = time.monotonic() + WAIT
-        while terminal.read().count(
-                CLEAR) < 3 and time.monotonic() < deadline and run.poll() is None:
+        while (terminal.read().count(CLEAR) < 3 and time.monotonic() < deadline
+               and run.poll() is None):
             time.sleep(0.2)
         os.killpg(run.pid, signal.SIGINT)          # Ctrl-C: the terminal's foreground group
         run.wait(timeout=WAIT)

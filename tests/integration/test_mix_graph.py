@@ -25,13 +25,11 @@ SEED, DURATION = 3, 20.0
 
 def test_the_mix_controller_gets_graded_weights_and_blends_them(ros_env, tmp_path):
     bag = tmp_path / 'bag'
-    done = subprocess.run([
-        EMOBOT, 'run', '--duration',
-        str(DURATION), '--speed', 'max', '--seed',
-        str(SEED), '--controller', 'mix', '--bag',
-        str(bag), '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
-    ], env=ros_env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run([EMOBOT, 'run', '--duration', str(DURATION), '--speed', 'max',
+                           '--seed', str(SEED), '--controller', 'mix', '--bag', str(bag),
+                           '--run-dir', str(tmp_path / 'run'),
+                           '--domain-id', ros_env['ROS_DOMAIN_ID']],
+                          env=ros_env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     frame_topic, selection_topic, cmd_topic = ('/' + t for t in (TOPIC_SENSOR_FRAME,
                                                                  TOPIC_SELECTION, TOPIC_CMD_VEL))
@@ -56,5 +54,5 @@ def test_the_mix_controller_gets_graded_weights_and_blends_them(ros_env, tmp_pat
         v, omega, _ = bank.last_outputs[heaviest]
         blended += abs(v - cmd.v) + abs(omega - cmd.omega) > 0.02
     assert blended > 0.5 * len(ticks)  # not the heaviest behaviour alone
-    assert (np.hypot(*np.diff([[f.x, f.y]
-                               for f in (frames[ticks[0]], frames[ticks[-1]])], axis=0)[0]) > 0.05)
+    assert np.hypot(*np.diff([[f.x, f.y] for f in (frames[ticks[0]], frames[ticks[-1]])],
+                             axis=0)[0]) > 0.05

@@ -71,8 +71,8 @@ class Probe:
                 self.cmd.publish(msg)
             return condition()
 
-        assert spin_until(self.executor, step,
-                          timeout), f'timed out after {timeout} s waiting for {what}'
+        assert spin_until(self.executor, step, timeout), (
+            f'timed out after {timeout} s waiting for {what}')
 
     def close(self):
         self.executor.shutdown()
@@ -96,10 +96,8 @@ def sim(ros_env):
 
 def test_the_bundle_and_the_standard_topics_give_the_same_frames(sim, probe):
     frames = {'frame': {}, 'topics': {}}
-    readers = [
-        SensorSubscriber(probe.node, lambda f, s=source: frames[s].__setitem__(f.stamp, f),
-                         source=source) for source in frames
-    ]
+    readers = [SensorSubscriber(probe.node, lambda f, s=source: frames[s].__setitem__(f.stamp, f),
+                                source=source) for source in frames]
     assert [r.source for r in readers] == ['frame', 'topics']
     assert (len(readers[0].subscriptions) == 1
             and len(readers[1].subscriptions) == contract.NUM_IR + 3)
@@ -134,10 +132,8 @@ def test_a_node_runs_on_the_standard_topics(ros_env, sim, probe, pkg, name, outp
             t: probe.node.count_subscribers(t)
             for t in (contract.TOPIC_SENSOR_FRAME, contract.ir_topic(5), contract.TOPIC_ODOM)
         }
-        assert (subscribers == {
-            contract.TOPIC_SENSOR_FRAME: 0,
-            contract.ir_topic(5): 1, contract.TOPIC_ODOM: 1
-        })
+        assert subscribers == {contract.TOPIC_SENSOR_FRAME: 0, contract.ir_topic(5): 1,
+                               contract.TOPIC_ODOM: 1}
     finally:
         stop(node)
 

@@ -1,4 +1,4 @@
-"""`scripts/emobot topic|param|service` against a live run, as a user types them in a second terminal.
+"""`scripts/emobot topic|param|service` on a live run, as a user types them in a second terminal.
 
 One real-time run of the whole graph (no recorder, no view) with a checkpoint
 path for the selector; the tools join it through its live record (no domain
@@ -28,17 +28,17 @@ def tool(env, *args, timeout=TIMEOUT):
 
 @pytest.fixture
 def live_run(ros_env, tmp_path):
-    """(environment of a second terminal that knows no domain, domain id, checkpoint path) of a
-    running graph."""
+    """(a domain-less second terminal's env, domain id, checkpoint path) of a running graph."""
     ros_env = dict(ros_env, EMOBOT_LIVE_DIR=str(tmp_path / 'live'))
     checkpoint = tmp_path / 'selector_state.json'
     params = tmp_path / 'params.yaml'
     params.write_text(f'selector:\n  ros__parameters:\n    checkpoint_path: {checkpoint}\n')
-    run = subprocess.Popen([
-        EMOBOT, 'run', '--no-record', '--no-foxglove', '--no-status', '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID'], '--params-file',
-        str(params)
-    ], env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    run = subprocess.Popen([EMOBOT, 'run', '--no-record', '--no-foxglove', '--no-status',
+                            '--run-dir', str(tmp_path / 'run'),
+                            '--domain-id', ros_env['ROS_DOMAIN_ID'],
+                            '--params-file', str(params)],
+                           env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                           text=True)
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']),
                        {'ivs/state': run_topics('sim')['ivs/state']})
     try:
@@ -80,10 +80,8 @@ def test_the_shell_tools_watch_and_steer_a_live_run(live_run):
     # topic hz over a window of the per-tick sensor frame.
     hz = tool(env, 'topic', 'hz', 'sensors/frame', '--duration', '3')
     assert hz.returncode == 0, hz.stderr
-    rates = [
-        float(line.split(':')[1]) for line in hz.stdout.splitlines()
-        if line.startswith('average rate:')
-    ]
+    rates = [float(line.split(':')[1]) for line in hz.stdout.splitlines()
+             if line.startswith('average rate:')]
     assert rates and all(rate > 0 for rate in rates), hz.stdout
 
     # topic pub --once, heard by a topic echo started before it.

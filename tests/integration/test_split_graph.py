@@ -1,5 +1,4 @@
-"""The graph split across two "machines": `run --nodes` in two network namespaces joined by a veth
-pair.
+"""The graph split across two "machines": `run --nodes` in two netns joined by a veth pair.
 
 The robot's side (sim, virtual_sensors, ivs) runs in one namespace, the
 controller's side (selector, behaviours, recorder) in the other, each a
@@ -76,12 +75,10 @@ def received_packets(namespace, device):
 
 
 def start(namespace, env, run_dir, nodes, domain, bag):
-    argv = [
-        'ip', 'netns', 'exec', namespace, EMOBOT, 'run', '--nodes', nodes, '--domain-id', domain,
-        '--discovery', 'subnet', '--speed', 'max', '--duration', f'{DURATION:g}', '--bag',
-        str(bag), '--run-dir',
-        str(run_dir), '--no-foxglove', '--no-status'
-    ]
+    argv = ['ip', 'netns', 'exec', namespace, EMOBOT, 'run', '--nodes', nodes,
+            '--domain-id', domain, '--discovery', 'subnet', '--speed', 'max',
+            '--duration', f'{DURATION:g}', '--bag', str(bag), '--run-dir', str(run_dir),
+            '--no-foxglove', '--no-status']
     return subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True)
 
@@ -103,17 +100,15 @@ def test_the_loop_closes_across_two_network_namespaces(namespaces, ros_env, tmp_
                 run.communicate()
     assert robot.returncode == 0, robot_err
     assert controller.returncode == 0, controller_err
-    assert (
-        'a part of the graph: sim, virtual_sensors, ivs; the others (recorder, behaviours, selector)'
-        in robot_err)
+    assert ('a part of the graph: sim, virtual_sensors, ivs; the others '
+            '(recorder, behaviours, selector)' in robot_err)
     robot_run = json.loads((tmp_path / 'robot' / 'run.json').read_text())
     assert robot_run['ended_by'] == 'duration' and set(robot_run['nodes']) == set(ROBOT.split(','))
-    assert (set(json.loads((tmp_path / 'controller' / 'run.json').read_text())['nodes']) == set(
-        CONTROLLER.split(',')))
+    assert (set(json.loads((tmp_path / 'controller' / 'run.json').read_text())['nodes'])
+            == set(CONTROLLER.split(',')))
     # Lockstep: every tick up to the end time was answered from the other namespace.
-    ticks = int(
-        re.search(r'reached after (\d+) ticks',
-                  (tmp_path / 'robot' / 'logs' / 'sim.log').read_text())[1])
+    ticks = int(re.search(r'reached after (\d+) ticks',
+                          (tmp_path / 'robot' / 'logs' / 'sim.log').read_text())[1])
     assert ticks >= round(DURATION / 0.05)
     # ... over the veth pair: far more packets than discovery alone sends, a tick's worth each way
     # at least.

@@ -35,11 +35,12 @@ TIMEOUT = 180.0  # wall s, only against hangs: the graph starts five processes o
 def test_the_punish_key_lowers_one_priority_in_the_running_graph(ros_env, tmp_path):
     params = tmp_path / 'params.yaml'
     params.write_text('selector:\n  ros__parameters:\n    weight_events: 0.0\n')
-    run = subprocess.Popen([
-        EMOBOT, 'run', '--duration', '3600', '--no-record', '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID'], '--params-file',
-        str(params)
-    ], env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    run = subprocess.Popen([EMOBOT, 'run', '--duration', '3600', '--no-record',
+                            '--run-dir', str(tmp_path / 'run'),
+                            '--domain-id', ros_env['ROS_DOMAIN_ID'],
+                            '--params-file', str(params)],
+                           env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                           text=True)
     probe = Probe(ros_env, 'teleop_graph_probe')
     master, slave = pty.openpty()
     teleop = subprocess.Popen([executable('teleop_reward')], env=ros_env, stdin=slave,
@@ -52,10 +53,10 @@ def test_the_punish_key_lowers_one_priority_in_the_running_graph(ros_env, tmp_pa
         matrices, rewards = probe.received['selector/matrix'], probe.received['reward']
         # the selector is up and deciding (teleop shows its latched behaviour), its matrix arrives,
         # and the reward topic is matched: teleop publishes, the selector and the probe subscribe
-        probe.spin_until(
-            lambda: 'judging:' in term.read() and len(matrices) >= 2 and probe.node.
-            count_publishers('reward') == 1 and probe.node.count_subscribers('reward') == 2,
-            'the running graph', run, TIMEOUT)
+        probe.spin_until(lambda: ('judging:' in term.read() and len(matrices) >= 2
+                                  and probe.node.count_publishers('reward') == 1
+                                  and probe.node.count_subscribers('reward') == 2),
+                         'the running graph', run, TIMEOUT)
         before, seen = np.array(matrices[-1].data), len(matrices)
         term.write('p')
         probe.spin_until(lambda: len(rewards) == 1, 'the punishment on reward', run, TIMEOUT)
@@ -63,9 +64,8 @@ def test_the_punish_key_lowers_one_priority_in_the_running_graph(ros_env, tmp_pa
         probe.spin_until(
             lambda: any(not np.array_equal(np.array(m.data), before) for m in matrices[seen:]),
             'a changed matrix', run, TIMEOUT)
-        after = next(
-            np.array(m.data) for m in matrices[seen:]
-            if not np.array_equal(np.array(m.data), before))
+        after = next(np.array(m.data) for m in matrices[seen:]
+                     if not np.array_equal(np.array(m.data), before))
         change = after - before
         assert np.count_nonzero(change) == 1 and change[np.flatnonzero(change)[0]] == -2.0
         term.write('\x03')
@@ -82,27 +82,27 @@ def test_the_punish_key_lowers_one_priority_in_the_running_graph(ros_env, tmp_pa
 
 def test_a_held_key_of_teleop_keyboard_drives_the_running_graph_and_the_bank_takes_back(
         ros_env, tmp_path):
-    run = subprocess.Popen([
-        EMOBOT, 'run', '--duration', '3600', '--no-record', '--no-foxglove', '--no-status',
-        '--run-dir',
-        str(tmp_path / 'run'), '--domain-id', ros_env['ROS_DOMAIN_ID']
-    ], env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    run = subprocess.Popen([EMOBOT, 'run', '--duration', '3600', '--no-record', '--no-foxglove',
+                            '--no-status', '--run-dir', str(tmp_path / 'run'),
+                            '--domain-id', ros_env['ROS_DOMAIN_ID']],
+                           env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                           text=True)
     probe = Probe(ros_env, 'teleop_keyboard_probe')
     master, slave = pty.openpty()
-    teleop = subprocess.Popen([
-        EMOBOT, 'exec', '--domain-id', ros_env['ROS_DOMAIN_ID'], 'emobot_behaviours',
-        'teleop_keyboard'
-    ], env=ros_env, stdin=slave, stdout=slave, stderr=slave, start_new_session=True)
+    teleop = subprocess.Popen([EMOBOT, 'exec', '--domain-id', ros_env['ROS_DOMAIN_ID'],
+                               'emobot_behaviours', 'teleop_keyboard'],
+                              env=ros_env, stdin=slave, stdout=slave, stderr=slave,
+                              start_new_session=True)
     os.close(slave)
     term = Terminal(master)
     try:
         probe.subscribe(String, 'behaviour/status', PIPELINE)
         probe.subscribe(TwistStamped, 'cmd_vel', PIPELINE)
         statuses, cmds = probe.received['behaviour/status'], probe.received['cmd_vel']
-        probe.spin_until(
-            lambda: 'currently:' in term.read() and len(statuses) >= 20 and probe.node.
-            count_subscribers('teleop/cmd_vel') == 1 and probe.node.count_publishers(
-                'teleop/cmd_vel') == 1, 'the running graph', run, TIMEOUT)
+        probe.spin_until(lambda: ('currently:' in term.read() and len(statuses) >= 20
+                                  and probe.node.count_subscribers('teleop/cmd_vel') == 1
+                                  and probe.node.count_publishers('teleop/cmd_vel') == 1),
+                         'the running graph', run, TIMEOUT)
         assert not any(m.data.startswith('teleop') for m in statuses)
         pressed = 0.0
 

@@ -23,17 +23,18 @@ def test_one_step_applies_drives_first_then_emotions_then_happiness_from_the_new
     assert values['hunger'] == pytest.approx(0.1)
     assert values['homesickness'] == pytest.approx(0.025)
     assert values['curiosity'] == pytest.approx(0.1)
-    # Fe: 6·(0.05/15 + 0.05/20 + 0.1/30) = 6·0.0091666.. = 0.055 (from the new drives; the old ones
-    # are 0)
+    # Fe: 6·(0.05/15 + 0.05/20 + 0.1/30) = 6·0.0091666.. = 0.055
+    # (from the new drives; the old ones are 0)
     assert values['fear'] == pytest.approx(0.055)
     # An: 6·(0.1/10 + 0.025/35 + 0.2/100 − 0.05/30) = 6·0.0110476.. = 0.0662857..
     assert values['anger'] == pytest.approx(0.0662857, abs=1e-7)
     # Bo: 6·(−0.275/30) = −0.055
     assert values['boredom'] == pytest.approx(-0.055)
-    # Ha from the new Fe, An, Bo: 6·(−((Hu+|Hu|) + (Ho+|Ho|) + 2An + 2Fe)/40 − ((Cu+|Cu|) + (Fa+|Fa|) + 2Bo)/100)
+    # Ha from the new Fe, An, Bo:
+    #    6·(−((Hu+|Hu|) + (Ho+|Ho|) + 2An + 2Fe)/40 − ((Cu+|Cu|) + (Fa+|Fa|) + 2Bo)/100)
     #  = 6·(−(0.2 + 0.05 + 0.1325714 + 0.11)/40 − (0.2 + 0.1 − 0.11)/100)
-    # = 6·(−(0.36 + 0.1325714)/40 − 0.0019) = −0.0852857 (with the old emotions, all 0, it would be
-    # −0.0555)
+    #  = 6·(−(0.36 + 0.1325714)/40 − 0.0019) = −0.0852857
+    # (with the old emotions, all 0, it would be −0.0555)
     assert values['happiness'] == pytest.approx(-0.0852857, abs=1e-7)
 
 
@@ -91,7 +92,7 @@ def test_tick_integrator_takes_dt_from_stamps_and_never_steps_back_in_time():
     assert status == 'new'
     assert second[0] == pytest.approx(6.0 / 120)           # Δt = 6 s of activity
     assert second[1] == pytest.approx(1 / 3)
-    old, status = ticks.on_input(13.0, IDLE)  # older and unknown: no step back in time
+    old, status = ticks.on_input(13.0, IDLE)               # older, unknown: no step back in time
     assert status == 'stale' and old == second
     third, status = ticks.on_input(16.05, MOVING)
     assert status == 'new' and third[0] == pytest.approx(6.05 / 120)
@@ -116,8 +117,8 @@ def test_sim62_equations_by_hand():
     home = Inputs(active=False, food=False, home=True, distraction=False)
     before = ivs.values
     after = ivs.step(1.0, home)
-    assert ([a - b for a, b in zip(after, before)
-             ] == pytest.approx([1 / 60, 1 / 90, -1 / 20, 1 / 60, -1 / 40]))
-    # resting away from home: Home sweet Home holds (it grows with distance, and resting covers
-    # none)
+    assert ([a - b for a, b in zip(after, before)]
+            == pytest.approx([1 / 60, 1 / 90, -1 / 20, 1 / 60, -1 / 40]))
+    # resting away from home: Home sweet Home holds (it grows with distance, and resting
+    # covers none)
     assert ivs.step(5.0, IDLE)[2] == after[2]

@@ -1,4 +1,4 @@
-"""Both nodes refuse bad parameters at start-up with one line naming the parameter and exit code 1."""
+"""Both nodes refuse bad parameters at start-up: one line naming the parameter, and exit code 1."""
 import os
 import subprocess
 
@@ -18,8 +18,8 @@ SENSORS = os.path.join(ROOT, 'install', 'emobot_sensors', 'lib', 'emobot_sensors
     (SENSORS, 'distraction_window:=0.0', 'distraction_window'),
 ])
 def test_a_bad_parameter_stops_the_node(ros_env, exe, param, named):
-    assert os.access(exe,
-                     os.X_OK), f'{exe} not installed: run the tests through scripts/emobot test'
+    assert os.access(exe, os.X_OK), (
+        f'{exe} not installed: run the tests through scripts/emobot test')
     result = subprocess.run([exe, '--ros-args', '-p', param], env=ros_env, capture_output=True,
                             text=True, timeout=60)
     assert result.returncode == 1, result.stderr

@@ -1,5 +1,4 @@
-"""virtual_sensors_node and ivs_node as real processes, fed ticks by the test, checked against
-ivs_replay.
+"""virtual_sensors_node and ivs_node as real processes fed ticks by the test, against ivs_replay.
 
 The test plays the sensor source of the tick protocol as a third-party driver would
 (virtual_sensors with sensor_input:=topics): per tick it publishes /clock, 18 Range,
@@ -44,11 +43,10 @@ SENSORS_EXE = os.path.join(ROOT, 'install', 'emobot_sensors', 'lib', 'emobot_sen
 IVS_EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs', 'ivs_node')
 REPLAY_EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs', 'ivs_replay')
 
-SENSOR_PARAMS = [
-    'sensor_input:=topics', 'food_on_lux:=50.0', 'food_off_lux:=30.0', 'home_on_lux:=100.0',
-    'home_off_lux:=60.0', 'distraction_memory:=0.5', 'distraction_interval:=0.1',
-    'distraction_floor:=0.05', 'distraction_habituation:=10000.0', 'distraction_light_weight:=0.0'
-]
+SENSOR_PARAMS = ['sensor_input:=topics', 'food_on_lux:=50.0', 'food_off_lux:=30.0',
+                 'home_on_lux:=100.0', 'home_off_lux:=60.0', 'distraction_memory:=0.5',
+                 'distraction_interval:=0.1', 'distraction_floor:=0.05',
+                 'distraction_habituation:=10000.0', 'distraction_light_weight:=0.0']
 IVS_PARAMS = {'fear_decay': '0.02', 'hunger_initial': '0.9', 'curiosity_rise_time': '10.0'}
 TICKS = 140
 DT = 0.05
@@ -57,8 +55,7 @@ REPEATED_TICK = 45
 
 
 def scripted_tick(k):
-    """Raw sensors of tick k: moving, turning, two food lights, a home visit, IR changes and bad
-    readings."""
+    """Tick k's raw sensors: motion, turns, food lights, a home visit, IR changes, bad readings."""
     v = 0.1 if 10 <= k < 60 else 0.0
     omega = 0.5 if 80 <= k < 95 else 0.0
     light_right = 80.0 if 30 <= k < 40 or 70 <= k < 75 else (40.0 if 40 <= k < 45 else 5.0)
@@ -74,9 +71,8 @@ def scripted_tick(k):
 class TickSource:
     def __init__(self, node):
         self.clock = node.create_publisher(Clock, '/clock', SENSOR_PUB)
-        self.ranges = [
-            node.create_publisher(Range, ir_topic(i), SENSOR_PUB) for i in range(NUM_IR)
-        ]
+        self.ranges = [node.create_publisher(Range, ir_topic(i), SENSOR_PUB)
+                       for i in range(NUM_IR)]
         self.light_right = node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, SENSOR_PUB)
         self.light_ceiling = node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, SENSOR_PUB)
         self.odom = node.create_publisher(Odometry, TOPIC_ODOM, SENSOR_PUB)
@@ -117,8 +113,8 @@ def set_parameter(probe, node, name, value):
 
 
 def start(exe, env, params):
-    assert os.access(exe,
-                     os.X_OK), f'{exe} not installed: run the tests through scripts/emobot test'
+    assert os.access(exe, os.X_OK), (
+        f'{exe} not installed: run the tests through scripts/emobot test')
     argv = [exe, '--ros-args', '-p', 'use_sim_time:=true'] + [a for p in params for a in ('-p', p)]
     return subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
@@ -136,17 +132,16 @@ def stop(process):
 
 
 def test_the_running_nodes_publish_what_ivs_replay_computes(ros_env):
-    topics = {
-        TOPIC_VIRTUAL_STATE: (VirtualSensors, False), TOPIC_IVS_STATE: (InternalValues, False)
-    }
+    topics = {TOPIC_VIRTUAL_STATE: (VirtualSensors, False),
+              TOPIC_IVS_STATE: (InternalValues, False)}
     probe = TopicProbe(int(ros_env['ROS_DOMAIN_ID']), topics, keep=topics)
     nodes = [start(SENSORS_EXE, ros_env, SENSOR_PARAMS),
              start(IVS_EXE, ros_env, [f'{name}:={value}' for name, value in IVS_PARAMS.items()])]
     try:
         source = TickSource(probe.node)
         subs = probe.node.subscriptions
-        chain = lambda: (
-            source.connected() and all(s.get_publisher_count() > 0 for s in subs)  # noqa: E731
+        chain = lambda: (  # noqa: E731
+            source.connected() and all(s.get_publisher_count() > 0 for s in subs)
             and len(probe.node.get_subscriptions_info_by_topic('/' + TOPIC_VIRTUAL_STATE)) >= 2)
         assert probe.spin_until(chain, timeout=60), [n.poll() for n in nodes]
         resent = 0
@@ -158,10 +153,8 @@ def test_the_running_nodes_publish_what_ivs_replay_computes(ros_env):
             for attempt in range(5):
                 resent += attempt > 0
                 stamp = source.publish(k)
-                if probe.spin_until(
-                        lambda: any(
-                            stamp_to_sec(m.header.stamp) == stamp for m in outputs[before:]),
-                        timeout=5.0):
+                if probe.spin_until(lambda: any(stamp_to_sec(m.header.stamp) == stamp
+                                                for m in outputs[before:]), timeout=5.0):
                     break
             else:
                 pytest.fail(
@@ -200,20 +193,18 @@ def test_the_running_nodes_publish_what_ivs_replay_computes(ros_env):
     for message in virtual:
         first.setdefault(stamp_to_sec(message.header.stamp), virtual_values(message))
     series = [first[t] for t in sorted(first)]
-    assert ([round(row['active'])
-             for row in series] == [int(10 <= k < 60 or 80 <= k < 95) for k in range(TICKS)])
-    assert ([round(row['food'])
-             for row in series] == [int(30 <= k < 45 or 70 <= k < 75) for k in range(TICKS)])
+    assert ([round(row['active']) for row in series]
+            == [int(10 <= k < 60 or 80 <= k < 95) for k in range(TICKS)])
+    assert ([round(row['food']) for row in series]
+            == [int(30 <= k < 45 or 70 <= k < 75) for k in range(TICKS)])
     assert [round(row['home']) for row in series] == [int(50 <= k < 66) for k in range(TICKS)]
     distracted = [k for k, row in enumerate(series) if row['distraction']]
     assert distracted and set(distracted) <= set(range(21, 46)) | set(range(100, 121))
 
     # ivs_replay over the same inputs gives the same values
     lines = ['t,' + ','.join(VIRTUAL_SENSORS)]
-    lines += [
-        ','.join([repr(t)] + [str(round(first[t][name])) for name in VIRTUAL_SENSORS])
-        for t in sorted(first)
-    ]
+    lines += [','.join([repr(t)] + [str(round(first[t][name])) for name in VIRTUAL_SENSORS])
+              for t in sorted(first)]
     sets = [a for name, value in IVS_PARAMS.items() for a in ('--set', f'{name}={value}')]
     replay = subprocess.run([REPLAY_EXE, *sets], input='\n'.join(lines) + '\n',
                             capture_output=True, text=True, timeout=60)

@@ -27,8 +27,8 @@ def test_the_required_parameters_exist_with_ranges():
 def test_the_printed_coefficients_are_the_defaults():
     assert (DEFAULTS['fatigue_rise_time'], DEFAULTS['fatigue_fall_time']) == (120.0, 40.0)
     assert (DEFAULTS['hunger_rise_time'], DEFAULTS['hunger_food_reduction']) == (60.0, 2.0 / 3.0)
-    assert ((DEFAULTS['homesickness_rise_time'], DEFAULTS['homesickness_fall_time']) == (240.0,
-                                                                                         20.0))
+    assert ((DEFAULTS['homesickness_rise_time'], DEFAULTS['homesickness_fall_time'])
+            == (240.0, 20.0))
     assert (DEFAULTS['curiosity_rise_time'], DEFAULTS['curiosity_fall_time']) == (60.0, 1.0)
     assert (DEFAULTS['happiness_major_divisor'] == 40.0
             and DEFAULTS['anger_curiosity_divisor'] == 100.0)

@@ -1,4 +1,4 @@
-"""The same scenario at 10 Hz and at 50 Hz: drives equal to 1e-9, emotions within 0.02 (issue 5)."""
+"""The same scenario at 10 Hz and 50 Hz: drives equal to 1e-9, emotions within 0.02 (issue 5)."""
 import numpy as np
 import pytest
 
@@ -41,5 +41,5 @@ def test_the_scripted_scenario_is_reproducible_and_well_formed():
     moving = spans['active']
     for a, b in spans['food'] + spans['distraction']:  # lights and distraction only while moving
         assert any(s <= a and b <= e for s, e in moving)
-    for a, b in spans['home']:                                    # at home the robot rests
+    for a, b in spans['home']:                         # at home the robot rests
         assert not any(s < b and a < e for s, e in moving)

@@ -10,15 +10,14 @@ from emobot_ivs.parameters import DEFAULTS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, 'install', 'emobot_ivs', 'lib', 'emobot_ivs')
-OUT_HEADER = [
-    't', 'fatigue', 'hunger', 'homesickness', 'curiosity', 'fear', 'anger', 'boredom', 'happiness'
-]
+OUT_HEADER = ['t', 'fatigue', 'hunger', 'homesickness', 'curiosity', 'fear', 'anger', 'boredom',
+              'happiness']
 
 
 def run(tool, stdin='', *args):
     path = os.path.join(EXE, tool)
-    assert os.access(path,
-                     os.X_OK), f'{path} not installed: run the tests through scripts/emobot test'
+    assert os.access(path, os.X_OK), (
+        f'{path} not installed: run the tests through scripts/emobot test')
     return subprocess.run([path, *args], input=stdin, capture_output=True, text=True, timeout=60)
 
 

@@ -74,8 +74,8 @@ def test_the_bank_of_the_five_sensor_robot_has_the_twelve_primitives_and_no_wall
     assert set(SIM62_BEHAVIOURS) <= set(bank.ids)
     assert not set(NEEDS_SIDES) & set(bank.ids)
     assert set(NEEDS_SIDES) <= set(BehaviourBank(seed=1).ids)      # the EMOBOT robot keeps them
-    assert (bank.step(_frame(
-        bank, 5), {'wall_follow_left': 1.0}).error == "unknown behaviour id 'wall_follow_left'")
+    assert (bank.step(_frame(bank, 5), {'wall_follow_left': 1.0}).error
+            == "unknown behaviour id 'wall_follow_left'")
 
 
 def _frame(bank, count):
@@ -97,8 +97,7 @@ def test_each_primitive_moves_the_five_sensor_robot_without_touching_a_wall(beha
              + abs(sim.pose[2] - start[2]))
     if behaviour == 'sit_and_rest':
         assert moved < 1e-3
-    # search_exit, search_object: done at once when free / seen
-    elif statuses != {f'{behaviour}: done'}:
+    elif statuses != {f'{behaviour}: done'}:  # the searches end at once when free / seen
         assert moved > 0.05, (behaviour, moved, statuses)
     assert sim.contacts == 0, statuses
 

@@ -1,8 +1,8 @@
-"""The second realisation as a node graph: `scripts/emobot run --robot five_sensor --world
-obstacles --value-set sim62 --speed max` runs, and its bag shows five rangers, the five §6.2 values
-and the selector choosing among the 12 primitives of §6.2, each choice the one the headless closed
-loop of the `realvalued` experiment makes for the same seed (the trained network, learning as it
-goes)."""
+"""The second realisation as a node graph:
+`scripts/emobot run --robot five_sensor --world obstacles --value-set sim62 --speed max` runs, and
+its bag shows five rangers, the five §6.2 values and the selector choosing among the 12 primitives
+of §6.2, each choice the one the headless closed loop of the `realvalued` experiment makes for the
+same seed (the trained network, learning as it goes)."""
 import json
 import os
 import subprocess
@@ -22,13 +22,12 @@ DURATION = 45.0
 
 def test_the_realvalued_graph_runs_and_chooses_among_the_twelve_primitives(ros_env, tmp_path):
     run_dir, bag = tmp_path / 'run', tmp_path / 'bag'
-    done = subprocess.run([
-        EMOBOT, 'run', '--run-dir',
-        str(run_dir), '--domain-id', ros_env['ROS_DOMAIN_ID'], '--robot', 'five_sensor', '--world',
-        'obstacles', '--value-set', 'sim62', '--duration',
-        str(DURATION), '--speed', 'max', '--bag',
-        str(bag), '--no-foxglove', '--no-status'
-    ], env=ros_env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run([EMOBOT, 'run', '--run-dir', str(run_dir),
+                           '--domain-id', ros_env['ROS_DOMAIN_ID'], '--robot', 'five_sensor',
+                           '--world', 'obstacles', '--value-set', 'sim62',
+                           '--duration', str(DURATION), '--speed', 'max', '--bag', str(bag),
+                           '--no-foxglove', '--no-status'],
+                          env=ros_env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     summary = json.loads((run_dir / 'run.json').read_text())
     assert summary['ended_by'] == 'duration'

@@ -23,8 +23,8 @@ def values(**given):
 
 def test_the_selector_takes_the_sim62_values_and_the_twelve_primitives():
     assert LAYOUT.n_boxes == 4 ** 5
-    assert LAYOUT.box_label(LAYOUT.box_of(
-        values(joy=0.7))).startswith('boredom=H,curiosity=H,home_sweet_home=H,joy=vH')
+    assert LAYOUT.box_label(LAYOUT.box_of(values(joy=0.7))).startswith(
+        'boredom=H,curiosity=H,home_sweet_home=H,joy=vH')
     with pytest.raises(ValueError, match='not an internal value'):
         MatrixLayout(('happyness',), behaviours=SIM62_BEHAVIOURS)
     # the EMOBOT layout is what it was
@@ -36,11 +36,8 @@ def test_the_sim62_preset_builds_a_neural_selector_that_chooses_among_the_twelve
     sel = Selector(from_params(SelectorConfig, SIM62_PRESET), seed=4)
     assert sel.config.policy == 'neural' and sel.layout.behaviours == SIM62_BEHAVIOURS
     rng = np.random.default_rng(1)
-    chosen = {
-        sel.step(k * DT, values(**{n: rng.uniform(-1, 1)
-                                   for n in SIM62_VALUES}))
-        for k in range(2000)
-    }
+    chosen = {sel.step(k * DT, values(**{n: rng.uniform(-1, 1) for n in SIM62_VALUES}))
+              for k in range(2000)}
     assert chosen <= set(SIM62_BEHAVIOURS) and len(chosen) >= 3
     assert sel.decision.priorities.shape == (12,)
 
@@ -76,8 +73,8 @@ def test_backpropagation_of_the_5_to_12_network_matches_a_numerical_gradient(hid
             plus, minus = [v.copy() for v in before], [v.copy() for v in before]
             plus[layer][index] += 1e-6
             minus[layer][index] -= 1e-6
-            assert (analytic[layer][index] == pytest.approx((loss(plus) - loss(minus)) / 2e-6,
-                                                            abs=1e-6))
+            assert analytic[layer][index] == pytest.approx((loss(plus) - loss(minus)) / 2e-6,
+                                                           abs=1e-6)
 
 
 def _toy_task(teacher='winner', baseline_tau=30.0, steps=2000, offset=-0.02, seed=0):
@@ -96,8 +93,8 @@ def _toy_task(teacher='winner', baseline_tau=30.0, steps=2000, offset=-0.02, see
         behaviour = sel.step(k * DT, state)
         picks.append(behaviour)
         sel.policy.track(DT, None, 1.0)
-        sel.policy.reinforce_trace(sel.history, k * DT, offset +
-                                   (0.05 if behaviour == 'wander' else 0.0))
+        sel.policy.reinforce_trace(sel.history, k * DT,
+                                   offset + (0.05 if behaviour == 'wander' else 0.0))
     y = sel.policy.outputs(tuple(state[n] for n in SIM62_VALUES))
     return SIM62_BEHAVIOURS[int(np.argmax(y))], picks[-400:].count('wander') / 400, y
 

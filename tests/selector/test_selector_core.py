@@ -1,5 +1,4 @@
-"""The Selector core: the tick protocol's re-sent stamps, dwell, human reward handling,
-checkpoints."""
+"""The Selector core: re-sent stamps of the tick protocol, dwell, human reward, checkpoints."""
 import json
 import math
 import os
@@ -218,8 +217,7 @@ def test_no_temporary_files_left(tmp_path):
 
 
 def test_pure_punishment_teaches_the_robot_to_avoid_an_action():
-    """Paper §6.3: a trainer who only punishes one action makes it (almost) disappear in about 10
-    min.
+    """Paper §6.3: a trainer who only punishes one action makes it (almost) vanish in about 10 min.
 
     Exploration (proportional) over Fig. 10's behaviours while the drives cycle
     through the same 54 boxes once a minute; the trainer watches and, 0.5 s after
@@ -236,9 +234,8 @@ def test_pure_punishment_teaches_the_robot_to_avoid_an_action():
         for k in range(m * ticks_per_minute, (m + 1) * ticks_per_minute):
             t = k * DT
             phase = 2 * math.pi * k / ticks_per_minute
-            behaviour = sel.step(
-                t, {name: 0.95 * math.sin(phase * (i + 1) + i)
-                    for i, name in enumerate(CALM)})
+            behaviour = sel.step(t, {name: 0.95 * math.sin(phase * (i + 1) + i)
+                                     for i, name in enumerate(CALM)})
             if due and t >= due[0] - 1e-9:
                 sel.reward(t, -10.0)
                 due.pop()

@@ -1,5 +1,4 @@
-"""Credit assignment: a reinforcement goes to the (box, behaviour) active credit_delay earlier
-(Fig. 11)."""
+"""Credit: a reinforcement goes to the (box, behaviour) active credit_delay earlier (Fig. 11)."""
 import pytest
 
 from emobot_selector.credit import History
@@ -50,8 +49,8 @@ def food_scenario(selector, food_at=3.0):
 
 
 def test_food_reward_goes_to_the_pair_of_1_5_s_earlier():
-    """Food at t = 3 s rewards the pair of t = 1.5 s (box vL, Brb), not the current one (box H,
-    WR)."""
+    """Food at t = 3 s rewards the pair of t = 1.5 s (box vL, Brb), not the current one
+    (box H, WR)."""
     selector = hunger_selector(credit_delay=1.5)
     before, after = food_scenario(selector)
     vl, h = selector.layout.box_index(('vL',)), selector.layout.box_index(('H',))

@@ -83,8 +83,7 @@ PAPER = os.path.join(ROOT, '..', 'shared', 'paper', 'emobot-goerke-2006.txt')
 @pytest.mark.skipif(not os.path.exists(PAPER),
                     reason='the paper (../shared/paper beside the checkout) is not here')
 def test_grid_transcription_matches_paper_text():
-    """The test's own grid is checked against the paper text, so a typo in either transcription
-    shows."""
+    """The test's grid is checked against the paper text: a typo in either transcription shows."""
     with open(PAPER) as src:
         text = src.read()
     paper_rows = [line.split() for line in text.splitlines()

@@ -44,7 +44,7 @@ def run(sel, minutes, seed):
 
 
 def test_fig11_learning_favours_the_action_that_finds_food():
-    # visited boxes where the random start favoured Brb: the learning had to turn them round
+    # learnt: the visited boxes where the random start favoured Brb, which learning turned round
     learnt = 0
     for seed in (1, 2, 3):
         sel = fig11_selector(seed)
@@ -52,10 +52,10 @@ def test_fig11_learning_favours_the_action_that_finds_food():
         discoveries, visits = run(sel, 20.0, seed)
         assert discoveries > 20                      # rewards happened...
         assert sel.updates > discoveries + 30        # ...and the 40 periodic punishments
-        # more than 30 s
+        # the boxes visited for more than 30 s
         visited = [box for box in range(sel.layout.n_boxes) if visits[box] > 30 * 20]
         assert visited
-        assert all(sel.winners()[box] == 'wall_follow_right'
-                   for box in visited), (seed, initial, sel.winners(), visits)
+        assert all(sel.winners()[box] == 'wall_follow_right' for box in visited), (
+            seed, initial, sel.winners(), visits)
         learnt += sum(initial[box] == 'braitenberg_3b' for box in visited)
     assert learnt >= 2

@@ -1,5 +1,4 @@
-"""The §5.8 neural selector: WTA decision vector, teacher vector from reinforcement, temporal
-discounting."""
+"""§5.8's neural selector: WTA decisions, reinforcement's teacher vector, temporal discounting."""
 import numpy as np
 import pytest
 
@@ -44,8 +43,8 @@ def test_reward_pulls_toward_the_decision_vector_punishment_away(hidden):
 
 
 def test_teacher_vectors_are_discounted_in_time():
-    """Every decision in (t_ref - window, t_ref] gets T = clip(Y + delta exp(-(t_ref - t_i)/tau)
-    DV, -1, 1)."""
+    """Every decision in (t_ref - window, t_ref] gets
+    T = clip(Y + delta exp(-(t_ref - t_i)/tau) DV, -1, 1)."""
     net = policy(hidden=0, tau=1.0, window=1.0)
     trained = []
     net._train = lambda x, target: trained.append((x, target))

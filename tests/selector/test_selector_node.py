@@ -1,5 +1,4 @@
-"""selector_node as a real process: the tick protocol, introspection, reward handling, kill and
-restart."""
+"""selector_node as a real process: tick protocol, introspection, rewards, kill and restart."""
 import json
 import math
 import signal
@@ -50,8 +49,7 @@ RESEND = 2.0      # s of wall time before a tick is sent again, as the simulator
 
 
 class Driver:
-    """Plays the upstream nodes: publishes virtual/state and ivs/state per tick, waits for
-    `selection`."""
+    """Plays the upstream nodes: virtual/state and ivs/state each tick, then awaits `selection`."""
 
     def __init__(self, probe, process):
         self.probe, self.process = probe, process
@@ -63,15 +61,14 @@ class Driver:
         self.ivs = probe.publisher(InternalValues, 'ivs/state', PIPELINE)
         self.virtual = probe.publisher(VirtualSensors, 'virtual/state', PIPELINE)
         self.reward = probe.publisher(Float32, 'reward', PIPELINE)
-        probe.spin_until(
-            lambda: self.ivs.get_subscription_count() and self.reward.get_subscription_count() and
-            probe.received['selector/matrix_info'], 'the selector to appear', process)
+        probe.spin_until(lambda: (self.ivs.get_subscription_count()
+                                  and self.reward.get_subscription_count()
+                                  and probe.received['selector/matrix_info']),
+                         'the selector to appear', process)
 
     def stamped(self, topic, stamp):
-        return [
-            m for m in self.probe.received[topic]
-            if abs(stamp_to_sec(m.header.stamp) - stamp) < 1e-6
-        ]
+        return [m for m in self.probe.received[topic]
+                if abs(stamp_to_sec(m.header.stamp) - stamp) < 1e-6]
 
     def selections(self, stamp):
         return self.stamped('selection', stamp)
@@ -85,9 +82,8 @@ class Driver:
         boxes = len(self.probe.received['selector/box'])
 
         def send():
-            messages = [(self.ivs,
-                         internal_values_msg(stamp, 'emobot', list(values),
-                                             list(values.values())))]
+            messages = [(self.ivs, internal_values_msg(stamp, 'emobot', list(values),
+                                                       list(values.values())))]
             if food is not None:
                 virtual = (self.virtual, virtual_sensors_msg(stamp, dict(
                     active=False, food=food, home=False, distraction=False, active_level=0.0,
@@ -103,8 +99,8 @@ class Driver:
 
         def answered():
             nonlocal sent
-            if len(self.selections(stamp)) > count and (resent or len(
-                    self.probe.received['selector/box']) > boxes):
+            if len(self.selections(stamp)) > count and (
+                    resent or len(self.probe.received['selector/box']) > boxes):
                 return True
             if time.monotonic() - sent > RESEND:
                 sent = send()
@@ -113,8 +109,8 @@ class Driver:
         msg = self.selections(stamp)[-1]
         assert sum(msg.weights) == 1.0 and set(msg.weights) <= {0.0, 1.0}
         assert msg.behaviour == msg.behaviours[list(msg.weights).index(1.0)]
-        assert len(msg.priorities) == len(msg.behaviours) and list(
-            msg.axes) == ['fatigue', 'hunger', 'homesickness', 'curiosity']
+        assert (len(msg.priorities) == len(msg.behaviours)
+                and list(msg.axes) == ['fatigue', 'hunger', 'homesickness', 'curiosity'])
         return msg.behaviour
 
 
@@ -145,12 +141,12 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
         assert info['levels'] == ['vL', 'L', 'H', 'vH'] and len(info['behaviours']) == 10
 
         assert d.tick(1.0, CALM, food=False) == 'braitenberg_3b'
-        assert (probe.received['selector/box'][-1].data ==
-                'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL')
+        assert (probe.received['selector/box'][-1].data
+                == 'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL')
         probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)
         matrix = probe.received['selector/matrix'][-1]
-        assert ([(dim.label, dim.size) for dim in matrix.layout.dim] == [('box', 256),
-                                                                         ('behaviour', 10)])
+        assert ([(dim.label, dim.size) for dim in matrix.layout.dim]
+                == [('box', 256), ('behaviour', 10)])
         assert len(matrix.data) == 2560
         probe.spin_until(lambda: probe.received['behaviour'], 'the latched behaviour', process)
         assert probe.received['behaviour'][-1].data == 'braitenberg_3b'
@@ -185,8 +181,8 @@ def test_tick_protocol_and_introspection(ros_env, probe, tmp_path):
         # Fatigue very high: the behaviour changes to rest, published once on the latched topic
         before = len(probe.received['behaviour'])
         assert d.tick(stamp, dict(CALM, fatigue=0.9), food=True) == 'sit_and_rest'
-        probe.spin_until(lambda: len(probe.received['behaviour']) > before, 'the behaviour change',
-                         process)
+        probe.spin_until(lambda: len(probe.received['behaviour']) > before,
+                         'the behaviour change', process)
         assert [m.data for m in probe.received['behaviour'][before:]] == ['sit_and_rest']
 
         # NaN internal values: the last decision is kept and published with the new stamp
@@ -217,11 +213,11 @@ def learning_params(checkpoint):
 
 
 def learning_config(checkpoint):
-    return SelectorConfig(
-        init='random', rule='proportional', min_dwell=0.0, credit_delay=0.5,
-        weights={'periodic': 1.0, 'human': 0.0, 'events': 1.0, 'objective': 0.0,
-                 'emotion': 0.0}, reinforcement=ReinforcementConfig(periodic_interval=0.25),
-        checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
+    return SelectorConfig(init='random', rule='proportional', min_dwell=0.0, credit_delay=0.5,
+                          weights={'periodic': 1.0, 'human': 0.0, 'events': 1.0,
+                                   'objective': 0.0, 'emotion': 0.0},
+                          reinforcement=ReinforcementConfig(periodic_interval=0.25),
+                          checkpoint_path=str(checkpoint), checkpoint_interval=1.0)
 
 
 def values_at(k):
@@ -267,13 +263,12 @@ def test_killed_mid_learning_restart_continues_from_the_last_checkpoint(ros_env,
             stamp = round(k * DT, 6)
             expected = reference.step(stamp, values_at(k), ReinforcementInput(food=food_at(k)))
             assert d.tick(stamp, values_at(k), food=food_at(k)) == expected
-        probe.spin_until(
-            lambda: probe.received['behaviour'] and probe.received['behaviour'][-1].data ==
-            expected, f'the latched behaviour after the restart to be {expected}', process)
-        probe.spin_until(
-            lambda: any(
-                abs(stamp_to_sec(m.header.stamp) - 150 * DT) < 1e-6
-                for m in probe.received['selection']), 'the last selection', process)
+        probe.spin_until(lambda: (probe.received['behaviour']
+                                  and probe.received['behaviour'][-1].data == expected),
+                         f'the latched behaviour after the restart to be {expected}', process)
+        probe.spin_until(lambda: any(abs(stamp_to_sec(m.header.stamp) - 150 * DT) < 1e-6
+                                     for m in probe.received['selection']),
+                         'the last selection', process)
         process.send_signal(signal.SIGINT)
         process.wait(timeout=60)
         assert process.returncode == 0
@@ -384,10 +379,8 @@ def set_parameters(probe, process, atomically=False, **values):
 def all_escape(path, axes=('fatigue', 'hunger', 'homesickness', 'curiosity')):
     """An assignment CSV over `axes` giving escape to every box."""
     rows = [','.join(list(axes) + ['behaviour'])]
-    rows += [
-        ','.join(list(levels) + ['escape'])
-        for levels in MatrixLayout(axes, LEVELS, ('escape',)).all_box_levels()
-    ]
+    rows += [','.join(list(levels) + ['escape'])
+             for levels in MatrixLayout(axes, LEVELS, ('escape',)).all_box_levels()]
     path.write_text('\n'.join(rows) + '\n')
     return str(path)
 
@@ -405,10 +398,9 @@ def test_setting_matrix_file_loads_it_into_the_running_selector(ros_env, probe, 
         priorities = list(d.selections(2.0)[-1].priorities)
         escape = list(d.selections(2.0)[-1].behaviours).index('escape')
         assert priorities[escape] == 100.0 and sorted(set(priorities)) == [10.0, 100.0]
-        probe.spin_until(
-            lambda: any(
-                np.array(m.data).reshape(256, 10)[:, escape].min() == 100.0
-                for m in probe.received['selector/matrix']), 'the loaded matrix', process)
+        probe.spin_until(lambda: any(np.array(m.data).reshape(256, 10)[:, escape].min() == 100.0
+                                     for m in probe.received['selector/matrix']),
+                         'the loaded matrix', process)
     finally:
         stop(process)
     log = (tmp_path / 'selector.log').read_text()
@@ -439,8 +431,7 @@ def test_a_matrix_file_that_does_not_fit_is_refused_and_the_matrix_kept(ros_env,
 
 
 def test_a_som_partition_in_the_node_answers_as_the_core(ros_env, probe, tmp_path):
-    """partition:=som reaches the core through the node's parameters: the same units, labels and
-    behaviours."""
+    """partition:=som reaches the core by the node's parameters: same units, labels, behaviours."""
     params = dict(lockstep='true', learning_inputs="['virtual']", seed=5, init='random',
                   rule='proportional', min_dwell=0.0, partition='som', som_units=16,
                   weight_events=1.0, credit_delay=0.0)
@@ -460,9 +451,9 @@ def test_a_som_partition_in_the_node_answers_as_the_core(ros_env, probe, tmp_pat
         last = probe.received['selection'][-1]
         assert list(last.priorities) == pytest.approx(reference.decision.priorities.tolist())
         probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)
-        assert [(dim.label, dim.size)
-                for dim in probe.received['selector/matrix'][-1].layout.dim] == [('box', 16),
-                                                                                 ('behaviour', 10)]
+        assert ([(dim.label, dim.size)
+                 for dim in probe.received['selector/matrix'][-1].layout.dim]
+                == [('box', 16), ('behaviour', 10)])
     finally:
         stop(process)
 

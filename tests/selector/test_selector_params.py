@@ -12,8 +12,8 @@ REGENERATE = ("python -c 'from emobot_selector.node import PARAMS; "
 
 
 def test_the_declared_defaults_build_the_default_configuration():
-    assert (from_params(SelectorConfig, {spec.name: spec.default
-                                         for spec in PARAMS}) == SelectorConfig())
+    assert (from_params(SelectorConfig, {spec.name: spec.default for spec in PARAMS})
+            == SelectorConfig())
 
 
 def test_a_parameter_reaches_its_field_even_when_named_otherwise():

@@ -1,5 +1,4 @@
-"""Matrix files: round trip, atomic writes, refusal of mismatching or malformed files with a
-precise message."""
+"""Matrix files: round trip, atomic writes, mismatching or malformed files refused precisely."""
 import json
 import os
 
@@ -132,17 +131,16 @@ def test_assignment_csv_with_ids_and_labels(tmp_path):
     path = write_csv(tmp_path,
                      ['hunger,behaviour', 'vL,Brb', 'L,wall_follow_right', 'H,WR', 'vH,WR'])
     matrix = PriorityMatrix.from_assignment(HUNGER, path, assigned=5.0, unassigned=1.0)
-    assert (matrix.winners() == [
-        'braitenberg_3b', 'wall_follow_right', 'wall_follow_right', 'wall_follow_right'
-    ])
+    assert matrix.winners() == ['braitenberg_3b', 'wall_follow_right', 'wall_follow_right',
+                                'wall_follow_right']
     assert matrix.priorities.tolist() == [[5, 1], [1, 5], [1, 5], [1, 5]]
 
 
 @pytest.mark.parametrize('lines, message', [
-    (['hunger,behaviour', 'vL,Brb', 'L,dance', 'H,WR', 'vH,WR'
-      ], "line 3: unknown behaviour 'dance'"),
-    (['hunger,behaviour', 'vL,Brb', 'L,escape', 'H,WR', 'vH,WR'
-      ], "box L assigns 'escape', which is not one of the configured behaviours"),
+    (['hunger,behaviour', 'vL,Brb', 'L,dance', 'H,WR', 'vH,WR'],
+     "line 3: unknown behaviour 'dance'"),
+    (['hunger,behaviour', 'vL,Brb', 'L,escape', 'H,WR', 'vH,WR'],
+     "box L assigns 'escape', which is not one of the configured behaviours"),
     (['hunger,behaviour', 'vL,Brb', 'X,WR', 'H,WR', 'vH,WR'], "line 3: hunger level 'X'"),
     (['hunger,behaviour', 'vL,Brb', 'vL,WR', 'H,WR', 'vH,WR'], 'line 3: box vL given twice'),
     (['hunger,behaviour', 'vL,Brb', 'L,WR,WR', 'H,WR', 'vH,WR'], 'line 3: 3 fields, expected 2'),
@@ -165,8 +163,7 @@ def test_dump_of_a_learned_matrix_prints_winners(tmp_path, capsys):
     assert matrix_dump.main(['--matrix', path]) == 0
     assert capsys.readouterr().out.splitlines() == [
         'hunger,behaviour', 'vL,braitenberg_3b', 'L,wall_follow_right', 'H,wall_follow_right',
-        'vH,wall_follow_right'
-    ]
+        'vH,wall_follow_right']
 
 
 def test_dump_round_trips_through_its_own_output(tmp_path, capsys):
@@ -203,7 +200,6 @@ def test_dump_of_a_saved_network_prints_the_winner_at_each_box_centre(tmp_path, 
     assert matrix_dump.main(['--matrix', path]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == 'hunger,fatigue,behaviour'
-    assert (lines[1:] == [
-        f'{h},{f},{w}' for (h, f), w in zip(layout.all_box_levels(), net.winners())
-    ])
+    assert lines[1:] == [f'{h},{f},{w}'
+                         for (h, f), w in zip(layout.all_box_levels(), net.winners())]
     assert len(lines) == 17

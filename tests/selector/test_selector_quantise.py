@@ -1,5 +1,4 @@
-"""Quantisation into vL [-1,-0.5), L [-0.5,0), H [0,0.5), vH [0.5,1] (paper-readings §3) and box
-numbering."""
+"""Levels vL [-1,-0.5), L [-0.5,0), H [0,0.5), vH [0.5,1] (paper-readings §3) and box numbering."""
 import math
 
 import pytest
@@ -76,8 +75,8 @@ def test_hysteresis_keeps_the_previous_level_near_the_boundary():
     assert layout.box_of(near_below, previous=h_box, hysteresis=0.05) == h_box      # kept
     assert layout.box_of({'fatigue': -0.051, 'hunger': -0.9}, previous=h_box, hysteresis=0.05) == \
         layout.box_index(('L', 'vL'))  # far enough: changes
-    assert (layout.box_of({'fatigue': 0.549, 'hunger': -0.9}, previous=h_box,
-                          hysteresis=0.05) == h_box)
+    assert layout.box_of({'fatigue': 0.549, 'hunger': -0.9}, previous=h_box,
+                         hysteresis=0.05) == h_box
     assert layout.box_of({'fatigue': 0.55, 'hunger': -0.9}, previous=h_box, hysteresis=0.05) == \
         layout.box_index(('vH', 'vL'))
     # each axis on its own: hunger moves on while fatigue is held
@@ -88,5 +87,5 @@ def test_hysteresis_keeps_the_previous_level_near_the_boundary():
         layout.box_index(('vL', 'vL'))
     # the end levels extend to infinity
     vh_box = layout.box_index(('vH', 'vH'))
-    assert (layout.box_of({'fatigue': 5.0, 'hunger': 5.0}, previous=vh_box,
-                          hysteresis=0.05) == vh_box)
+    assert layout.box_of({'fatigue': 5.0, 'hunger': 5.0}, previous=vh_box,
+                         hysteresis=0.05) == vh_box

@@ -1,5 +1,4 @@
-"""Each reinforcement source of paper §5.5 and the periodic punishment of Fig. 11, before
-weighting."""
+"""Each reinforcement source of §5.5 and Fig. 11's periodic punishment, before weighting."""
 import math
 
 import numpy as np
@@ -54,8 +53,8 @@ def test_objective_is_a_rate_times_dt():
     stuck = sources.update(
         DT, DT, {}, ReinforcementInput(in_contact=True, ranges=ranges(0.1), v=0.0, omega=1.0))
     assert stuck['objective'] == pytest.approx(-3 * DT)         # contact, closest, pure turning
-    twice = ReinforcementSources(ReinforcementConfig()).update(0.0, 2 * DT, {},
-                                                               ReinforcementInput(in_contact=True))
+    twice = ReinforcementSources(ReinforcementConfig()).update(
+        0.0, 2 * DT, {}, ReinforcementInput(in_contact=True))
     assert twice['objective'] == pytest.approx(-2 * DT)
 
 
@@ -88,8 +87,8 @@ def test_emotion_good_region_and_unwanted_threshold():
     assert 'emotion' not in sources.update(3 * DT, DT, afraid, None, EMOTION)  # staying above
     assert sources.update(4 * DT, DT, dict(afraid, anger=0.5), None, EMOTION) == {'emotion': -1.0}
     assert sources.update(5 * DT, DT, CALM, None, EMOTION) == {'emotion': pytest.approx(DT)}
-    assert ('emotion' not in ReinforcementSources(ReinforcementConfig()).update(
-        0.0, DT, {'fear': 0.0}, None))
+    assert 'emotion' not in ReinforcementSources(ReinforcementConfig()).update(
+        0.0, DT, {'fear': 0.0}, None)
 
 
 def test_periodic_punishment_every_interval():
@@ -113,8 +112,8 @@ def test_state_round_trip():
 def test_observation_from_snapshots():
     obs = reinforcement_input_from({'active': 1.0, 'food': 1.0, 'home': 0.0},
                                    {'count': 4.0, 'in_contact': 1.0}, None)
-    assert ((obs.food, obs.home, obs.contact_count, obs.in_contact,
-             obs.ranges) == (True, False, 4.0, True, None))
+    assert ((obs.food, obs.home, obs.contact_count, obs.in_contact, obs.ranges)
+            == (True, False, 4.0, True, None))
     assert reinforcement_input_from(None, None, None) == ReinforcementInput()
 
 

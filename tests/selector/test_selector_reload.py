@@ -1,5 +1,4 @@
-"""Selector.reload: a matrix file loaded while running, replacing or keeping what was learnt (no
-DDS)."""
+"""Selector.reload: a matrix file loaded while running replaces or keeps the learnt (no DDS)."""
 import numpy as np
 import pytest
 
@@ -11,8 +10,7 @@ CALM_BOX = 'fatigue=vL,hunger=vL,homesickness=vL,curiosity=vL'
 
 
 def assignment(path, layout, behaviour, axes=None):
-    """An assignment CSV giving `behaviour` to every box of `layout` (header: `axes`, default the
-    layout's)."""
+    """A CSV giving `behaviour` to each box of `layout` (header: `axes`, default the layout's)."""
     lines = [','.join(list(axes or layout.axes) + ['behaviour'])]
     lines += [','.join(list(levels) + [behaviour]) for levels in layout.all_box_levels()]
     path.write_text('\n'.join(lines) + '\n')
@@ -20,8 +18,7 @@ def assignment(path, layout, behaviour, axes=None):
 
 
 def punished():
-    """A Fig. 10 selector whose calm box learnt something: braitenberg_3b punished there (−2 per
-    press)."""
+    """A Fig. 10 selector whose calm box learnt: braitenberg_3b punished there (−2 per press)."""
     sel = Selector(SelectorConfig(credit_delay=0.0, weights={'human': 1.0, 'events': 0.0}), seed=0)
     assert sel.step(0.0, CALM) == 'braitenberg_3b'
     sel.reward(0.0, -1.0)

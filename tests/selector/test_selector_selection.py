@@ -17,8 +17,8 @@ def draw_frequencies(priorities, rule, temperature=1.0, seed=3):
 
 
 def assert_within_sampling_error(freq, p):
-    # each count is binomial(N, p_i): 5 standard deviations is a false alarm about once in 3
-    # million
+    # each count is binomial(N, p_i): 5 standard deviations is a false alarm about once
+    # in 3 million
     sigma = np.sqrt(p * (1 - p) / N_DRAWS)
     assert np.all(np.abs(freq - p) <= 5 * sigma + 1e-12), (freq, p)
 
@@ -50,8 +50,8 @@ def test_softmax_frequencies_match_temperature():
     assert np.allclose(probabilities(priorities, 'softmax', temperature), p)
     assert_within_sampling_error(draw_frequencies(priorities, 'softmax', temperature), p)
     # hotter is more even, colder is greedier
-    assert (probabilities(priorities, 'softmax', 100.0).max() < p.max() < probabilities(
-        priorities, 'softmax', 0.5).max())
+    assert (probabilities(priorities, 'softmax', 100.0).max() < p.max()
+            < probabilities(priorities, 'softmax', 0.5).max())
 
 
 def test_softmax_of_large_priorities_does_not_overflow():

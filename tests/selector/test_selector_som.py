@@ -1,4 +1,4 @@
-"""The SOM partition (paper §5.7): winner, Kohonen step, two clusters, hysteresis, files, refusals."""
+"""The SOM partition (§5.7): winner, Kohonen step, two clusters, hysteresis, files, refusals."""
 import json
 import math
 
@@ -35,8 +35,8 @@ def test_map_shapes():
 def test_the_box_is_the_nearest_prototype():
     som = three_units()
     assert som.n_boxes == 3
-    # distances from (0.1, 0.1): unit 0 sqrt(0.72) = 0.85, unit 1 sqrt(0.17) = 0.41, unit 2
-    # sqrt(0.34) = 0.58
+    # distances from (0.1, 0.1): unit 0 sqrt(0.72) = 0.85, unit 1 sqrt(0.17) = 0.41,
+    # unit 2 sqrt(0.34) = 0.58
     assert som.box_of(state(0.1, 0.1)) == 1
     assert som.box_of(state(0.5, -0.4)) == 2
     assert som.box_of(state(-0.9, 0.0)) == 0
@@ -48,8 +48,7 @@ def test_the_box_is_the_nearest_prototype():
         som.box_of(state(math.nan, 0.0))
 
 
-def test_hysteresis_keeps_the_previous_unit_until_the_state_is_beyond_their_boundary_by_the_scaled_margin(
-):
+def test_hysteresis_keeps_the_previous_unit_until_the_state_is_beyond_their_boundary_by_the_scaled_margin():  # noqa: E501
     som = three_units()
     x = state(0.3, 0.1)           # squared distances: unit 0 1.0, unit 1 0.25, unit 2 0.18
     assert som.box_of(x) == 2
@@ -75,10 +74,10 @@ def test_over_a_grid_of_the_tilings_spacing_the_hysteresis_is_the_tilings():
 def test_a_kohonen_step_moves_the_winner_by_the_rate_and_its_neighbours_less():
     som = three_units(rate=0.5, rate_end=0.5, width=1.0, width_end=1.0)
     before = som.prototypes.copy()
-    x = np.array([0.2, 0.5])  # nearest: unit 1, the middle of the map
+    x = np.array([0.2, 0.5])                               # nearest: unit 1, the middle of the map
     assert som.adapt({'fatigue': 0.2, 'hunger': 0.5}) == 1
     assert np.allclose(som.prototypes[1], before[1] + 0.5 * (x - before[1]))
-    side = 0.5 * math.exp(-0.5)                                        # one map step: exp(-1/2)
+    side = 0.5 * math.exp(-0.5)                            # one map step: exp(-1/2)
     assert np.allclose(som.prototypes[0], before[0] + side * (x - before[0]))
     assert np.allclose(som.prototypes[2], before[2] + side * (x - before[2]))
     assert som.updates == 1
@@ -86,7 +85,7 @@ def test_a_kohonen_step_moves_the_winner_by_the_rate_and_its_neighbours_less():
 
 def test_after_the_decay_the_step_uses_the_end_rate_and_width():
     som = three_units(rate=0.5, rate_end=0.1, width=2.0, width_end=0.5, decay=1)
-    som.adapt(np.array([0.0, 0.0]))  # update 0: rate 0.5, width 2
+    som.adapt(np.array([0.0, 0.0]))                                   # update 0: rate 0.5, width 2
     before, x = som.prototypes.copy(), np.array([0.7, -0.3])          # nearest: unit 2, a map end
     assert som.adapt(x) == 2
     pulls = 0.1 * np.exp(-np.array([4.0, 1.0, 0.0]) / (2.0 * 0.25))
@@ -118,8 +117,8 @@ def test_a_map_trained_on_two_clusters_puts_units_in_both_and_none_far_from_them
 
 
 def test_the_start_is_drawn_from_the_seed_over_the_cube():
-    a, b = SomLayout(AXES, BEHAVIOURS, units=64, seed=1), SomLayout(AXES, BEHAVIOURS, units=64,
-                                                                    seed=1)
+    a, b = (SomLayout(AXES, BEHAVIOURS, units=64, seed=1),
+            SomLayout(AXES, BEHAVIOURS, units=64, seed=1))
     c = SomLayout(AXES, BEHAVIOURS, units=64, seed=2)
     assert (np.array_equal(a.prototypes, b.prototypes)
             and not np.array_equal(a.prototypes, c.prototypes))
@@ -191,10 +190,8 @@ def test_mismatching_files_are_refused(tmp_path):
 
 
 def test_fig10_and_the_neural_policy_are_refused_with_a_som():
-    with pytest.raises(
-            ValueError,
-            match=r'cannot start from Fig. 10 .*defined box by box on the 4 x 4 x 4 x 4 '
-            'tiling'):
+    with pytest.raises(ValueError, match=r'cannot start from Fig. 10 .*defined box by box '
+                                         'on the 4 x 4 x 4 x 4 tiling'):
         Selector(SelectorConfig(partition='som'))
     with pytest.raises(ValueError, match='the assignment m.csv'):
         Selector(SelectorConfig(partition='som', matrix_file='m.csv'))

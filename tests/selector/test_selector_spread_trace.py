@@ -52,18 +52,14 @@ def test_a_punishment_reaches_the_same_behaviour_in_the_neighbouring_boxes():
     assert np.allclose(change[:, index], expected)
     assert change[box, index] == -2.0
     others = np.delete(change, index, axis=1)
-    assert not others.any()  # other behaviours untouched
+    assert not others.any()                          # other behaviours untouched
     assert np.count_nonzero(change[:, index]) > 200  # nearly every box, a little
 
 
 def test_valence_change_telescopes():
     sources = ReinforcementSources(ReinforcementConfig())
-    states = [
-        CALM,
-        dict(CALM, happiness=0.4),
-        dict(CALM, happiness=0.4, fear=0.2),
-        dict(CALM, anger=-0.2)
-    ]
+    states = [CALM, dict(CALM, happiness=0.4), dict(CALM, happiness=0.4, fear=0.2),
+              dict(CALM, anger=-0.2)]
     changes = [sources.update(k * DT, DT, values, None, wanted={'valence'}).get('valence', 0.0)
                for k, values in enumerate(states)]
     assert changes == pytest.approx([0.0, 0.1, -0.05, -0.0])
@@ -82,8 +78,7 @@ def valence_selector(tau=2.0, spread=0.0, rule='softmax', **overrides):
 
 
 def ten_seconds_low_then_one_high(sel):
-    """Hunger vL for 10 s, then H for 1 s, emotions calm (no valence change); then the valence
-    jumps by 0.25."""
+    """Hunger vL 10 s, then H 1 s, calm emotions (valence unchanged); then valence +0.25."""
     t = 0.0
     for k in range(220):
         t = k * DT
@@ -100,8 +95,8 @@ def test_the_trace_credits_the_boxes_of_the_last_seconds_centred_on_the_rules_ex
     vl, h = sel.layout.box_index(('vL',)), sel.layout.box_index(('H',))
     share_h = 1.0 - math.exp(-1.0 / 2.0)  # box H for the last 1.0 s
     assert trace[h].sum() == pytest.approx(share_h)
-    assert (trace[vl].sum() == pytest.approx((1.0 - share_h) * (1.0 - math.exp(-10.0 / 2.0)),
-                                             rel=1e-3))
+    assert trace[vl].sum() == pytest.approx((1.0 - share_h) * (1.0 - math.exp(-10.0 / 2.0)),
+                                            rel=1e-3)
     assert np.allclose(change, 25.0 * (trace - 0.5 * trace.sum(axis=1, keepdims=True)))
     # a box's behaviours share what happened to the box
     assert np.allclose(change.sum(axis=1), 0.0)
@@ -109,8 +104,7 @@ def test_the_trace_credits_the_boxes_of_the_last_seconds_centred_on_the_rules_ex
 
 
 def test_under_winner_takes_all_the_trace_teaches_nothing():
-    """The winner is what the rule expected, so a centred credit is zero: learning needs
-    exploration."""
+    """The winner is what the rule expected: centred credit is zero, learning needs exploration."""
     assert not ten_seconds_low_then_one_high(valence_selector(rule='wta')).any()
 
 

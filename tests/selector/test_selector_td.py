@@ -1,5 +1,4 @@
-"""Temporal-difference credit: the 'relief' source, the ε-greedy rule and the Q-learning step, by
-hand."""
+"""TD credit by hand: the 'relief' source, the ε-greedy rule and the Q-learning step."""
 import json
 import math
 
@@ -24,11 +23,11 @@ def test_relief_is_the_fall_of_the_emotions_mean_distance_from_zero():
     # nothing to compare yet
     assert sources.update(0.0, 0.0, emotions(0.4, -0.2, 0.1, 0.3), None) == {}
     # A = (0.4 + 0.2 + 0.1 + 0.3)/4 = 0.25, then (0.2 + 0.2 + 0.1 + 0.1)/4 = 0.15: relief 0.10
-    assert (sources.update(0.05, 0.05, emotions(0.2, -0.2, 0.1, -0.1),
-                           None)['relief'] == pytest.approx(0.10))
+    assert (sources.update(0.05, 0.05, emotions(0.2, -0.2, 0.1, -0.1), None)['relief']
+            == pytest.approx(0.10))
     # growing again (A = 0.35): -0.20; a sign change alone (|x| the same) is no relief
-    assert (sources.update(0.1, 0.05, emotions(0.6, -0.2, 0.1, -0.5),
-                           None)['relief'] == pytest.approx(-0.20))
+    assert (sources.update(0.1, 0.05, emotions(0.6, -0.2, 0.1, -0.5), None)['relief']
+            == pytest.approx(-0.20))
     assert 'relief' not in sources.update(0.15, 0.05, emotions(-0.6, 0.2, -0.1, 0.5), None)
 
 
@@ -44,8 +43,7 @@ def test_epsilon_greedy_probabilities_and_draws():
 
 
 def td_config(**extra):
-    """One axis (hunger), two behaviours, flat start at 100 (= action value 0), greedy, α 0.5,
-    horizon 10 s."""
+    """Hunger alone, two behaviours, flat at 100 (action value 0), greedy, α 0.5, horizon 10 s."""
     return SelectorConfig(axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'),
                           init='random', init_low=100.0, init_high=100.0, rule='epsilon',
                           epsilon=0.0, min_dwell=1.0, hysteresis=0.0, td_rate=0.5, td_horizon=10.0,
@@ -53,15 +51,14 @@ def td_config(**extra):
                           weights=dict(NO_LEARNING, relief=100.0), **extra)
 
 
-def test_a_decision_moves_its_pair_towards_what_it_earned_plus_the_discounted_best_of_the_next_box(
-):
+def test_a_decision_moves_its_pair_towards_what_it_earned_plus_the_discounted_best_of_the_next_box():  # noqa: E501
     sel = Selector(td_config(), seed=0)
     box = sel.layout.box_of(DRIVES)
     assert sel.step(0.0, emotions(0.4, 0.0, 0.0, 0.0)) == 'braitenberg_3b'  # first of equals
     sel.step(0.5, emotions(0.2, 0.0, 0.0, 0.0))      # relief (0.1 - 0.05) * 100 = 5 ...
     assert sel.matrix()[box, 0] == 100.0             # ... held until the decision ends
-    # ... + 5: earned 10; target 100 + 10 + e^-0.1 * (100 - 100)
-    sel.step(1.0, emotions(0.0, 0.0, 0.0, 0.0))
+    sel.step(1.0, emotions(0.0, 0.0, 0.0, 0.0))      # ... + 5: earned 10;
+                                                     # target 100 + 10 + e^-0.1 * (100 - 100)
     assert sel.matrix()[box, 0] == pytest.approx(105.0)
     assert sel.decision.behaviour == 'braitenberg_3b'  # now the best of the box
     sel.step(2.0, emotions(0.2, 0.0, 0.0, 0.0))      # earned -5; target 95 + e^-0.1 * (105 - 100)
@@ -69,8 +66,8 @@ def test_a_decision_moves_its_pair_towards_what_it_earned_plus_the_discounted_be
     assert sel.matrix()[box, 0] == pytest.approx(105.0 + 0.5 * (target - 105.0))
     assert sel.matrix()[box, 1] == 100.0
     assert sel.decision.behaviour == 'braitenberg_3b'  # 102.26 still beats 100
-    # earned -10: 102.26 + 0.5 * (90 + e^-0.1 * 2.26 - 102.26)
-    sel.step(3.0, emotions(0.6, 0.0, 0.0, 0.0))
+    sel.step(3.0, emotions(0.6, 0.0, 0.0, 0.0))      # earned -10:
+                                                     # 102.26 + 0.5 * (90 + e^-0.1 * 2.26 - 102.26)
     assert sel.matrix()[box, 0] < 100.0 and sel.decision.behaviour == 'wall_follow_right'
 
 

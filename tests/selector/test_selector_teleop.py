@@ -1,5 +1,4 @@
-"""teleop_reward driven through a pseudo-terminal; its rewards arrive on `reward` (issue 7,
-Acceptance)."""
+"""teleop_reward driven through a pty; its rewards arrive on `reward` (issue 7, Acceptance)."""
 import os
 import pty
 import subprocess
@@ -43,9 +42,9 @@ def test_teleop_reward_through_a_pty(ros_env):
         probe.spin_until(lambda: 'judging: wall_follow_right' in term.read(),
                          'the judged behaviour', process)
         assert 'currently: reward +0.50  punishment -0.50' in term.text
-        probe.spin_until(
-            lambda: probe.node.count_subscribers('reward') == 1 and probe.node.count_publishers(
-                'reward') == 1, 'reward to be matched', process)
+        probe.spin_until(lambda: (probe.node.count_subscribers('reward') == 1
+                                  and probe.node.count_publishers('reward') == 1),
+                         'reward to be matched', process)
         rewards = probe.received['reward']
 
         term.write('r')
@@ -59,8 +58,8 @@ def test_teleop_reward_through_a_pty(ros_env):
         probe.spin_until(lambda: 'punish -0.55' in term.read(), 'the punishment echoed', process)
 
         behaviour.publish(String(data='sit_and_rest'))
-        probe.spin_until(lambda: 'judging: sit_and_rest' in term.read(), 'the new behaviour',
-                         process)
+        probe.spin_until(lambda: 'judging: sit_and_rest' in term.read(),
+                         'the new behaviour', process)
 
         term.write('\x03')                               # Ctrl-C in the terminal
         assert process.wait(timeout=60) == 0

@@ -30,12 +30,9 @@ EMOTIONS = ('fear', 'anger', 'boredom', 'happiness')
 
 
 def scripted_tick(k):
-    """Internal values and an observation for tick k: every source has something to say now and
-    then."""
-    values = {
-        name: 0.95 * math.sin(0.011 * k * (i + 1) + i)
-        for i, name in enumerate(DRIVES + EMOTIONS)
-    }
+    """Internal values and an observation for tick k: every source speaks now and then."""
+    values = {name: 0.95 * math.sin(0.011 * k * (i + 1) + i)
+              for i, name in enumerate(DRIVES + EMOTIONS)}
     ranges = np.full(NUM_IR, math.inf)
     ranges[k % NUM_IR] = 0.1 + 0.5 * (1.0 + math.sin(0.07 * k))
     if k % 97 == 0:
@@ -65,14 +62,11 @@ def run(config, compute_everything, ticks=2400, seed=3):
 
 CONFIGS = {
     'defaults (objective, emotion, periodic at 0)': {},
-    'only the objective at 0': {
-        'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.5, 'periodic': 1.0
-    },
-    'everything but the objective at 0': {
-        'objective': 1.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'periodic': 0.0
-    },
-    'all at 0': {name: 0.0
-                 for name in SOURCES},
+    'only the objective at 0': {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.5,
+                                'periodic': 1.0},
+    'everything but the objective at 0': {'objective': 1.0, 'human': 0.0, 'events': 0.0,
+                                          'emotion': 0.0, 'periodic': 0.0},
+    'all at 0': {name: 0.0 for name in SOURCES},
 }
 
 
@@ -108,8 +102,8 @@ def test_the_objective_is_not_computed_while_its_weight_is_0(monkeypatch):
 def test_sources_left_out_still_follow_their_inputs():
     """Edge detectors and the timer move on whatever is wanted, so a state saved with some weights
     at 0 continues exactly as one saved with every source on."""
-    some, every = ReinforcementSources(ReinforcementConfig()), ReinforcementSources(
-        ReinforcementConfig())
+    some, every = (ReinforcementSources(ReinforcementConfig()),
+                   ReinforcementSources(ReinforcementConfig()))
     for k in range(300):
         values, obs = scripted_tick(k)
         got = some.update(k * DT, DT, values, obs, wanted={'human'})
@@ -119,16 +113,13 @@ def test_sources_left_out_still_follow_their_inputs():
 
 
 def test_closeness_is_that_of_the_nearest_valid_reading():
-    """closeness() takes the nearest reading instead of the worst of all: the same number, reading
-    by reading."""
+    """closeness() takes the nearest reading, not the worst: same number, reading by reading."""
     rng = np.random.default_rng(4)
     for _ in range(500):
         ranges = rng.uniform(0.0, 1.0, NUM_IR)
         ranges[rng.random(NUM_IR) < 0.2] = math.inf
         ranges[rng.random(NUM_IR) < 0.1] = math.nan
-        worst = max([0.0] + [
-            min(1.0, max(0.0, (0.3 - r) / (0.3 - IR_MIN_RANGE)))
-            for r in ranges if not math.isnan(r)
-        ])
+        worst = max([0.0] + [min(1.0, max(0.0, (0.3 - r) / (0.3 - IR_MIN_RANGE)))
+                             for r in ranges if not math.isnan(r)])
         assert reinforcement.closeness(ranges, 0.3) == worst
     assert reinforcement.closeness(np.full(NUM_IR, math.nan), 0.3) == 0.0

@@ -1,5 +1,4 @@
-"""The virtual sensors core: thresholds, hysteresis, the sensory memory, habituation and bad
-readings."""
+"""The virtual sensors core: thresholds, hysteresis, sensory memory, habituation, bad readings."""
 import math
 
 import numpy as np
@@ -31,8 +30,7 @@ def frame(stamp, **fields):
     return SensorFrame(stamp=stamp, **fields)
 
 
-def test_nearness_maps_the_reliable_range_to_one_through_zero_and_everything_else_to_nothing_seen(
-):
+def test_nearness_maps_the_reliable_range_to_one_through_zero_and_everything_else_to_nothing_seen():  # noqa: E501
     ranges = [0.10, 0.45, 0.80, 0.05, 0.95, math.inf, -math.inf, math.nan]
     assert nearness(ranges) == pytest.approx([1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
@@ -45,22 +43,21 @@ def test_nearness_matches_the_array_formula():
     r[rng.random(r.size) < 0.05] = -math.inf
     with np.errstate(invalid='ignore'):
         valid = np.isfinite(r) & (r >= IR_MIN_RANGE) & (r <= IR_MAX_RANGE)
-    expected = np.where(valid, (IR_MAX_RANGE - np.where(valid, r, IR_MAX_RANGE)) /
-                        (IR_MAX_RANGE - IR_MIN_RANGE), 0.0)
+    expected = np.where(valid, (IR_MAX_RANGE - np.where(valid, r, IR_MAX_RANGE))
+                        / (IR_MAX_RANGE - IR_MIN_RANGE), 0.0)
     assert nearness(r) == expected.tolist()
 
 
 def test_active_from_the_motion_level_with_hysteresis():
     core = VirtualSensors(PARAMS)
-    # below 10 % of nominal: not yet
-    assert not core.update(frame(0.0, v=0.019, omega=-0.1)).active
+    assert not core.update(frame(0.0, v=0.019, omega=-0.1)).active       # below 10 %: not yet
     assert core.update(frame(0.1, v=-0.03)).active                       # reversing counts
-    assert core.update(frame(0.2, v=0.012)).active  # slowing down to 6 %: still on
+    assert core.update(frame(0.2, v=0.012)).active                       # slowing to 6 %: still on
     assert not core.update(frame(0.3, v=0.009)).active                   # below 5 %: off
-    assert core.update(frame(0.4, omega=-0.2)).active  # turning on the spot counts
+    assert core.update(frame(0.4, omega=-0.2)).active                    # turning on the spot too
     assert not core.update(frame(0.5, v=math.nan, omega=math.inf)).active
     assert motion_level(0.1, 0.0) == pytest.approx(0.5)                  # half the nominal 0.2 m/s
-    assert motion_level(0.0, -math.radians(48)) == pytest.approx(0.5)  # half the nominal 96 deg/s
+    assert motion_level(0.0, -math.radians(48)) == pytest.approx(0.5)    # half the nominal 96°/s
     assert motion_level(math.nan, math.nan) == 0.0
 
 
@@ -125,8 +122,7 @@ def test_sensory_memory_forgets_and_starts_afresh_when_time_goes_back():
 
 
 def test_habituation_holds_the_share_of_distracting_ticks_in_any_world():
-    """Whatever the scale of the novelty (a bare room, a cluttered one), about `share` of the ticks
-    distract."""
+    """Whatever the novelty's scale (bare room or cluttered), about `share` of ticks distract."""
     for scale in (0.03, 0.3):
         rng = np.random.default_rng(1)
         habit, on = Habituation(share=0.02, time_constant=60.0, floor=0.01), False
@@ -173,7 +169,7 @@ def test_snapshot_order_is_the_sensors_then_their_levels():
 def test_the_parameter_table_is_complete_and_consistent():
     for entry in PARAMETERS:
         assert entry.min <= entry.default <= entry.max and entry.description
-    for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction',
-                                                                               'level')):
+    for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'),
+                       ('distraction', 'level')):
         assert DEFAULTS[f'{name}_off_{unit}'] <= DEFAULTS[f'{name}_on_{unit}']
     VirtualSensors(DEFAULTS)

@@ -23,8 +23,7 @@ def nearest(ranges, indices):
 
 
 def wander(frame):
-    """Keep a wall on the right, turn away from what is in front: passes the food lights in the
-    walls."""
+    """Keep a wall on the right, turn from what is ahead: passes the food lights in the walls."""
     front, right = nearest(frame.ranges, (0, 1, 2, 16, 17)), nearest(frame.ranges, (13, 14, 15))
     if front < 0.35:
         return 0.0, 1.5
@@ -50,9 +49,8 @@ def test_home_is_seen_over_the_home_spot_and_not_away_from_it():
     # let go just past the rim, where the fading light exp(-(d / falloff)^2) falls below
     # home_off_lux
     spot = doc['home']
-    past_rim = (spot['falloff']
-                * math.sqrt(math.log(spot['lux'] /
-                                     (DEFAULTS['home_off_lux'] - doc['ambient_lux']))))
+    past_rim = spot['falloff'] * math.sqrt(
+        math.log(spot['lux'] / (DEFAULTS['home_off_lux'] - doc['ambient_lux'])))
     assert sum(home != truth for home, truth in readings) <= past_rim / (0.2 * sim.period) + 2
 
 
@@ -71,8 +69,7 @@ def test_food_follows_the_lights_in_view_with_one_edge_per_light():
 
 
 def _parked_at_the_rim(params, seconds=20.0):
-    """Home rising edges of a robot standing where the ceiling sensor reads home_on_lux
-    (noise-free)."""
+    """Home rising edges of a robot standing where the ceiling reads home_on_lux (noise-free)."""
     world = load_world('default')
     home = world.home
     sim = Simulator(world, seed=3)

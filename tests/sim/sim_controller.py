@@ -49,8 +49,8 @@ class Controller:
         self.executor.add_node(self.node)
         self.policy, self.stamped = policy, stamped
         self.frames, self.answers, self.truth, self.contacts, self.markers = [], {}, {}, [], []
-        self.pub = self.node.create_publisher(TwistStamped if stamped else Twist, TOPIC_CMD_VEL,
-                                              PIPELINE)
+        self.pub = self.node.create_publisher(TwistStamped if stamped else Twist,
+                                              TOPIC_CMD_VEL, PIPELINE)
         self.sensors = SensorSubscriber(self.node, self.on_frame, qos=PIPELINE)
         self.node.create_subscription(Odometry, TOPIC_GROUND_TRUTH, self.on_truth, PIPELINE)
         self.node.create_subscription(Contacts, TOPIC_CONTACTS,

@@ -42,7 +42,7 @@ def _angle(u, v):
 
 
 def faces(walls):
-    """Every face cycle as a list of (vertex, turn in degrees), walked with the face on the left."""
+    """Each face cycle as a list of (vertex, turn in degrees), walked with the face on the left."""
     nbrs = _graph(walls)
     unused = {(u, v) for u in nbrs for v in nbrs[u]}
     cycles = []
@@ -86,8 +86,7 @@ def _inside(point, cycle):
 
 
 def free_space_turns(world):
-    """The turns (degrees) at the corners of the free space around world.start, and the number of
-    holes."""
+    """Turns (degrees) at the free space's corners round world.start, and the number of holes."""
     cycles = faces(world.walls)
     start = world.start[:2]
     outer = min((c for c in cycles if _area(c) > 0 and _inside(start, c)), key=_area)

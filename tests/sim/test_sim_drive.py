@@ -137,9 +137,8 @@ def test_the_overlap_measure_sees_an_overlap():
 
 
 def test_a_start_pose_inside_a_wall_is_refused_naming_the_wall():
-    with pytest.raises(
-            ValueError, match=r"<dict>: start: the robot .* at \(0.2, 3, 0 deg\) overlaps wall "
-            r"'\w+' by 3.5 cm"):
+    with pytest.raises(ValueError, match=r"<dict>: start: the robot .* at \(0.2, 3, 0 deg\) "
+                                         r"overlaps wall '\w+' by 3.5 cm"):
         Simulator(room(start=(0.2, 3.0, 0.0)))
     Simulator(room(start=(0.236, 3.0, 0.0)))             # 1 mm clear of it: fine
 

@@ -80,8 +80,8 @@ def test_lockstep_loses_no_tick_and_one_seed_gives_one_trajectory(ros_env):
     assert sorted(set(first.clock)) == pytest.approx([k * 0.05 for k in range(ticks)])
     range_msg, odom, light, truth = (first.last[t] for t in ('ir/range_00', 'odom', 'light/right',
                                                              'ground_truth/odom'))
-    assert ((range_msg.header.frame_id, range_msg.radiation_type) == ('ir_00_link',
-                                                                      range_msg.INFRARED))
+    assert ((range_msg.header.frame_id, range_msg.radiation_type)
+            == ('ir_00_link', range_msg.INFRARED))
     assert (range_msg.min_range, range_msg.max_range) == (pytest.approx(0.10), pytest.approx(0.80))
     assert (odom.header.frame_id, odom.child_frame_id) == ('odom', 'base_link')
     assert (truth.header.frame_id, truth.child_frame_id) == ('world', 'base_link')
@@ -141,7 +141,7 @@ def test_bad_cmd_vel_is_ignored_then_the_robot_stops_after_the_timeout(ros_env):
     assert speed[0.8] == pytest.approx(0.2, abs=0.01)             # holding the last valid command
     assert speed[1.5] == pytest.approx(0.0, abs=0.01)             # stopped after cmd_timeout
     warnings = [line for line in log.splitlines() if 'cmd_vel ignored' in line]
-    assert warnings and len(warnings) < 10  # throttled: 30 bad commands came
+    assert warnings and len(warnings) < 10                        # throttled: 30 bad commands came
     assert 'not finite' in warnings[0]
 
 

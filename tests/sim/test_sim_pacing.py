@@ -1,5 +1,4 @@
-"""sim_node paced by a recorder in lockstep (max_recorder_lag, recorder/progress;
-docs/interfaces.md).
+"""sim_node paced by a lockstep recorder (max_recorder_lag, recorder/progress; docs/interfaces.md).
 
 A fake recorder next to the test controller hears /clock and reports each tick on
 recorder/progress only a while later (a recorder that is slower than the graph).

@@ -23,8 +23,7 @@ ROBOT = load_robot()
 
 
 def first_hit(origin, direction, edges):
-    """The nearest t >= 0 at which o + t d meets an edge (q, q + e), one edge at a time; inf if
-    none."""
+    """The nearest t >= 0 where o + t d meets an edge (q, q + e), edge by edge; inf if none."""
     (ox, oy), (dx, dy) = origin, direction
     best = math.inf
     for (qx, qy), (px, py) in edges:
@@ -71,8 +70,8 @@ def test_the_fan_and_the_solve_match_one_ray_at_a_time(name):
         expected = np.array([first_hit(o, d, edges.edges) for o, d in rays])
         got = edges.solve(ir.rays(x, y, yaw))
         assert np.array_equal(np.isinf(got), np.isinf(expected))
-        np.testing.assert_allclose(got[np.isfinite(got)], expected[np.isfinite(expected)], rtol=0,
-                                   atol=1e-9)
+        np.testing.assert_allclose(got[np.isfinite(got)], expected[np.isfinite(expected)],
+                                   rtol=0, atol=1e-9)
         beams = ir.true_distances(got)         # each beam: the nearest of its parallel rays
         np.testing.assert_array_equal(beams,
                                       got.reshape(ROBOT.ir_rays_per_beam, NUM_IR).min(axis=0))

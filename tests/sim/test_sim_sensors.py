@@ -60,7 +60,7 @@ def test_front_range_in_the_open_room():
     ranges = sim.observe().ranges
     assert ranges[0] == pytest.approx(1.8 - 0.01 - (1.0 + 0.225))     # the pillar's west face
     assert ranges[9] == pytest.approx((1.0 - 0.225) - 0.01)           # the west wall behind
-    assert all(np.isinf(ranges[i]) for i in (4, 5, 6, 12, 13, 14))  # the side walls are 1.3 m away
+    assert all(np.isinf(ranges[i]) for i in (4, 5, 6, 12, 13, 14))    # the side walls: 1.3 m away
 
 
 def test_below_min_range_the_reading_folds_back():
@@ -74,13 +74,10 @@ def test_below_min_range_the_reading_folds_back():
 
 
 def test_a_post_between_two_beams_is_invisible():
-    """Beams 4 and 5 (left side, 12 cm apart, 7 cm wide) leave a gap; a 2 cm post in it is not
-    seen."""
+    """Beams 4 and 5 (left, 12 cm apart, 7 cm wide) leave a gap; a 2 cm post in it is not seen."""
     def left_ranges(post_x):
-        post = {
-            'id': 'post', 'thickness': 0.01, 'points': [[post_x - 0.005, 3.475],
-                                                        [post_x + 0.005, 3.475]]
-        }
+        post = {'id': 'post', 'thickness': 0.01,
+                'points': [[post_x - 0.005, 3.475], [post_x + 0.005, 3.475]]}
         sim = Simulator(room(start=(3.0, 3.0, 0.0), walls=[post]), noise=False)
         return sim.observe().ranges[[4, 5]]
     assert np.isinf(left_ranges(3.06)).all()

@@ -1,5 +1,4 @@
-"""sim_node's lockstep start-up: wait_for_nodes counts a node as up once it reads one of the tick's
-topics."""
+"""sim_node's lockstep start-up: wait_for_nodes counts a node up once it reads a tick topic."""
 import pytest
 from rclpy.node import Node
 

@@ -1,5 +1,4 @@
-"""The topics of the contract (docs/interfaces.md) with their types, for tests that listen to a
-run."""
+"""The contract's topics (docs/interfaces.md) with their types, for tests that listen to a run."""
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock

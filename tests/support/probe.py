@@ -18,8 +18,7 @@ def spin_until(executor, condition, timeout: float) -> bool:
 
 class TopicProbe:
     def __init__(self, domain_id: int, topics: dict, keep=()):
-        """topics: {name: (type, latched)}; messages of the topics in `keep` are stored, others
-        only counted."""
+        """topics: {name: (type, latched)}; messages of `keep` stored, of the others counted."""
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = Node('emobot_test_probe', context=self.context)
@@ -28,10 +27,9 @@ class TopicProbe:
         self.counts = {name: 0 for name in topics}
         self.messages = {name: [] for name in keep}
         for name, (msg_type, latched) in topics.items():
-            qos = QoSProfile(
-                depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL
-                if latched else DurabilityPolicy.VOLATILE)
+            qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
+                                         else DurabilityPolicy.VOLATILE))
             self.node.create_subscription(msg_type, name, self._callback(name), qos)
 
     def _callback(self, name):

@@ -37,17 +37,14 @@ CONTRACT_TOPICS = {
 }
 CONTRACT_TOPICS.update({'ivs/' + n: contract.ivs_topic(n) for n in contract.INTERNAL_VALUES})
 CONTRACT_TOPICS.update({'virtual/' + n: contract.virtual_topic(n) for n in ('food', 'home')})
-FALLBACK_FOR = {
-    'odom': 'truth', 'behaviour': 'selection', 'virtual/food': 'virtual',
-    'virtual/home': 'virtual', **{'ivs/' + n: 'ivs'
-                                  for n in contract.INTERNAL_VALUES}
-}
+FALLBACK_FOR = {'odom': 'truth', 'behaviour': 'selection', 'virtual/food': 'virtual',
+                'virtual/home': 'virtual', **{'ivs/' + n: 'ivs' for n in contract.INTERNAL_VALUES}}
 """Topics read only when the better topic (stamped, one message per tick) is not in the bag."""
 LAST_ONLY = ('markers', 'matrix', 'matrix_info')
 
 
 ROBOT_MARKERS = ('robot', 'beams')
-"""Marker namespaces of the simulator that show the robot itself, not the arena (emobot_sim/markers.py)."""
+"""Marker namespaces that show the robot itself, not the arena (emobot_sim/markers.py)."""
 
 
 def resolve(name: str, namespace: str = '') -> str:
@@ -147,7 +144,7 @@ def _ivs_series(messages) -> Dict[str, List[Tuple[float, float]]]:
 
 
 def _timeline(messages) -> Tuple[List[Tuple[float, str]], Optional[float]]:
-    """(behaviour timeline, its end): per tick from selection (stamped), else the latched changes."""
+    """(behaviour timeline, its end): per tick from selection (stamped), else latched changes."""
     selection = messages.get('selection')
     if selection:
         points = []
@@ -198,7 +195,8 @@ def _colours(names):
 
 
 def _marker_shapes(messages):
-    """Outline pieces of the last arena/markers array as ('line', xs, ys, colour) / ('patch', ...)."""
+    """Outline pieces of the last arena/markers array as ('line', xs, ys, colour) /
+    ('patch', ...)."""
     arrays = messages.get('markers')
     if not arrays:
         return []
@@ -216,15 +214,13 @@ def _marker_shapes(messages):
         colour = (marker.color.r, marker.color.g, marker.color.b, marker.color.a or 1.0)
         if marker.type in (4, 5):          # LINE_STRIP, LINE_LIST
             pts = [place(pt.x, pt.y) for pt in marker.points]
-            pairs = ([pts]
-                     if marker.type == 4 else [pts[i:i + 2] for i in range(0,
-                                                                           len(pts) - 1, 2)])
+            pairs = ([pts] if marker.type == 4
+                     else [pts[i:i + 2] for i in range(0, len(pts) - 1, 2)])
             shapes += [('line', [a for a, _ in seg], [b for _, b in seg], colour) for seg in pairs]
         elif marker.type == 1:             # CUBE: a box seen from above
             hx, hy = marker.scale.x / 2, marker.scale.y / 2
-            corners = [
-                place(x, y) for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy))
-            ]
+            corners = [place(x, y)
+                       for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy))]
             shapes.append(('fill', [a for a, _ in corners], [b for _, b in corners], colour))
         elif marker.type in (2, 3):        # SPHERE, CYLINDER: a disc
             r = marker.scale.x / 2

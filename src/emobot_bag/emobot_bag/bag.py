@@ -281,8 +281,8 @@ class BagWriter:
         if name in self.topics:
             return self.topics[name]
         topic = Topic(name=name, type=type_name,
-                      offered_qos=[qos_yaml.profile(**p) for p in offered_qos], type_hash=type_hash
-                      or msgdefs.type_hash(type_name),
+                      offered_qos=[qos_yaml.profile(**p) for p in offered_qos],
+                      type_hash=type_hash or msgdefs.type_hash(type_name),
                       definition=msgdefs.full_definition(type_name))
         self.topics[name] = topic
         if self._current is not None:

@@ -47,8 +47,7 @@ def run_topics() -> dict:
 
 
 def initial_qos(name: str) -> dict:
-    """What to subscribe with before any publisher is known: the contract's choice (qos.py there)."""
-    return {
-        'reliability': 'reliable',
-        'durability': 'transient_local' if name in LATCHED else 'volatile'
-    }
+    """What to subscribe with before any publisher is known: the contract's choice
+    (qos.py there)."""
+    return {'reliability': 'reliable',
+            'durability': 'transient_local' if name in LATCHED else 'volatile'}

@@ -54,39 +54,29 @@ DRAIN_CHECK = 0.05
 """Wall seconds between looks at the drain."""
 
 PARAMS = (
-    ParamSpec(
-        'bag', '', 'bag directory to create (must not exist or be empty); '
-        "'' = rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory"),
+    ParamSpec('bag', '', 'bag directory to create (must not exist or be empty); '
+              "'' = rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory"),
     ParamSpec('topics', [''], "topics to record (absolute names); [''] or [] = every topic"),
-    ParamSpec('split_size', 0, 'start a new .mcap file after this many bytes (0 = never)', min=0,
-              max=2**40),
+    ParamSpec('split_size', 0, 'start a new .mcap file after this many bytes (0 = never)',
+              min=0, max=2**40),
     ParamSpec('split_duration', 0.0, 'start a new .mcap file after this many seconds of log time '
               '(0 = never)', min=0.0, max=1e9),
-    ParamSpec(
-        'chunk_size', 1024 * 1024, 'bytes of messages per zstd chunk: at most this much '
-        'is lost when the recorder is killed', min=1024, max=2**30),
-    ParamSpec(
-        'chunk_period', 1.0,
-        'wall seconds after which the chunk being built goes to disk even when it is '
-        'smaller than chunk_size: at most this long is lost when the recorder is killed (0 = by size only)',
-        min=0.0, max=3600.0),
-    ParamSpec(
-        'contract_topics', True, "subscribe at start to the run's topics (contract_topics.py), "
-        'so that nothing published before discovery sees a publisher is lost'),
+    ParamSpec('chunk_size', 1024 * 1024, 'bytes of messages per zstd chunk: at most this much '
+              'is lost when the recorder is killed', min=1024, max=2**30),
+    ParamSpec('chunk_period', 1.0, 'wall seconds after which the chunk being built goes to disk '
+              'even when it is smaller than chunk_size: at most this long is lost when the '
+              'recorder is killed (0 = by size only)', min=0.0, max=3600.0),
+    ParamSpec('contract_topics', True, "subscribe at start to the run's topics "
+              '(contract_topics.py), so that nothing published before discovery sees a '
+              'publisher is lost'),
     ParamSpec('discovery_period', 0.5, 'seconds (wall clock) between looks for new topics',
               min=0.01, max=60.0),
-    ParamSpec(
-        'progress_period', 0.5,
-        'simulated seconds between reports on recorder/progress of the last '
-        '/clock written (0 = every /clock message)', min=0.0, max=3600.0),
-    ParamSpec(
-        'drain_idle', 0.25,
-        'after SIGINT/SIGTERM: wall seconds without a message after which what was '
-        'queued counts as taken and the bag is closed', min=0.01, max=60.0),
-    ParamSpec(
-        'drain_timeout', 5.0,
-        "after SIGINT/SIGTERM: wall seconds the drain takes at most (the runner's "
-        'grace before SIGKILL is 10 s)', min=0.01, max=3600.0),
+    ParamSpec('progress_period', 0.5, 'simulated seconds between reports on recorder/progress '
+              'of the last /clock written (0 = every /clock message)', min=0.0, max=3600.0),
+    ParamSpec('drain_idle', 0.25, 'after SIGINT/SIGTERM: wall seconds without a message after '
+              'which what was queued counts as taken and the bag is closed', min=0.01, max=60.0),
+    ParamSpec('drain_timeout', 5.0, 'after SIGINT/SIGTERM: wall seconds the drain takes at most '
+              "(the runner's grace before SIGKILL is 10 s)", min=0.01, max=3600.0),
 )
 
 
@@ -126,11 +116,11 @@ class RecorderNode(Node):
         self._clock_topic = self.resolve_topic_name(contract.TOPIC_CLOCK)
         self._progress_topic = self.resolve_topic_name(contract.TOPIC_RECORDER_PROGRESS)
         self._progress = Progress(int(round(p['progress_period'] * 1e9)))
-        self._progress_pub = self.create_publisher(ClockMsg, contract.TOPIC_RECORDER_PROGRESS,
-                                                   PIPELINE)
+        self._progress_pub = self.create_publisher(
+            ClockMsg, contract.TOPIC_RECORDER_PROGRESS, PIPELINE)
         self._drain = None
-        self._drain_idle, self._drain_timeout = p['drain_idle'], max(p['drain_idle'],
-                                                                     p['drain_timeout'])
+        self._drain_idle, self._drain_timeout = (p['drain_idle'],
+                                                 max(p['drain_idle'], p['drain_timeout']))
         self._failure = None            # why writing failed (a full disk): the recorder stops
         self._stop_signal, self._stop_guard = None, None
         if handle_signals:
@@ -146,16 +136,16 @@ class RecorderNode(Node):
                 if self._is_wanted(resolved):
                     self._subscribe(resolved, type_name, contract_topics.initial_qos(name))
         self._discover()
-        # Discovery runs on the wall clock: under use_sim_time a ROS-time timer would wait for
-        # /clock.
+        # Discovery runs on the wall clock: under use_sim_time
+        # a ROS-time timer would wait for /clock.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(p['discovery_period'], self._on_timer, clock=steady)
         if p['chunk_period'] > 0:
             self.create_timer(p['chunk_period'], self._flush_chunk, clock=steady)
 
     def _is_wanted(self, name):
-        """Wanted and not our own progress topic: the bag holds the run, not the recorder's
-        bookkeeping."""
+        """Wanted and not our own progress topic: the bag holds the run, not the
+        recorder's bookkeeping."""
         return (name not in self._refused and name != self._progress_topic
                 and (not self._wanted or name in self._wanted))
 
@@ -282,7 +272,8 @@ class RecorderNode(Node):
         self.get_logger().warning(f'not recording {name}: {why}')
 
     def _register(self, topic):
-        """Add the topic to the bag at its first message, with the publishers' QoS and type hash."""
+        """Add the topic to the bag at its first message,
+        with the publishers' QoS and type hash."""
         endpoints = self.get_publishers_info_by_topic(topic)
         type_name = self._recording[topic].type_name
         hashes = [str(e.topic_type_hash) for e in endpoints if e.topic_type == type_name]

@@ -53,6 +53,7 @@ class Drain:
         return now - self.last_message >= self.idle or now - self.started >= self.bound
 
     def summary(self, now: float) -> str:
-        reason = ('readers idle' if now
-                  - self.last_message >= self.idle else f'bound of {self.bound:g} s reached')
-        return f'took {self.taken} queued messages in {now - self.started:.2f} s before closing ({reason})'
+        reason = ('readers idle' if now - self.last_message >= self.idle
+                  else f'bound of {self.bound:g} s reached')
+        return (f'took {self.taken} queued messages in {now - self.started:.2f} s '
+                f'before closing ({reason})')

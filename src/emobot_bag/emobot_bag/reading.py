@@ -23,8 +23,8 @@ def mcap_paths(bag: str) -> List[str]:
     if os.path.isfile(meta):
         try:
             with open(meta, encoding='utf-8') as handle:
-                names = yaml.safe_load(
-                    handle)['rosbag2_bagfile_information']['relative_file_paths']
+                names = (yaml.safe_load(handle)
+                         ['rosbag2_bagfile_information']['relative_file_paths'])
         except (yaml.YAMLError, KeyError, TypeError) as exc:
             raise BagError(f'{meta}: not rosbag2 metadata ({exc})') from None
     else:
@@ -45,8 +45,8 @@ def _decoded(path, **options):
         with open(path, 'rb') as handle:
             reader = make_reader(handle, decoder_factories=[DecoderFactory()])
             for _, channel, message, decoded in reader.iter_decoded_messages(**options):
-                yield channel.topic, (stamp_of(decoded,
-                                               message.log_time), message.log_time, decoded)
+                yield (channel.topic,
+                       (stamp_of(decoded, message.log_time), message.log_time, decoded))
     except (McapError, OSError, ValueError, EOFError) as exc:
         raise BagError(f'{path}: cannot be read ({exc}); a bag whose recorder was killed '
                        'needs bag_recover first') from None
@@ -54,8 +54,8 @@ def _decoded(path, **options):
 
 def read_messages(bag: str, topics: Iterable[str],
                   last_only: Iterable[str] = ()) -> Dict[str, List[Tuple[float, int, object]]]:
-    """{topic: [(time s, log time ns, decoded message)]} in log-time order over all files of the
-    bag.
+    """{topic: [(time s, log time ns, decoded message)]} in log-time order
+    over all files of the bag.
 
     Of the topics in `last_only` only the last message is decoded (a run's marker
     arrays and matrices are large and only the last one is plotted).
@@ -99,7 +99,7 @@ def time_span(bag: str) -> Tuple[float, float]:
             summary = make_reader(handle).get_summary()
         stats = summary.statistics if summary is not None else None
         if stats and stats.message_count:
-            first = (stats.message_start_time if first is None else min(
-                first, stats.message_start_time))
+            first = (stats.message_start_time if first is None
+                     else min(first, stats.message_start_time))
             last = max(last, stats.message_end_time)
     return (first or 0) * 1e-9, last * 1e-9

@@ -12,8 +12,8 @@ already complete are left alone. Then metadata.yaml is written for all files.
 With ``--out OUT`` nothing in DIR is changed: the complete bag is written into
 the new directory OUT instead (for a bag on a full or read-only disk).
 
-Usage: bag_recover DIR [--out OUT] (exit 0: the bag is complete; 1: DIR is not a bag, or OUT cannot
-be written)
+Usage: bag_recover DIR [--out OUT]  (exit 0: the bag is complete; 1: DIR is not a bag,
+or OUT cannot be written)
 """
 import argparse
 import json
@@ -95,8 +95,8 @@ def _summary_info(name: str, path: str, topics: dict) -> FileInfo:
     info = FileInfo(path=name)
     stats = summary.statistics
     for channel_id, channel in summary.channels.items():
-        topics.setdefault(channel.topic, _topic_of(channel,
-                                                   summary.schemas.get(channel.schema_id)))
+        topics.setdefault(channel.topic,
+                          _topic_of(channel, summary.schemas.get(channel.schema_id)))
         count = stats.channel_message_counts.get(channel_id, 0) if stats else 0
         info.topic_counts[channel.topic] = info.topic_counts.get(channel.topic, 0) + count
     if stats and stats.message_count:
@@ -219,9 +219,9 @@ def main(argv=None):
     for name in rewritten:
         print(f'bag_recover: rewrote {name}' + (f' into {args.out}' if args.out else
                                                 f' (the damaged original is {name}.broken)'))
-    print(
-        f'bag_recover: {args.out or args.bag} is complete: {metadata["message_count"]} messages in '
-        f'{len(metadata["files"])} file(s), {len(metadata["topics_with_message_count"])} topics')
+    print(f'bag_recover: {args.out or args.bag} is complete: '
+          f'{metadata["message_count"]} messages in {len(metadata["files"])} file(s), '
+          f'{len(metadata["topics_with_message_count"])} topics')
     return 0
 
 

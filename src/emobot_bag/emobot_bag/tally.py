@@ -39,10 +39,9 @@ class TopicTally:
     counting: bool = True           # False while the topic has (or may have) several publishers
 
     def public(self, written: int) -> dict:
-        return {
-            'received': self.received, 'written': written, 'dropped': self.dropped,
-            'missed_at_start': self.missed_at_start, 'several_publishers': self.several_publishers
-        }
+        return {'received': self.received, 'written': written, 'dropped': self.dropped,
+                'missed_at_start': self.missed_at_start,
+                'several_publishers': self.several_publishers}
 
 
 class Tally:
@@ -91,12 +90,9 @@ class Tally:
                 'missed_at_start': sum(t.missed_at_start for t in self.topics.values())}
 
     def as_dict(self, closed: bool, written: Dict[str, int]) -> dict:
-        return {
-            'closed': closed, 'totals': self.totals(written), 'topics': {
-                name: t.public(written.get(name, 0))
-                for name, t in sorted(self.topics.items())
-            }
-        }
+        return {'closed': closed, 'totals': self.totals(written),
+                'topics': {name: t.public(written.get(name, 0))
+                           for name, t in sorted(self.topics.items())}}
 
     def save(self, bag_dir: str, closed: bool, written: Dict[str, int]) -> str:
         path = os.path.join(bag_dir, TALLY_FILE)
@@ -106,11 +102,11 @@ class Tally:
     def lines(self, written: Dict[str, int]):
         """The tally as log lines: one per topic and the totals."""
         for name, t in sorted(self.topics.items()):
-            extra = (f', missed at start {t.missed_at_start}' if t.missed_at_start else '') + \
-                    (' (several publishers: gaps counted only while one)' if t.several_publishers else '')
-            yield (
-                f'{name}: received {t.received}, written {written.get(name, 0)}, dropped {t.dropped}'
-                + extra)
+            extra = ((f', missed at start {t.missed_at_start}' if t.missed_at_start else '')
+                     + (' (several publishers: gaps counted only while one)'
+                        if t.several_publishers else ''))
+            yield (f'{name}: received {t.received}, written {written.get(name, 0)}, '
+                   f'dropped {t.dropped}' + extra)
         totals = self.totals(written)
         yield (f'total: received {totals["received"]}, written {totals["written"]}, '
                f'dropped {totals["dropped"]}, missed at start {totals["missed_at_start"]} '

@@ -22,7 +22,7 @@ class TypeNotLoadable(LookupError):
 class PublishedTopic:
     name: str
     types: tuple  # the publishers' types, sorted: more than one and the topic cannot be taken raw
-    qos: dict            # {'reliability', 'durability'} to subscribe with (qos.recording_qos)
+    qos: dict     # {'reliability', 'durability'} to subscribe with (qos.recording_qos)
     publishers: int
 
 

@@ -66,10 +66,8 @@ class BehaviourBank:
         unknown = sorted(k for k in weights if k not in self.primitives)
         if unknown:
             return f'unknown behaviour id {", ".join(map(repr, unknown))}'
-        bad = [
-            k for k, w in weights.items()
-            if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0)
-        ]
+        bad = [k for k, w in weights.items()
+               if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0)]
         if bad:
             return f'weight of {", ".join(bad)} is not a finite number >= 0'
         return None
@@ -78,9 +76,9 @@ class BehaviourBank:
         """One tick: the frame's sensors and the selection's weights {id: w} give the command.
 
         `override` (v, omega), a teleoperated command, replaces the primitives' output for this
-        tick: the weights are not looked at, no primitive is stepped (the next selection starts its
-        primitives afresh, as after a stop), and the command goes through the safety layer like
-        any."""
+        tick: the weights are not looked at, no primitive is stepped (the next selection starts
+        its primitives afresh, as after a stop), and the command goes through the safety layer
+        like any."""
         if override is not None:
             return self._override(frame, override)
         error = self._check(weights)
@@ -121,8 +119,7 @@ class BehaviourBank:
         return Command(v, omega, status)
 
     def _perceive(self, frame):
-        """(the frame's Perception, observed by the safety layer, None), or (None, the stop) for a
-        bad frame."""
+        """(the frame's Perception, seen by the safety layer, None), or (None, the stop) if bad."""
         try:
             percept = Perception(frame, self.sectors)
         except ValueError as exc:

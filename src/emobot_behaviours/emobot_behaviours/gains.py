@@ -30,10 +30,9 @@ GAINS = (
           'wall following: turn rate per rad of angle to the wall, 1/s'),
     _gain('front_distance', 0.40, 0.15, 0.8,
           'wall following: an obstacle ahead closer than this turns away from the wall, m'),
-    _gain(
-        'orbit_distance', 0.35, 0.12, 0.6,
-        'orbit: clearance kept from the object it circles, m (wall following keeps wall_distance)'
-    ),
+    _gain('orbit_distance', 0.35, 0.12, 0.6,
+          'orbit: clearance kept from the object it circles, m '
+          '(wall following keeps wall_distance)'),
     _gain('object_distance', 0.30, 0.12, 0.7,
           'position_at_object: distance from the front of the body to the object, m'),
     _gain('braitenberg_gain', 1.5, 0.0, 5.0,
@@ -50,24 +49,21 @@ GAINS = (
           'round_trip: length of the outward leg before heading back, m'),
     _gain('passage_width', 0.60, 0.36, 2.0,
           'search_passage: narrowest gap the robot goes through, m'),
-    _gain(
-        'stop_distance', 0.13, 0.10, 0.5,
-        'safety: forward (backward) motion stops when a front (rear) ranger reads less, m '
-        '(paper §6.2: keep > 0.10 m)'),
+    _gain('stop_distance', 0.13, 0.10, 0.5,
+          'safety: forward (backward) motion stops when a front (rear) ranger reads less, m '
+          '(paper §6.2: keep > 0.10 m)'),
     _gain('slow_distance', 0.40, 0.15, 0.8,
           'safety: forward (backward) speed is limited linearly below this range, m'),
     _gain('blind_speed', 0.05, 0.0, 0.3,
           'safety: speed limit while every ranger of the direction of motion is invalid, m/s'),
-    _gain(
-        'safety_horizon', 0.25, 0.1, 2.0,
-        'safety: the body is swept along the command for this long; the command is scaled so that the sweep '
-        'keeps stop_distance from every remembered obstacle point, s'),
+    _gain('safety_horizon', 0.25, 0.1, 2.0,
+          'safety: the body is swept along the command for this long; the command is scaled '
+          'so that the sweep keeps stop_distance from every remembered obstacle point, s'),
     _gain('memory_reach', 0.8, 0.15, 0.8,
           'safety: readings up to this distance are remembered as obstacle points, m'),
-    _gain(
-        'memory_distance', 1.0, 0.1, 5.0,
-        'safety: a remembered point is forgotten after this much travel (path + turn x corner radius), m'
-    ),
+    _gain('memory_distance', 1.0, 0.1, 5.0,
+          'safety: a remembered point is forgotten after this much travel '
+          '(path + turn x corner radius), m'),
 )
 
 DEFAULTS = {g.name: g.default for g in GAINS}
@@ -77,7 +73,6 @@ def resolve(overrides=None) -> dict:
     """The defaults with `overrides` applied; a bad name or value raises ValueError naming it."""
     values = resolve_table(GAINS, overrides, kind='gain')
     if values['slow_distance'] <= values['stop_distance']:
-        raise ValueError(
-            f'gain slow_distance = {values["slow_distance"]} must exceed stop_distance = '
-            f'{values["stop_distance"]}')
+        raise ValueError(f'gain slow_distance = {values["slow_distance"]} must exceed '
+                         f'stop_distance = {values["stop_distance"]}')
     return values

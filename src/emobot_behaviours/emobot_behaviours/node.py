@@ -52,17 +52,15 @@ PARAMS = [
     ParamSpec('lockstep', False,
               'compute tick k only with both the sensors and the selection of stamp t_k',
               read_only=True),
-    ParamSpec(
-        'stamped', True,
-        'publish cmd_vel as TwistStamped (stamp = t_k, what lockstep needs); false: plain '
-        'Twist, for third-party consumers at real time', read_only=True),
+    ParamSpec('stamped', True,
+              'publish cmd_vel as TwistStamped (stamp = t_k, what lockstep needs); false: plain '
+              'Twist, for third-party consumers at real time', read_only=True),
     ParamSpec('sensor_timeout', 0.5,
-              'no sensor frame for this long (s, node clock) commands zero velocity', min=0.05,
-              max=10.0, read_only=True),
-    ParamSpec(
-        'teleop_timeout', 0.5,
-        'a teleop/cmd_vel command drives instead of the bank until it is this '
-        'old (wall s)', min=0.05, max=10.0, read_only=True),
+              'no sensor frame for this long (s, node clock) commands zero velocity',
+              min=0.05, max=10.0, read_only=True),
+    ParamSpec('teleop_timeout', 0.5,
+              'a teleop/cmd_vel command drives instead of the bank until it is this '
+              'old (wall s)', min=0.05, max=10.0, read_only=True),
     SENSOR_INPUT_PARAM,
 ] + list(GAINS)
 
@@ -74,16 +72,15 @@ class BehaviourNode(LeanEntities, Node):
         try:
             self.bank = BehaviourBank(robot=load_robot(p['robot']), seed=p['seed'],
                                       controller=p['controller'],
-                                      gains={g.name: p[g.name]
-                                             for g in GAINS}, sensor_timeout=p['sensor_timeout'])
+                                      gains={g.name: p[g.name] for g in GAINS},
+                                      sensor_timeout=p['sensor_timeout'])
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         self.override = Override(p['teleop_timeout'])
         self.lockstep, self.stamped = p['lockstep'], p['stamped']
         if self.lockstep and not self.stamped:
-            raise StartupError(
-                'lockstep needs stamped:=true: the simulator knows the tick a cmd_vel answers '
-                'only by its stamp')
+            raise StartupError('lockstep needs stamped:=true: the simulator knows the tick '
+                               'a cmd_vel answers only by its stamp')
         # A frame older than the newest tick answered is too late to answer (drop_late).
         self.stage = TickStage(('frame', 'selection'), trigger='frame', lockstep=self.lockstep,
                                drop_late=True)
@@ -164,7 +161,7 @@ class BehaviourNode(LeanEntities, Node):
             self.status_pub.publish(String(data=cmd.status))
 
     def on_watchdog(self):
-        """No frame for sensor_timeout (after at least one came): command zero, once per silence."""
+        """No frame for sensor_timeout (after a first one): command zero, once per silence."""
         now = self.get_clock().now().nanoseconds * 1e-9
         if self.bank.last_stamp is None or self.silence_reported or not self.bank.silent(now):
             return

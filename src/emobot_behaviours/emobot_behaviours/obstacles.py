@@ -50,18 +50,19 @@ SURFACE_SPREAD = 1.0
 """Two neighbouring beams see the same surface when their axis points are less than
 SURFACE_GAP + SURFACE_SPREAD x the longer reading apart (adjacent beams diverge by 15-40°)."""
 GRAZE = 0.34
-"""A beam meets a surface at a graze when the angle from its normal exceeds 70° (cos 70° = 0.34)."""
+"""A beam grazes a surface when the angle from its normal exceeds 70° (cos 70° = 0.34)."""
 FLAT_TOLERANCE = 0.01
 """m a reading may fall short of its neighbours' line and still count as a flat surface."""
 RAY_TOLERANCE = 0.005
 """m: a point this near a beam's axis or edge line is on it (a 1 cm object there would be hit)."""
 NOISE_REFERENCE = 0.5
-"""m: the robot model's noise_std holds at this distance and grows with its square (as in the simulator)."""
+"""m: the robot model's noise_std holds at this distance and grows with its square (as in the
+simulator)."""
 
 
 def _axis_points(rangers, distances) -> dict:
     """The point on its beam's axis (base_link, x + iy) of every valid reading."""
-    # nan: False
+    # nan < inf is False: an invalid reading has no point
     return {i: rangers[i][0] + d * rangers[i][1] for i, d in enumerate(distances) if d < math.inf}
 
 
@@ -78,18 +79,15 @@ def _neighbourhood(rangers, distances):
         j = (i + 1) % n
         other = axis_points.get(j)
         if other is not None:
-            same[i] = ((abs(other - point)
-                        <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j])))
-    neighbours = {
-        i: ((i - 1) % n if same[i - 1] else None, (i + 1) % n if same[i] else None)
-        for i in axis_points
-    }
+            same[i] = (abs(other - point)
+                       <= SURFACE_GAP + SURFACE_SPREAD * max(distances[i], distances[j]))
+    neighbours = {i: ((i - 1) % n if same[i - 1] else None, (i + 1) % n if same[i] else None)
+                  for i in axis_points}
     return axis_points, neighbours
 
 
 def beam_points(rangers, distances, reach: float) -> dict:
-    """For each ranger reading up to `reach`: two points (base_link, x + iy) where the object it
-    saw may be.
+    """Two points (base_link, x + iy) per reading up to `reach`: where the object it saw may be.
 
     rangers: (sensor position, beam axis, half beam across) per ranger, as complex numbers. A beam
     reads the nearest thing across its width, so the object lies at the reading d on one of the
@@ -125,7 +123,8 @@ def _beam_points(rangers, distances, reach, axis_points, neighbours) -> dict:
             start, direction = before, after - before
         else:
             start, direction = centre, (before if after is None else after) - centre
-        q = axis.conjugate() * direction  # q.imag: axis x direction, q.real: axis . direction
+        # q.imag: axis x direction, q.real: axis . direction
+        q = axis.conjugate() * direction
         if abs(q.imag) < GRAZE * abs(direction):                  # the beam grazes the surface
             out[i] = edges
             continue
@@ -153,12 +152,12 @@ def surface_ends(rangers, distances, reach: float, half_width: float) -> list:
     middle beam. A wall or a pillar's face slanting into such a strip comes nearer to a corner than
     any reading. Where a beam facing within 45° of behind sees the end of a surface (one neighbour
     on it, _neighbourhood), the surface is taken to go on along the line through the two axis
-    points, away from the neighbour, up
-    to the body's side line (|y| = half_width) or the near edge of the next beam (which does not see it),
-    whichever comes first: that point is kept. Readings up to min(reach, FAR) only, where the
-    line's direction is good to a few degrees. The front rangers diverge, so an object ahead inside
-    the body's width comes into a beam before the body reaches it; they need no such guess (and
-    guessing there held wall following back at the ends of faces it was about to turn along)."""
+    points, away from the neighbour, up to the body's side line (|y| = half_width) or the near
+    edge of the next beam (which does not see it), whichever comes first: that point is kept.
+    Readings up to min(reach, FAR) only, where the line's direction is good to a few degrees. The
+    front rangers diverge, so an object ahead inside the body's width comes into a beam before the
+    body reaches it; they need no such guess (and guessing there held wall following back at the
+    ends of faces it was about to turn along)."""
     return _surface_ends(rangers, distances, reach, half_width,
                          *_neighbourhood(rangers, distances))
 
@@ -167,8 +166,8 @@ def _surface_ends(rangers, distances, reach, half_width, axis_points, neighbours
     n, out = len(distances), []
     for i, centre in axis_points.items():
         axis = rangers[i][1]
-        if distances[i] > min(reach, FAR) or axis.real > -math.cos(math.pi / 4.0) or abs(
-                centre.imag) >= half_width:
+        if (distances[i] > min(reach, FAR) or axis.real > -math.cos(math.pi / 4.0)
+                or abs(centre.imag) >= half_width):
             continue
         before, after = neighbours[i]
         if (before is None) == (after is None):
@@ -196,8 +195,8 @@ class ObstacleMemory:
         self.max_travel = gains['memory_distance']
         self.corner = math.hypot(robot.length / 2.0, robot.width / 2.0)
         half = robot.ir_beam_width / 2.0
+        # (sensor, axis, half beam across) per ranger
         self.rangers = [(complex(x, y), complex(math.cos(h), math.sin(h)),
-                         # sensor, axis, half beam across
                          half * complex(-math.sin(h), math.cos(h)))
                         for x, y, h in zip(sectors.x, sectors.y, sectors.heading)]
         self.capacity = int(capacity)
@@ -211,14 +210,14 @@ class ObstacleMemory:
     def reset(self):
         self.points = np.full(2 * self.capacity, EMPTY)  # odometry frame, x + iy; two per reading
         self.travel_at = np.full(2 * self.capacity, -math.inf)  # odometer when each was taken
-        self.keys = [None] * self.capacity                      # the grid cell of each reading
-        self.cells = {}                                          # grid cell -> reading
-        self.head = 0                                            # the next reading to give out
-        self.travel = 0.0  # odometer: path + turn x corner radius
-        self.pose = None  # odometry (x, y, yaw) of the last update
-        self.guessed = np.zeros(0, dtype=complex)  # this tick's surface_ends, base_link
+        self.keys = [None] * self.capacity               # the grid cell of each reading
+        self.cells = {}                                  # grid cell -> reading
+        self.head = 0                                    # the next reading to give out
+        self.travel = 0.0                                # odometer: path + turn x corner radius
+        self.pose = None                                 # odometry (x, y, yaw) of the last update
+        self.guessed = np.zeros(0, dtype=complex)        # this tick's surface_ends, base_link
         self.stamp = None
-        self._relative = None  # _relative_now() until the points change
+        self._relative = None                            # _relative_now() until the points change
 
     def update(self, percept):
         """Take in one tick's readings (call once per tick, before the points are used)."""
@@ -230,9 +229,10 @@ class ObstacleMemory:
             self.travel += math.hypot(percept.x - x, percept.y - y) + self.corner * abs(dyaw)
         self.pose, self.stamp = (percept.x, percept.y, percept.yaw), percept.stamp
         self._relative = None
-        origin, turn = complex(percept.x, percept.y), complex(math.cos(percept.yaw),
-                                                              math.sin(percept.yaw))
-        reach, cells, keys, points, travel_at = self.reach, self.cells, self.keys, self.points, self.travel_at
+        origin, turn = (complex(percept.x, percept.y),
+                        complex(math.cos(percept.yaw), math.sin(percept.yaw)))
+        reach, cells, keys, points, travel_at = (self.reach, self.cells, self.keys, self.points,
+                                                 self.travel_at)
         floor = math.floor
         distances = percept.distance_list
         # A guess is good for this tick's readings only: kept, it would outlive the readings it
@@ -285,8 +285,9 @@ class ObstacleMemory:
         changes the points."""
         x, y, yaw = self.pose
         relative = self.points - complex(x, y)
-        self._relative = (relative, np.abs(relative), self.travel_at
-                          >= self.travel - self.max_travel, complex(math.cos(yaw), -math.sin(yaw)))
+        self._relative = (relative, np.abs(relative),
+                          self.travel_at >= self.travel - self.max_travel,
+                          complex(math.cos(yaw), -math.sin(yaw)))
         return self._relative
 
     def clear_seen_through(self, distances, radius: float) -> int:
@@ -303,16 +304,16 @@ class ObstacleMemory:
         if len(points) == 0:
             return 0
         reading = np.where(np.isnan(distances), -math.inf, np.minimum(distances, self.max_range))
-        free = (reading - (3.0 * self.noise_std / NOISE_REFERENCE**2 * reading**2 + RAY_TOLERANCE))
+        free = reading - (3.0 * self.noise_std / NOISE_REFERENCE**2 * reading**2 + RAY_TOLERANCE)
         local = (points[None, :] - self.sensors[:, None]) * self.axes_conj[:, None]  # (beams, N)
         along, lateral = local.real, np.abs(local.imag)
         on_line = (lateral <= RAY_TOLERANCE) | (np.abs(lateral - self.half_beam) <= RAY_TOLERANCE)
         seen = (on_line & (along >= self.min_range) & (along < free[:, None])).any(axis=0)
         through = set(slots[seen].tolist())
-        gone = np.array([
-            slot for slot in through if self.points[slot] == self.points[slot ^ 1] or (
-                slot ^ 1 not in through and self.points[slot ^ 1] != EMPTY)
-        ], dtype=int)
+        gone = np.array([slot for slot in through
+                         if self.points[slot] == self.points[slot ^ 1]
+                         or (slot ^ 1 not in through and self.points[slot ^ 1] != EMPTY)],
+                        dtype=int)
         self.points[gone] = EMPTY
         self._relative = None
         return len(gone)

@@ -25,8 +25,7 @@ class Override:
         self.command, self.at = (float(v), float(omega)), now
 
     def current(self, now: float) -> Optional[Tuple[float, float]]:
-        """The teleop command while it is fresh (at most `timeout` old at wall time `now`), else
-        None."""
+        """The teleop command while fresh (at most `timeout` old at wall time `now`), else None."""
         if self.at is None or now - self.at > self.timeout:
             return None
         return self.command

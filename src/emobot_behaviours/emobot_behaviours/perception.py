@@ -23,12 +23,12 @@ class Command:
     omega: float
     status: str
     error: str = None
-    """Set when the bank refused its input (an unknown id, bad weights): the node logs it as a warning."""
+    """Set when the bank refused its input (an unknown id, bad weights); logged as a warning."""
 
 
 SIDE_SECTORS = ('left', 'right')
-"""Sectors a robot may lack (the five-ranger robot has none to the sides): the primitives that follow
-a wall beside the robot are then left out of its bank (primitives.build_primitives)."""
+"""Sectors a robot may lack (the five-ranger robot has none to the sides): the primitives that
+follow a wall beside the robot are then left out of its bank (primitives.build_primitives)."""
 
 
 class Sectors:
@@ -64,7 +64,7 @@ class Sectors:
 
 
 def distances(ranges, count: int) -> np.ndarray:
-    """REP 117 ranges as distances for the controllers (see the module docstring); `count` rangers."""
+    """REP 117 ranges as distances for the controllers (module docstring); `count` rangers."""
     d = np.array(ranges, dtype=float)
     if d.shape != (count,):
         raise ValueError(f'expected {count} ranges, got shape {d.shape}')
@@ -80,7 +80,7 @@ class Perception:
         self.distances = distances(frame.ranges, sectors.count)
         """The rangers' distances (module docstring), m, as an array for vector arithmetic."""
         self.distance_list = self.distances.tolist()
-        """The same as Python floats: the primitives' loops read single values, faster from a list."""
+        """The same as Python floats: the primitives read single values, faster from a list."""
         self.x, self.y, self.yaw = float(frame.x), float(frame.y), float(frame.yaw)
         self.v, self.omega = float(frame.v), float(frame.omega)
         self.light_right, self.light_ceiling = float(frame.light_right), float(frame.light_ceiling)
@@ -92,8 +92,7 @@ class Perception:
     # Plain Python over a list: on 18 values it is several times faster than numpy,
     # and the bank calls these many times per tick.
     def nearest(self, indices) -> float:
-        """Smallest valid distance among the rangers; +inf when none sees anything or none is
-        valid."""
+        """Smallest valid distance of the rangers; +inf if none sees anything or none is valid."""
         distances, best = self.distance_list, math.inf
         for i in indices:
             if distances[i] < best:      # nan compares false: skipped

@@ -71,18 +71,17 @@ from emobot_behaviours.obstacles import ObstacleMemory
 from emobot_behaviours.primitives.base import clip
 
 SAMPLES = 8
-"""Poses along the horizon at which the swept body is checked (a corner moves at most 2 cm between two)."""
+"""Poses along the horizon where the body is checked (a corner moves at most 2 cm between two)."""
 INSIDE = 0.02
-"""m: a remembered point this far inside the body cannot be there (drift, a moved wall): it is ignored."""
+"""m: a remembered point this deep in the body cannot be there (drift, a moved wall): ignored."""
 EDGE_FLOOR = 0.115
-"""m: the clearance a boxed-in robot may come down to while edging out (the rangers' blind range + 1.5 cm)."""
+"""m: the clearance a boxed-in robot edging out may come down to (rangers' blind range + 15 mm)."""
 TOLERANCE = 1e-4
 """m: how much a clearance may shrink through rounding before it counts as shrinking."""
 
 
 def body_clearance(points, half_length, half_width):
-    """Signed distance from points (x + iy, in the body's frame) to the body's rectangle: < 0
-    inside."""
+    """Signed distance from points (x + iy, body frame) to the body's rectangle: < 0 inside."""
     ax = np.abs(points.real) - half_length
     ay = np.abs(points.imag) - half_width
     return np.hypot(np.maximum(ax, 0.0), np.maximum(ay, 0.0)) + np.minimum(np.maximum(ax, ay), 0.0)
@@ -100,8 +99,7 @@ class Safety:
         self.backing = False            # the last command backed off from a blocked turn
 
     def observe(self, percept):
-        """Take in the tick's readings; called every tick, before any command (and also when
-        stopped)."""
+        """Take in the tick's readings: called every tick before any command, even when stopped."""
         self.memory.update(percept)
         self.distances = percept.distances
 
@@ -124,8 +122,8 @@ class Safety:
 
     def _pivot(self, omega, direction, limit):
         """The turn `omega` about the middle of a side: backing (direction -1) the front corners do
-        not advance, driving (+1) the rear ones do not; within the speed `limit` of that direction.
-        """
+        not advance, driving (+1) the rear ones do not; within the speed `limit` of that
+        direction."""
         v = direction * self.half_width * abs(omega)
         if abs(v) > limit:
             v, omega = v * limit / abs(v), omega * limit / abs(v)
@@ -163,9 +161,8 @@ class Safety:
         be within stop_distance + reach (by a cheap lower bound of it). A point well inside the
         body cannot be there (drift, a wall moved away) and is left out."""
         points = self.memory.around(self.corner + self.gains['stop_distance'] + reach)
-        bound = np.maximum(
-            np.abs(points.real) - self.half_length,
-            np.abs(points.imag) - self.half_width)
+        bound = np.maximum(np.abs(points.real) - self.half_length,
+                           np.abs(points.imag) - self.half_width)
         return points[(bound <= self.gains['stop_distance'] + reach) & (bound > -INSIDE)]
 
     def _sweep(self, v, omega, front, rear, held):
@@ -194,10 +191,10 @@ class Safety:
             # The turn is blocked (both ways round the corners that would hit): move away from the
             # nearest point, so that the turn the primitive wants gets room; stop if that is
             # blocked too. Straight motion the rangers already hold back is no way out: it creeps
-            # towards the stop distance, where the turn is blocked still (wall following stood 250
-            # s in an inner corner). Nor, once backing off, is driving on again: it goes back and
-            # forth, and the travel makes the memory forget what blocked the turn (a wall end in a
-            # gap between the beams) before it is past.
+            # towards the stop distance, where the turn is blocked still (wall following stood
+            # 250 s in an inner corner). Nor, once backing off, is driving on again: it goes back
+            # and forth, and the travel makes the memory forget what blocked the turn (a wall end
+            # in a gap between the beams) before it is past.
             v_out = float(scaled[len(options), 0])
             if abs(v_out) < 0.005:
                 return self._edge_out(omega, *retreats)
@@ -219,12 +216,11 @@ class Safety:
         changes, and standing still forgets nothing). A turn's are its turn alone, its straight
         motion alone, steering the other way at half the rate, steering clear, and its turn about
         the middle of a side, backing or driving on (_pivot)."""
-        clear = ('steering clear', (v,
-                                    math.copysign(0.5 * self.robot.max_turn_rate,
-                                                  -v * nearest.imag)))
+        clear = ('steering clear',
+                 (v, math.copysign(0.5 * self.robot.max_turn_rate, -v * nearest.imag)))
         if omega == 0.0:
-            return [('slowed',
-                     (v, 0.0))] + ([clear] if abs(nearest.imag) >= self.half_width else []), []
+            return ([('slowed', (v, 0.0))]
+                    + ([clear] if abs(nearest.imag) >= self.half_width else []), [])
         options = [('slowed', (v, omega)), ('turn only', (0.0, omega)),
                    ('straight only', (v, 0.0))]
         if v != 0.0:  # without straight motion these stand still
@@ -253,8 +249,8 @@ class Safety:
 
     def _fractions(self, commands, points, floor=None):
         """For each command (v, omega), the largest fraction in [0, 1] of it whose sweep keeps the
-        clearance to each point (base_link, x + iy) at least min(floor, its clearance now); floor:
-        stop_distance."""
+        clearance to each point (base_link, x + iy) at least min(floor, its clearance now);
+        floor: stop_distance."""
         if len(points) == 0:
             return np.ones(len(commands))
         v = np.array([[c[0]] for c in commands])
@@ -265,7 +261,7 @@ class Safety:
         clear = body_clearance((points - pose[:, :, None]) * turn.conj()[:, :, None],
                                self.half_length, self.half_width)          # (C, K + 1, N)
         floor = np.minimum(clear[0, 0], self.gains['stop_distance'] if floor is None else floor)
-        slack = (clear - floor).min(axis=2)  # (C, K + 1), slack[:, 0] >= 0
+        slack = (clear - floor).min(axis=2)                     # (C, K + 1), slack[:, 0] >= 0
         bad = slack < -TOLERANCE
         fractions = np.ones(len(commands))
         for i in np.flatnonzero(bad.any(axis=1)):

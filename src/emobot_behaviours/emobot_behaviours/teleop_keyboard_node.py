@@ -1,5 +1,4 @@
-"""teleop_keyboard: drive the robot by hand, publishing geometry_msgs/TwistStamped on
-`teleop/cmd_vel`.
+"""teleop_keyboard: drive the robot by hand, publishing TwistStamped on `teleop/cmd_vel`.
 
     scripts/emobot exec emobot_behaviours teleop_keyboard [--ros-args -p speed:=0.1]
 
@@ -23,16 +22,14 @@ from emobot_common.ros.qos import PIPELINE
 from emobot_behaviours.twist_keys import TwistKeys, banner
 
 PARAMS = [
-    ParamSpec(
-        'speed', 0.2,
-        'linear speed of the move keys at start (m/s; the safety layer clamps to the robot)',
-        min=1e-3, max=10.0),
+    ParamSpec('speed', 0.2, 'linear speed of the move keys at start '
+              '(m/s; the safety layer clamps to the robot)', min=1e-3, max=10.0),
     ParamSpec('turn', 1.0, 'angular speed of the move keys at start (rad/s)', min=1e-3, max=20.0),
     ParamSpec('key_timeout', 0.6,
               'wall s a key press holds its command (longer than the terminal\'s repeat delay)',
               min=0.05, max=10.0),
-    ParamSpec('repeat_rate', 10.0, 'Hz at which a held command is published again', min=1.0,
-              max=100.0),
+    ParamSpec('repeat_rate', 10.0, 'Hz at which a held command is published again',
+              min=1.0, max=100.0),
 ]
 
 
@@ -67,8 +64,7 @@ class TeleopKeyboard(Node):
         self.pub.publish(msg)
 
     def close(self):
-        """Quitting while a key holds: one zero command, so the robot does not go on for
-        teleop_timeout."""
+        """Quitting while a key holds: a zero command, lest the robot go on for teleop_timeout."""
         if self.keys.repeat(time.monotonic()) is not None:
             self.publish((0.0, 0.0))
 

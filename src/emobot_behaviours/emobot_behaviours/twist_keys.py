@@ -1,7 +1,8 @@
 """The keys of teleop_keyboard: teleop_twist_keyboard's, for a robot that is not holonomic.
 
-    u i o i / , forward / backward u o / m . curves (as teleop_twist_keyboard) j k l j / l turn
-    left / right on the spot m , . k, space (or any other key): stop
+    u    i    o        i / ,  forward / backward    u o / m .  curves (as teleop_twist_keyboard)
+    j    k    l        j / l  turn left / right on the spot
+    m    ,    .        k, space (or any other key): stop
 
 q/z raise/lower both speeds by 10 %, w/x the linear speed only, e/c the angular speed only.
 The holonomic keys of teleop_twist_keyboard (shift + a key, t, b) are not bound: the robot has
@@ -21,16 +22,13 @@ MOVE_KEYS = {
     'i': (1.0, 0.0), 'o': (1.0, -1.0), 'j': (0.0, 1.0), 'l': (0.0, -1.0),
     'u': (1.0, 1.0), ',': (-1.0, 0.0), '.': (-1.0, 1.0), 'm': (-1.0, -1.0),
 }
-"""key -> (linear, angular) direction, teleop_twist_keyboard's moveBindings without the holonomic ones."""
+"""key -> (linear, angular) direction: teleop_twist_keyboard's non-holonomic moveBindings."""
 SPEED_KEYS = {
-    'q': (1.1, 1.1),
-    'z': (0.9, 0.9),
-    'w': (1.1, 1.0),
-    'x': (0.9, 1.0),
-    'e': (1.0, 1.1),
-    'c': (1.0, 0.9),
+    'q': (1.1, 1.1), 'z': (0.9, 0.9),
+    'w': (1.1, 1.0), 'x': (0.9, 1.0),
+    'e': (1.0, 1.1), 'c': (1.0, 0.9),
 }
-"""key -> (factor of the linear speed, factor of the angular speed), teleop_twist_keyboard's speedBindings."""
+"""key -> (linear speed factor, angular speed factor): teleop_twist_keyboard's speedBindings."""
 HOLONOMIC_KEYS = frozenset('UIOJKLM<>tb')
 """teleop_twist_keyboard's holonomic keys: not bound here (they stop, and say why)."""
 
@@ -39,7 +37,7 @@ Command = Tuple[float, float]
 
 @dataclass
 class TwistKeys:
-    speed: float = 0.2  # m/s (the robot's nominal speed; teleop_twist_keyboard starts at 0.5)
+    speed: float = 0.2          # m/s (the robot's nominal speed; teleop_twist_keyboard's is 0.5)
     turn: float = 1.0           # rad/s (teleop_twist_keyboard's)
     key_timeout: float = 0.6    # s a key press holds its command
     direction: Command = field(default=(0.0, 0.0), init=False)
@@ -55,8 +53,7 @@ class TwistKeys:
         return self.direction[0] * self.speed, self.direction[1] * self.turn
 
     def handle(self, key: str, now: float):
-        """(command to publish now or None, line to show or None) for one key press at wall time
-        `now`."""
+        """(command to publish, line to show), each or None, for a key press at wall time `now`."""
         if key in SPEED_KEYS:
             linear, angular = SPEED_KEYS[key]
             self.speed *= linear
@@ -72,8 +69,7 @@ class TwistKeys:
         return self.command(), line
 
     def repeat(self, now: float) -> Optional[Command]:
-        """The command of the last key while it is younger than key_timeout (to republish), else
-        None."""
+        """The last key's command while younger than key_timeout (to republish), else None."""
         if self.pressed_at is None:
             return None
         if now - self.pressed_at > self.key_timeout:

@@ -1,5 +1,5 @@
-"""compose: every node of a run as an rclpy node of one process, on one executor (`scripts/emobot
-run --compose`).
+"""compose: every node of a run as an rclpy node of one process, on one executor
+(`scripts/emobot run --compose`).
 
 This module is the plain part (which classes, which arguments, the order of the stop);
 compose_node.py builds and spins the nodes.
@@ -63,9 +63,9 @@ NODE_CLASSES = {
 """The class each executable of the graph runs (its console script is main_for(class))."""
 
 NODE_OPTIONS = {'recorder': {'handle_signals': False}, 'foxglove_bridge': {'request_poll': 0.05}}
-"""What a node does differently in one process: the recorder leaves the signals to the composition,
-which stops it last (request_stop); the Foxglove view looks for its server's requests on a timer, as
-the EventsExecutor has no guard conditions."""
+"""What a node does differently in one process: the recorder leaves the signals to the
+composition, which stops it last (request_stop); the Foxglove view looks for its server's
+requests on a timer, as the EventsExecutor has no guard conditions."""
 RECORDER_FOR_EVENTS = {'message_info': False}
 """The recorder on the EventsExecutor: no MessageInfo (see the module)."""
 SOURCES = ('sim', 'driver')
@@ -93,10 +93,9 @@ def composed_arguments(nodes, params_file=None, executor: str = 'events') -> lis
 
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog='compose', description=__doc__.split('\n\n')[0])
-    parser.add_argument(
-        '--executor', choices=EXECUTORS, default='events', help=
-        "rclpy's EventsExecutor (default), SingleThreadedExecutor, or MultiThreadedExecutor with "
-        'a thread per node')
+    parser.add_argument('--executor', choices=EXECUTORS, default='events',
+                        help="rclpy's EventsExecutor (default), SingleThreadedExecutor, or "
+                             'MultiThreadedExecutor with a thread per node')
     parser.add_argument('graph',
                         help='JSON list of {name, package, executable, args} (composed_arguments)')
     args = parser.parse_args(argv)

@@ -1,4 +1,5 @@
-"""The `compose` executable: builds the nodes of compose.py's graph and spins them on one executor."""
+"""The `compose` executable: builds the nodes of compose.py's graph and spins them
+on one executor."""
 import importlib
 import signal
 import sys
@@ -73,7 +74,8 @@ def _build(specs, context, executor_kind, nodes: dict) -> None:
 
 
 def _close(node) -> int:
-    """close() (the recorder's bag, the driver's zero speeds, the selector's matrix), then destroy."""
+    """close() (the recorder's bag, the driver's zero speeds, the selector's matrix),
+    then destroy."""
     code = 0
     closer = getattr(node, 'close', None)
     try:
@@ -87,7 +89,8 @@ def _close(node) -> int:
 
 
 def _stop(nodes: dict, stop: _Stop, spin_until, logger) -> None:
-    """The orderly stop (see the module), on an executor of its own: the running one is shut down."""
+    """The orderly stop (see the module), on an executor of its own:
+    the running one is shut down."""
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor(context=stop.context)
     for node in nodes.values():

@@ -160,22 +160,20 @@ class DomainLease:
         if holder is None or not is_ancestor(holder):
             handle.close()
             if self.shared:
-                raise DomainBusy(
-                    f'ROS_DOMAIN_ID {domain_id} is in use by a run of the whole graph on this machine '
-                    f'({describe(holder)}); a part of the graph (--nodes) would merge into it: '
-                    'give another --domain-id')
-            raise DomainBusy(
-                f'ROS_DOMAIN_ID {domain_id} is in use by another run on this machine '
-                f'({describe(holder)}); two runs on one domain would merge into one graph: '
-                'give another --domain-id, or none to lease a free one')
+                raise DomainBusy(f'ROS_DOMAIN_ID {domain_id} is in use by a run of the whole '
+                                 f'graph on this machine ({describe(holder)}); a part of the '
+                                 'graph (--nodes) would merge into it: give another --domain-id')
+            raise DomainBusy(f'ROS_DOMAIN_ID {domain_id} is in use by another run on this '
+                             f'machine ({describe(holder)}); two runs on one domain would '
+                             'merge into one graph: give another --domain-id, or none to '
+                             'lease a free one')
         handle.close()
         run_lock = _open_lock(f'{domain_id}.run.lock')
         if not _try_lock(run_lock, self.shared):
             other = _holder(run_lock)
             run_lock.close()
-            raise DomainBusy(
-                f'ROS_DOMAIN_ID {domain_id} (leased by {describe(holder)}) already has a run '
-                f'({describe(other)})')
+            raise DomainBusy(f'ROS_DOMAIN_ID {domain_id} (leased by {describe(holder)}) already '
+                             f'has a run ({describe(other)})')
         self._handles = [run_lock]
         self.inherited = True
         return domain_id

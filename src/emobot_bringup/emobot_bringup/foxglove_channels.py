@@ -1,5 +1,5 @@
-"""What the Foxglove bridge advertises, and which ROS topics it must read: the rules, without
-rclpy.
+"""What the Foxglove bridge advertises, and which ROS topics it must read: the rules,
+without rclpy.
 
 Every topic of the graph with a publisher is a Foxglove channel of message
 encoding ``cdr`` and schema encoding ``ros2msg``, the schema named like the ROS
@@ -34,10 +34,9 @@ class ChannelSpec:
 
 @dataclass
 class Changes:
-    added: list = field(default_factory=list)      # ChannelSpec to advertise
-    # topics whose channel goes (gone, or its type changed)
-    removed: list = field(default_factory=list)
-    refused: list = field(default_factory=list)    # (topic, why): each told once
+    added: list = field(default_factory=list)    # ChannelSpec to advertise
+    removed: list = field(default_factory=list)  # topics whose channel goes (gone, type changed)
+    refused: list = field(default_factory=list)  # (topic, why): each told once
 
 
 class ChannelTable:
@@ -136,8 +135,8 @@ def port_in_use(address: str, port: int) -> bool:
 
 
 def port_problem(address: str, port: int):
-    """None when the view can listen on the port, else the one line the runner tells (the run goes
-    on)."""
+    """None when the view can listen on the port, else the one line the runner tells
+    (the run goes on)."""
     try:
         if not port_in_use(address, port):
             return None

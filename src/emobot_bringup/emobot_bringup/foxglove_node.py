@@ -1,5 +1,5 @@
-"""foxglove_bridge: the running graph as a live Foxglove view, over the Foxglove WebSocket
-protocol.
+"""foxglove_bridge: the running graph as a live Foxglove view,
+over the Foxglove WebSocket protocol.
 
 The server is the one of the official Foxglove SDK (``foxglove-sdk``). Every
 ``discovery_period`` the node looks at the graph and advertises each topic with a
@@ -39,15 +39,14 @@ from emobot_bringup.foxglove_channels import (
 
 PARAMS = (
     ParamSpec('port', DEFAULT_PORT,
-              'TCP port of the WebSocket server (0: any free port, named in the log)', min=0,
-              max=65535, read_only=True),
+              'TCP port of the WebSocket server (0: any free port, named in the log)',
+              min=0, max=65535, read_only=True),
     ParamSpec('address', DEFAULT_ADDRESS,
               "address the server listens on ('0.0.0.0': every interface)", read_only=True),
-    ParamSpec('discovery_period', 0.5, 'wall seconds between looks for new topics', min=0.01,
-              max=60.0),
-    ParamSpec(
-        'queue_depth', 10, 'reader history per topic: a view that falls behind skips messages, '
-        'it never holds up a publisher', min=1, max=10000, read_only=True),
+    ParamSpec('discovery_period', 0.5, 'wall seconds between looks for new topics',
+              min=0.01, max=60.0),
+    ParamSpec('queue_depth', 10, 'reader history per topic: a view that falls behind skips '
+              'messages, it never holds up a publisher', min=1, max=10000, read_only=True),
 )
 
 
@@ -93,9 +92,8 @@ class FoxgloveBridge(LeanEntities, Node):
                                                  context=self._view)
         except RuntimeError as exc:
             reason = str(exc).removeprefix('FoxgloveError: ')
-            raise StartupError(
-                f'cannot serve the Foxglove view on {p["address"]}:{p["port"]}: {reason}'
-            ) from None
+            raise StartupError(f'cannot serve the Foxglove view on {p["address"]}:{p["port"]}: '
+                               f'{reason}') from None
         self.get_logger().info(f'Foxglove view at ws://{p["address"]}:{self._server.port}')
         self._discover()
         self.create_timer(p['discovery_period'], self._discover,

@@ -32,7 +32,7 @@ class RunOptions:
     port: str = '/dev/ttyUSB0'
     record: bool = True
     bag: Optional[str] = None
-    stamped: bool = True  # cmd_vel as TwistStamped (False: plain Twist, real time only)
+    stamped: bool = True               # cmd_vel as TwistStamped (False: Twist, real time only)
     # the behaviours' and the selector's controller (contract.CONTROLLERS)
     controller: Optional[str] = None
     foxglove_port: Optional[int] = None    # the live Foxglove view's port (None: no view)
@@ -46,7 +46,8 @@ class RunOptions:
         return self.speed == 'max'
 
     def speed_factor(self) -> float:
-        """The simulator's `speed`; ValueError for a value outside its range (sim parameters.py)."""
+        """The simulator's `speed`; ValueError for a value outside its range
+        (sim parameters.py)."""
         if self.lockstep:
             return 1.0
         speed = sim_parameter('speed')
@@ -55,9 +56,8 @@ class RunOptions:
         except ValueError:
             factor = math.nan
         if not (math.isfinite(factor) and speed.min <= factor <= speed.max):
-            raise ValueError(
-                f"--speed must be 'max' or a real-time factor in {speed.min:g}..{speed.max:g}, "
-                f'not {self.speed!r}')
+            raise ValueError("--speed must be 'max' or a real-time factor in "
+                             f'{speed.min:g}..{speed.max:g}, not {self.speed!r}')
         return factor
 
 
@@ -73,22 +73,21 @@ def build_graph(options: RunOptions) -> list:
     stepped = dict(seed=options.seed, lockstep=options.lockstep and sim)
     if options.controller is not None:
         if options.controller not in contract.CONTROLLERS:
-            raise ValueError(
-                f'--controller must be one of {list(contract.CONTROLLERS)}, not {options.controller!r}'
-            )
-        # both: with mix the selection carries graded weights
+            raise ValueError(f'--controller must be one of {list(contract.CONTROLLERS)}, '
+                             f'not {options.controller!r}')
+        # For both, behaviours and selector: with mix the selection carries graded weights.
         stepped['controller'] = options.controller
     robot = {} if options.robot is None else {'robot': options.robot}
     ivs, selector = {}, {}
     if options.value_set is not None:
         if options.value_set not in PRESETS:
-            raise ValueError(
-                f'--value-set must be one of {list(PRESETS)}, not {options.value_set!r}')
+            raise ValueError(f'--value-set must be one of {list(PRESETS)}, '
+                             f'not {options.value_set!r}')
         ivs, selector = {'value_set': options.value_set}, dict(PRESETS[options.value_set])
     nodes = []
     if options.record:
-        nodes.append(
-            NodeSpec('recorder', 'emobot_bag', 'recorder_node', dict(clocked, bag=options.bag)))
+        nodes.append(NodeSpec('recorder', 'emobot_bag', 'recorder_node',
+                              dict(clocked, bag=options.bag)))
     nodes += [
         NodeSpec('behaviours', 'emobot_behaviours', 'behaviour_node',
                  dict(clocked, **stepped, stamped=options.stamped, **robot)),
@@ -97,8 +96,8 @@ def build_graph(options: RunOptions) -> list:
         NodeSpec('virtual_sensors', 'emobot_sensors', 'virtual_sensors_node', {}),
     ]
     if sim:
-        # The simulator keeps its own clock (it is the source of /clock), so no use_sim_time for
-        # it.
+        # The simulator keeps its own clock (it is the source of /clock),
+        # so no use_sim_time for it.
         sim_params = dict(seed=options.seed, lockstep=options.lockstep, world=options.world,
                           speed=options.speed_factor(), stamped=options.stamped, **robot)
         if options.duration is not None:
@@ -108,8 +107,8 @@ def build_graph(options: RunOptions) -> list:
         sim_params['wait_for_nodes'] = ','.join(node.name for node in nodes)
         if options.lockstep:
             if options.record:
-                # A lockstep run has no deadline: the simulator waits for the recorder as for
-                # cmd_vel.
+                # A lockstep run has no deadline: the simulator waits for the recorder
+                # as for cmd_vel.
                 sim_params['max_recorder_lag'] = contract.RECORDER_MAX_LAG
         nodes.append(NodeSpec('sim', 'emobot_sim', 'sim_node', sim_params))
     else:
@@ -118,9 +117,8 @@ def build_graph(options: RunOptions) -> list:
                                    wait_for_nodes=','.join(node.name for node in nodes))))
     if options.foxglove_port is not None:
         # After the source: the first tick does not wait for a view.
-        nodes.append(
-            NodeSpec('foxglove_bridge', 'emobot_bringup', 'foxglove_node',
-                     dict(port=options.foxglove_port)))
+        nodes.append(NodeSpec('foxglove_bridge', 'emobot_bringup', 'foxglove_node',
+                              dict(port=options.foxglove_port)))
     return nodes
 
 

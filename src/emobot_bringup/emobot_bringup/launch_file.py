@@ -47,16 +47,16 @@ def launch_xml(title: str, options: RunOptions) -> str:
     if '--' in title:
         raise ValueError(f'an XML comment cannot hold "--": {title!r}')
     defaults = {parameter: _text(getattr(options, parameter)) for _, parameter, _ in ARGUMENTS}
-    lines = [
-        '<?xml version="1.0"?>',
-        f'<!-- {title}. Made by emobot_bringup.launch_file from emobot_bringup.graph; do not edit. -->',
-        '<launch>'
-    ]
+    lines = ['<?xml version="1.0"?>',
+             f'<!-- {title}. Made by emobot_bringup.launch_file from emobot_bringup.graph; '
+             'do not edit. -->',
+             '<launch>']
     for argument, parameter, description in ARGUMENTS:
         lines.append(f'  <arg name="{argument}" default={quoteattr(defaults[parameter])} '
                      f'description={quoteattr(description)}/>')
     for spec in build_graph(options):
-        node = f'  <node pkg="{spec.package}" exec="{spec.executable}" name="{spec.name}" output="screen"'
+        node = (f'  <node pkg="{spec.package}" exec="{spec.executable}" name="{spec.name}" '
+                'output="screen"')
         params = []
         for key, value in spec.params.items():
             if value is None:

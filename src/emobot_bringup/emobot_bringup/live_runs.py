@@ -107,9 +107,9 @@ def join(domain_id=None, environ=None):
         message = f"ROS_DOMAIN_ID={environ['ROS_DOMAIN_ID']} from the environment"
         others = [r for r in runs if str(r['domain_id']) != environ['ROS_DOMAIN_ID']]
         if others and len(others) == len(runs):
-            message += (
-                f"; the newest live run ({others[0]['run_dir']}) is on {others[0]['domain_id']}: "
-                f"unset ROS_DOMAIN_ID, or give --domain-id {others[0]['domain_id']}")
+            message += (f"; the newest live run ({others[0]['run_dir']}) is on "
+                        f"{others[0]['domain_id']}: unset ROS_DOMAIN_ID, or give --domain-id "
+                        f"{others[0]['domain_id']}")
         return {}, message
     if not runs:
         return {}, 'no live run found on this machine: ROS_DOMAIN_ID is the default, 0'

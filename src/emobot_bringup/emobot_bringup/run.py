@@ -39,20 +39,19 @@ COMPOSED = 'compose'
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog='scripts/emobot run',
                                      description=__doc__.split('\n\n')[0])
-    parser.add_argument(
-        '--duration', type=float, default=None,
-        help='simulated seconds to run (wall seconds with --driver hardware); default: until Ctrl-C'
-    )
+    parser.add_argument('--duration', type=float, default=None,
+                        help='simulated seconds to run (wall seconds with --driver hardware); '
+                             'default: until Ctrl-C')
     parser.add_argument('--speed', default='1',
                         help="real-time factor, or 'max' for lockstep (default 1)")
     parser.add_argument('--world', default='default',
                         help="simulator world: a name or a YAML path (default 'default')")
-    parser.add_argument(
-        '--robot', default=None,
-        help=f"robot description: {', '.join(contract.ROBOTS)} or a YAML path (default emobot)")
-    parser.add_argument(
-        '--value-set', default=None, choices=tuple(contract.VALUE_SET_NAMES),
-        help='internal value set of the IVS, and the selector that goes with it (default emobot)')
+    parser.add_argument('--robot', default=None,
+                        help=f"robot description: {', '.join(contract.ROBOTS)} or a YAML path "
+                             '(default emobot)')
+    parser.add_argument('--value-set', default=None, choices=tuple(contract.VALUE_SET_NAMES),
+                        help='internal value set of the IVS, and the selector that goes with it '
+                             '(default emobot)')
     parser.add_argument('--seed', type=int, default=0,
                         help='seed of every random generator (default 0)')
     parser.add_argument('--bag', default=None,
@@ -62,44 +61,43 @@ def parse_args(argv):
                         help='sensor source (default sim)')
     parser.add_argument('--port', default='/dev/ttyUSB0',
                         help='serial port of the robot with --driver hardware')
-    parser.add_argument(
-        '--twist', action='store_true',
-        help='cmd_vel as plain geometry_msgs/Twist instead of TwistStamped, for third-party tools '
-        '(real time only: lockstep knows the tick a command answers by its stamp)')
-    parser.add_argument(
-        '--controller', choices=contract.CONTROLLERS, default=None,
-        help='how the behaviours turn the selection into one command (paper 5.2), given to the '
-        'behaviours and the selector (default: their own, switch_before)')
+    parser.add_argument('--twist', action='store_true',
+                        help='cmd_vel as plain geometry_msgs/Twist instead of TwistStamped, for '
+                             'third-party tools (real time only: lockstep knows the tick a '
+                             'command answers by its stamp)')
+    parser.add_argument('--controller', choices=contract.CONTROLLERS, default=None,
+                        help='how the behaviours turn the selection into one command (paper '
+                             '5.2), given to the behaviours and the selector (default: their '
+                             'own, switch_before)')
     parser.add_argument('--params-file', default=None,
                         help='a ROS 2 parameter file passed to every node')
-    parser.add_argument(
-        '--domain-id', type=int, default=None,
-        help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear each other); '
-        'refused while another run is on it')
-    parser.add_argument(
-        '--discovery', choices=('localhost', 'subnet'), default='localhost', help=
-        "DDS discovery range; 'subnet' opts in to a graph across machines (use with --domain-id)")
+    parser.add_argument('--domain-id', type=int, default=None,
+                        help='ROS_DOMAIN_ID (default: a free one, so that two runs never hear '
+                             'each other); refused while another run is on it')
+    parser.add_argument('--discovery', choices=('localhost', 'subnet'), default='localhost',
+                        help="DDS discovery range; 'subnet' opts in to a graph across machines "
+                             '(use with --domain-id)')
     parser.add_argument('--run-dir', default=None,
                         help='where logs (and the default bag) go (default runs/<time>)')
     parser.add_argument('--grace', type=float, default=10.0,
                         help='seconds a node gets to stop after SIGINT')
-    parser.add_argument(
-        '--foxglove-port', type=int, default=DEFAULT_PORT,
-        help=f'port of the live Foxglove view, ws://localhost:PORT (default {DEFAULT_PORT})')
+    parser.add_argument('--foxglove-port', type=int, default=DEFAULT_PORT,
+                        help='port of the live Foxglove view, ws://localhost:PORT '
+                             f'(default {DEFAULT_PORT})')
     parser.add_argument('--no-foxglove', action='store_true', help='no live Foxglove view')
     parser.add_argument('--no-status', action='store_true', help='no status line on stdout')
-    parser.add_argument(
-        '--nodes', default=None,
-        help='start only these nodes of the graph (comma-separated, e.g. sim,virtual_sensors,ivs), '
-        'the others being started by another run on the same --domain-id (two machines: '
-        'with --discovery subnet); every run of a split graph takes the same options')
-    parser.add_argument(
-        '--compose', action='store_true',
-        help='every node as an rclpy node of one process on one executor (ROS 2 composition), '
-        'instead of a process per node; same nodes, topics and parameters')
+    parser.add_argument('--nodes', default=None,
+                        help='start only these nodes of the graph (comma-separated, e.g. '
+                             'sim,virtual_sensors,ivs), the others being started by another run '
+                             'on the same --domain-id (two machines: with --discovery subnet); '
+                             'every run of a split graph takes the same options')
+    parser.add_argument('--compose', action='store_true',
+                        help='every node as an rclpy node of one process on one executor (ROS 2 '
+                             'composition), instead of a process per node; same nodes, topics '
+                             'and parameters')
     args = parser.parse_args(argv)
-    args.nodes = (None if args.nodes is None else
-                  [name.strip() for name in args.nodes.split(',') if name.strip()])
+    args.nodes = (None if args.nodes is None
+                  else [name.strip() for name in args.nodes.split(',') if name.strip()])
     args.link_latest = args.run_dir is None  # runs/latest follows the default run directories
     args.run_dir = os.path.abspath(args.run_dir or default_run_dir())
     if not args.no_record:
@@ -160,10 +158,8 @@ def check_options(args) -> None:
         except ValueError as exc:
             raise ValueError(f'--world: {exc}') from None
     if args.params_file is not None:
-        nodes = [
-            spec.name
-            for spec in build_graph(RunOptions(driver=args.driver, record=not args.no_record))
-        ]
+        nodes = [spec.name for spec in build_graph(RunOptions(driver=args.driver,
+                                                               record=not args.no_record))]
         try:
             param_files.check_file(args.params_file, nodes)
         except ValueError as exc:
@@ -179,30 +175,30 @@ def check_options(args) -> None:
 
 
 def graph_names(args) -> list:
-    """The names of the nodes a run with these options has (the live view counted in unless turned
-    off)."""
+    """The names of the nodes a run with these options has
+    (the live view counted in unless turned off)."""
     options = RunOptions(driver=args.driver, record=not args.no_record,
                          foxglove_port=None if args.no_foxglove else args.foxglove_port)
     return [spec.name for spec in build_graph(options)]
 
 
 def check_nodes(args) -> None:
-    """--nodes: known names of this graph, at least one, and an explicit domain to meet the other
-    part on."""
+    """--nodes: known names of this graph, at least one, and an explicit domain
+    to meet the other part on."""
     valid = graph_names(args)
     unknown = [name for name in args.nodes if name not in valid]
     if unknown or not args.nodes:
         what = f"unknown node(s) {', '.join(unknown)}" if unknown else 'no node named'
-        raise ValueError(
-            f"--nodes: {what}; the nodes of this graph are {','.join(valid)}"
-            + (' (with --driver sim)' if args.driver == 'hardware' and 'sim' in unknown else '')
-            + (' (the recorder is off: --no-record)' if 'recorder' in unknown and args.no_record
-               else '') + (' (the view is off: --no-foxglove)'
-                           if 'foxglove_bridge' in unknown and args.no_foxglove else ''))
+        raise ValueError(f"--nodes: {what}; the nodes of this graph are {','.join(valid)}"
+                         + (' (with --driver sim)'
+                            if args.driver == 'hardware' and 'sim' in unknown else '')
+                         + (' (the recorder is off: --no-record)'
+                            if 'recorder' in unknown and args.no_record else '')
+                         + (' (the view is off: --no-foxglove)'
+                            if 'foxglove_bridge' in unknown and args.no_foxglove else ''))
     if args.domain_id is None:
-        raise ValueError(
-            '--nodes needs an explicit --domain-id: the other part of the graph must find this one'
-        )
+        raise ValueError('--nodes needs an explicit --domain-id: the other part of the graph '
+                         'must find this one')
 
 
 def started_here(args, name: str) -> bool:
@@ -264,9 +260,9 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
             commands = [(COMPOSED, command_for('emobot_bringup', 'compose',
                                                composed_arguments(nodes, args.params_file)))]
         else:
-            commands = [(spec.name,
-                         command_for(spec.package, spec.executable,
-                                     ros_args(spec, args.params_file))) for spec in nodes]
+            commands = [(spec.name, command_for(spec.package, spec.executable,
+                                                ros_args(spec, args.params_file)))
+                        for spec in nodes]
     except (ValueError, FileNotFoundError) as exc:
         report(f'error: {exc}')
         return 2
@@ -282,11 +278,11 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     report(f'run directory {run_dir}; ROS_DOMAIN_ID={domain_id} ({args.discovery} discovery)')
     if args.nodes is not None:
         elsewhere = [name for name in graph_names(args) if name not in args.nodes]
-        report(
-            f"a part of the graph: {', '.join(args.nodes)}; the others ({', '.join(elsewhere) or 'none'}) "
-            f'are to be started by a run with the same options and --nodes on ROS_DOMAIN_ID={domain_id}'
-            + ('; the simulator waits for them before its first tick' if started_here(args, 'sim'
-                                                                                      ) else ''))
+        report(f"a part of the graph: {', '.join(args.nodes)}; "
+               f"the others ({', '.join(elsewhere) or 'none'}) are to be started by a run with "
+               f'the same options and --nodes on ROS_DOMAIN_ID={domain_id}'
+               + ('; the simulator waits for them before its first tick'
+                  if started_here(args, 'sim') else ''))
 
     stop = _StopRequest()
     signal.signal(signal.SIGINT, stop)
@@ -300,9 +296,8 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     for name, argv in commands:
         supervisor.start(name, argv)
     if foxglove_port is not None:
-        report(
-            f'Foxglove view: ws://localhost:{foxglove_port} (layout to import: {foxglove_layout()})'
-        )
+        report(f'Foxglove view: ws://localhost:{foxglove_port} '
+               f'(layout to import: {foxglove_layout()})')
     status = None
     if not args.no_status:
         from emobot_bringup.status_node import ConsoleStatus
@@ -316,8 +311,8 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
         if stop.signal is not None:
             ended_by = signal.Signals(stop.signal).name
             break
-        if args.driver == 'hardware' and args.duration and time.monotonic(
-        ) - started >= args.duration:
+        if (args.driver == 'hardware' and args.duration
+                and time.monotonic() - started >= args.duration):
             ended_by = 'duration'
             break
         exited = supervisor.first_exited(skip=gone)
@@ -327,17 +322,15 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
             gone.add(exited)
             if status is not None:
                 status.end_line()
-            report(
-                f'{exited.name} ended (exit code {exited.returncode}); the run goes on without it; '
-                f'last lines of {exited.log_path}:\n' + exited.log_tail())
-        elif exited.name in SOURCE_NODES + (
-                COMPOSED,) and exited.returncode == 0 and args.duration is not None:
+            report(f'{exited.name} ended (exit code {exited.returncode}); the run goes on '
+                   f'without it; last lines of {exited.log_path}:\n' + exited.log_tail())
+        elif (exited.name in SOURCE_NODES + (COMPOSED,) and exited.returncode == 0
+              and args.duration is not None):
             ended_by = 'duration'
         else:
             died.append(exited)
-            report(
-                f'node {exited.name} died (exit code {exited.returncode}); last lines of {exited.log_path}:\n'
-                + exited.log_tail())
+            report(f'node {exited.name} died (exit code {exited.returncode}); '
+                   f'last lines of {exited.log_path}:\n' + exited.log_tail())
             ended_by = f'death of {exited.name}'
     if status is not None:
         status.close()
@@ -370,9 +363,9 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
 def main(argv=None) -> int:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     if args.domain_id is not None and args.domain_id > SAFE_MAX:
-        report(
-            f'warning: ROS 2 documents domain ids 0..{SAFE_MAX} as safe on Linux; the DDS ports of '
-            f'{args.domain_id} can collide with the ephemeral ports of other programs')
+        report(f'warning: ROS 2 documents domain ids 0..{SAFE_MAX} as safe on Linux; '
+               f'the DDS ports of {args.domain_id} can collide with the ephemeral ports of '
+               'other programs')
     # The runs of a split graph share their domain; a whole graph has it to itself.
     lease = DomainLease(args.domain_id, shared=args.nodes is not None)
     try:

@@ -1,4 +1,5 @@
-"""`scripts/emobot topic|param|service`: the parts of the `ros2` CLI a wheel install lacks, without rclpy.
+"""`scripts/emobot topic|param|service`: the parts of the `ros2` CLI
+a wheel install lacks, without rclpy.
 
 The wheels of ROS 2 Jazzy bring rclpy but no `ros2` command, so a user of the
 wheel install could not echo a topic, set a parameter or call a service of a
@@ -29,8 +30,8 @@ _BOUNDED_STRING = re.compile(r'^w?string<=\d+$')
 # --- type names -------------------------------------------------------------------------------
 
 def split_type(name: str, kind: str = 'msg') -> tuple:
-    """'std_msgs/msg/Float32', 'std_msgs/Float32' or 'std_msgs.msg.Float32' -> ('std_msgs', 'msg',
-    'Float32')."""
+    """'std_msgs/msg/Float32', 'std_msgs/Float32' or 'std_msgs.msg.Float32'
+    -> ('std_msgs', 'msg', 'Float32')."""
     parts = [p for p in re.split(r'[/.]', name.strip()) if p]
     if len(parts) == 2:
         parts = [parts[0], kind, parts[1]]
@@ -67,10 +68,8 @@ def is_message_type(field_type: str) -> bool:
 def to_plain(value):
     """A message as nested dicts (in field order), lists and plain numbers and strings."""
     if hasattr(value, 'get_fields_and_field_types'):
-        return {
-            name: to_plain(getattr(value, name))
-            for name in value.get_fields_and_field_types()
-        }
+        return {name: to_plain(getattr(value, name))
+                for name in value.get_fields_and_field_types()}
     if isinstance(value, (bytes, bytearray)):
         return list(value)
     if isinstance(value, (list, tuple, array.array)) or type(value).__name__ == 'ndarray':
@@ -98,10 +97,11 @@ _Dumper.add_representer(float, _represent_float)
 
 
 def format_yaml(value) -> str:
-    """A plain value (to_plain) as block YAML, as `ros2 topic echo` prints it, without the '---'."""
+    """A plain value (to_plain) as block YAML, as `ros2 topic echo` prints it,
+    without the '---'."""
     if not isinstance(value, (dict, list)):
-        return yaml.dump(value, Dumper=_Dumper, default_flow_style=False, width=1 << 16).rstrip('\n') \
-            .removesuffix('\n...')
+        return (yaml.dump(value, Dumper=_Dumper, default_flow_style=False, width=1 << 16)
+                .rstrip('\n').removesuffix('\n...'))
     return yaml.dump(value, Dumper=_Dumper, default_flow_style=False, sort_keys=False,
                      width=1 << 16).rstrip('\n')
 
@@ -112,13 +112,13 @@ def select_field(plain, path: str):
     for part in [p for p in path.split('.') if p]:
         if isinstance(value, dict) and part in value:
             value = value[part]
-        elif isinstance(
-                value,
-                list) and part.lstrip('-').isdigit() and -len(value) <= int(part) < len(value):
+        elif (isinstance(value, list) and part.lstrip('-').isdigit()
+              and -len(value) <= int(part) < len(value)):
             value = value[int(part)]
         else:
-            known = ', '.join(value) if isinstance(value, dict) else f'an index below {len(value)}' \
-                if isinstance(value, list) else 'nothing: it is a value'
+            known = (', '.join(value) if isinstance(value, dict)
+                     else f'an index below {len(value)}' if isinstance(value, list)
+                     else 'nothing: it is a value')
             raise KeyError(f"no field '{part}' in '{path}' (there is {known})")
     return value
 
@@ -208,18 +208,17 @@ def _full_name(field_type: str) -> str:
 
 # --- parameters (ros2 param) ------------------------------------------------------------------
 
-PARAMETER_KINDS = {
-    1: 'bool', 2: 'integer', 3: 'double', 4: 'string', 5: 'byte_array', 6: 'bool_array',
-    7: 'integer_array', 8: 'double_array', 9: 'string_array'
-}
-"""rcl_interfaces/msg/ParameterType's numbers (0 is NOT_SET) and the field of ParameterValue they use."""
+PARAMETER_KINDS = {1: 'bool', 2: 'integer', 3: 'double', 4: 'string', 5: 'byte_array',
+                   6: 'bool_array', 7: 'integer_array', 8: 'double_array', 9: 'string_array'}
+"""rcl_interfaces/msg/ParameterType's numbers (0 is NOT_SET)
+and the field of ParameterValue they use."""
 KIND_NUMBERS = {kind: number for number, kind in PARAMETER_KINDS.items()}
 
 
 def parameter_value(text: str) -> tuple:
     """(kind, value) of a parameter value given as text, read as YAML as `ros2 param set` reads it:
-    'true' a bool, '3' an integer, '0.5' a double, '[0.0, -0.4, 0]' a double array, anything else a
-    string."""
+    'true' a bool, '3' an integer, '0.5' a double, '[0.0, -0.4, 0]' a double array,
+    anything else a string."""
     try:
         value = yaml.safe_load(text)
     except yaml.YAMLError:
@@ -270,29 +269,31 @@ class RateWindow:
         self.times.append(t)
 
     def stats(self):
-        """(rate per s, min, max, std dev of the intervals, intervals) or None before two messages."""
+        """(rate per s, min, max, std dev of the intervals, intervals)
+        or None before two messages."""
         if len(self.times) < 2:
             return None
         times = list(self.times)
         intervals = [b - a for a, b in zip(times, times[1:])]
         mean = (times[-1] - times[0]) / len(intervals)
         std = math.sqrt(sum((d - mean) ** 2 for d in intervals) / len(intervals))
-        return (1.0 / mean
-                if mean > 0 else math.inf), min(intervals), max(intervals), std, len(intervals)
+        return ((1.0 / mean if mean > 0 else math.inf), min(intervals), max(intervals), std,
+                len(intervals))
 
 
 def format_rate(stats) -> str:
     if stats is None:
         return 'no new messages'
     rate, low, high, std, count = stats
-    return f'average rate: {rate:.3f}\n\tmin: {low:.3f}s max: {high:.3f}s std dev: {std:.5f}s window: {count + 1}'
+    return (f'average rate: {rate:.3f}\n\tmin: {low:.3f}s max: {high:.3f}s std dev: {std:.5f}s '
+            f'window: {count + 1}')
 
 
 # --- QoS (ros2 topic echo adapts to the publishers) -------------------------------------------
 
 def subscription_qos(publishers) -> tuple:
-    """(reliable, transient_local) of a subscription that hears every publisher: [(reliable,
-    transient_local)].
+    """(reliable, transient_local) of a subscription that hears every publisher:
+    [(reliable, transient_local)].
 
     Reliable only if every publisher is (a reliable reader does not match a best-effort writer),
     transient local only if every publisher is (then it receives what they kept)."""
@@ -304,17 +305,17 @@ def subscription_qos(publishers) -> tuple:
 
 # --- command line -----------------------------------------------------------------------------
 
-EPILOG = (
-    "The tools join the newest live run of this machine (scripts/emobot run), as `scripts/emobot exec` "
-    "does, unless --domain-id N is given (anywhere on the line) or ROS_DOMAIN_ID is set. Where a `ros2` "
-    "command exists (a full ROS 2 Jazzy install) scripts/emobot hands over to it instead "
-    "(`ros2 topic ...`), which does not know the options marked (emobot).")
+EPILOG = ("The tools join the newest live run of this machine (scripts/emobot run), as "
+          "`scripts/emobot exec` does, unless --domain-id N is given (anywhere on the line) or "
+          "ROS_DOMAIN_ID is set. Where a `ros2` command exists (a full ROS 2 Jazzy install) "
+          "scripts/emobot hands over to it instead (`ros2 topic ...`), which does not know the "
+          "options marked (emobot).")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog='scripts/emobot', epilog=EPILOG,
-        description='Small ros2 topic, param and service tools for the wheel install.')
+    parser = argparse.ArgumentParser(prog='scripts/emobot', epilog=EPILOG,
+                                     description='Small ros2 topic, param and service tools '
+                                                 'for the wheel install.')
     verbs = parser.add_subparsers(dest='verb', required=True, metavar='{topic,param,service}')
 
     topic = verbs.add_parser('topic', help='list, echo, measure and publish topics', epilog=EPILOG)
@@ -405,8 +406,8 @@ def parse_args(argv):
         if args.values:
             build_parser().error(f'not a service type: {args.service_type!r}')
         args.service_type, args.values = None, args.service_type       # `call NAME '{...}'`
-    if args.verb == 'topic' and args.command == 'pub' and not (args.rate > 0
-                                                               and math.isfinite(args.rate)):
+    if (args.verb == 'topic' and args.command == 'pub'
+            and not (args.rate > 0 and math.isfinite(args.rate))):
         build_parser().error('--rate must be a finite number > 0')
     return args
 

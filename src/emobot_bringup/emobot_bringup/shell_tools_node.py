@@ -1,4 +1,5 @@
-"""`scripts/emobot topic|param|service`: the graph side of the shell tools (the rest is shell_tools.py).
+"""`scripts/emobot topic|param|service`: the graph side of the shell tools
+(the rest is shell_tools.py).
 
 One short-lived rclpy node, `emobot_shell`, on the domain scripts/emobot chose
 (the newest live run's, or --domain-id); it waits for what it needs (a
@@ -43,8 +44,8 @@ def load_type(name: str, kind: str = 'msg'):
     try:
         return getattr(importlib.import_module(f'{package}.{sub}'), cls)
     except (ImportError, AttributeError):
-        raise Failure(f'unknown type {package}/{sub}/{cls} (is its package installed and sourced?)'
-                      ) from None
+        raise Failure(f'unknown type {package}/{sub}/{cls} '
+                      '(is its package installed and sourced?)') from None
 
 
 class Shell:
@@ -85,9 +86,8 @@ class Shell:
         found = []
 
         def appeared():
-            found[:] = [
-                types for name, types in self.node.get_topic_names_and_types() if name == topic
-            ]
+            found[:] = [types for name, types in self.node.get_topic_names_and_types()
+                        if name == topic]
             return bool(found)
         warned = False
         while not self.spin_until(appeared, timeout=5.0 if timeout is None else timeout):
@@ -242,8 +242,8 @@ class Shell:
             parameters=[Parameter(name=args.parameter_name, value=parameter_value)])
         result = self._call(client, request, args.timeout).results[0]
         if not result.successful:
-            raise Failure(f'Setting parameter failed: {result.reason}' if result.
-                          reason else 'Setting parameter failed')
+            raise Failure(f'Setting parameter failed: {result.reason}' if result.reason
+                          else 'Setting parameter failed')
         print('Set parameter successful')
 
     # --- services ---
@@ -262,15 +262,12 @@ class Shell:
             found = []
 
             def appeared():
-                found[:] = [
-                    types for name, types in self.node.get_service_names_and_types()
-                    if name == service
-                ]
+                found[:] = [types for name, types in self.node.get_service_names_and_types()
+                            if name == service]
                 return bool(found)
             if not self.spin_until(appeared, timeout=args.timeout):
-                raise Failure(
-                    f'no service {service} within {args.timeout:g} s (is the node running, on this domain?)'
-                )
+                raise Failure(f'no service {service} within {args.timeout:g} s '
+                              '(is the node running, on this domain?)')
             srv = load_type(found[0][0], 'srv')
         try:
             request = fill_message(srv.Request(), parse_values(args.values), load_type)

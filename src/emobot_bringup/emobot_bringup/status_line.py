@@ -27,7 +27,7 @@ class Snapshot:
     speed: Optional[float] = None         # tick time / wall time
     behaviour: Optional[str] = None
     box: tuple = ()                       # ((axis, level name), ...)
-    values: tuple = ()  # ((name, value in [-1, 1]), ...): the drives, then the emotions
+    values: tuple = ()                    # ((name, value in [-1, 1]), ...): drives, then emotions
     bag_bytes: Optional[int] = None       # None: not recording
 
 
@@ -41,8 +41,8 @@ def _size(count: int) -> str:
 
 
 def format_status(snapshot: Snapshot, width: Optional[int] = None) -> str:
-    """The status line, e.g. `t 61.2 s x15.3 escape box fa:H hu:vL ho:L cu:H fa +0.12 ... bag 3.1
-    MB`."""
+    """The status line, e.g.
+    `t 61.2 s  x15.3  escape  box fa:H hu:vL ho:L cu:H  fa +0.12 ...  bag 3.1 MB`."""
     s = snapshot
     parts = [
         f't {s.time:.1f} s' if s.time is not None else 't -',

@@ -53,8 +53,8 @@ class Process:
             pass
 
     def reap(self):
-        """After the main process ended, make sure nothing of its group is left (e.g. under `ros2
-        run`)."""
+        """After the main process ended, make sure nothing of its group is left
+        (e.g. under `ros2 run`)."""
         self.signal(signal.SIGKILL)
         self._log.close()
 
@@ -76,8 +76,8 @@ class Supervisor:
         self.processes = []
 
     def start(self, name: str, argv: list) -> Process:
-        process = Process(name, argv, os.path.join(self.log_dir, f'{name}.log'), self.env,
-                          self.pass_fds)
+        process = Process(name, argv, os.path.join(self.log_dir, f'{name}.log'),
+                          self.env, self.pass_fds)
         self.processes.append(process)
         self.report(f'started {name} (pid {process.popen.pid}): {" ".join(argv)}')
         return process
@@ -89,10 +89,10 @@ class Supervisor:
         return None
 
     def stop(self, order, grace: float) -> None:
-        """SIGINT in `order` (names; the rest after), one at a time; SIGKILL after `grace` seconds
-        each."""
-        ranked = sorted(self.processes, key=lambda p: order.index(p.name)
-                        if p.name in order else len(order))
+        """SIGINT in `order` (names; the rest after), one at a time;
+        SIGKILL after `grace` seconds each."""
+        ranked = sorted(self.processes,
+                        key=lambda p: order.index(p.name) if p.name in order else len(order))
         for process in ranked:
             if process.returncode is None:
                 process.signal(signal.SIGINT)

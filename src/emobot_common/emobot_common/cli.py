@@ -8,8 +8,8 @@ EXIT_BROKEN_PIPE = 128 + signal.SIGPIPE
 
 
 def writing_to_stdout(main):
-    """Run a tool's main(); when the reader of stdout goes away (`matrix_dump | head`) stop quietly, as a
-    Unix filter does, instead of printing a BrokenPipeError traceback."""
+    """Run a tool's main(); when the reader of stdout goes away (`matrix_dump | head`) stop
+    quietly, as a Unix filter does, instead of printing a BrokenPipeError traceback."""
     try:
         code = main()
         sys.stdout.flush()

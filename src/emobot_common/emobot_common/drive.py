@@ -61,8 +61,8 @@ class CommandGate:
         return reason
 
     def clear(self):
-        """Drop the held command: the robot stays stopped until a new one comes (e.g. after a link
-        outage)."""
+        """Drop the held command: the robot stays stopped until a new one comes
+        (e.g. after a link outage)."""
         self._since = None
 
     def command(self, now: float) -> tuple:

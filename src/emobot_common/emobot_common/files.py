@@ -52,7 +52,8 @@ def replacing(path: str):
 
 
 def remove_stale_temporaries(directory: str, prefix: str, suffix: str) -> list:
-    """Remove the temporary files of `replacing` whose writer process is gone (killed mid-write)."""
+    """Remove the temporary files of `replacing` whose writer process is gone
+    (killed mid-write)."""
     pattern = re.compile(re.escape(prefix) + r'(\d+)\.[^/]*' + re.escape(suffix) + '$')
     removed = []
     try:

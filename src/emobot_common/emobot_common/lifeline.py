@@ -72,9 +72,8 @@ def runner_of(environ) -> tuple:
         pid = int(text)
         grace = float(environ.get(RUNNER_GRACE_ENV, DEFAULT_GRACE))
     except ValueError:
-        raise ValueError(
-            f'{RUNNER_PID_ENV}={text!r} / {RUNNER_GRACE_ENV}: expected a pid and seconds'
-        ) from None
+        raise ValueError(f'{RUNNER_PID_ENV}={text!r} / {RUNNER_GRACE_ENV}: '
+                         'expected a pid and seconds') from None
     if pid <= 0 or not grace >= 0.0:
         raise ValueError(f'{RUNNER_PID_ENV}={pid}, {RUNNER_GRACE_ENV}={grace}: out of range')
     return pid, grace
@@ -106,8 +105,8 @@ class Lifeline:
 
 
 def watch_runner(name: str, environ=None):
-    """Start the watch if this process was started by a runner: a Lifeline (or None without a
-    runner).
+    """Start the watch if this process was started by a runner:
+    a Lifeline (or None without a runner).
 
     A runner that is already gone stops the process as soon as it is armed.
     """

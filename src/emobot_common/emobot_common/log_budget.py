@@ -18,7 +18,8 @@ class LogBudget:
         self.held_back = 0
 
     def take(self, now: float) -> Optional[int]:
-        """None: hold this message back. Otherwise log it: the number held back since the last one."""
+        """None: hold this message back.
+        Otherwise log it: the number held back since the last one."""
         if self._window_start is None or now - self._window_start >= self.period:
             self._window_start, self._used = now, 0
         if self._used >= self.burst:

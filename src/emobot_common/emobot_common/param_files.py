@@ -46,8 +46,8 @@ class Section:
 
 
 def matches(pattern: str, node_fqn: str) -> bool:
-    """Whether a node-name key of a parameter file applies to the node `node_fqn` (e.g.
-    '/selector')."""
+    """Whether a node-name key of a parameter file applies to the node `node_fqn`
+    (e.g. '/selector')."""
     if not pattern.startswith('/'):
         pattern = '/' + pattern
     regex = ''
@@ -85,9 +85,8 @@ def _check_value(source, where, value):
         kinds = {bool if isinstance(v, bool) else float if isinstance(v, (int, float)) else type(v)
                  for v in value}
         if value and (len(kinds) != 1 or not kinds <= set(_SCALARS)):
-            raise ValueError(
-                f'{source}: {where}: a list parameter holds values of one type (bool, number or '
-                f'string), got {value!r}')
+            raise ValueError(f'{source}: {where}: a list parameter holds values of one type '
+                             f'(bool, number or string), got {value!r}')
         return
     raise ValueError(f'{source}: {where}: {value!r} is no ROS parameter value')
 
@@ -106,9 +105,8 @@ def parse(doc, source: str) -> List[Section]:
                 f'{source}: {pattern}: expected exactly the key {PARAMETERS_KEY!r}, got {keys}')
         parameters = body[PARAMETERS_KEY]
         if not isinstance(parameters, dict):
-            raise ValueError(
-                f'{source}: {pattern}.{PARAMETERS_KEY}: expected a mapping of parameters, '
-                f'got {type(parameters).__name__}')
+            raise ValueError(f'{source}: {pattern}.{PARAMETERS_KEY}: expected a mapping of '
+                             f'parameters, got {type(parameters).__name__}')
         flat = {}
         _flatten(source, f'{pattern}.{PARAMETERS_KEY}', parameters, '', flat)
         sections.append(Section(source, pattern, flat))
@@ -145,8 +143,8 @@ def files_in_arguments(argv: Sequence[str]) -> List[str]:
 
 
 def unknown_overrides(node_fqn: str, overrides, declared, sections: Sequence[Section]):
-    """(refused, ignored): the override names a node did not declare, split by where they came
-    from.
+    """(refused, ignored): the override names a node did not declare,
+    split by where they came from.
 
     `refused` were given to this node by name (a section that names it without a
     wildcard, or `-p`); `ignored` only by wildcard sections, which are meant for

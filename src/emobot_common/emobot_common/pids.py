@@ -1,5 +1,5 @@
-"""Whether a process still exists, by pid (shared by the runner watch and the temporary-file
-sweep)."""
+"""Whether a process still exists, by pid
+(shared by the runner watch and the temporary-file sweep)."""
 import os
 
 

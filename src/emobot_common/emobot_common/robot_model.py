@@ -51,9 +51,8 @@ class RobotModel:
         return tuple(out)
 
 
-ROBOT_PARAM = ParamSpec(
-    'robot', ROBOTS[0], f'robot description: a shipped name ({", ".join(ROBOTS)}) or a '
-    'path to a YAML file', read_only=True)
+ROBOT_PARAM = ParamSpec('robot', ROBOTS[0], 'robot description: a shipped name '
+                        f'({", ".join(ROBOTS)}) or a path to a YAML file', read_only=True)
 """The `robot` parameter of the nodes that need the robot's body and rangers (sim, behaviours)."""
 
 
@@ -98,19 +97,14 @@ def load_robot(path: str = None) -> RobotModel:
             raise ValueError(
                 f'infrared.sensors: expected 1 to {NUM_IR} sensors, found {len(sensors)}')
         return RobotModel(
-            length=float(body['length']),
-            width=float(body['width']),
-            height=float(body['height']),
-            mass=float(body['mass']),
-            track_width=float(drive['track_width']),
+            length=float(body['length']), width=float(body['width']), height=float(body['height']),
+            mass=float(body['mass']), track_width=float(drive['track_width']),
             max_speed=float(drive['max_speed']),
             max_turn_rate=math.radians(float(drive['max_turn_rate'])),
             max_track_speed=float(drive['max_track_speed']),
             max_track_accel=float(drive['max_track_accel']),
-            ir_min_range=float(ir['min_range']),
-            ir_max_range=float(ir['max_range']),
-            ir_beam_width=float(ir['beam_width']),
-            ir_rays_per_beam=int(ir['rays_per_beam']),
+            ir_min_range=float(ir['min_range']), ir_max_range=float(ir['max_range']),
+            ir_beam_width=float(ir['beam_width']), ir_rays_per_beam=int(ir['rays_per_beam']),
             ir_noise_std=float(ir['noise_std']),
             ir=tuple(_pose(s, f'infrared.sensors[{i}]') for i, s in enumerate(sensors)),
             light_right=_pose(light['right'], 'light.right'),

@@ -81,9 +81,8 @@ def _flat(config) -> Iterator:
         elif s.keys is not None:
             unknown = [key for key in value if key not in s.keys]
             if unknown:
-                raise ValueError(
-                    f'{s.name.format(key=unknown[0])}: {unknown[0]!r} is not one of {list(s.keys)}'
-                )
+                raise ValueError(f'{s.name.format(key=unknown[0])}: {unknown[0]!r} is not one of '
+                                 f'{list(s.keys)}')
             defaults = _field_default(f)
             for key in s.keys:
                 yield (ParamSpec(s.name.format(key=key), defaults[key],
@@ -133,32 +132,33 @@ def check_value(spec: ParamSpec, value, kind: str = 'parameter'):
             raise ValueError(f'{where}: must be true or false')
         return value
     if isinstance(default, (int, float)):
-        if isinstance(value, bool) or not isinstance(value,
-                                                     (int, float)) or not math.isfinite(value):
+        if (isinstance(value, bool) or not isinstance(value, (int, float))
+                or not math.isfinite(value)):
             raise ValueError(f'{where}: must be a finite number')
-        if (spec.min is not None and value < spec.min) or (spec.max is not None
-                                                           and value > spec.max):
+        if ((spec.min is not None and value < spec.min)
+                or (spec.max is not None and value > spec.max)):
             low = '-inf' if spec.min is None else f'{spec.min:g}'
             high = 'inf' if spec.max is None else f'{spec.max:g}'
             raise ValueError(f'{where}: outside [{low}, {high}]')
         return float(value) if isinstance(default, float) else value
-    if isinstance(default, str) and (not isinstance(value, str) or
-                                     (spec.choices and value not in spec.choices)):
+    if isinstance(default, str) and (not isinstance(value, str)
+                                     or (spec.choices and value not in spec.choices)):
         raise ValueError(f'{where}: must be one of {list(spec.choices or ())}')
     return value
 
 
 def check(config) -> None:
-    """Raise ValueError naming the first parameter outside its range or choices (nested ones too)."""
+    """Raise ValueError naming the first parameter outside its range or choices
+    (nested ones too)."""
     for spec, value in _flat(config):
         check_value(spec, value)
 
 
 def resolve(specs: Sequence[ParamSpec], overrides: Optional[dict] = None,
             kind: str = 'parameter') -> dict:
-    """{name: value} of a table of ParamSpecs: the defaults with `overrides` applied (text becomes
-    a number where the parameter is one), every value checked; an unknown name lists the known
-    ones."""
+    """{name: value} of a table of ParamSpecs: the defaults with `overrides` applied
+    (text becomes a number where the parameter is one), every value checked; an unknown name
+    lists the known ones."""
     by_name = {spec.name: spec for spec in specs}
     values = {spec.name: spec.default for spec in specs}
     for name, value in (overrides or {}).items():

@@ -1,10 +1,11 @@
 """One control tick of raw sensor data, and its assembly from separate messages.
 
-The simulator (and the hardware driver) publish every sensor of a tick with the same header stamp:
-one Range per ranger (18 on the EMOBOT robot), 2 Illuminance, 1 Odometry. Consumers that need them
-together (the virtual sensors, the behaviour primitives) collect them by stamp, like
-message_filters' exact-time policy. This is what keeps a lockstep run deterministic: a node
-computes on a complete tick, never on a mix of two.
+The simulator (and the hardware driver) publish every sensor of a tick with the
+same header stamp: one Range per ranger (18 on the EMOBOT robot), 2 Illuminance,
+1 Odometry. Consumers that need them together (the virtual sensors, the behaviour
+primitives) collect them by stamp, like message_filters' exact-time policy. This
+is what keeps a lockstep run deterministic: a node computes on a complete tick,
+never on a mix of two.
 """
 from dataclasses import dataclass, field
 import math
@@ -18,8 +19,8 @@ from emobot_common.contract import NUM_IR
 class SensorFrame:
     stamp: float                        # s (simulated time under the simulator)
     ranges: np.ndarray = field(default_factory=lambda: np.full(NUM_IR, math.inf))
-    """Metres, REP 117: +inf nothing within max_range, -inf too close, nan invalid; one per ranger of
-    the robot description (18 on the EMOBOT robot, the default)."""
+    """Metres, REP 117: +inf nothing within max_range, -inf too close, nan invalid; one per
+    ranger of the robot description (18 on the EMOBOT robot, the default)."""
     light_right: float = 0.0            # lux
     light_ceiling: float = 0.0          # lux
     x: float = 0.0                      # odometry pose in the odom frame
@@ -30,8 +31,8 @@ class SensorFrame:
 
 
 def stamp_parts(t: float) -> tuple:
-    """(sec, nanosec) of builtin_interfaces/Time for `t` seconds, as every stamp of the graph is
-    sent."""
+    """(sec, nanosec) of builtin_interfaces/Time for `t` seconds,
+    as every stamp of the graph is sent."""
     sec = math.floor(t)
     nanosec = int(round((t - sec) * 1e9))
     if nanosec >= 1_000_000_000:
@@ -72,9 +73,7 @@ class FrameAssembler:
         slot = self._pending.get(stamp)
         if slot is None:
             slot = self._pending[stamp] = [
-                SensorFrame(stamp=stamp, ranges=np.full(self._num_ir, math.inf)),
-                set()
-            ]
+                SensorFrame(stamp=stamp, ranges=np.full(self._num_ir, math.inf)), set()]
             while len(self._pending) > self._max_pending:
                 del self._pending[min(self._pending)]
         return slot

@@ -146,9 +146,8 @@ class LockstepSource:
     def __init__(self, rate: float, answer_timeout: float, max_recorder_lag: int = 0,
                  recorder_timeout: float = 10.0):
         if not rate > 0 or not answer_timeout > 0:
-            raise ValueError(
-                f'LockstepSource needs rate > 0 and answer_timeout > 0, got {rate}, {answer_timeout}'
-            )
+            raise ValueError('LockstepSource needs rate > 0 and answer_timeout > 0, '
+                             f'got {rate}, {answer_timeout}')
         self.rate = rate
         self.answer_timeout = answer_timeout
         self.max_recorder_lag = int(max_recorder_lag)

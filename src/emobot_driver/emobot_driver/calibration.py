@@ -72,9 +72,8 @@ def _number(doc, key, where, positive=True) -> float:
     except (TypeError, ValueError):
         raise ValueError(f'{where}.{key}: expected a number, got {doc[key]!r}') from None
     if not math.isfinite(value) or (positive and value <= 0.0):
-        raise ValueError(
-            f'{where}.{key}: expected a {"positive " if positive else ""}finite number, got {value}'
-        )
+        raise ValueError(f'{where}.{key}: expected a {"positive " if positive else ""}finite '
+                         f'number, got {value}')
     return value
 
 

@@ -1,10 +1,11 @@
 """driver_node: the robot's board over a serial line, in place of the simulator.
 
-Publishes the simulator's sensor topics (minus /clock and the sim-only ones) and the
-`sensors/frame` bundle, one tick per sensor frame from the board, every message of a tick stamped
-with the node clock at the frame's receipt; turns cmd_vel into track speeds; keeps the link up
-(docs/driver.md). The protocol, calibration, kinematics and link logic are pure modules beside this
-one; this class only does I/O and wiring.
+Publishes the simulator's sensor topics (minus /clock and the sim-only ones) and
+the `sensors/frame` bundle, one tick per sensor frame from the board, every
+message of a tick stamped with the node clock at the frame's receipt; turns
+cmd_vel into track speeds; keeps the link up (docs/driver.md). The protocol,
+calibration, kinematics and link logic are pure modules beside this one; this
+class only does I/O and wiring.
 """
 import time
 
@@ -37,36 +38,30 @@ PARAMS = (
     ParamSpec('baud', protocol.BAUD, 'serial line speed, bit/s (8N1)', min=1200, max=4000000),
     ParamSpec('cmd_timeout', 0.5, 'no valid cmd_vel for this long (s) -> motors commanded to zero',
               min=0.01, max=10.0),
-    ParamSpec(
-        'link_timeout', DEFAULT_LINK_TIMEOUT,
-        'no valid frame from the board for this long (s) -> link lost '
-        f'(the board heartbeats every {protocol.BOARD_HEARTBEAT_PERIOD:g} s even when not streaming)',
-        min=0.05, max=10.0),
+    ParamSpec('link_timeout', DEFAULT_LINK_TIMEOUT,
+              'no valid frame from the board for this long (s) -> link lost (the board '
+              f'heartbeats every {protocol.BOARD_HEARTBEAT_PERIOD:g} s even when not streaming)',
+              min=0.05, max=10.0),
     ParamSpec('calibration_file', '',
               'sensor/encoder calibration YAML; empty = the package default'),
     ParamSpec('robot_file', '', 'robot description YAML; empty = emobot_common robot.yaml'),
     ParamSpec('reconnect_backoff_min', 0.25, 'first wait (s) before reopening a lost port',
               min=0.01, max=60.0),
-    ParamSpec('reconnect_backoff_max', 4.0, 'longest wait (s) between reopen attempts', min=0.01,
-              max=600.0),
-    ParamSpec(
-        'stamped', True,
-        'subscribe cmd_vel as TwistStamped, as the behaviours node publishes it; false: plain '
-        'Twist, for third-party tools'),
+    ParamSpec('reconnect_backoff_max', 4.0, 'longest wait (s) between reopen attempts',
+              min=0.01, max=600.0),
+    ParamSpec('stamped', True, 'subscribe cmd_vel as TwistStamped, as the behaviours node '
+              'publishes it; false: plain Twist, for third-party tools'),
     ParamSpec('command_rate', 20.0,
-              'motor commands sent per second (also the board watchdog keep-alive)', min=5.0,
-              max=200.0),
+              'motor commands sent per second (also the board watchdog keep-alive)',
+              min=5.0, max=200.0),
     ParamSpec('diagnostics_period', 1.0,
-              'seconds between /diagnostics reports (also sent on a state change)', min=0.1,
-              max=60.0),
-    ParamSpec(
-        'wait_for_nodes', '',
-        'comma-separated names of nodes that must read the sensor topics before the '
-        'first tick is published (the runner lists the rest of its graph, recorder included); '
-        "'' = publish from the first frame", read_only=True),
-    ParamSpec('start_delay', 3.0,
-              'with wait_for_nodes: wall seconds the graph must be still before the first '
-              'tick', min=0.0, max=60.0, read_only=True),
+              'seconds between /diagnostics reports (also sent on a state change)',
+              min=0.1, max=60.0),
+    ParamSpec('wait_for_nodes', '', 'comma-separated names of nodes that must read the sensor '
+              'topics before the first tick is published (the runner lists the rest of its '
+              "graph, recorder included); '' = publish from the first frame", read_only=True),
+    ParamSpec('start_delay', 3.0, 'with wait_for_nodes: wall seconds the graph must be still '
+              'before the first tick', min=0.0, max=60.0, read_only=True),
 )
 
 
@@ -107,8 +102,8 @@ class DriverNode(LeanEntities, Node):
         self._sensor_pub = SensorPublisher(self, robot)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         if p['stamped']:
-            self.create_subscription(TwistStamped, TOPIC_CMD_VEL, lambda m: self._on_cmd(m.twist),
-                                     PIPELINE)
+            self.create_subscription(TwistStamped, TOPIC_CMD_VEL,
+                                     lambda m: self._on_cmd(m.twist), PIPELINE)
         else:
             self.create_subscription(Twist, TOPIC_CMD_VEL, self._on_cmd, PIPELINE)
         # Bytes come from the reading thread of SerialLink through this guard condition;
@@ -132,8 +127,8 @@ class DriverNode(LeanEntities, Node):
         left, right = track_speeds(*self._gate.command(now), self._track_width, *self._limits)
         self._sent = (int(round(left * 1000.0)), int(round(right * 1000.0)))
         self._motor_seq = (self._motor_seq + 1) & 0xFFFF
-        self._write(protocol.encode_motor(protocol.MotorCommand(self._motor_seq, *self._sent)),
-                    now)
+        self._write(
+            protocol.encode_motor(protocol.MotorCommand(self._motor_seq, *self._sent)), now)
         self._last_motor = now
 
     # --- the link -----------------------------------------------------------------
@@ -165,7 +160,8 @@ class DriverNode(LeanEntities, Node):
             return
         if now - self._last_motor >= 0.5 * self._command_period:   # not just sent for a cmd_vel
             self._send_motor(now)
-        if self._serial is not None and now - self._last_heartbeat >= protocol.HOST_HEARTBEAT_PERIOD:
+        if (self._serial is not None
+                and now - self._last_heartbeat >= protocol.HOST_HEARTBEAT_PERIOD):
             uptime_ms = int((now - self._start) * 1000.0)
             self._write(
                 protocol.encode_heartbeat(protocol.Heartbeat(uptime_ms, 0, from_board=False)), now)
@@ -246,30 +242,20 @@ class DriverNode(LeanEntities, Node):
         status = DiagnosticStatus()
         status.name = 'emobot_driver: serial link'
         status.hardware_id = self._port
-        status.level = (DiagnosticStatus.OK
-                        if link.state == LinkState.CONNECTED else DiagnosticStatus.ERROR)
+        status.level = (DiagnosticStatus.OK if link.state == LinkState.CONNECTED
+                        else DiagnosticStatus.ERROR)
         status.message = link.state.value
         values = {
-            'state': link.state.value,
-            'port': self._port,
-            'baud': self._baud,
-            'frames_ok': stats.frames_ok,
-            'frames_dropped': stats.frames_dropped,
-            'bad_checksum': stats.bad_checksum,
-            'bad_header': stats.bad_header,
-            'garbage_bytes': stats.garbage_bytes,
-            **self._counts,
-            'link_losses': link.losses,
-            'failed_attempts': link.failed_attempts,
+            'state': link.state.value, 'port': self._port, 'baud': self._baud,
+            'frames_ok': stats.frames_ok, 'frames_dropped': stats.frames_dropped,
+            'bad_checksum': stats.bad_checksum, 'bad_header': stats.bad_header,
+            'garbage_bytes': stats.garbage_bytes, **self._counts,
+            'link_losses': link.losses, 'failed_attempts': link.failed_attempts,
             'reconnects': max(link.connections - 1, 0),
-            'board_restarts': self._odom.restarts,
-            'odom_resyncs': self._odom.resyncs,
-            'backoff': f'{link.backoff:.3f}',
-            'cmd_timeouts': self._gate.timeouts,
-            'motor_left_mm_s': self._sent[0],
-            'motor_right_mm_s': self._sent[1],
-            'board_status': f'0x{self._board_status:02x}',
-            'last_error': link.last_error,
+            'board_restarts': self._odom.restarts, 'odom_resyncs': self._odom.resyncs,
+            'backoff': f'{link.backoff:.3f}', 'cmd_timeouts': self._gate.timeouts,
+            'motor_left_mm_s': self._sent[0], 'motor_right_mm_s': self._sent[1],
+            'board_status': f'0x{self._board_status:02x}', 'last_error': link.last_error,
         }
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg = DiagnosticArray()
@@ -278,8 +264,8 @@ class DriverNode(LeanEntities, Node):
         self._diag_pub.publish(msg)
 
     def close(self):
-        """Stop the motors on the way out (best effort: ROS is already shut down) and release the
-        port."""
+        """Stop the motors on the way out (best effort: ROS is already shut down)
+        and release the port."""
         if self._serial is not None:
             stop = protocol.MotorCommand((self._motor_seq + 1) & 0xFFFF, 0, 0)
             try:

@@ -29,11 +29,10 @@ SENSOR = 0x81
 BOARD_HEARTBEAT = 0x82
 ERROR = 0x83
 
-_MOTOR = struct.Struct('<Hhh')                       # seq, left mm/s, right mm/s
-_HEARTBEAT = struct.Struct('<IB')                    # uptime ms, flags
-# seq, time ms, ir raw, light raw x2, enc l/r, status
-_SENSOR = struct.Struct(f'<HI{NUM_IR}HHHiiB')
-_ERROR_HEAD = struct.Struct('<B')  # code, then up to ERROR_TEXT_MAX bytes of ASCII
+_MOTOR = struct.Struct('<Hhh')                 # seq, left mm/s, right mm/s
+_HEARTBEAT = struct.Struct('<IB')              # uptime ms, flags
+_SENSOR = struct.Struct(f'<HI{NUM_IR}HHHiiB')  # seq, time ms, ir raw, 2 light raw, enc l/r, status
+_ERROR_HEAD = struct.Struct('<B')              # code, then up to ERROR_TEXT_MAX bytes of ASCII
 ERROR_TEXT_MAX = 32
 
 # Payload length per type: a fixed size, or (min, max) for the error report.
@@ -121,11 +120,10 @@ def encode_heartbeat(hb: Heartbeat) -> bytes:
 
 
 def encode_sensor(pkt: SensorPacket) -> bytes:
-    return encode(
-        SENSOR,
-        _SENSOR.pack(pkt.seq & 0xFFFF, pkt.time_ms & 0xFFFFFFFF, *pkt.ir_raw,
-                     pkt.light_right_raw, pkt.light_ceiling_raw, _wrap32(pkt.enc_left),
-                     _wrap32(pkt.enc_right), pkt.status & 0xFF))
+    return encode(SENSOR, _SENSOR.pack(pkt.seq & 0xFFFF, pkt.time_ms & 0xFFFFFFFF, *pkt.ir_raw,
+                                       pkt.light_right_raw, pkt.light_ceiling_raw,
+                                       _wrap32(pkt.enc_left), _wrap32(pkt.enc_right),
+                                       pkt.status & 0xFF))
 
 
 def encode_error(report: ErrorReport) -> bytes:
@@ -153,8 +151,9 @@ def decode_payload(msg_type: int, payload: bytes):
         fields = _SENSOR.unpack(payload)
         return SensorPacket(seq=fields[0], time_ms=fields[1], ir_raw=tuple(fields[2:2 + NUM_IR]),
                             light_right_raw=fields[2 + NUM_IR],
-                            light_ceiling_raw=fields[3 + NUM_IR], enc_left=fields[4 + NUM_IR],
-                            enc_right=fields[5 + NUM_IR], status=fields[6 + NUM_IR])
+                            light_ceiling_raw=fields[3 + NUM_IR],
+                            enc_left=fields[4 + NUM_IR], enc_right=fields[5 + NUM_IR],
+                            status=fields[6 + NUM_IR])
     if msg_type == ERROR:
         return ErrorReport(payload[0], payload[1:].decode('ascii', 'replace'))
     raise ValueError(f'unknown message type 0x{msg_type:02x}')

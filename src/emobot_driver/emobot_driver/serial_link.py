@@ -22,7 +22,8 @@ WRITE_TIMEOUT = 0.5
 
 class SerialLink:
     def __init__(self, port: str, baud: int, wake):
-        """Open the port (raises serial.SerialException / OSError / ValueError) and start reading."""
+        """Open the port (raises serial.SerialException / OSError / ValueError)
+        and start reading."""
         self._serial = serial.Serial(port, baud, timeout=READ_WAIT, write_timeout=WRITE_TIMEOUT,
                                      exclusive=True)
         self.pending = collections.deque()  # bytes chunks, and at the end possibly an exception

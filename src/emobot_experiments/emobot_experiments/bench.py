@@ -51,11 +51,9 @@ from emobot_common.files import write_json_atomic
 
 from emobot_experiments.framework import machine_info
 
-GOALS = {
-    'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0),
-    'composed_lockstep_rtf': ('>=', 50.0), 'realtime_latency_p99_ms': ('<=', 5.0),
-    'recorder_dropped': ('<=', 0)
-}
+GOALS = {'headless_rtf': ('>=', 500.0), 'lockstep_rtf': ('>=', 25.0),
+         'composed_lockstep_rtf': ('>=', 50.0), 'realtime_latency_p99_ms': ('<=', 5.0),
+         'recorder_dropped': ('<=', 0)}
 HOPS_PER_TICK = 5
 """One lockstep tick: sim -> virtual_sensors -> ivs -> selector -> behaviours -> sim (cmd_vel)."""
 PARTS = ('headless', 'physics', 'simulator', 'profile', 'sweep', 'lockstep', 'composed_lockstep',
@@ -97,11 +95,11 @@ def headless_profile(duration: float, seed: int = 1) -> dict:
 
 
 STAGES = (('sim_physics', 'sim', 'step_physics'), ('sim_sensing', 'sim', '_sense'),
-          ('virtual_sensors', 'virtual', 'update'), ('ivs', 'ivs',
-                                                     'on_input'), ('selector', 'selector', 'step'),
-          ('bank', 'bank', 'step'), ('safety_memory', 'bank.safety.memory',
-                                     'update'), ('safety_apply', 'bank.safety', 'apply'))
-"""The stages of headless_stages: (name, the loop's attribute holding the core, the core's method)."""
+          ('virtual_sensors', 'virtual', 'update'), ('ivs', 'ivs', 'on_input'),
+          ('selector', 'selector', 'step'), ('bank', 'bank', 'step'),
+          ('safety_memory', 'bank.safety.memory', 'update'),
+          ('safety_apply', 'bank.safety', 'apply'))
+"""The stages of headless_stages: (name, the loop's attribute holding the core, its method)."""
 
 
 def headless_stages(duration: float, seed: int = 1) -> dict:
@@ -135,9 +133,9 @@ def headless_stages(duration: float, seed: int = 1) -> dict:
         ticks += 1
     us = {key: value / ticks * 1e6 for key, value in spent.items()}
     us['bank_primitives'] = us['bank'] - us['safety_memory'] - us['safety_apply']
-    us['loop'] = us['tick'] - sum(
-        us[key]
-        for key in ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank'))
+    us['loop'] = us['tick'] - sum(us[key] for key in ('sim_physics', 'sim_sensing',
+                                                        'virtual_sensors', 'ivs', 'selector',
+                                                        'bank'))
     order = ('sim_physics', 'sim_sensing', 'virtual_sensors', 'ivs', 'selector', 'bank_primitives',
              'safety_memory', 'safety_apply', 'loop', 'tick')
     return {key: round(us[key], 1) for key in order}
@@ -174,8 +172,8 @@ def sweep_seeds_per_minute(duration: float = 300.0, seeds: int = 6) -> dict:
     tasks = homeostasis.tasks(dict(homeostasis.PARAMS, duration=duration), seeds)
     jobs = os.cpu_count() or 1
     rates = {}
-    for key, executor in (('pool', PoolExecutor(jobs)), ('ray',
-                                                         RayExecutor('local', num_cpus=jobs))):
+    for key, executor in (('pool', PoolExecutor(jobs)),
+                          ('ray', RayExecutor('local', num_cpus=jobs))):
         try:
             with executor:
                 start = time.perf_counter()
@@ -241,11 +239,9 @@ def pingpong_rtt_ms(count: int = 500, timeout: float = 60.0) -> dict:
     if result.get('error') or not result['rtt_ms']:
         raise BenchError(f"ping-pong: {result.get('error') or 'no round trip'}")
     rtt = np.array(result['rtt_ms'])
-    return {
-        'p50': round(float(np.percentile(rtt, 50)), 3),
-        'p99': round(float(np.percentile(rtt, 99)), 3), 'mean': round(float(rtt.mean()),
-                                                                      3), 'count': int(rtt.size)
-    }
+    return {'p50': round(float(np.percentile(rtt, 50)), 3),
+            'p99': round(float(np.percentile(rtt, 99)), 3),
+            'mean': round(float(rtt.mean()), 3), 'count': int(rtt.size)}
 
 
 def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: float):
@@ -264,9 +260,8 @@ def _run_graph(args, duration: float, domain_id: int, run_dir: str, timeout: flo
     return wall
 
 
-TICKING = re.compile(
-    r'^\[INFO\] \[(\d+\.\d+)\] \[sim\]: (lockstep: starting|end_time \S+ s reached after (\d+) ticks)'
-)
+TICKING = re.compile(r'^\[INFO\] \[(\d+\.\d+)\] \[sim\]: '
+                     r'(lockstep: starting|end_time \S+ s reached after (\d+) ticks)')
 """The simulator's log lines of its first tick and of end_time (ROS log stamps: wall seconds)."""
 
 
@@ -304,16 +299,14 @@ def lockstep_rtf(duration: float, work: str, timeout: float, compose: bool = Fal
     # "starting" comes with the tick of t = 0, "end_time" with the one of t = D.
     ticking, _ = ticking_time(
         os.path.join(run_dir, 'logs', 'compose.log' if compose else 'sim.log'))
-    return {
-        f'{key}_rtf': round(duration / ticking,
-                            1), f'{key}_rtf_incl_startup': round(duration / wall, 1),
-        f'{key}_startup_s': round(wall - ticking, 2)
-    }
+    return {f'{key}_rtf': round(duration / ticking, 1),
+            f'{key}_rtf_incl_startup': round(duration / wall, 1),
+            f'{key}_startup_s': round(wall - ticking, 2)}
 
 
 def floor_ratios(results: dict, sensor_rate: float = 20.0) -> dict:
-    """Each lockstep graph's wall time a tick, and that as a multiple of the ping-pong floor of a
-    tick."""
+    """Each lockstep graph's wall time a tick, and that as a multiple of the ping-pong floor
+    of a tick."""
     out = {}
     rtt = (results.get('pingpong_rtt_ms') or {}).get('p50')
     floor = HOPS_PER_TICK / 2.0 * rtt if rtt else None
@@ -360,10 +353,11 @@ def realtime_latency(duration: float, work: str, timeout: float,
     with DomainLease() as domain_id:
         env = _graph_env(domain_id)
         # The probe listens from the first frame for a little less than the run ticks.
-        probe = subprocess.Popen([
-            _executable('bench_latency_probe'), '--ros-args', '-p',
-            f'duration:={max(duration - 1.0, 1.0)}', '-p', f'timeout:={timeout}'
-        ], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        probe = subprocess.Popen([_executable('bench_latency_probe'), '--ros-args',
+                                  '-p', f'duration:={max(duration - 1.0, 1.0)}',
+                                  '-p', f'timeout:={timeout}'],
+                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)
         try:
             with stalls.ProcSampler(os.getpid()) as sampler:
                 _run_graph(['--speed', '1', '--no-record'], duration, domain_id,
@@ -386,23 +380,22 @@ def realtime_latency(duration: float, work: str, timeout: float,
     origin = result['sensed_s'][0]
     found['worst'] = [stalls.describe(s, spans, sampler.names, origin) for s in found['worst']]
     busy = [s[4] for s in spans if s[4] is not None]
-    return {
-        'realtime_latency_p50_ms': round(float(np.percentile(latency, 50)), 3),
-        'realtime_latency_p99_ms': round(float(np.percentile(latency, 99)), 3),
-        'realtime_latency_max_ms': round(float(latency.max()), 3),
-        'realtime_ticks': int(result['frames']), 'realtime_latency_samples': int(latency.size),
-        'realtime_unanswered_ticks': int(result['unanswered']), 'realtime_stalls': found,
-        'realtime_probe_gc': {
-            'collections': result['gc_counts'],
-            'listed_ms': round(sum(g[1] - g[0] for g in result['gc']) * 1000.0, 3)
-        }, 'realtime_machine': {
-            'load_average_1m_at_start': round(load_at_start, 2),
-            'load_average_1m_at_end': round(os.getloadavg()[0], 2),
-            'busy_share': round(float(np.mean(busy)), 3) if busy else None,
-            'sampled_processes': sorted(set(sampler.names.values())),
-            'samples': len(sampler.samples), 'sampler_cpu_s': round(sampler.cpu_s, 2)
-        }
-    }
+    return {'realtime_latency_p50_ms': round(float(np.percentile(latency, 50)), 3),
+            'realtime_latency_p99_ms': round(float(np.percentile(latency, 99)), 3),
+            'realtime_latency_max_ms': round(float(latency.max()), 3),
+            'realtime_ticks': int(result['frames']),
+            'realtime_latency_samples': int(latency.size),
+            'realtime_unanswered_ticks': int(result['unanswered']),
+            'realtime_stalls': found,
+            'realtime_probe_gc': {
+                'collections': result['gc_counts'],
+                'listed_ms': round(sum(g[1] - g[0] for g in result['gc']) * 1000.0, 3)},
+            'realtime_machine': {
+                'load_average_1m_at_start': round(load_at_start, 2),
+                'load_average_1m_at_end': round(os.getloadavg()[0], 2),
+                'busy_share': round(float(np.mean(busy)), 3) if busy else None,
+                'sampled_processes': sorted(set(sampler.names.values())),
+                'samples': len(sampler.samples), 'sampler_cpu_s': round(sampler.cpu_s, 2)}}
 
 
 def goals(results: dict) -> dict:
@@ -439,9 +432,8 @@ def main(argv=None):
         if not getattr(args, name) > 0:
             print(f'bench: --{name.replace("_", "-")} must be > 0', file=sys.stderr)
             return 2
-    chosen = (set(PARTS)
-              if args.only is None else {p.strip()
-                                         for p in args.only.split(',') if p.strip()})
+    chosen = (set(PARTS) if args.only is None
+              else {p.strip() for p in args.only.split(',') if p.strip()})
     if chosen - set(PARTS) or not chosen:
         print(f'bench: --only takes parts of {",".join(PARTS)}, not {args.only!r}',
               file=sys.stderr)
@@ -476,8 +468,7 @@ def main(argv=None):
     if chosen & set(GRAPH_PARTS):
         timeout = 120.0 + 20.0 * args.graph_duration
         with tempfile.TemporaryDirectory(prefix='emobot-bench-') as work:
-            # The ping-pong floor between the two lockstep graphs, so that all three see the same
-            # machine.
+            # The ping-pong floor between the two lockstep graphs: all three see the same machine.
             part('lockstep', 'lockstep_rtf', lockstep_rtf, args.graph_duration, work, timeout)
             part('pingpong', 'pingpong_rtt_ms', pingpong_rtt_ms, args.pings)
             part('composed_lockstep', 'composed_lockstep_rtf', lockstep_rtf, args.graph_duration,

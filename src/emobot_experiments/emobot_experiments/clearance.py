@@ -1,5 +1,5 @@
-"""Clearance: how near each primitive alone brings the body to a wall, in shipped and generated
-worlds.
+"""Clearance: how near each primitive alone brings the body to a wall,
+in shipped and generated worlds.
 
 Each primitive of the bank runs alone (weight 1) for `duration` simulated
 seconds per seed and world, from a start pose drawn from the seed anywhere in
@@ -32,14 +32,15 @@ from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 
 NAME = 'clearance'
-DESCRIPTION = 'Each primitive alone: the worst ground-truth clearance and the contacts, shipped and generated worlds'
+DESCRIPTION = ('Each primitive alone: the worst ground-truth clearance and the contacts, '
+               'shipped and generated worlds')
 DEFAULT_SEEDS = 3
 HEADLINE = ('worst_by_primitive', 'contacts', 'goal_met')
 GENERATED = 'generated:'
 PARAMS = {
     'duration': 60.0,                      # simulated seconds per run
     'worlds': 'default,open_room,generated:2001,generated:2002,generated:2003',
-    'primitives': '',  # comma-separated ids; empty: every primitive of the bank
+    'primitives': '',                      # comma-separated ids; empty: every primitive
     'start_clearance': 0.25,               # m from every wall at the start
     'controller': 'switch_before',
     'first_seed': 1,
@@ -99,18 +100,16 @@ def summarise(params, seeds, results):
         table[r['primitive']][r['world']] = min(cell, r['worst_clearance'])
         contacts[r['primitive']] = contacts.get(r['primitive'], 0) + r['contacts']
     worst = {p: min(by_world.values()) for p, by_world in table.items()}
-    shipped = {
-        p: min((c for w, c in by_world.items() if not w.startswith(GENERATED)), default=None)
-        for p, by_world in table.items()
-    }
+    shipped = {p: min((c for w, c in by_world.items() if not w.startswith(GENERATED)),
+                      default=None)
+               for p, by_world in table.items()}
     generated = {p: min((c for w, c in by_world.items() if w.startswith(GENERATED)), default=None)
                  for p, by_world in table.items()}
-    return {
-        'worst_by_primitive': worst, 'worst_shipped': shipped, 'worst_generated': generated,
-        'worst_by_world': table, 'contacts': contacts, 'goal_met': bool(
-            all(c > IR_MIN_RANGE for c in worst.values())
-            and not any(contacts.values())), 'runs': results
-    }
+    return {'worst_by_primitive': worst, 'worst_shipped': shipped, 'worst_generated': generated,
+            'worst_by_world': table, 'contacts': contacts,
+            'goal_met': bool(all(c > IR_MIN_RANGE for c in worst.values())
+                             and not any(contacts.values())),
+            'runs': results}
 
 
 def figures(params, summary, results, out_dir):
@@ -121,8 +120,8 @@ def figures(params, summary, results, out_dir):
     names = list(summary['worst_by_primitive'])
     fig, ax = plt.subplots(figsize=(8, 0.3 * len(names) + 1.5))
     y = np.arange(len(names))
-    for offset, key, label in ((-0.2, 'worst_shipped', 'shipped worlds'), (0.2, 'worst_generated',
-                                                                           'generated worlds')):
+    for offset, key, label in ((-0.2, 'worst_shipped', 'shipped worlds'),
+                               (0.2, 'worst_generated', 'generated worlds')):
         values = [summary[key][n] if summary[key][n] is not None else np.nan for n in names]
         ax.barh(y + offset, values, height=0.4, label=label)
     ax.axvline(IR_MIN_RANGE, color='red', linewidth=1.0, label='0.10 m: the rangers see no nearer')
@@ -130,8 +129,7 @@ def figures(params, summary, results, out_dir):
     ax.invert_yaxis()
     ax.set_xlabel('worst clearance of the body to a wall (m, ground truth)')
     ax.legend(fontsize=8, loc='lower right')
-    ax.set_title(
-        f'Each primitive alone, {params["duration"]:g} s x {len(set(r["seed"] for r in results))} seeds'
-    )
+    ax.set_title(f'Each primitive alone, {params["duration"]:g} s x '
+                 f'{len(set(r["seed"] for r in results))} seeds')
     fig.tight_layout()
     return [save_figure(fig, os.path.join(out_dir, 'clearance.png'))]

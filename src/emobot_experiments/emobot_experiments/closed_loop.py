@@ -87,8 +87,7 @@ class ClosedLoop:
         values, _ = self.ivs.on_input(
             frame.stamp, Inputs(reading.active, reading.food, reading.home, reading.distraction))
         named = dict(zip(self.names, values))
-        # The observation as the selector node builds it from virtual/state, contacts and the
-        # frame.
+        # The observation as the selector node builds it: from virtual/state, contacts, the frame.
         obs = reinforcement_input_from(
             dict(zip(SNAPSHOT_NAMES, reading.snapshot())),
             {'count': float(self.sim.contacts), 'in_contact': float(self.sim.in_contact)}, frame)
@@ -114,14 +113,14 @@ class ClosedLoop:
 
 
 BALANCED = 0.5
-"""A drive is balanced on a tick when |drive| < BALANCED: outside the very-low and very-high boxes."""
+"""A drive is balanced on a tick if |drive| < BALANCED: out of the very-low and very-high boxes."""
 SATURATED = 0.95
 """An emotion is saturated on a tick when |emotion| >= SATURATED: at (or next to) its clamp."""
 
 
 class Metrics:
-    """Running sums over ticks: how well the loop regulates itself (homeostasis) and how it
-    behaves.
+    """Running sums over ticks: how well the loop regulates itself (homeostasis) and
+    how it behaves.
 
     `summary(period)` gives, over the ticks added:
     - mean_abs_drive: the mean over ticks of the mean |drive| of the four drives, and

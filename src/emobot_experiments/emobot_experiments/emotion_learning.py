@@ -1,5 +1,5 @@
-"""The full 256-box matrix learned from emotions, against three other ways to choose (paper §5.5,
-§6.3).
+"""The full 256-box matrix learned from emotions, against three other ways to choose
+(paper §5.5, §6.3).
 
 Policies, each run for `duration` simulated seconds per seed in the closed loop:
 - `emotion_learned`: the selector core from uniformly random priorities [95, 100],
@@ -55,23 +55,22 @@ POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotio
             'random', 'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
-NO_LEARNING = {
-    'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
-    'periodic': 0.0
-}
+NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0,
+               'relief': 0.0, 'periodic': 0.0}
 PARAMS = {
-    'duration': 7200.0,  # simulated seconds a run (2 h)
-    'policies': 'emotion_learned,emotion_learned_som,emotion_valence,emotion_state,fig10,random,q_learning',
+    'duration': 7200.0,            # simulated seconds a run (2 h)
+    'policies': ('emotion_learned,emotion_learned_som,emotion_valence,emotion_state,fig10,random,'
+                 'q_learning'),
     'world': 'default',
-    'emotion_gain': 100.0,  # priority per unit of relief (weight of the 'relief' source)
-    'valence_gain': 1000.0,  # priority per unit of valence change (weight of the 'valence' source)
-    'valence_temperature': 10.0,  # priority units
-    'trace_tau': 6.0,  # s: the eligibility trace (the emotions relax with 6 s)
-    'q_alpha': 0.1,  # Sutton & Barto's tabular settings (α 0.1, ε 0.1) ...
-    'q_gamma': 0.99,  # ... and γ for a horizon 1/(1 − γ) = 100 decisions, the drives' time scale
+    'emotion_gain': 100.0,         # priority per unit of relief (weight of the 'relief' source)
+    'valence_gain': 1000.0,        # priority per unit of valence change ('valence' source)
+    'valence_temperature': 10.0,   # priority units
+    'trace_tau': 6.0,              # s: the eligibility trace (the emotions relax with 6 s)
+    'q_alpha': 0.1,                # Sutton & Barto's tabular settings (α 0.1, ε 0.1) ...
+    'q_gamma': 0.99,               # ... and γ for a horizon 1/(1 − γ) = 100 decisions (drives)
     'q_epsilon': 0.1,
-    'decision_period': 1.0,  # s a decision of the temporal-difference learners lasts
-    'som_units': 64,  # emotion_learned_som: units of the map (8 x 8), the rows of its matrix
+    'decision_period': 1.0,        # s a decision of the temporal-difference learners lasts
+    'som_units': 64,               # emotion_learned_som: units of the map (8 x 8), its rows
     'first_seed': 1,
 }
 
@@ -93,7 +92,8 @@ def make_policy(name: str, seed: int, params: dict):
             SelectorConfig(init='random', rule='softmax',
                            temperature=params['valence_temperature'], reward_step=1.0,
                            punish_step=1.0, trace_tau=params['trace_tau'],
-                           weights=dict(NO_LEARNING, valence=params['valence_gain'])), seed=seed)
+                           weights=dict(NO_LEARNING, valence=params['valence_gain'])),
+            seed=seed)
     if name == 'emotion_state':
         return Selector(SelectorConfig(init='random', rule='proportional',
                                        weights=dict(NO_LEARNING, emotion=1.0)), seed=seed)
@@ -103,14 +103,16 @@ def make_policy(name: str, seed: int, params: dict):
     if name == 'random':
         return Selector(
             SelectorConfig(init='random', init_low=100.0, init_high=100.0, rule='proportional',
-                           weights=dict(NO_LEARNING)), seed=seed)
+                           weights=dict(NO_LEARNING)),
+            seed=seed)
     if name == 'q_learning':
         c = SelectorConfig()
         layout = MatrixLayout(c.axes, behaviours=c.behaviours)
-        return QLearner(
-            layout,
-            QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'], epsilon=params['q_epsilon'],
-                    decision_period=params['decision_period']), seed=seed)
+        return QLearner(layout,
+                        QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'],
+                                epsilon=params['q_epsilon'],
+                                decision_period=params['decision_period']),
+                        seed=seed)
     raise ExperimentError(f'unknown policy {name!r} (one of {list(POLICIES)})')
 
 
@@ -127,10 +129,8 @@ def tasks(params, seeds):
             make_policy(name, 0, params)
         except ValueError as error:
             raise ExperimentError(f'{name}: {error}') from None
-    return [
-        dict(params, policy=name, seed=params['first_seed'] + i) for name in names
-        for i in range(seeds)
-    ]
+    return [dict(params, policy=name, seed=params['first_seed'] + i)
+            for name in names for i in range(seeds)]
 
 
 def run_task(task):
@@ -166,15 +166,10 @@ def summarise(params, seeds, results):
                 share[behaviour] = share.get(behaviour, 0.0) + fraction / len(runs)
         entry['behaviour_fraction'] = {k: round(v, 4) for k, v in sorted(share.items())}
         policies[name] = entry
-    means = {
-        name: {metric: entry[metric]['mean']
-               for metric in METRICS}
-        for name, entry in policies.items()
-    }
-    return {
-        'policies': policies, 'policies_mean': means,
-        'simulated_hours_per_run': params['duration'] / 3600.0
-    }
+    means = {name: {metric: entry[metric]['mean'] for metric in METRICS}
+             for name, entry in policies.items()}
+    return {'policies': policies, 'policies_mean': means,
+            'simulated_hours_per_run': params['duration'] / 3600.0}
 
 
 def figures(params, summary, results, out_dir):

@@ -1,5 +1,5 @@
-"""`experiment NAME [--seeds N] [--sweep KEY=V1,V2] [--ray ADDRESS]`: run one of the paper's
-experiments.
+"""`experiment NAME [--seeds N] [--sweep KEY=V1,V2] [--ray ADDRESS]`:
+run one of the paper's experiments.
 
 Each experiment runs on the pure cores in this process and its workers (no DDS) or
 as Ray tasks on a cluster (--ray), writes a JSON result and PNG figures into --out,
@@ -43,14 +43,13 @@ def build_parser():
                         help='worker processes (default: one per core)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a parameter of the experiment (see --list-params)')
-    parser.add_argument(
-        '--sweep', action='append', default=[], metavar='KEY=V1,V2,...',
-        help='run every point of a grid over these parameters (repeatable: the grid is the '
-        'product); the JSON holds one summary per point')
-    parser.add_argument(
-        '--ray', default=None, metavar='ADDRESS',
-        help="run the tasks as Ray tasks: HOST:PORT of a cluster's head, 'auto' (the cluster "
-        "this machine has joined) or 'local' (a Ray instance of --jobs CPUs for this run)")
+    parser.add_argument('--sweep', action='append', default=[], metavar='KEY=V1,V2,...',
+                        help='run every point of a grid over these parameters (repeatable: the '
+                             'grid is the product); the JSON holds one summary per point')
+    parser.add_argument('--ray', default=None, metavar='ADDRESS',
+                        help="run the tasks as Ray tasks: HOST:PORT of a cluster's head, 'auto' "
+                             "(the cluster this machine has joined) or 'local' (a Ray instance "
+                             "of --jobs CPUs for this run)")
     parser.add_argument('--list-params', action='store_true', help='print the parameters and exit')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar on stderr')
     return parser
@@ -85,11 +84,9 @@ def main(argv=None):
         print(f'experiment {args.name}: {error}', file=sys.stderr)
         return 1
     if sweep:
-        headline = [{
-            'point': entry['point'],
-            **{key: entry[key]
-               for key in module.HEADLINE if key in entry}
-        } for entry in document['points']]
+        headline = [{'point': entry['point'],
+                     **{key: entry[key] for key in module.HEADLINE if key in entry}}
+                    for entry in document['points']]
     else:
         headline = {key: document[key] for key in module.HEADLINE if key in document}
     print(json.dumps(headline, indent=2))

@@ -116,8 +116,8 @@ class PoolExecutor:
             return results
         with multiprocessing.get_context('fork').Pool(
                 processes=min(self.jobs, len(tasks))) as pool:
-            for index, result in pool.imap_unordered(_indexed,
-                                                     [(func, i, t) for i, t in enumerate(tasks)]):
+            for index, result in pool.imap_unordered(
+                    _indexed, [(func, i, t) for i, t in enumerate(tasks)]):
                 results[index] = result
                 progress.advance()
         return results
@@ -150,8 +150,7 @@ class RayExecutor:
         if not ray.is_initialized():
             try:
                 if self.address == 'local':
-                    # The workers import from where this process imports (an installed workspace or
-                    # src/).
+                    # The workers import from where this process imports (installed, or src/).
                     path = os.pathsep.join(entry for entry in sys.path
                                            if entry and os.path.isdir(entry))
                     ray.init(num_cpus=self.num_cpus, include_dashboard=False, log_to_driver=False,
@@ -174,9 +173,8 @@ class RayExecutor:
     def describe(self) -> dict:
         cpus = (self._ray.cluster_resources().get('CPU')
                 if self._ray and self._ray.is_initialized() else None)
-        return {
-            'kind': 'ray', 'address': self.address, 'cpus': None if cpus is None else int(cpus)
-        }
+        return {'kind': 'ray', 'address': self.address,
+                'cpus': None if cpus is None else int(cpus)}
 
     def map(self, func, tasks, progress: Progress):
         ray = self._ray
@@ -198,23 +196,23 @@ class RayExecutor:
                     'the Ray workers cannot import the experiment: start every node of the '
                     'cluster with `scripts/emobot ray start` from the same checkout, built '
                     f'({_last_line(error, "No module named")})') from None
-            if isinstance(cause, Exception):  # the task's own error, as the pool raises it
+            if isinstance(cause, Exception):    # the task's own error, as the pool raises it
                 raise cause from None
             raise ExperimentError(f'a Ray task failed: {_last_line(error, "Error")}') from None
         return results
 
 
 def _last_line(error, word: str) -> str:
-    """The last line of a Ray error (its text holds the remote traceback) that has `word`, else its
-    last."""
+    """The last line of a Ray error (its text holds the remote traceback) that has `word`,
+    else its last."""
     lines = [line.strip() for line in str(error).splitlines() if line.strip() not in ('', ')')]
     return next((line for line in reversed(lines) if word in line),
                 lines[-1] if lines else type(error).__name__)
 
 
 def _reachable(address: str, timeout: float = 10.0):
-    """Refuse a HOST:PORT (or ray://HOST:PORT) that takes no connection: Ray itself would retry for
-    minutes."""
+    """Refuse a HOST:PORT (or ray://HOST:PORT) that takes no connection: Ray itself would
+    retry for minutes."""
     if address == 'auto':
         return
     host, sep, port = address.split('://', 1)[-1].rpartition(':')
@@ -227,8 +225,8 @@ def _reachable(address: str, timeout: float = 10.0):
 
 
 def make_executor(ray_address, jobs: int):
-    """The pool, or Ray when ``ray_address`` is given (``--jobs`` is then the CPUs of a ``local``
-    instance)."""
+    """The pool, or Ray when ``ray_address`` is given (``--jobs`` is then the CPUs of a
+    ``local`` instance)."""
     if ray_address:
         return RayExecutor(ray_address, num_cpus=max(int(jobs), 1))
     return PoolExecutor(jobs)
@@ -275,9 +273,8 @@ def parse_sweep(defaults: dict, pairs) -> list:
 def sweep_points(axes) -> list:
     """Every point of the grid, as {key: value}, the last key varying fastest."""
     keys = [key for key, _ in axes]
-    return [
-        dict(zip(keys, values)) for values in itertools.product(*(values for _, values in axes))
-    ]
+    return [dict(zip(keys, values))
+            for values in itertools.product(*(values for _, values in axes))]
 
 
 def point_label(point: dict) -> str:
@@ -288,8 +285,8 @@ def point_label(point: dict) -> str:
 
 
 def policy_names(text: str, allowed) -> list:
-    """The policies of a comma-separated `policies` parameter; ExperimentError unless a non-empty
-    subset of allowed."""
+    """The policies of a comma-separated `policies` parameter; ExperimentError unless a
+    non-empty subset of allowed."""
     names = [name.strip() for name in text.split(',') if name.strip()]
     if not names or any(name not in allowed for name in names):
         raise ExperimentError(
@@ -298,16 +295,14 @@ def policy_names(text: str, allowed) -> list:
 
 
 def spread(values) -> dict:
-    """Mean, sample standard deviation (0 for one value), min and max of per-seed values, rounded
-    to 4 places."""
+    """Mean, sample standard deviation (0 for one value), min and max of per-seed values,
+    rounded to 4 places."""
     import numpy as np
 
     values = np.asarray(values, dtype=float)
-    return {
-        'mean': round(float(values.mean()),
-                      4), 'std': round(float(values.std(ddof=1)) if len(values) > 1 else 0.0, 4),
-        'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)
-    }
+    return {'mean': round(float(values.mean()), 4),
+            'std': round(float(values.std(ddof=1)) if len(values) > 1 else 0.0, 4),
+            'min': round(float(values.min()), 4), 'max': round(float(values.max()), 4)}
 
 
 def plot_policies(axes, metrics, summary: dict, results: list):
@@ -320,9 +315,8 @@ def plot_policies(axes, metrics, summary: dict, results: list):
     for ax, metric in zip(axes, metrics):
         for i, name in enumerate(names):
             values = [r['whole'][metric] for r in results if r['policy'] == name]
-            ax.scatter(
-                np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values, s=10,
-                color='gray', zorder=3)
+            ax.scatter(np.full(len(values), i) + np.linspace(-0.15, 0.15, len(values)), values,
+                       s=10, color='gray', zorder=3)
             entry = summary['policies'][name][metric]
             ax.bar(i, entry['mean'], yerr=entry['std'], color=plt.get_cmap('tab10')(i), alpha=0.7,
                    capsize=4)

@@ -218,7 +218,8 @@ def combined_outcomes(free, starts_x, starts_y, heading, p, q, threshold, c0, st
 # --- the experiment ---------------------------------------------------------------
 
 NAME = 'gridworld'
-DESCRIPTION = 'Paper §6.1: explorative coverage, reactive trails (Fig. 5), curiosity map over (p, q) (Fig. 6)'
+DESCRIPTION = ('Paper §6.1: explorative coverage, reactive trails (Fig. 5), '
+               'curiosity map over (p, q) (Fig. 6)')
 DEFAULT_SEEDS = 1
 HEADLINE = ('free_cells', 'explorative_mean_steps_to_90pct', 'reactive_trails')
 PARAMS = {
@@ -240,13 +241,11 @@ def tasks(params, seeds):
         raise ExperimentError('coverage must be in (0, 1]')
     if params['combined_steps'] < 1 or not params['p_values'] or not params['q_values']:
         raise ExperimentError('combined_steps must be positive and p_values, q_values non-empty')
-    base = {
-        key: params[key]
-        for key in ('start_heading', 'threshold', 'initial_curiosity', 'combined_steps')
-    }
+    base = {key: params[key]
+            for key in ('start_heading', 'threshold', 'initial_curiosity', 'combined_steps')}
     return ([('baseline', dict(base, coverage=params['coverage'], max_steps=params['max_steps']))]
-            + [('combined', dict(base, p=p, q=q)) for q in params['q_values']
-               for p in params['p_values']])
+            + [('combined', dict(base, p=p, q=q))
+               for q in params['q_values'] for p in params['p_values']])
 
 
 def run_task(task):
@@ -259,11 +258,10 @@ def run_task(task):
         steps = explorative_steps_to(free, xs, ys, args['start_heading'], target,
                                      args['max_steps'])
         reached = attractor[state_index(free, xs, ys, args['start_heading'])]
-        return {
-            'target_cells': target, 'steps': steps.tolist(), 'trail_of_start': reached.tolist(),
-            'trail_of_any_heading': sorted(set(attractor[attractor >= 0].tolist())),
-            'cycles': [[int(s) for s in c] for c in cycles], 'longest_transient': longest
-        }
+        return {'target_cells': target, 'steps': steps.tolist(),
+                'trail_of_start': reached.tolist(),
+                'trail_of_any_heading': sorted(set(attractor[attractor >= 0].tolist())),
+                'cycles': [[int(s) for s in c] for c in cycles], 'longest_transient': longest}
     window = longest + max(len(c) for c in cycles)
     outcome = combined_outcomes(free, xs, ys, args['start_heading'], args['p'], args['q'],
                                 args['threshold'], args['initial_curiosity'],
@@ -303,10 +301,8 @@ def summarise(params, seeds, results):
         'free_cells': int(free.sum()),
         'coverage_target_cells': baseline['target_cells'],
         'explorative_mean_steps_to_90pct': round(float(steps.mean()), 1),
-        'explorative_steps_min_median_max': [
-            int(steps.min()), float(np.median(steps)),
-            int(steps.max())
-        ],
+        'explorative_steps_min_median_max': [int(steps.min()), float(np.median(steps)),
+                                             int(steps.max())],
         'reactive_trails': len(set(baseline['trail_of_start'])),
         'reactive_trails_any_heading': len(baseline['trail_of_any_heading']),
         'trails': trails,
@@ -368,10 +364,9 @@ def figures(params, summary, results, out_dir):
     ax.set_xticks(range(len(p_values)), [f'{p:g}' for p in p_values])
     ax.set_yticks(range(len(q_values)), [f'{q:g}' for q in q_values])
     ax.set_xlabel('p'), ax.set_ylabel('q')
-    ax.set_title(
-        f'Outcome over all starts after {params["combined_steps"]} steps, threshold '
-        f'{params["threshold"]:g} (cf. Fig. 6)\ncolour: most frequent; text: every outcome reached'
-    )
+    ax.set_title(f'Outcome over all starts after {params["combined_steps"]} steps, threshold '
+                 f'{params["threshold"]:g} (cf. Fig. 6)\n'
+                 'colour: most frequent; text: every outcome reached')
     paths.append(save_figure(fig, os.path.join(out_dir, 'gridworld_pq_map.png')))
 
     fig, ax = plt.subplots(figsize=(6, 3.5))

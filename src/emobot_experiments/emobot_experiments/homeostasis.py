@@ -1,5 +1,5 @@
-"""Homeostasis: how well the designed Fig. 10 matrix keeps the drives in balance in the closed
-loop.
+"""Homeostasis: how well the designed Fig. 10 matrix keeps the drives in balance
+in the closed loop.
 
 The designed matrix (winner-takes-all, no learning) drives the bank of behaviours
 in the closed loop for `duration` simulated seconds per seed. Reported per seed
@@ -31,7 +31,8 @@ from emobot_selector.selector import Selector, SelectorConfig
 from emobot_sensors.parameters import DEFAULTS as SENSOR_DEFAULTS
 
 NAME = 'homeostasis'
-DESCRIPTION = 'The designed Fig. 10 matrix in the closed loop: drives, emotions, home, food, switches'
+DESCRIPTION = ('The designed Fig. 10 matrix in the closed loop: drives, emotions, home, food, '
+               'switches')
 DEFAULT_SEEDS = 3
 HEADLINE = ('mean_abs_drive', 'balanced_fraction', 'saturated_fraction', 'good_emotion_fraction',
             'home_visits_per_hour', 'food_per_hour', 'rest_fraction', 'switches_per_minute',
@@ -63,16 +64,16 @@ GOALS = (
 
 
 def designed_selector(seed: int, **readings) -> Selector:
-    """Fig. 10 as designed: winner-takes-all, every reinforcement source off; `readings` are
-    parameters."""
+    """Fig. 10 as designed: winner-takes-all, every reinforcement source off;
+    `readings` are parameters."""
     config = replace(from_params(SelectorConfig, readings), init='file', rule='wta',
                      weights=dict(NO_LEARNING))
     return Selector(config, seed=seed)
 
 
 def parse_readings(text: str) -> dict:
-    """{part: {name: value}} from "PART.NAME=VALUE ..."; an unknown part or name raises
-    ExperimentError."""
+    """{part: {name: value}} from "PART.NAME=VALUE ..."; an unknown part or name
+    raises ExperimentError."""
     parts = {part: {} for part in READING_PARTS}
     for item in text.split():
         key, sep, value = item.partition('=')

@@ -1,5 +1,5 @@
-"""A scripted human trainer teaches the robot to avoid one behaviour (paper §6.3: "approx 5-10
-minutes").
+"""A scripted human trainer teaches the robot to avoid one behaviour
+(paper §6.3: "approx 5-10 minutes").
 
 The robot runs the designed Fig. 10 matrix with winner-takes-all selection; the
 only reinforcement is the human one (the selector's 'human' source, weight 1),
@@ -30,34 +30,35 @@ from emobot_experiments.framework import ExperimentError, save_figure
 from emobot_selector.selector import Selector, SelectorConfig
 
 NAME = 'human_training'
-DESCRIPTION = 'A scripted trainer punishes one behaviour through the reward path until it is avoided'
+DESCRIPTION = ('A scripted trainer punishes one behaviour through the reward path until it is '
+               'avoided')
 DEFAULT_SEEDS = 10
 HEADLINE = ('minutes_to_avoid_median', 'training_minutes_median', 'avoided_runs', 'runs')
 PARAMS = {
     'target': 'wall_follow_right',  # the behaviour the trainer punishes
-    'duration': 1800.0,  # simulated seconds a run
-    'hold': 300.0,  # s the behaviour must stay unselected to count as avoided
-    'press_interval': 2.0,  # s between the trainer's key presses while it is active
-    'reaction': 1.5,  # s from seeing the behaviour to the press (the selector's credit_delay)
-    'punishment': -5.0,  # the value the trainer sends (the selector scales it by punish_step);
-    # teleop_reward's size keys reach 10
-    # Fig. 10: priority of a box's designed behaviour (the selector's default)
-    'assigned_priority': 100.0,
-    'unassigned_priority': 10.0,  # Fig. 10: priority of the others (the selector's default)
-    # σ in level steps (0 = the paper's box): the trainer judges what the robot
-    'credit_spread': 10.0,
-    # does, not its drives, which it cannot see; with 10 a press reaches every
-    # box of the 4-level drive space with >= 83 % of its weight
+    'duration': 1800.0,             # simulated seconds a run
+    'hold': 300.0,                  # s the behaviour must stay unselected to count as avoided
+    'press_interval': 2.0,          # s between the trainer's key presses while it is active
+    'reaction': 1.5,                # s from seeing the behaviour to the press (credit_delay)
+    'punishment': -5.0,             # the value the trainer sends (scaled by punish_step);
+                                    # teleop_reward's size keys reach 10
+    'assigned_priority': 100.0,     # Fig. 10: priority of a box's designed behaviour (default)
+    'unassigned_priority': 10.0,    # Fig. 10: priority of the others (the selector's default)
+    'credit_spread': 10.0,          # σ in level steps (0 = the paper's box): the trainer judges
+                                    # what the robot does, not its drives, which it cannot see;
+                                    # with 10 a press reaches every box of the 4-level drive
+                                    # space with >= 83 % of its weight
     'world': 'default',
     'first_seed': 1,
 }
 
 
 def selector_config(params) -> SelectorConfig:
-    return SelectorConfig(
-        rule='wta', assigned_priority=params['assigned_priority'],
-        unassigned_priority=params['unassigned_priority'], credit_spread=params['credit_spread'],
-        weights={'objective': 0.0, 'human': 1.0, 'events': 0.0, 'emotion': 0.0, 'periodic': 0.0})
+    return SelectorConfig(rule='wta', assigned_priority=params['assigned_priority'],
+                          unassigned_priority=params['unassigned_priority'],
+                          credit_spread=params['credit_spread'],
+                          weights={'objective': 0.0, 'human': 1.0, 'events': 0.0,
+                                   'emotion': 0.0, 'periodic': 0.0})
 
 
 def tasks(params, seeds):
@@ -84,11 +85,9 @@ def run_task(task):
     selector = Selector(selector_config(task), seed=task['seed'])
     loop = ClosedLoop(selector, world=task['world'], seed=task['seed'])
     target = task['target']
-    state = {
-        'next_press': 0.0, 'first_seen': None, 'last_seen': None, 'presses': 0, 'on_target': 0,
-        'share': []
-    }
-    pending = deque()  # times of the presses decided on, each `reaction` after what it judges
+    state = {'next_press': 0.0, 'first_seen': None, 'last_seen': None, 'presses': 0,
+             'on_target': 0, 'share': []}
+    pending = deque()           # times of the presses decided on, each `reaction` after it
     minute = {'ticks': 0, 'target': 0}
 
     def on_tick(tick):
@@ -116,14 +115,13 @@ def run_task(task):
     end = loop.sim.time
     first, last = state['first_seen'], state['last_seen']
     avoided = last is None or end - last >= task['hold']
-    return {
-        'seed': task['seed'], 'avoided': avoided,
-        'minutes_to_avoid': (0.0 if last is None else last / 60.0) if avoided else None,
-        'first_seen_minutes': None if first is None else first / 60.0,
-        'training_minutes': (0.0 if last is None else (last - first) / 60.0) if avoided else None,
-        'presses': state['presses'], 'presses_on_target': state['on_target'],
-        'share_per_minute': state['share']
-    }
+    return {'seed': task['seed'], 'avoided': avoided,
+            'minutes_to_avoid': (0.0 if last is None else last / 60.0) if avoided else None,
+            'first_seen_minutes': None if first is None else first / 60.0,
+            'training_minutes': ((0.0 if last is None else (last - first) / 60.0)
+                                 if avoided else None),
+            'presses': state['presses'], 'presses_on_target': state['on_target'],
+            'share_per_minute': state['share']}
 
 
 def summarise(params, seeds, results):
@@ -140,19 +138,16 @@ def summarise(params, seeds, results):
         'minutes_to_avoid_median': round(median, 2) if np.isfinite(median) else None,
         'minutes_to_avoid': [
             None if r['minutes_to_avoid'] is None else round(r['minutes_to_avoid'], 2)
-            for r in results
-        ],
+            for r in results],
         'presses': [r['presses'] for r in results],
         'presses_on_target': [r['presses_on_target'] for r in results],
         'training_minutes_median': round(training, 2) if np.isfinite(training) else None,
         'training_minutes': [
             None if r['training_minutes'] is None else round(r['training_minutes'], 2)
-            for r in results
-        ],
+            for r in results],
         'first_seen_minutes': [
             None if r['first_seen_minutes'] is None else round(r['first_seen_minutes'], 2)
-            for r in results
-        ],
+            for r in results],
         'paper': {'minutes_to_avoid': '5-10'},
     }
 

@@ -48,7 +48,7 @@ PARAMS = {
     'trace_interval': 5.0,         # s between samples of the priorities for the figure
     'path_interval': 1.0,          # s between samples of the ground-truth path for the figure
     'judge_min_seconds': 60.0,     # a box is judged when the run spent at least this long in it
-    'judge_z': 2.0,  # ... and the two Food rates differ by more than this many standard errors
+    'judge_z': 2.0,                # ... and its two Food rates differ by > this many std. errors
     'first_seed': 1,
 }
 
@@ -142,13 +142,12 @@ def run_task(task):
 
     loop.run(task['duration'], on_tick)
     winners = selector.winners()
-    return {
-        'seed': task['seed'], 'winners': winners, 'success': tuple(winners) == EXPECTED,
-        'initial': initial, 'final': selector.matrix().tolist(), 'food_events': int(found.sum()),
-        'updates': selector.updates, 'active_seconds': active.tolist(),
-        'food_credited': found.tolist(), 'trace_t': trace_t, 'trace': trace_p, 'path': path,
-        'wall_seconds': time.monotonic() - start
-    }
+    return {'seed': task['seed'], 'winners': winners, 'success': tuple(winners) == EXPECTED,
+            'initial': initial, 'final': selector.matrix().tolist(),
+            'food_events': int(found.sum()), 'updates': selector.updates,
+            'active_seconds': active.tolist(), 'food_credited': found.tolist(),
+            'trace_t': trace_t, 'trace': trace_p, 'path': path,
+            'wall_seconds': time.monotonic() - start}
 
 
 def summarise(params, seeds, results):
@@ -164,61 +163,48 @@ def summarise(params, seeds, results):
     judged = [v for v in flat if v in ('match', 'mismatch')]
     compared = [v for v in flat if v in ('match', 'mismatch', 'tie-match', 'tie-mismatch')]
     return {
-        'winner_matches_forager_rate': (round(judged.count('match')
-                                              / len(judged), 4) if judged else None),
+        'winner_matches_forager_rate': (round(judged.count('match') / len(judged), 4)
+                                        if judged else None),
         'forager_judged_boxes': len(judged),
-        'winner_has_higher_food_rate_rate': (round(
-            sum(v in ('match', 'tie-match')
-                for v in compared) / len(compared), 4) if compared else None),
+        'winner_has_higher_food_rate_rate': (round(sum(v in ('match', 'tie-match')
+                                                       for v in compared) / len(compared), 4)
+                                             if compared else None),
         'forager_compared_boxes': len(compared),
-        'forager_verdicts_by_box': {
-            level: {verdict: sum(run[i] == verdict for run in verdicts)
-                    for verdict in VERDICTS}
-            for i, level in enumerate(LEVELS)
-        },
+        'forager_verdicts_by_box': {level: {verdict: sum(run[i] == verdict for run in verdicts)
+                                            for verdict in VERDICTS}
+                                    for i, level in enumerate(LEVELS)},
         'runs': len(results),
         'success_rate': sum(successes) / len(results),
         'box_success_rate': {
             level: float(np.mean([r['winners'][i] == EXPECTED[i] for r in results]))
-            for i, level in enumerate(LEVELS)
-        },
-        'time_share_by_box': {
-            level: round(float(active[i].sum() / active.sum()), 4)
-            for i, level in enumerate(LEVELS)
-        },
+            for i, level in enumerate(LEVELS)},
+        'time_share_by_box': {level: round(float(active[i].sum() / active.sum()), 4)
+                              for i, level in enumerate(LEVELS)},
         'winner_kept_from_initial_by_box': {
-            level: float(
-                np.mean(
-                    [r['winners'][i] == first[i] for r, first in zip(results, initial_winners)]))
-            for i, level in enumerate(LEVELS)
-        },
-        'mean_wall_seconds_per_run': round(float(np.mean([r['wall_seconds'] for r in results])),
-                                           3),
+            level: float(np.mean([r['winners'][i] == first[i]
+                                  for r, first in zip(results, initial_winners)]))
+            for i, level in enumerate(LEVELS)},
+        'mean_wall_seconds_per_run': round(
+            float(np.mean([r['wall_seconds'] for r in results])), 3),
         'expected_winners': dict(zip(LEVELS, EXPECTED)),
-        'per_seed': [{
-            'seed': r['seed'], 'success': r['success'], 'winners': dict(zip(LEVELS, r['winners'])),
-            'food_events': r['food_events'], 'forager_verdicts': dict(zip(LEVELS, v)),
-            'updates': r['updates'], 'final_priorities': {
-                level: dict(zip(BEHAVIOURS, [round(p, 2) for p in row]))
-                for level, row in zip(LEVELS, r['final'])
-            }
-        } for r, v in zip(results, verdicts)],
+        'per_seed': [{'seed': r['seed'], 'success': r['success'],
+                      'winners': dict(zip(LEVELS, r['winners'])), 'food_events': r['food_events'],
+                      'forager_verdicts': dict(zip(LEVELS, v)),
+                      'updates': r['updates'],
+                      'final_priorities': {
+                          level: dict(zip(BEHAVIOURS, [round(p, 2) for p in row]))
+                          for level, row in zip(LEVELS, r['final'])}}
+                     for r, v in zip(results, verdicts)],
         'foraging_by_box': {
-            level: {
-                name: {
-                    'active_seconds': round(float(active[i, j]), 1),
-                    'food_per_minute': (None if np.isnan(rate[i, j]) else round(
-                        60.0 * float(rate[i, j]), 3))
-                }
-                for j, name in enumerate(BEHAVIOURS)
-            }
-            for i, level in enumerate(LEVELS)
-        },
+            level: {name: {'active_seconds': round(float(active[i, j]), 1),
+                           'food_per_minute': (None if np.isnan(rate[i, j])
+                                               else round(60.0 * float(rate[i, j]), 3))}
+                    for j, name in enumerate(BEHAVIOURS)}
+            for i, level in enumerate(LEVELS)},
         'break_even_food_per_minute': round(
             60.0 * params['punish_step'] / (params['reward_step'] * params['punish_interval']), 3),
         'paper': {
-            'result': 'braitenberg_3b wins only in the very-low-Hunger box after 20 minutes'
-        },
+            'result': 'braitenberg_3b wins only in the very-low-Hunger box after 20 minutes'},
     }
 
 
@@ -241,9 +227,9 @@ def figures(params, summary, results, out_dir):
         ax.set_xlabel('simulated minutes')
     axes[0].set_ylabel('priority')
     axes[0].legend(fontsize=8)
-    fig.suptitle(
-        f'Priorities while learning (cf. Fig. 11): seed {results[0]["seed"]} bold, '
-        f'{len(results) - 1} more seeds faint; success rate {summary["success_rate"]:.2f}')
+    fig.suptitle(f'Priorities while learning (cf. Fig. 11): seed {results[0]["seed"]} bold, '
+                 f'{len(results) - 1} more seeds faint; success rate '
+                 f'{summary["success_rate"]:.2f}')
     written = [save_figure(fig, os.path.join(out_dir, 'hunger_learning_priorities.png'))]
     written.append(_paths_figure(plt, params, results[:3], out_dir))
     return written
@@ -265,17 +251,14 @@ def _paths_figure(plt, params, results, out_dir):
         ax.scatter([light.x for light in world.lights], [light.y for light in world.lights],
                    marker='*', s=160, color='gold', edgecolor='k', zorder=3, label='food light')
         ax.set_aspect('equal')
-        ax.set_title(
-            f"seed {result['seed']}: winners {'/'.join(w[:4] for w in result['winners'])}",
-            fontsize=9)
+        ax.set_title(f"seed {result['seed']}: winners "
+                     f"{'/'.join(w[:4] for w in result['winners'])}", fontsize=9)
     from matplotlib.lines import Line2D
-    handles = [
-        Line2D([], [], ls='', marker='o', color=c, label=n) for c, n in zip(colours, BEHAVIOURS)
-    ]
+    handles = [Line2D([], [], ls='', marker='o', color=c, label=n)
+               for c, n in zip(colours, BEHAVIOURS)]
     handles.append(
         Line2D([], [], ls='', marker='*', ms=10, color='gold', mec='k', label='food light'))
     axes[0][0].legend(handles=handles, fontsize=7, loc='lower right')
-    fig.suptitle(
-        f'Ground-truth path every {params["path_interval"]:g} s over {params["duration"] / 60:g} min '
-        '(vL, L, H, vH winners in the titles)')
+    fig.suptitle(f'Ground-truth path every {params["path_interval"]:g} s over '
+                 f'{params["duration"] / 60:g} min (vL, L, H, vH winners in the titles)')
     return save_figure(fig, os.path.join(out_dir, 'hunger_learning_paths.png'))

@@ -42,7 +42,8 @@ class LatencyProbeNode(Node):
     def __init__(self):
         super().__init__('bench_latency_probe')
         self.p = declare_parameters(self, PARAMS)
-        self.sensed, self.latencies, self.answered_at, self.unmatched, self.frames = {}, [], [], 0, 0
+        (self.sensed, self.latencies, self.answered_at, self.unmatched,
+         self.frames) = {}, [], [], 0, 0
         self.collections, self.gc_counts, self._gc_start = [], [0, 0, 0], None
         gc.callbacks.append(self.on_gc)
         self.create_subscription(SensorFrame, TOPIC_SENSOR_FRAME, self.on_frame, SENSOR_SUB)
@@ -79,12 +80,10 @@ class LatencyProbeNode(Node):
 
     def finish(self):
         gc.callbacks.remove(self.on_gc)
-        print(
-            json.dumps({
-                'latency_ms': self.latencies, 'sensed_s': self.answered_at,
-                'unanswered': len(self.sensed), 'unmatched_cmd_vel': self.unmatched,
-                'frames': self.frames, 'gc': self.collections, 'gc_counts': self.gc_counts
-            }), flush=True)
+        print(json.dumps({'latency_ms': self.latencies, 'sensed_s': self.answered_at,
+                          'unanswered': len(self.sensed), 'unmatched_cmd_vel': self.unmatched,
+                          'frames': self.frames, 'gc': self.collections,
+                          'gc_counts': self.gc_counts}), flush=True)
         self.timer.cancel()
         rclpy.try_shutdown()
 

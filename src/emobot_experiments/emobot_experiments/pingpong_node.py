@@ -51,8 +51,8 @@ class PingPongNode(Node):
     def on_timer(self):
         if time.monotonic() > self.deadline:
             self.finish(f'timed out after {len(self.rtts)} of {self.count} round trips')
-        elif not self.started and self.pub.get_subscription_count(
-        ) and self.sub.get_publisher_count():
+        elif (not self.started and self.pub.get_subscription_count()
+              and self.sub.get_publisher_count()):
             self.started = True
             self.send()
 

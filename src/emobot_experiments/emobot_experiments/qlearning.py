@@ -32,11 +32,11 @@ class QConfig:
 
     def validate(self):
         checks = (('alpha', 0.0 < self.alpha <= 1.0), ('gamma', 0.0 <= self.gamma < 1.0),
-                  ('epsilon', 0.0 <= self.epsilon <= 1.0), ('decision_period', self.decision_period
-                                                            > 0.0),
-                  ('drive_power_n', self.drive_power_n
-                   > 0.0), ('drive_root_m', self.drive_root_m
-                            > 0.0), ('reward_scale', math.isfinite(self.reward_scale)))
+                  ('epsilon', 0.0 <= self.epsilon <= 1.0),
+                  ('decision_period', self.decision_period > 0.0),
+                  ('drive_power_n', self.drive_power_n > 0.0),
+                  ('drive_root_m', self.drive_root_m > 0.0),
+                  ('reward_scale', math.isfinite(self.reward_scale)))
         for name, ok in checks:
             if not ok:
                 raise ValueError(f'{name} = {getattr(self, name)} is out of range')

@@ -50,7 +50,8 @@ from emobot_selector.selector import SIM62_PRESET, Selector, SelectorConfig
 from emobot_sim.world import load_world
 
 NAME = 'realvalued'
-DESCRIPTION = 'Paper §6.2: five-sensor robot, Fig. 7 world, 12 primitives, 5 values; trained MLP vs untrained vs random'
+DESCRIPTION = ('Paper §6.2: five-sensor robot, Fig. 7 world, 12 primitives, 5 values; '
+               'trained MLP vs untrained vs random')
 DEFAULT_SEEDS = 5
 POLICIES = ('trained', 'untrained', 'random')
 METRICS = ('coverage', 'home_visits_per_hour', 'food_per_hour', 'contacts_per_hour',
@@ -64,16 +65,20 @@ PARAMS = {
     # the selector of `run --value-set sim62` (emobot_selector.selector.SIM62_PRESET), by default
     'hidden': SIM62_PRESET['hidden'],                  # hidden units of the MLP (0: perceptron)
     'learning_rate': SIM62_PRESET['learning_rate'],
-    'gain': SIM62_PRESET['weight_valence'],  # teacher-vector step per unit of valence change
+    'gain': SIM62_PRESET['weight_valence'],            # teacher-vector step per unit of
+                                                       # valence change
     'tau': SIM62_PRESET['discount_tau'],               # s: temporal discount of the teacher vector
-    'window': SIM62_PRESET['discount_window'],  # s of recent decisions a reinforcement reaches
+    'window': SIM62_PRESET['discount_window'],         # s of recent decisions a reinforcement
+                                                       # reaches
     'temperature': SIM62_PRESET['temperature'],        # softmax over priorities in [0, 1]
-    # s: the valence change relative to its running mean
-    'baseline_tau': SIM62_PRESET['baseline_tau'],
-    'dwell': SIM62_PRESET['min_dwell'],  # s a decision is held, so that the finite primitives act
-    'sensors': 0,  # 1: the network's input is the values and the nearness of the robot's rangers
-    # the virtual sensors' distraction_share (default 0.02: see the module docstring)
-    'distraction_share': 0.05,
+    'baseline_tau': SIM62_PRESET['baseline_tau'],      # s: the valence change relative to its
+                                                       # running mean
+    'dwell': SIM62_PRESET['min_dwell'],                # s a decision is held, so that the
+                                                       # finite primitives act
+    'sensors': 0,                # 1: the network's input is the values and the nearness of the
+                                 # robot's rangers
+    'distraction_share': 0.05,   # the virtual sensors' distraction_share (default 0.02: see the
+                                 # module docstring)
     'cell': 0.25,                # m: coverage grid
     'bins': 4,                   # stretches of the run for the behaviour mix over time
     'first_seed': 1,
@@ -86,8 +91,8 @@ def make_policy(name: str, seed: int, params: dict) -> Selector:
     settings = dict(SIM62_PRESET, hidden=params['hidden'], learning_rate=params['learning_rate'],
                     discount_tau=params['tau'], discount_window=params['window'],
                     temperature=params['temperature'], baseline_tau=params['baseline_tau'],
-                    min_dwell=params['dwell'], **{f'weight_{source}': 0.0
-                                                  for source in SOURCES})
+                    min_dwell=params['dwell'],
+                    **{f'weight_{source}': 0.0 for source in SOURCES})
     if params['sensors']:
         settings['neural_rangers'] = len(load_robot(params['robot']).ir)
     if name == 'trained':
@@ -176,21 +181,18 @@ class RunRecord:
                 total[k] = total.get(k, 0) + c
         shares = np.array([total.get(k, 0) / n for k in SIM62_BEHAVIOURS])
         nonzero = shares[shares > 0]
-        return {
-            'coverage': float((self.visited & self.free).sum() / self.free.sum()),
-            'home_visits_per_hour': self.home / hours, 'food_per_hour': self.food / hours,
-            'contacts_per_hour': self.contacts / hours, 'switches_per_minute': self.switches /
-            (hours * 60.0), 'mean_valence': self.valence / n, 'mean_value': {
-                k: v / n
-                for k, v in self.sums.items()
-            }, 'effective_behaviours': float(np.exp(-(nonzero * np.log(nonzero)).sum())),
-            'behaviour_fraction': {k: total.get(k, 0) / n
-                                   for k in SIM62_BEHAVIOURS}, 'behaviour_fraction_by_bin': [{
-                                       k: c.get(k, 0) / max(1, sum(c.values()))
-                                       for k in SIM62_BEHAVIOURS
-                                   } for c in self.mix],
-            'visited': np.argwhere(self.visited).tolist()
-        }
+        return {'coverage': float((self.visited & self.free).sum() / self.free.sum()),
+                'home_visits_per_hour': self.home / hours, 'food_per_hour': self.food / hours,
+                'contacts_per_hour': self.contacts / hours,
+                'switches_per_minute': self.switches / (hours * 60.0),
+                'mean_valence': self.valence / n,
+                'mean_value': {k: v / n for k, v in self.sums.items()},
+                'effective_behaviours': float(np.exp(-(nonzero * np.log(nonzero)).sum())),
+                'behaviour_fraction': {k: total.get(k, 0) / n for k in SIM62_BEHAVIOURS},
+                'behaviour_fraction_by_bin': [
+                    {k: c.get(k, 0) / max(1, sum(c.values())) for k in SIM62_BEHAVIOURS}
+                    for c in self.mix],
+                'visited': np.argwhere(self.visited).tolist()}
 
 
 def tasks(params, seeds):
@@ -208,10 +210,8 @@ def tasks(params, seeds):
         load_world(params['world'])
     except ValueError as error:
         raise ExperimentError(str(error)) from None
-    return [
-        dict(params, policy=name, seed=params['first_seed'] + i) for name in names
-        for i in range(seeds)
-    ]
+    return [dict(params, policy=name, seed=params['first_seed'] + i)
+            for name in names for i in range(seeds)]
 
 
 def run_task(task):
@@ -221,10 +221,8 @@ def run_task(task):
                       sensor_params={'distraction_share': task['distraction_share']})
     record = RunRecord(loop.sim.world, task, loop.sim.period)
     loop.run(task['duration'], record.add)
-    return {
-        'policy': task['policy'], 'seed': task['seed'], 'whole': record.summary(),
-        'trace': record.trace, 'updates': policy.updates
-    }
+    return {'policy': task['policy'], 'seed': task['seed'], 'whole': record.summary(),
+            'trace': record.trace, 'updates': policy.updates}
 
 
 
@@ -236,29 +234,20 @@ def summarise(params, seeds, results):
         entry = {'seeds': len(runs), 'updates': spread([r['updates'] for r in runs])}
         for metric in METRICS:
             entry[metric] = spread([r['whole'][metric] for r in runs])
-        entry['mean_value'] = {
-            k: spread([r['whole']['mean_value'][k] for r in runs])
-            for k in SIM62_VALUES
-        }
+        entry['mean_value'] = {k: spread([r['whole']['mean_value'][k] for r in runs])
+                               for k in SIM62_VALUES}
         entry['behaviour_fraction'] = {
             k: round(float(np.mean([r['whole']['behaviour_fraction'][k] for r in runs])), 4)
-            for k in SIM62_BEHAVIOURS
-        }
-        entry['behaviour_fraction_by_bin'] = [{
-            k: round(float(np.mean([r['whole']['behaviour_fraction_by_bin'][b][k]
-                                    for r in runs])), 4)
-            for k in SIM62_BEHAVIOURS
-        } for b in range(params['bins'])]
+            for k in SIM62_BEHAVIOURS}
+        entry['behaviour_fraction_by_bin'] = [
+            {k: round(float(np.mean([r['whole']['behaviour_fraction_by_bin'][b][k]
+                                     for r in runs])), 4)
+             for k in SIM62_BEHAVIOURS} for b in range(params['bins'])]
         policies[name] = entry
-    means = {
-        name: {metric: entry[metric]['mean']
-               for metric in METRICS}
-        for name, entry in policies.items()
-    }
-    return {
-        'policies': policies, 'policies_mean': means,
-        'simulated_hours_per_run': params['duration'] / 3600.0
-    }
+    means = {name: {metric: entry[metric]['mean'] for metric in METRICS}
+             for name, entry in policies.items()}
+    return {'policies': policies, 'policies_mean': means,
+            'simulated_hours_per_run': params['duration'] / 3600.0}
 
 
 def figures(params, summary, results, out_dir):

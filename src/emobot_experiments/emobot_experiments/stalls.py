@@ -1,5 +1,5 @@
-"""What a stall of the real-time graph was: the evidence (/proc, the probe's collections) and the
-rule.
+"""What a stall of the real-time graph was: the evidence (/proc, the probe's collections)
+and the rule.
 
 `ProcSampler` samples, from outside, the scheduler's accounting of every thread of a process
 tree (/proc/<pid>/task/<tid>/schedstat: time on a CPU and time waiting on a run queue, in ns)
@@ -26,8 +26,9 @@ import numpy as np
 CAUSES = ('gc', 'scheduling', 'unknown')
 TICK_PATH = ('bench_latency_p', 'sim_node', 'virtual_sensors', 'ivs_node', 'selector_node',
              'behaviour_node')
-"""The processes a tick passes through (their /proc names, cut to 15 characters): the probe and the five nodes.
-Only their wait counts towards sched_ms; the others' (the runner, foxglove) is listed beside a stall."""
+"""The processes a tick passes through (their /proc names, cut to 15 characters): the probe and
+the five nodes. Only their wait counts towards sched_ms; the others' (the runner, foxglove) is
+listed beside a stall."""
 WORST_KEPT = 10
 
 
@@ -63,8 +64,8 @@ def machine_cpu(fd: int):
 
 
 class ProcSampler:
-    """A thread sampling the scheduler's accounting of the process tree below `root` (and `extra`
-    pids).
+    """A thread sampling the scheduler's accounting of the process tree below `root`
+    (and `extra` pids).
 
     Every `rescan` s it looks for the tree's processes and their threads and opens each thread's
     schedstat; every `period` s it reads them again through the open files (pread), which costs
@@ -101,8 +102,8 @@ class ProcSampler:
                         pass
 
     def _read(self) -> dict:
-        """{pid: (cpu, wait) ns} summed over its threads; an ended thread's last reading stays in
-        the sum."""
+        """{pid: (cpu, wait) ns} summed over its threads; an ended thread's last reading
+        stays in the sum."""
         stats, gone = dict(self._ended), []
         for key, fd in self._files.items():
             try:
@@ -167,8 +168,8 @@ def _overlap(a0, a1, b0, b1) -> float:
 
 
 def attribute_stalls(sensed_s, latency_ms, gc_spans, waits, threshold_ms: float = 5.0) -> dict:
-    """The stalls (ticks above threshold_ms) and their causes by the rule of the module's
-    docstring.
+    """The stalls (ticks above threshold_ms) and their causes by the rule of the
+    module's docstring.
 
     sensed_s, latency_ms: per answered tick, the frame's arrival (s) and its latency (ms);
     gc_spans: [(start_s, end_s), ...] of the probe's collections; waits: [(t0, t1, wait_ms), ...]
@@ -176,10 +177,9 @@ def attribute_stalls(sensed_s, latency_ms, gc_spans, waits, threshold_ms: float 
     """
     latency = np.asarray(latency_ms, dtype=float)
     counts = dict.fromkeys(CAUSES, 0)
-    result = {
-        'threshold_ms': threshold_ms, 'count': 0, 'by_cause': counts,
-        'baseline_ms': round(float(np.median(latency)), 3) if latency.size else None, 'worst': []
-    }
+    result = {'threshold_ms': threshold_ms, 'count': 0, 'by_cause': counts,
+              'baseline_ms': round(float(np.median(latency)), 3) if latency.size else None,
+              'worst': []}
     if not latency.size:
         return result
     baseline = float(np.median(latency))
@@ -213,8 +213,8 @@ def attribute_stalls(sensed_s, latency_ms, gc_spans, waits, threshold_ms: float 
 
 def describe(stall: dict, spans, names: dict, origin: float) -> dict:
     """A stall of attribute_stalls with the evidence beside it: its time from `origin`, the
-    run-queue wait
-    (ms) of each process and the machine's busy share over the sampling intervals that overlap it.
+    run-queue wait (ms) of each process and the machine's busy share over the sampling
+    intervals that overlap it.
     spans: the output of `intervals`; names: {pid: process name}."""
     start = stall['at_s']
     end = start + stall['latency_ms'] / 1000.0
@@ -226,9 +226,8 @@ def describe(stall: dict, spans, names: dict, origin: float) -> dict:
             waits[key] = waits.get(key, 0.0) + ms
     busy = [s[4] for s in covering if s[4] is not None]
     out = dict(stall, at_s=round(start - origin, 3))
-    out['wait_ms_by_process'] = {
-        k: round(v, 2)
-        for k, v in sorted(waits.items(), key=lambda kv: -kv[1]) if v > 0.05
-    }
+    out['wait_ms_by_process'] = {k: round(v, 2)
+                                 for k, v in sorted(waits.items(), key=lambda kv: -kv[1])
+                                 if v > 0.05}
     out['machine_busy'] = round(float(np.mean(busy)), 2) if busy else None
     return out

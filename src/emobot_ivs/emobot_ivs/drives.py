@@ -11,7 +11,8 @@ def clamp(value: float) -> float:
 
 
 def ramp(value: float, dt: float, rising: bool, rise_time: float, fall_time: float) -> float:
-    """Rise by dt/rise_time while `rising`, else fall by dt/fall_time: the shape of (1), (3), (4)."""
+    """Rise by dt/rise_time while `rising`, else fall by dt/fall_time:
+    the shape of (1), (3), (4)."""
     return clamp(value + (dt / rise_time if rising else -dt / fall_time))
 
 

@@ -24,8 +24,8 @@ def _pos2(x: float) -> float:
 
 
 def _relax(value: float, dt: float, rate: float, relaxation_time: float) -> float:
-    """One step of dX/dt = rate − X/τ, exact for the rate held over dt (so stable at any dt),
-    clamped."""
+    """One step of dX/dt = rate − X/τ, exact for the rate held over dt
+    (so stable at any dt), clamped."""
     if dt == 0.0 or math.isinf(relaxation_time):
         return clamp(value + dt * rate)
     target = rate * relaxation_time
@@ -60,8 +60,8 @@ def boredom(bo: float, dt: float, fa: float, hu: float, ho: float, cu: float,
 def happiness(ha: float, dt: float, fa: float, hu: float, ho: float, cu: float, fe: float,
               an: float, bo: float, major_divisor: float = 40.0, minor_divisor: float = 100.0,
               rise: float = 0.0, relaxation_time: float = math.inf) -> float:
-    """(8) dHa/dt = −((Hu+|Hu|) + (Ho+|Ho|) + 2An + 2Fe)/40 − ((Cu+|Cu|) + (Fa+|Fa|) + 2Bo)/100 + dec_Ha,
-    dec_Ha = rise − Ha/τ (the constant part added, as printed)."""
+    """(8) dHa/dt = −((Hu+|Hu|) + (Ho+|Ho|) + 2An + 2Fe)/40 − ((Cu+|Cu|) + (Fa+|Fa|) + 2Bo)/100
+    + dec_Ha, dec_Ha = rise − Ha/τ (the constant part added, as printed)."""
     rate = (-(_pos2(hu) + _pos2(ho) + 2.0 * an + 2.0 * fe) / major_divisor
             - (_pos2(cu) + _pos2(fa) + 2.0 * bo) / minor_divisor + rise)
     return _relax(ha, dt, rate, relaxation_time)

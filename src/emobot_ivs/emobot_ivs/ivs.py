@@ -21,8 +21,8 @@ from emobot_ivs.value_sets import VALUE_SETS, Inputs
 
 class InternalValueSystem:
     def __init__(self, params: dict = None):
-        """`params`: {node parameter name: value}; missing ones take their defaults; all are
-        checked."""
+        """`params`: {node parameter name: value}; missing ones take their defaults;
+        all are checked."""
         self.params = resolve(params or {})
         self.value_set = VALUE_SETS[self.params['value_set']]
         self.names = self.value_set.names

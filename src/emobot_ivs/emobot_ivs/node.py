@@ -31,9 +31,8 @@ class IvsNode(LeanEntities, Node):
         self._value_set = params['value_set']
         self._names = self._ivs.ivs.names
         self._stage = TickStage(('virtual',))
-        self._value_pubs = [
-            self.create_publisher(Float32, ivs_topic(name), PIPELINE) for name in self._names
-        ]
+        self._value_pubs = [self.create_publisher(Float32, ivs_topic(name), PIPELINE)
+                            for name in self._names]
         self._state_pub = self.create_publisher(InternalValues, TOPIC_IVS_STATE, PIPELINE)
         self._sub = self.create_subscription(VirtualSensors, TOPIC_VIRTUAL_STATE, self._on_virtual,
                                              PIPELINE)

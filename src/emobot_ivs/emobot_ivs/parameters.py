@@ -38,14 +38,14 @@ NEUTRAL_DECAY = {
     'happiness': 2 * 2 * BALANCED_MEAN_POSITIVE / 40.0 + 2 * 2 * BALANCED_MEAN_POSITIVE / 100.0,
 }
 RELAXATION_TIME = 6.0
-"""s: the time constant with which each emotion relaxes towards 0 (docs/regulation.md measures it)."""
+"""s: the time constant of each emotion's relaxation towards 0 (docs/regulation.md measures it)."""
 
 
 def _relaxation(emotion):
-    return dict(
-        name=f'{emotion}_relaxation_time', default=RELAXATION_TIME, min=0.1, max=1e9, description=
-        f'{emotion.capitalize()} relaxes towards 0 with this time constant (s): the part of '
-        f'its decay that grows with its value, -{emotion}/this per second')
+    return dict(name=f'{emotion}_relaxation_time', default=RELAXATION_TIME, min=0.1, max=1e9,
+                description=f'{emotion.capitalize()} relaxes towards 0 with this time constant '
+                            '(s): the part of its decay that grows with its value, '
+                            f'-{emotion}/this per second')
 
 
 def _initial(prefix, value):
@@ -54,25 +54,23 @@ def _initial(prefix, value):
 
 
 _ENTRIES = (
-    dict(
-        name='value_set', default='emobot', choices=VALUE_SETS,
-        description='which internal value set to run: the EMOBOT drives and emotions (paper §4) '
-        'or the five values of the §6.2 simulation'),
-    dict(
-        name='update_rate', default=20.0, min=0.1, max=1000.0,
-        description='integration rate (Hz): each input interval is integrated in steps of at most '
-        '1/update_rate s; one ivs/state is published per input whatever the rate'),
+    dict(name='value_set', default='emobot', choices=VALUE_SETS,
+         description='which internal value set to run: the EMOBOT drives and emotions '
+                     '(paper §4) or the five values of the §6.2 simulation'),
+    dict(name='update_rate', default=20.0, min=0.1, max=1000.0,
+         description='integration rate (Hz): each input interval is integrated in steps of at '
+                     'most 1/update_rate s; one ivs/state is published per input whatever the '
+                     'rate'),
     # --- drives, eq. (1)-(4) with the errata of paper-readings §1
     _time('fatigue_rise_time', 120.0, 'eq. 1: Fatigue rises by Δt/this while Active'),
     _time('fatigue_fall_time', 40.0, 'eq. 1: Fatigue falls by Δt/this while not Active'),
     _time('hunger_rise_time', 60.0, 'eq. 2: Hunger rises by Δt/this while no Food is seen'),
-    dict(
-        name='hunger_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0,
-        description='eq. 2: Hunger falls by this on each meal (a rising edge of Food while hungry)'
-    ),
-    dict(
-        name='hunger_satiety', default=0.0, min=-1.0, max=1.0, description=
-        'eq. 2: a rising edge of Food is a meal only while Hunger is above this (-1: always)'),
+    dict(name='hunger_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0,
+         description='eq. 2: Hunger falls by this on each meal (a rising edge of Food while '
+                     'hungry)'),
+    dict(name='hunger_satiety', default=0.0, min=-1.0, max=1.0,
+         description='eq. 2: a rising edge of Food is a meal only while Hunger is above this '
+                     '(-1: always)'),
     _time('homesickness_rise_time', 240.0, 'eq. 3: Homesickness rises by Δt/this away from Home'),
     _time('homesickness_fall_time', 20.0, 'eq. 3: Homesickness falls by Δt/this at Home'),
     _time('curiosity_rise_time', 60.0, 'eq. 4: Curiosity rises by Δt/this without Distraction'),
@@ -113,9 +111,9 @@ _ENTRIES = (
     _time('sim62_home_sweet_home_fall_time', 20.0,
           '§6.2 Home sweet Home falls by Δt/this at Home'),
     _time('sim62_joy_rise_time', 60.0, '§6.2 Joy rises by Δt/this while no Food light is seen'),
-    dict(
-        name='sim62_joy_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0, description=
-        '§6.2 Joy falls by this on each rising edge of Food (the special sensory pattern)'),
+    dict(name='sim62_joy_food_reduction', default=2.0 / 3.0, min=0.0, max=2.0,
+         description='§6.2 Joy falls by this on each rising edge of Food (the special sensory '
+                     'pattern)'),
     _time('sim62_tiredness_rise_time', 120.0, '§6.2 Tiredness rises by Δt/this while Active'),
     _time('sim62_tiredness_fall_time', 40.0, '§6.2 Tiredness falls by Δt/this while not Active'),
     *(_initial('sim62_', value) for value in SIM62_VALUES),
@@ -126,6 +124,6 @@ DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
 
 
 def resolve(overrides: dict) -> dict:
-    """All parameters, defaults overridden by `overrides` ({name: value or text}); every value
-    checked."""
+    """All parameters, defaults overridden by `overrides` ({name: value or text});
+    every value checked."""
     return resolve_table(PARAMETERS, overrides)

@@ -15,7 +15,8 @@ from emobot_common.files import replacing
 
 
 def read_columns(lines, source: str) -> dict:
-    """{column: [float]} of a CSV with a header; ValueError naming the file and row if malformed."""
+    """{column: [float]} of a CSV with a header; ValueError naming the file and row
+    if malformed."""
     reader = csv.reader(lines)
     header = next(reader, None)
     if not header or header[0] != 't':
@@ -34,20 +35,20 @@ def read_columns(lines, source: str) -> dict:
 
 
 def plot_values(values: dict, out_path: str, inputs: dict = None, title: str = None):
-    """Draw {t: [...], name: [...]} (and optionally the virtual sensor columns) to out_path as PNG."""
+    """Draw {t: [...], name: [...]} (and optionally the virtual sensor columns) to out_path
+    as PNG."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
     names = [name for name in values if name != 't']
-    groups = [
-        g for g in ([n for n in names if n in DRIVES], [n for n in names if n in EMOTIONS]) if g
-    ]
+    groups = [g for g in ([n for n in names if n in DRIVES], [n for n in names if n in EMOTIONS])
+              if g]
     rest = [n for n in names if n not in DRIVES + EMOTIONS]
     groups += [rest] if rest else []
     ratios = [3] * len(groups) + ([1] if inputs else [])
-    fig, axes = plt.subplots(len(ratios), 1, sharex=True, figsize=(11, 2.4 * len(groups) +
-                                                                   (1.5 if inputs else 0)),
+    fig, axes = plt.subplots(len(ratios), 1, sharex=True,
+                             figsize=(11, 2.4 * len(groups) + (1.5 if inputs else 0)),
                              gridspec_kw={'height_ratios': ratios}, squeeze=False)
     minutes = [t / 60.0 for t in values['t']]
     for ax, group, label in zip(axes[:, 0], groups, ('drives', 'emotions', 'values')):

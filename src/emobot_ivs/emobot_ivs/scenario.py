@@ -36,7 +36,7 @@ def episodes(duration: float = 1200.0, seed: int = 1) -> dict:
             out['home'].append((now, now + stay))
             now, next_home = now + stay, now + stay + _on_grid(rng, 200, 350)
             continue
-        bout = _on_grid(rng, 30, 90)  # moving, now and then distracted or passing a light
+        bout = _on_grid(rng, 30, 90)                 # moving, at times distracted or near a light
         out['active'].append((now, now + bout))
         for name, gap, length in (('distraction', (20, 90), (0.5, 2)), ('food', (5, 30), (1, 3))):
             t = now + _on_grid(rng, *gap)
@@ -45,15 +45,13 @@ def episodes(duration: float = 1200.0, seed: int = 1) -> dict:
                 out[name].append((t, min(t + span, now + bout)))
                 t += span + _on_grid(rng, *gap)
         now += bout + _on_grid(rng, 10, 40)          # then resting
-    return {
-        name: [(a / GRID, min(b, end) / GRID) for a, b in spans if a < end]
-        for name, spans in out.items()
-    }
+    return {name: [(a / GRID, min(b, end) / GRID) for a, b in spans if a < end]
+            for name, spans in out.items()}
 
 
 def sample(spans: dict, rate: float, duration: float) -> list:
-    """[(t, Inputs)] at t = k/rate; row k holds the inputs of (t_(k-1), t_k], taken at its
-    midpoint."""
+    """[(t, Inputs)] at t = k/rate; row k holds the inputs of (t_(k-1), t_k],
+    taken at its midpoint."""
     rows = []
     for k in range(int(round(duration * rate)) + 1):
         t = k / rate
@@ -65,10 +63,8 @@ def sample(spans: dict, rate: float, duration: float) -> list:
 
 def format_inputs(rows) -> str:
     lines = [','.join(('t',) + VIRTUAL_SENSORS)]
-    lines += [
-        ','.join([repr(t)] + [str(int(getattr(x, name))) for name in VIRTUAL_SENSORS])
-        for t, x in rows
-    ]
+    lines += [','.join([repr(t)] + [str(int(getattr(x, name))) for name in VIRTUAL_SENSORS])
+              for t, x in rows]
     return '\n'.join(lines) + '\n'
 
 

@@ -23,8 +23,8 @@ class Inputs:
 
 
 def emobot_step(values, dt: float, x: Inputs, food_edge: bool, p: dict) -> tuple:
-    """Drives first (1)-(4), then the emotions from the new drives; Fear, Anger, Boredom before
-    Happiness."""
+    """Drives first (1)-(4), then the emotions from the new drives;
+    Fear, Anger, Boredom before Happiness."""
     fa, hu, ho, cu, fe, an, bo, ha = values
     fa = d.fatigue(fa, dt, x.active, p['fatigue_rise_time'], p['fatigue_fall_time'])
     hu = d.hunger(hu, dt, x.food, food_edge, p['hunger_rise_time'], p['hunger_food_reduction'],

@@ -22,8 +22,8 @@ class History:
             self._entries.popleft()
 
     def at(self, t: float):
-        """The entry active at time t (the last one recorded at or before t); the oldest if t is
-        earlier."""
+        """The entry active at time t (the last one recorded at or before t);
+        the oldest if t is earlier."""
         if not self._entries:
             return None
         times = [entry[0] for entry in self._entries]

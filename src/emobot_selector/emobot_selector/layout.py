@@ -140,8 +140,7 @@ class MatrixLayout:
                 out.append(f'{field}: configured {list(mine)}, file has {list(theirs)}')
         return out
 
-    # --- the partition in a saved file (the tiling has none; som.SomLayout has its prototypes)
-    # ------------
+    # --- the partition in a saved file (the tiling has none; som.SomLayout has its prototypes) ---
     def partition_state(self):
         return None
 

@@ -135,7 +135,8 @@ class PriorityMatrix:
     @classmethod
     def uniform_random(cls, layout: MatrixLayout, low: float, high: float,
                        rng) -> 'PriorityMatrix':
-        """Fig. 11's start: every priority uniformly at random in [low, high] (paper-readings §4)."""
+        """Fig. 11's start: every priority uniformly at random in [low, high]
+        (paper-readings §4)."""
         return cls(layout, rng.uniform(low, high, size=(layout.n_boxes, len(layout.behaviours))))
 
     # --- queries ---------------------------------------------------------------------
@@ -150,9 +151,8 @@ class PriorityMatrix:
         """Add delta to one priority, or with a spread `kernel` (MatrixLayout.spread_kernel)
         delta·kernel[box] to the behaviour's priority in every box; clamped to [low, high]."""
         if kernel is None:
-            self.priorities[box,
-                            behaviour] = min(high, max(low,
-                                                       self.priorities[box, behaviour] + delta))
+            self.priorities[box, behaviour] = min(
+                high, max(low, self.priorities[box, behaviour] + delta))
         else:
             column = self.priorities[:, behaviour] + delta * kernel[box]
             self.priorities[:, behaviour] = np.clip(column, low, high)
@@ -192,7 +192,7 @@ class PriorityMatrix:
                                  + '; '.join(differences))
         parsed = layout.read_partition(state, path)
         rows = finite_rows(content.get('priorities'), layout.n_boxes, len(layout.behaviours), path,
-                           'priorities', layout.box_label if state is None else
-                           (lambda u: f'unit {u}'))
+                           'priorities',
+                           layout.box_label if state is None else (lambda u: f'unit {u}'))
         layout.apply_partition(parsed)
         return cls(layout, rows), learner_of(content, path)

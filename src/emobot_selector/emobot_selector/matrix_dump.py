@@ -24,15 +24,15 @@ from emobot_selector.persistence import StateFileError
 
 
 def rows_of(path: str):
-    """(axes, [(levels..., behaviour)]) of an assignment CSV, a priority JSON or a saved network."""
+    """(axes, [(levels..., behaviour)]) of an assignment CSV, a priority JSON
+    or a saved network."""
     kind = _json_format(path)
     if kind is not None:
         learnt = (NeuralPolicy.from_file(path)
                   if kind == MLP_FORMAT else PriorityMatrix.load(path)[0])
         layout = learnt.layout
-        return layout.axes, [
-            levels + (winner,) for levels, winner in zip(layout.all_box_levels(), learnt.winners())
-        ]
+        return layout.axes, [levels + (winner,)
+                             for levels, winner in zip(layout.all_box_levels(), learnt.winners())]
     axes, table = read_assignment(path)
     layout = MatrixLayout(axes, LEVELS, sorted(set(table.values())))
     missing = [levels for levels in layout.all_box_levels() if levels not in table]
@@ -43,8 +43,8 @@ def rows_of(path: str):
 
 
 def _json_format(path: str):
-    """The "format" field of a JSON state file ('' if it has none); None for a file that is not
-    JSON (a CSV)."""
+    """The "format" field of a JSON state file ('' if it has none);
+    None for a file that is not JSON (a CSV)."""
     try:
         with open(path) as src:
             if src.read(256).lstrip()[:1] != '{':
@@ -64,10 +64,9 @@ def main(argv=None):
 
 def _main(argv):
     parser = argparse.ArgumentParser(prog='matrix_dump', description=__doc__.split('\n\n')[0])
-    parser.add_argument(
-        '--matrix', default=FIG10_FILE,
-        help=f'assignment CSV, or a state file saved by the selector ({PRIORITY_FORMAT} or '
-        f'{MLP_FORMAT}); default: Fig. 10')
+    parser.add_argument('--matrix', default=FIG10_FILE,
+                        help='assignment CSV, or a state file saved by the selector '
+                             f'({PRIORITY_FORMAT} or {MLP_FORMAT}); default: Fig. 10')
     args = parser.parse_args(argv)
     try:
         axes, rows = rows_of(args.matrix)

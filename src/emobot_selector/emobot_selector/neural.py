@@ -8,7 +8,7 @@ takes-all, 1 out of n). There is no teacher, so one is made from reinforcement
 time t_ref pushes the outputs of the recent decisions toward their DV (δ > 0) or
 away from it (δ < 0), discounted in time,
 
-    T_i = clip(Y(X_i) + δ · exp(−(t_ref − t_i)/τ) · DV_i, −1, 1) for t_ref − window < t_i ≤ t_ref,
+    T_i = clip(Y(X_i) + δ · exp(−(t_ref − t_i)/τ) · DV_i, −1, 1)  for t_ref − window < t_i ≤ t_ref,
 
 and one gradient step on ½‖Y(X_i) − T_i‖² per decision (`teacher = 'decision'`). With `teacher =
 'winner'` only the chosen component moves, T_i = Y(X_i) + δ·exp(−(t_ref − t_i)/τ)·e_w (clipped):
@@ -65,7 +65,6 @@ def nearness(ranges, count: int) -> tuple:
 
 
 class NeuralPolicy:
-
     def __init__(self, layout: MatrixLayout, hidden: int, learning_rate: float, tau: float,
                  window: float, rng, baseline_tau: float = 0.0, teacher: str = 'decision',
                  rangers: int = 0):
@@ -91,10 +90,8 @@ class NeuralPolicy:
         self._dt = 0.0
         n_in, n_out = len(layout.axes) + rangers, len(layout.behaviours)
         sizes = [n_in] + ([hidden] if hidden else []) + [n_out]
-        self.weights = [
-            rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1))
-            for a, b in zip(sizes, sizes[1:])
-        ]
+        self.weights = [rng.normal(0.0, 1.0 / math.sqrt(a + 1), size=(b, a + 1))
+                        for a, b in zip(sizes, sizes[1:])]
 
     # --- the network -----------------------------------------------------------------
     def _forward(self, x):
@@ -162,19 +159,19 @@ class NeuralPolicy:
                          for levels in self.layout.all_box_levels()])
 
     def save(self, path: str, learner: dict = None):
-        write_json_atomic(
-            path, {
-                'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes), 'levels': list(
-                    self.layout.levels), 'behaviours': list(self.layout.behaviours),
-                'hidden': self.hidden, 'rangers': self.rangers, 'weights': [
-                    w.tolist() for w in self.weights
-                ], 'baseline': self.baseline, 'learner': learner or {}
-            }, separators=(',', ':'))
+        write_json_atomic(path, {
+            'format': MLP_FORMAT, 'version': 1, 'axes': list(self.layout.axes),
+            'levels': list(self.layout.levels), 'behaviours': list(self.layout.behaviours),
+            'hidden': self.hidden, 'rangers': self.rangers,
+            'weights': [w.tolist() for w in self.weights],
+            'baseline': self.baseline,
+            'learner': learner or {}},
+            separators=(',', ':'))
 
     @classmethod
     def from_file(cls, path: str) -> 'NeuralPolicy':
-        """A network as saved, whatever its layout (for matrix_dump); training settings are
-        defaults."""
+        """A network as saved, whatever its layout (for matrix_dump);
+        training settings are defaults."""
         content = read_json(path, MLP_FORMAT)
         hidden = content.get('hidden')
         if isinstance(hidden, bool) or not isinstance(hidden, int):
@@ -189,8 +186,8 @@ class NeuralPolicy:
         return net
 
     def load(self, path: str) -> dict:
-        """Replace the weights by a file's; refuse a file of another layout or shape. Returns the
-        learner state."""
+        """Replace the weights by a file's; refuse a file of another layout or shape.
+        Returns the learner state."""
         content = read_json(path, MLP_FORMAT)
         found = layout_of(content, path, MatrixLayout)
         differences = self.layout.differences(found)
@@ -210,9 +207,8 @@ class NeuralPolicy:
         self.weights = [np.array(finite_rows(rows, w.shape[0], w.shape[1], path, f'weights[{i}]'))
                         for i, (rows, w) in enumerate(zip(layers, self.weights))]
         baseline = content.get('baseline', 0.0)
-        if isinstance(baseline,
-                      bool) or not isinstance(baseline,
-                                              (int, float)) or not math.isfinite(baseline):
+        if (isinstance(baseline, bool) or not isinstance(baseline, (int, float))
+                or not math.isfinite(baseline)):
             raise StateFileError(
                 f'{path}: field "baseline" must be a finite number, got {baseline!r}')
         self.baseline = float(baseline)

@@ -59,20 +59,18 @@ PARAMS = [
     ParamSpec('lockstep', False,
               'wait for every learning input of a stamp before deciding (tick protocol)',
               read_only=True),
-    ParamSpec(
-        'learning_inputs', list(LEARNING_INPUTS),
-        'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame (IR + odom; left '
-        'out while weight_objective is 0, since only the objective function reads it)',
-        read_only=True),
+    ParamSpec('learning_inputs', list(LEARNING_INPUTS),
+              'stamped inputs paired with ivs/state: virtual (virtual/state), contacts, frame '
+              '(IR + odom; left out while weight_objective is 0, since only the objective '
+              'function reads it)', read_only=True),
     *param_specs(SelectorConfig),
     SENSOR_INPUT_PARAM,
     ParamSpec('matrix_period', 1.0, 's of stamp time between selector/matrix snapshots', min=1e-3,
               read_only=True),
-    ParamSpec(
-        'reload_mode', 'replace',
-        'what setting matrix_file at run time does with the learnt priorities: '
-        'replace them all, or keep the boxes learning changed', choices=RELOAD_MODES,
-        read_only=False),
+    ParamSpec('reload_mode', 'replace',
+              'what setting matrix_file at run time does with the learnt priorities: '
+              'replace them all, or keep the boxes learning changed', choices=RELOAD_MODES,
+              read_only=False),
 ]
 """The node's own parameters, then the core's (SelectorConfig's schema)."""
 
@@ -123,11 +121,9 @@ class SelectorNode(LeanEntities, Node):
         self.create_service(Trigger, '~/reset', self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self.pub_info.publish(
-            String(data=json.dumps({
-                'axes': list(self.layout.axes), 'levels': list(LEVELS), 'behaviours': list(
-                    self.layout.behaviours)
-            })))
+        self.pub_info.publish(String(data=json.dumps({
+            'axes': list(self.layout.axes), 'levels': list(LEVELS),
+            'behaviours': list(self.layout.behaviours)})))
         self._publish_matrix()
         source = self.selector.restored_from
         self.get_logger().info(
@@ -171,13 +167,11 @@ class SelectorNode(LeanEntities, Node):
 
     # --- the tick --------------------------------------------------------------------
     def _tick(self, stamp, inputs):
-        """Tick `stamp` (called once per stamp by the TickStage): decide, publish, return the
-        Decision."""
+        """Tick `stamp` (called once per stamp by the TickStage): decide, publish,
+        return the Decision."""
         last = self.selector.decision
-        values = {
-            name: value
-            for name, value in inputs['ivs'].items() if name in ALL_INTERNAL_VALUES
-        }
+        values = {name: value for name, value in inputs['ivs'].items()
+                  if name in ALL_INTERNAL_VALUES}
         restarts = self.selector.clock_restarts
         try:
             self.selector.step(
@@ -226,8 +220,7 @@ class SelectorNode(LeanEntities, Node):
         boxes, behaviours = matrix.shape
         msg.layout.dim = [
             MultiArrayDimension(label='box', size=boxes, stride=boxes * behaviours),
-            MultiArrayDimension(label='behaviour', size=behaviours, stride=behaviours)
-        ]
+            MultiArrayDimension(label='behaviour', size=behaviours, stride=behaviours)]
         # array('f') goes into the message as it is; a list is checked element by element.
         msg.data = array('f', np.asarray(matrix, dtype=np.float32).tobytes())
         self.pub_matrix.publish(msg)
@@ -249,7 +242,8 @@ class SelectorNode(LeanEntities, Node):
     def _on_reset(self, request, response):
         self.selector.reset()
         self._publish_matrix()
-        response.success, response.message = True, 'matrix, history and timers reset to their initial state'
+        response.success, response.message = (
+            True, 'matrix, history and timers reset to their initial state')
         return response
 
     def _on_set_parameters(self, params):
@@ -273,7 +267,8 @@ class SelectorNode(LeanEntities, Node):
         return SetParametersResult(successful=True, reason=done)
 
     def close(self):
-        """On a clean shutdown the latest learning is kept, not only the last periodic checkpoint."""
+        """On a clean shutdown the latest learning is kept, not only the last periodic
+        checkpoint."""
         if self.selector.config.checkpoint_path and self.selector.decision is not None:
             self.selector.save(self.selector.config.checkpoint_path)
 

@@ -40,8 +40,8 @@ def field(content: dict, name: str, path: str, kind=list):
 
 
 def layout_of(content: dict, path: str, layout_class):
-    """The (axes, levels, behaviours) a state file declares, as a layout_class; errors name the
-    file."""
+    """The (axes, levels, behaviours) a state file declares, as a layout_class;
+    errors name the file."""
     try:
         return layout_class(field(content, 'axes', path), field(content, 'levels', path),
                             field(content, 'behaviours', path))
@@ -59,13 +59,13 @@ def learner_of(content: dict, path: str) -> dict:
 
 
 FLOAT32_MAX = 3.4028234663852886e38
-"""The largest magnitude a float32 holds: priorities and weights go out as float32 (selector/matrix),
-so a larger entry would be published as an infinity."""
+"""The largest magnitude a float32 holds: priorities and weights go out as float32
+(selector/matrix), so a larger entry would be published as an infinity."""
 
 
 def finite_rows(rows, n_rows: int, n_cols: int, path: str, name: str, row_label=str):
-    """Check a list of lists of finite numbers (within float32) of the given shape; return it as
-    floats."""
+    """Check a list of lists of finite numbers (within float32) of the given shape;
+    return it as floats."""
     if not isinstance(rows, list) or len(rows) != n_rows:
         got = len(rows) if isinstance(rows, list) else type(rows).__name__
         raise StateFileError(f'{path}: field {name!r} has {got} rows, expected {n_rows}')
@@ -76,8 +76,8 @@ def finite_rows(rows, n_rows: int, n_cols: int, path: str, name: str, row_label=
             raise StateFileError(
                 f'{path}: {name} row {i} ({row_label(i)}) has {got} entries, expected {n_cols}')
         for j, value in enumerate(row):
-            if isinstance(value, bool) or not isinstance(value,
-                                                         (int, float)) or not math.isfinite(value):
+            if (isinstance(value, bool) or not isinstance(value, (int, float))
+                    or not math.isfinite(value)):
                 raise StateFileError(
                     f'{path}: {name} row {i} ({row_label(i)}) entry {j} is {value!r}, '
                     'expected a finite number')

@@ -63,8 +63,8 @@ class ReinforcementInput:
     home: Optional[bool] = None
     contact_count: Optional[float] = None
     in_contact: Optional[bool] = None
-    # metres, REP 117 (+inf nothing seen, -inf too close, nan invalid)
-    ranges: Optional[np.ndarray] = None
+    ranges: Optional[np.ndarray] = None     # metres, REP 117 (+inf nothing seen, -inf too close,
+                                            # nan invalid)
     v: Optional[float] = None               # m/s, odometry
     omega: Optional[float] = None           # rad/s, odometry
 
@@ -93,13 +93,14 @@ def reinforcement_input_from(virtual: Optional[dict], contacts: Optional[dict],
 
 @dataclass
 class ReinforcementConfig:
-    """The sources' coefficients, and their parameters on the selector node (emobot_common.schema)."""
+    """The sources' coefficients, and their parameters on the selector node
+    (emobot_common.schema)."""
     objective_contact: float = setting(1.0, 'objective: punishment per second in contact')
     objective_closeness: float = setting(1.0, 'objective: punishment per second at closest')
     objective_forward: float = setting(1.0, 'objective: reward per second of pure forward motion')
-    safe_distance: float = setting(
-        0.3, "m: obstacles nearer than this are punished (beyond the rangers' "
-        f"minimum range, {IR_MIN_RANGE} m)", min=IR_MIN_RANGE + 0.01, max=0.8)
+    safe_distance: float = setting(0.3, "m: obstacles nearer than this are punished (beyond the "
+                                   f"rangers' minimum range, {IR_MIN_RANGE} m)",
+                                   min=IR_MIN_RANGE + 0.01, max=0.8)
     event_food: float = setting(1.0, 'reinforcement of a Food discovery')
     event_contact: float = setting(-1.0, 'reinforcement of each new contact')
     event_home: float = setting(1.0, 'reinforcement of reaching Home')
@@ -107,9 +108,9 @@ class ReinforcementConfig:
                               name='emotion_good_max')
     good_happiness_min: float = setting(0.0, 'good state: happiness at least this',
                                         name='emotion_good_happiness_min')
-    unwanted_threshold: float = setting(0.5,
-                                        'punish when fear, anger or boredom crosses this upwards',
-                                        name='emotion_unwanted_threshold')
+    unwanted_threshold: float = setting(
+        0.5, 'punish when fear, anger or boredom crosses this upwards',
+        name='emotion_unwanted_threshold')
     periodic_interval: float = setting(30.0, 's between periodic punishments (Fig. 11)', min=0.01)
 
     def __post_init__(self):
@@ -129,8 +130,8 @@ def valence(values: dict) -> Optional[float]:
 
 
 def closeness(ranges, safe_distance: float) -> float:
-    """0 when nothing is nearer than safe_distance, 1 at the minimum range or too close; NaN
-    readings ignored.
+    """0 when nothing is nearer than safe_distance, 1 at the minimum range or too close;
+    NaN readings ignored.
 
     The closeness of one reading falls with its distance, so the worst reading is
     the nearest one (plain Python floats: 18 values are too few for numpy)."""
@@ -142,8 +143,8 @@ def closeness(ranges, safe_distance: float) -> float:
 
 
 def forward_ratio(v: float, omega: float) -> float:
-    """+1 for pure forward motion, −1 for pure turning or backing, 0 when standing (or non-finite
-    input)."""
+    """+1 for pure forward motion, −1 for pure turning or backing, 0 when standing
+    (or non-finite input)."""
     if not (math.isfinite(v) and math.isfinite(omega)):
         return 0.0
     f, w = v / NOMINAL_SPEED, abs(omega) / NOMINAL_TURN_RATE
@@ -168,11 +169,9 @@ class ReinforcementSources:
         self._periodic_next = None
 
     def state(self) -> dict:
-        return {
-            'food': self._food, 'home': self._home, 'contacts': self._contacts,
-            'unwanted': dict(self._unwanted), 'valence': self._valence,
-            'intensity': self._intensity, 'periodic_next': self._periodic_next
-        }
+        return {'food': self._food, 'home': self._home, 'contacts': self._contacts,
+                'unwanted': dict(self._unwanted), 'valence': self._valence,
+                'intensity': self._intensity, 'periodic_next': self._periodic_next}
 
     def restore(self, state: dict):
         self._food = state.get('food')
@@ -185,8 +184,8 @@ class ReinforcementSources:
 
     def update(self, t: float, dt: float, values: dict, obs: Optional[ReinforcementInput],
                wanted=SOURCES) -> dict:
-        """{source: reinforcement} of this tick, for the sources in `wanted` that have something to
-        say.
+        """{source: reinforcement} of this tick, for the sources in `wanted` that have
+        something to say.
 
         A source left out of `wanted` (the Selector leaves out those of weight 0) is
         not computed if it keeps no state (the objective function); the others still

@@ -45,8 +45,8 @@ def probabilities(priorities, rule: str, temperature: float = 1.0,
 
 
 def choose(priorities, rule: str, temperature: float, rng, epsilon: float = 0.1) -> int:
-    """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by the random
-    rules."""
+    """Index of the chosen behaviour; `rng` (numpy Generator) is drawn from only by
+    the random rules."""
     if rule == 'epsilon' and rng.random() < epsilon:
         return int(rng.integers(len(priorities)))
     if rule in ('wta', 'epsilon'):

@@ -69,40 +69,37 @@ from emobot_selector.som import PARTITIONS, SomLayout
 POLICIES = ('matrix', 'neural')
 INITS = ('file', 'random')
 RELOAD_MODES = ('replace', 'keep')
-"""What `Selector.reload` does with the priorities learnt so far (docs/selector.md, "Loading a matrix at run time")."""
+"""What `Selector.reload` does with the priorities learnt so far
+(docs/selector.md, "Loading a matrix at run time")."""
 TRACE_FLOOR = 1e-6
-"""Eligibility below this is dropped (after about 14 time constants), so a trace spans a few boxes."""
-DEFAULT_WEIGHTS = {
-    'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0, 'relief': 0.0,
-    'periodic': 0.0
-}
+"""Eligibility below this is dropped (after about 14 time constants): a trace spans a few boxes."""
+DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0,
+                   'relief': 0.0, 'periodic': 0.0}
 
 
 @dataclass
 class SelectorConfig:
-    """The selector's configuration and the node's parameters (emobot_common.schema;
-    docs/selector.md)."""
+    """The selector's configuration and the node's parameters
+    (emobot_common.schema; docs/selector.md)."""
     axes: tuple = setting(DRIVES, 'internal values spanning the matrix, outermost first')
     behaviours: tuple = setting(DEFAULT_BEHAVIOURS, 'canonical ids the selector chooses from')
     policy: str = setting('matrix', 'matrix (paper 5.4-5.6) or neural (MLP, paper 5.8)',
                           choices=POLICIES)
-    init: str = setting(
-        'file', 'file: matrix_file (Fig. 10 if empty); random: uniform in [init_low, init_high]',
-        choices=INITS)
-    matrix_file: str = setting(
-        '', 'assignment CSV or priority JSON to start from ("" = Fig. 10); set at run time '
-        'to load one (reload_mode)', read_only=False)
-    assigned_priority: float = setting(100.0,
-                                       'priority of the behaviour an assignment gives a box')
+    init: str = setting('file', 'file: matrix_file (Fig. 10 if empty); random: uniform in '
+                        '[init_low, init_high]', choices=INITS)
+    matrix_file: str = setting('', 'assignment CSV or priority JSON to start from ("" = Fig. 10); '
+                               'set at run time to load one (reload_mode)', read_only=False)
+    assigned_priority: float = setting(
+        100.0, 'priority of the behaviour an assignment gives a box')
     unassigned_priority: float = setting(10.0, 'priority of the other behaviours of a box')
     init_low: float = setting(95.0, 'lower end of the random initial priorities (Fig. 11: 95)')
     init_high: float = setting(100.0, 'upper end of the random initial priorities (Fig. 11: 100)')
     rule: str = setting('wta', 'selection rule', choices=RULES)
-    controller: str = setting(
-        'switch_before', "the behaviours' controller (paper 5.2): with mix, `selection` "
-        "carries each behaviour's share under the selection rule instead of one-hot weights (the "
-        "behaviour node's parameter of the same name; `run --controller` sets both)",
-        choices=CONTROLLERS)
+    controller: str = setting('switch_before', "the behaviours' controller (paper 5.2): with mix, "
+                              "`selection` carries each behaviour's share under the selection "
+                              "rule instead of one-hot weights (the behaviour node's parameter "
+                              "of the same name; `run --controller` sets both)",
+                              choices=CONTROLLERS)
     temperature: float = setting(10.0, 'softmax temperature (priority units)', min=1e-6)
     epsilon: float = setting(0.1, 'epsilon rule: probability of a uniformly drawn behaviour',
                              min=0.0, max=1.0)
@@ -110,41 +107,34 @@ class SelectorConfig:
     punish_step: float = setting(2.0, 'priority decrease per unit of weighted punishment', min=0.0)
     priority_min: float = setting(0.0, 'priorities are clamped to [priority_min, priority_max]')
     priority_max: float = setting(1000.0, 'upper clamp of the priorities')
-    credit_delay: float = setting(1.5,
-                                  's: a reinforcement goes to the pair active this long before',
-                                  min=0.0, max=60.0)
+    credit_delay: float = setting(
+        1.5, 's: a reinforcement goes to the pair active this long before', min=0.0, max=60.0)
     current_credit: tuple = setting(('periodic',), 'sources credited to the current pair instead')
-    trace_credit: tuple = setting(('valence',),
-                                  'sources credited to every pair by its eligibility trace')
-    td_credit: tuple = setting(('relief',),
-                               'sources credited by temporal difference (the priorities become '
-                               'action values around the middle of the initial range)')
-    td_horizon: float = setting(
-        100.0, 's: temporal-difference discount, exp(-elapsed/td_horizon) per decision', min=1e-3,
-        max=1e6)
-    td_rate: float = setting(0.1,
-                             'temporal-difference step size (the fraction of the error applied)',
-                             min=1e-6, max=1.0)
-    trace_tau: float = setting(
-        6.0, "s: time constant of the eligibility trace (the emotions' relaxation time)", min=1e-3,
-        max=3600.0)
-    credit_spread: float = setting(
-        0.0, 'level steps: a credit reaches the neighbouring boxes, weighted '
-        'exp(-d^2/2 sigma^2) (0 = the box alone, the paper)', min=0.0, max=10.0)
+    trace_credit: tuple = setting(
+        ('valence',), 'sources credited to every pair by its eligibility trace')
+    td_credit: tuple = setting(('relief',), 'sources credited by temporal difference (the '
+                               'priorities become action values around the middle of the '
+                               'initial range)')
+    td_horizon: float = setting(100.0, 's: temporal-difference discount, '
+                                'exp(-elapsed/td_horizon) per decision', min=1e-3, max=1e6)
+    td_rate: float = setting(0.1, 'temporal-difference step size (the fraction of the error '
+                             'applied)', min=1e-6, max=1.0)
+    trace_tau: float = setting(6.0, "s: time constant of the eligibility trace (the emotions' "
+                               "relaxation time)", min=1e-3, max=3600.0)
+    credit_spread: float = setting(0.0, 'level steps: a credit reaches the neighbouring boxes, '
+                                   'weighted exp(-d^2/2 sigma^2) (0 = the box alone, the paper)',
+                                   min=0.0, max=10.0)
     weights: dict = setting_map(DEFAULT_WEIGHTS, 'weight of the {key} reinforcement source',
                                 name='weight_{key}')
     reinforcement: ReinforcementConfig = settings_of(ReinforcementConfig)
     min_dwell: float = setting(0.5, 's a decision is held before the next one', min=0.0, max=60.0)
-    hysteresis: float = setting(
-        0.15, 'a level is kept until the value is this far beyond it (0 = the paper; '
-        'docs/regulation.md)', min=0.0, max=0.25)
-    partition: str = setting(
-        'tiling', 'boxes of the matrix: tiling (4 levels per axis, paper 5.4) or som (a '
-        'self-organising map adapted online from the states visited, paper 5.7)',
-        choices=PARTITIONS)
-    som_units: int = setting(64,
-                             'som: units (rows of the matrix), on a near-square map (64: 8 x 8)',
-                             min=2, max=4096)
+    hysteresis: float = setting(0.15, 'a level is kept until the value is this far beyond it '
+                                '(0 = the paper; docs/regulation.md)', min=0.0, max=0.25)
+    partition: str = setting('tiling', 'boxes of the matrix: tiling (4 levels per axis, '
+                             'paper 5.4) or som (a self-organising map adapted online from the '
+                             'states visited, paper 5.7)', choices=PARTITIONS)
+    som_units: int = setting(64, 'som: units (rows of the matrix), on a near-square map '
+                             '(64: 8 x 8)', min=2, max=4096)
     som_rate: float = setting(0.2, 'som: learning rate of the first update', min=1e-6, max=1.0)
     som_rate_end: float = setting(0.001, 'som: learning rate from som_decay updates on', min=1e-6,
                                   max=1.0)
@@ -152,9 +142,8 @@ class SelectorConfig:
                                min=1e-3, max=1000.0)
     som_width_end: float = setting(0.5, 'som: neighbourhood width from som_decay updates on',
                                    min=1e-3, max=1000.0)
-    som_decay: int = setting(
-        36000, 'som: updates (one a tick) over which rate and width fall exponentially '
-        'to their end values', min=1, max=1000000000)
+    som_decay: int = setting(36000, 'som: updates (one a tick) over which rate and width fall '
+                             'exponentially to their end values', min=1, max=1000000000)
     reward_bound: float = setting(10.0, 'human rewards are clipped to +-this', min=1e-6)
     hidden: int = setting(8, 'neural: hidden units (0 = perceptron)', min=0, max=1024)
     learning_rate: float = setting(0.05, 'neural: gradient step size', min=1e-9)
@@ -162,15 +151,14 @@ class SelectorConfig:
                                   min=1e-6)
     discount_window: float = setting(1.0, 'neural: s of decisions a reinforcement reaches',
                                      min=0.0)
-    neural_rangers: int = setting(
-        0, "neural: the robot's rangers whose nearness are inputs besides the axes "
-        '(0 = the internal values alone; 5 for the five-sensor robot)', min=0, max=NUM_IR)
-    teacher: str = setting(
-        'decision', 'neural: the teacher moves the whole decision vector (+1 winner, -1 '
-        'the others) or only the winner', choices=TEACHERS)
-    baseline_tau: float = setting(
-        0.0, 'neural: s, time constant of the running mean a trace reinforcement is '
-        'taken relative to (0 = none)', min=0.0, max=3600.0)
+    neural_rangers: int = setting(0, "neural: the robot's rangers whose nearness are inputs "
+                                  'besides the axes (0 = the internal values alone; 5 for the '
+                                  'five-sensor robot)', min=0, max=NUM_IR)
+    teacher: str = setting('decision', 'neural: the teacher moves the whole decision vector '
+                           '(+1 winner, -1 the others) or only the winner', choices=TEACHERS)
+    baseline_tau: float = setting(0.0, 'neural: s, time constant of the running mean a trace '
+                                  'reinforcement is taken relative to (0 = none)', min=0.0,
+                                  max=3600.0)
     checkpoint_path: str = setting('', 'state file; loaded at start when present ("" = none)')
     checkpoint_interval: float = setting(60.0, 's of stamp time between checkpoints', min=1e-3)
 
@@ -200,13 +188,12 @@ class SelectorConfig:
                 what = (f'the assignment {self.matrix_file}'
                         if self.matrix_file else 'Fig. 10 (matrix_file "")')
                 raise ValueError(
-                    f'partition=som cannot start from {what}: an assignment is defined box by box on '
-                    'the 4 x 4 x 4 x 4 tiling, which a SOM does not have; use init=random, or a '
-                    'priority JSON saved with partition=som')
+                    f'partition=som cannot start from {what}: an assignment is defined box by '
+                    'box on the 4 x 4 x 4 x 4 tiling, which a SOM does not have; use init=random, '
+                    'or a priority JSON saved with partition=som')
         if not self.priority_max > self.priority_min:
-            raise ValueError(
-                f'priority_max = {self.priority_max} must exceed priority_min = {self.priority_min}'
-            )
+            raise ValueError(f'priority_max = {self.priority_max} must exceed '
+                             f'priority_min = {self.priority_min}')
         if not self.init_high >= self.init_low:
             raise ValueError(
                 f'init_high = {self.init_high} must be at least init_low = {self.init_low}')
@@ -230,12 +217,14 @@ SIM62_PRESET = {
     'weight_events': 0.0,
     'weight_valence': 200.0,
 }
-"""The selector of the real-valued simulation (paper §5.8, §6.2; docs/selector.md): the MLP over the five
-§6.2 values choosing among its 12 primitives, trained from the change of the §6.2 valence (minus the mean
-of the five values) through the discounted teacher vector, a human trainer's reward still heard."""
+"""The selector of the real-valued simulation (paper §5.8, §6.2; docs/selector.md): the MLP over
+the five §6.2 values choosing among its 12 primitives, trained from the change of the §6.2 valence
+(minus the mean of the five values) through the discounted teacher vector, a human trainer's
+reward still heard."""
 PRESETS = {'emobot': {}, 'sim62': SIM62_PRESET}
 """The selector's parameters (node names, emobot_common.schema) that go with each IVS value set:
-`scripts/emobot run --value-set NAME` starts the selector with them, the experiments build theirs from them."""
+`scripts/emobot run --value-set NAME` starts the selector with them, the experiments build theirs
+from them."""
 
 
 @dataclass
@@ -259,8 +248,8 @@ def _key(saved):
 
 
 class _MatrixPolicy:
-    """The priority matrix behind the policy interface the Selector uses (the neural one is
-    NeuralPolicy).
+    """The priority matrix behind the policy interface the Selector uses
+    (the neural one is NeuralPolicy).
 
     `trace[box, behaviour]` is the eligibility of each pair: the exponentially weighted share of
     the last `trace_tau` seconds it was active (it sums to at most 1; shares below TRACE_FLOOR are
@@ -304,8 +293,9 @@ class _MatrixPolicy:
         boxes = np.flatnonzero(self.trace.any(axis=1))
         share = self.trace[boxes]
         centred = np.zeros_like(self.trace)
-        centred[boxes] = share - probabilities(priorities[boxes], self.rule, self.temperature, self.epsilon) \
-            * share.sum(axis=1, keepdims=True)
+        centred[boxes] = (share - probabilities(priorities[boxes], self.rule, self.temperature,
+                                                self.epsilon)
+                          * share.sum(axis=1, keepdims=True))
         if self.kernel is not None:
             centred = self.kernel @ centred
         np.clip(priorities + delta * centred, self.low, self.high, out=priorities)
@@ -355,8 +345,8 @@ class Selector:
             self.layout = MatrixLayout(c.axes, LEVELS, c.behaviours)
         self._labels = {}           # box -> its label, formatted once: the layout never changes
         self.restored_from = None
-        # the file last loaded at run time (reload), which reset() goes back to
-        self.reloaded_from = None
+        self.reloaded_from = None   # the file last loaded at run time (reload), which reset()
+                                    # goes back to
         self._reloaded = None       # its priorities (or network weights), as loaded
         self.reset()
         path = self.config.checkpoint_path
@@ -440,16 +430,16 @@ class Selector:
             current[...] = priorities
             self._baseline, self._reloaded = loaded, loaded.copy()
             name = path or 'Fig. 10'
-            done = (
-                f'{len(learned)} learned boxes kept, {self.layout.n_boxes - len(learned)} taken from {name}'
-                if mode == 'keep' else f'all {self.layout.n_boxes} boxes replaced from {name}')
+            done = (f'{len(learned)} learned boxes kept, '
+                    f'{self.layout.n_boxes - len(learned)} taken from {name}'
+                    if mode == 'keep' else f'all {self.layout.n_boxes} boxes replaced from {name}')
         self.config.matrix_file = path
         self.reloaded_from = path
         return done
 
     def reset(self):
-        """Back to the initial matrix (or network), forgetting history, edges, timers and queued
-        rewards."""
+        """Back to the initial matrix (or network), forgetting history, edges, timers
+        and queued rewards."""
         c = self.config
         if self.layout.adaptive:
             self.layout.initialise()  # the map's start (a priority JSON of init=file replaces it)
@@ -462,8 +452,8 @@ class Selector:
         self.decision = None
         self._decided_at = None
         self._pending_rewards = []
-        # (box, behaviour) of the running decision, for temporal-difference credit
-        self._td_pair = None
+        self._td_pair = None        # (box, behaviour) of the running decision, for
+                                    # temporal-difference credit
         self._td_return = 0.0       # what the running decision has earned so far
         self._last_checkpoint = None
         self.resume_stamp = None
@@ -472,7 +462,8 @@ class Selector:
 
     # --- the tick --------------------------------------------------------------------
     def step(self, t: float, values: dict, obs: Optional[ReinforcementInput] = None) -> str:
-        """One control tick at stamp t; returns the chosen behaviour id (see the module docstring)."""
+        """One control tick at stamp t; returns the chosen behaviour id
+        (see the module docstring)."""
         if not math.isfinite(t):
             raise ValueError(f'stamp {t}')
         last = self.decision
@@ -512,8 +503,8 @@ class Selector:
         return behaviour
 
     def _td_update(self, t, box):
-        """The running decision ends at t in `box`: its temporal-difference step (Selector
-        docstring)."""
+        """The running decision ends at t in `box`: its temporal-difference step
+        (Selector docstring)."""
         c = self.config
         discount = math.exp(-(t - self._decided_at) / c.td_horizon)
         self.policy.reinforce_td(self._td_pair, self._td_return, discount, box, c.td_rate,
@@ -543,8 +534,8 @@ class Selector:
         self.clock_restarts += 1
 
     def reward(self, t: float, r: float) -> Optional[float]:
-        """Queue a human reinforcement given at time t; returns the value used, None if dropped
-        (NaN/inf).
+        """Queue a human reinforcement given at time t; returns the value used,
+        None if dropped (NaN/inf).
 
         A value beyond ±reward_bound is clipped to it.
         """
@@ -583,16 +574,15 @@ class Selector:
     # --- persistence -----------------------------------------------------------------
     def _learner_state(self) -> dict:
         d = self.decision
-        return {
-            'seed': self.seed, 'stamp': d.stamp if d else None, 'updates': self.updates,
-            'sources': self.sources.state(), 'rng': self.rng.bit_generator.state,
-            'history': [[t, _jsonable(key), b] for t, key, b in self.history.entries()], 'td': None
-            if self._td_pair is None else {'pair': list(self._td_pair), 'earned': self._td_return},
-            'decision': None if d is None else {
-                'stamp': d.stamp, 'box': d.box, 'index': d.index, 'decided_at': self._decided_at,
-                'priorities': [float(p) for p in d.priorities]
-            }
-        }
+        return {'seed': self.seed, 'stamp': d.stamp if d else None, 'updates': self.updates,
+                'sources': self.sources.state(), 'rng': self.rng.bit_generator.state,
+                'history': [[t, _jsonable(key), b] for t, key, b in self.history.entries()],
+                'td': None if self._td_pair is None else {'pair': list(self._td_pair),
+                                                          'earned': self._td_return},
+                'decision': None if d is None else {
+                    'stamp': d.stamp, 'box': d.box, 'index': d.index,
+                    'decided_at': self._decided_at,
+                    'priorities': [float(p) for p in d.priorities]}}
 
     def save(self, path: str):
         """Write the matrix (or network) and the learner's state, atomically."""
@@ -639,9 +629,9 @@ class Selector:
     # --- views -----------------------------------------------------------------------
     def weights(self, decision: Optional[Decision] = None) -> np.ndarray:
         """The selection's weights over `behaviours` for a decision (default: the last one):
-        one-hot on the chosen behaviour for the switching controllers; for 'mix' the shares of the
-        box's priorities under the selection rule (selection.shares), so the bank blends the
-        behaviours."""
+        one-hot on the chosen behaviour for the switching controllers; for 'mix' the shares of
+        the box's priorities under the selection rule (selection.shares), so the bank blends
+        the behaviours."""
         d = decision if decision is not None else self.decision
         if self.config.controller == 'mix':
             return shares(d.priorities, self.config.rule, self.config.temperature,
@@ -654,5 +644,6 @@ class Selector:
         return self.policy.winners()
 
     def matrix(self) -> np.ndarray:
-        """priorities[box, behaviour] (for the neural selector: its outputs at each box's centre)."""
+        """priorities[box, behaviour] (for the neural selector: its outputs at each
+        box's centre)."""
         return np.array(self.policy.box_priorities())

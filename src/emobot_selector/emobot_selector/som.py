@@ -45,8 +45,8 @@ PARTITIONS = ('tiling', 'som')
 
 
 def map_shape(units: int) -> tuple:
-    """(rows, cols) of the most nearly square map of `units` units: 64 → (8, 8), 32 → (4, 8), 7 →
-    (1, 7)."""
+    """(rows, cols) of the most nearly square map of `units` units:
+    64 → (8, 8), 32 → (4, 8), 7 → (1, 7)."""
     if units < 1:
         raise ValueError(f'a map needs at least one unit, got {units}')
     rows = max(r for r in range(1, math.isqrt(units) + 1) if units % r == 0)
@@ -60,8 +60,8 @@ def _abbreviations(axes) -> list:
 
 
 class SomLayout:
-    """A Kohonen map over `axes`: `units` prototypes, the box of a state its winning unit (module
-    docstring)."""
+    """A Kohonen map over `axes`: `units` prototypes, the box of a state its winning unit
+    (module docstring)."""
     partition = 'som'
     adaptive = True
 
@@ -70,9 +70,10 @@ class SomLayout:
                  decay: int = 36000, levels=LEVELS):
         # the checks of axes, levels and behaviours
         self.base = MatrixLayout(axes, levels, behaviours)
-        self.axes, self.levels, self.behaviours = self.base.axes, self.base.levels, self.base.behaviours
-        for name, value in (('rate', rate), ('rate_end', rate_end), ('width', width), ('width_end',
-                                                                                       width_end)):
+        self.axes, self.levels, self.behaviours = (self.base.axes, self.base.levels,
+                                                   self.base.behaviours)
+        for name, value in (('rate', rate), ('rate_end', rate_end), ('width', width),
+                            ('width_end', width_end)):
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'som {name} must be a finite number > 0, got {value}')
         if rate > 1.0 or rate_end > 1.0:
@@ -92,7 +93,8 @@ class SomLayout:
         self.initialise()
 
     def initialise(self):
-        """The prototypes of the start, uniform over [−1, 1]^n from the seed; the update count 0."""
+        """The prototypes of the start, uniform over [−1, 1]^n from the seed;
+        the update count 0."""
         rng = np.random.default_rng([self.seed, 3])
         self.prototypes = rng.uniform(-1.0, 1.0, size=(self.units, len(self.axes)))
         self.updates = 0
@@ -115,9 +117,8 @@ class SomLayout:
         return out
 
     def box_of(self, values: dict, previous: Optional[int] = None, hysteresis: float = 0.0) -> int:
-        """The winning unit of a state (the first of equals), or `previous` while the state is less
-        than
-        2·hysteresis·|p − w| beyond their boundary (module docstring)."""
+        """The winning unit of a state (the first of equals), or `previous` while the state is
+        less than 2·hysteresis·|p − w| beyond their boundary (module docstring)."""
         diff = self.vector(values) - self.prototypes
         return self._box(np.einsum('ij,ij->i', diff, diff), previous, hysteresis)
 
@@ -143,12 +144,12 @@ class SomLayout:
     def schedule(self, k: Optional[int] = None) -> tuple:
         """(η, σ) at update k (default: the next one)."""
         f = min((self.updates if k is None else k) / self.decay, 1.0)
-        return (self.rate0 * (self.rate_end / self.rate0)**f, self.width0 *
-                (self.width_end / self.width0)**f)
+        return (self.rate0 * (self.rate_end / self.rate0) ** f,
+                self.width0 * (self.width_end / self.width0) ** f)
 
     def adapt(self, values) -> int:
-        """One Kohonen step towards a state (a dict of values or a vector over the axes); returns
-        the winner."""
+        """One Kohonen step towards a state (a dict of values or a vector over the axes);
+        returns the winner."""
         x = self.vector(values) if isinstance(values, dict) else np.asarray(values, dtype=float)
         diff = x - self.prototypes
         winner = int(np.einsum('ij,ij->i', diff, diff).argmin())
@@ -175,14 +176,14 @@ class SomLayout:
         return f'unit {unit} (' + ','.join(f'{a}={v:+.2f}' for a, v in zip(self._short, w)) + ')'
 
     def box_levels(self, unit: int) -> tuple:
-        """The tiling's level names of the unit's prototype, one per axis (for `selection`'s box
-        levels)."""
+        """The tiling's level names of the unit's prototype, one per axis
+        (for `selection`'s box levels)."""
         return tuple(self.levels[level_index(v, self._edges)]
                      for v in self.prototypes[unit].tolist())
 
     def spread_kernel(self, sigma: float) -> np.ndarray:
-        """kernel[u, v] = exp(−g²/2σ²), g the distance of the units on the map in grid steps (σ =
-        0: identity)."""
+        """kernel[u, v] = exp(−g²/2σ²), g the distance of the units on the map in grid steps
+        (σ = 0: identity)."""
         if not (math.isfinite(sigma) and sigma >= 0.0):
             raise ValueError(f'spread sigma must be a finite number >= 0, got {sigma}')
         if sigma == 0.0:
@@ -194,18 +195,16 @@ class SomLayout:
 
     # --- files -------------------------------------------------------------------------
     def partition_state(self) -> dict:
-        return {
-            'kind': 'som', 'units': self.units, 'map': list(self.shape), 'updates': self.updates,
-            'prototypes': self.prototypes.tolist()
-        }
+        return {'kind': 'som', 'units': self.units, 'map': list(self.shape),
+                'updates': self.updates, 'prototypes': self.prototypes.tolist()}
 
     def read_partition(self, state, path: str):
-        """Check a file's partition against this map; returns (prototypes, updates) for
-        apply_partition."""
+        """Check a file's partition against this map; returns (prototypes, updates)
+        for apply_partition."""
         if state is None:
             raise StateFileError(
-                f'{path}: the file is a matrix over the 4 x 4 x 4 x 4 tiling (no "partition"); the '
-                f'configured partition is a SOM of {self.units} units')
+                f'{path}: the file is a matrix over the 4 x 4 x 4 x 4 tiling (no "partition"); '
+                f'the configured partition is a SOM of {self.units} units')
         if not isinstance(state, dict) or state.get('kind') != 'som':
             kind = state.get('kind') if isinstance(state, dict) else state
             raise StateFileError(

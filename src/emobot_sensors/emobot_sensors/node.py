@@ -39,8 +39,7 @@ class VirtualSensorsNode(LeanEntities, Node):
                            for name in VIRTUAL_SENSORS}
         self._level_pubs = {
             name: self.create_publisher(Float32, virtual_level_topic(name), PIPELINE)
-            for name in VIRTUAL_SENSORS
-        }
+            for name in VIRTUAL_SENSORS}
         self._state_pub = self.create_publisher(VirtualSensors, TOPIC_VIRTUAL_STATE, PIPELINE)
         self._sensors = SensorSubscriber(self, self._on_frame, source=params['sensor_input'])
 

@@ -58,8 +58,8 @@ class VirtualReading:
 
 
 def nearness(ranges, min_range: float = IR_MIN_RANGE, max_range: float = IR_MAX_RANGE) -> list:
-    """Map IR ranges to [0, 1]: 1 at min_range, 0 at max_range; 0 for anything not a valid
-    distance.
+    """Map IR ranges to [0, 1]: 1 at min_range, 0 at max_range; 0 for anything
+    not a valid distance.
 
     Plain Python over the 18 readings: several times faster than numpy's element-wise
     passes at this size. NaN and +-inf fail the range test, so they give 0."""
@@ -93,8 +93,8 @@ class Hysteresis:
 
 
 class SensoryMemory:
-    """How new the current pattern of IR nearness is, against the patterns of the last `span`
-    seconds.
+    """How new the current pattern of IR nearness is, against the patterns
+    of the last `span` seconds.
 
     A pattern is stored every `interval` seconds and forgotten `span` seconds later.
     The novelty of a pattern is its distance to the nearest stored one, the mean over
@@ -128,8 +128,8 @@ class SensoryMemory:
         self._last_stored = -math.inf
 
     def update(self, stamp: float, pattern) -> float:
-        """The novelty of `pattern` at `stamp` (0 when nothing is remembered yet); stores it when
-        due."""
+        """The novelty of `pattern` at `stamp` (0 when nothing is remembered yet);
+        stores it when due."""
         pattern = np.asarray(pattern, dtype=float)
         if self._rows is None or self._rows.shape[1] != pattern.size:
             self._rows = np.zeros((self._capacity, pattern.size))
@@ -170,13 +170,14 @@ class Habituation:
             raise ValueError(
                 f'habituation: need 0 < share ({share}) < 1, time constant ({time_constant}) > 0 '
                 f'and floor ({floor}) > 0')
-        self.share, self.time_constant, self.floor = float(share), float(time_constant), float(
-            floor)
+        self.share, self.time_constant, self.floor = (float(share), float(time_constant),
+                                                      float(floor))
         self.threshold = float(floor)
         self._stamp = None
 
     def update(self, stamp: float, novelty: float, distracted: bool) -> float:
-        """The level of this tick's novelty; `distracted` is whether the previous tick distracted."""
+        """The level of this tick's novelty; `distracted` is whether the previous tick
+        distracted."""
         dt = 0.0 if self._stamp is None or stamp < self._stamp else stamp - self._stamp
         self._stamp = stamp
         rate = (((1.0 - self.share) if distracted else -self.share) /
@@ -193,8 +194,8 @@ class VirtualSensors:
                  max_range: float = IR_MAX_RANGE):
         params = resolve(PARAMETERS, params)
         switches = {}
-        for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'), ('distraction',
-                                                                                   'level')):
+        for name, unit in (('active', 'level'), ('food', 'lux'), ('home', 'lux'),
+                           ('distraction', 'level')):
             on, off = f'{name}_on_{unit}', f'{name}_off_{unit}'
             if params[off] > params[on]:
                 raise ValueError(f'{off} ({params[off]}) must not exceed {on} ({params[on]})')
@@ -204,8 +205,7 @@ class VirtualSensors:
         self._active, self._food, self._home, self._distraction = (switches[name]
                                                                    for name in VIRTUAL_SENSORS)
         light = params['distraction_light_weight']
-        # the rangers share 1 − 2·light equally, whatever their number; each light sensor has
-        # `light`
+        # the rangers share 1 − 2·light equally, however many; each light sensor has `light`
         self._memory = SensoryMemory(
             params['distraction_memory'], params['distraction_interval'],
             lambda size: [(1.0 - 2.0 * light) / (size - 2)] * (size - 2) + [light, light])
@@ -218,19 +218,19 @@ class VirtualSensors:
         lights = [_fraction(frame.light_right, self.params['food_on_lux']),
                   _fraction(frame.light_ceiling, self.params['home_on_lux'])]
         novelty = self._memory.update(
-            frame.stamp,
-            nearness(frame.ranges, self.min_range, self.max_range) + lights)
+            frame.stamp, nearness(frame.ranges, self.min_range, self.max_range) + lights)
         level = self._habit.update(frame.stamp, novelty, self._distraction.state)
-        return VirtualReading(active=active, food=self._food.update(frame.light_right),
-                              home=self._home.update(frame.light_ceiling),
-                              distraction=self._distraction.update(level), active_level=motion,
-                              food_level=_level(frame.light_right),
-                              home_level=_level(frame.light_ceiling), distraction_level=level)
+        return VirtualReading(
+            active=active, food=self._food.update(frame.light_right),
+            home=self._home.update(frame.light_ceiling),
+            distraction=self._distraction.update(level),
+            active_level=motion, food_level=_level(frame.light_right),
+            home_level=_level(frame.light_ceiling), distraction_level=level)
 
 
 def _fraction(lux: float, full: float) -> float:
-    """A light reading as a fraction of the reading that switches its sensor on, in [0, 1]; 0 if
-    not finite."""
+    """A light reading as a fraction of the reading that switches its sensor on, in [0, 1];
+    0 if not finite."""
     return min(1.0, max(0.0, lux / full)) if math.isfinite(lux) and full > 0.0 else 0.0
 
 

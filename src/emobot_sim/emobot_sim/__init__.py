@@ -1,2 +1,2 @@
-"""The six-wheel EMOBOT robot in its arena, simulated with pymunk; publishes the sensor topics and
-/clock."""
+"""The six-wheel EMOBOT robot in its arena, simulated with pymunk; publishes the sensor topics
+and /clock."""

@@ -16,8 +16,8 @@ from emobot_sim.world import load_world
 
 
 def _drive(frame):
-    """A cheap reactive command, so the robot moves through the arena and the rays see changing
-    walls."""
+    """A cheap reactive command, so the robot moves through the arena and the rays see
+    changing walls."""
     front = min(frame.ranges[0], frame.ranges[1], frame.ranges[17])
     return (0.05, 1.5) if front < 0.4 else (0.2, 0.3 * math.sin(frame.stamp))
 
@@ -66,9 +66,10 @@ def main(argv=None):
     if args.json:
         print(json.dumps(result, indent=2))
     else:
-        print(
-            f"headless core, world {result['world']}, {result['num_ir']} IR at {result['sensor_rate']:g} Hz, "
-            f"physics {result['physics_rate']:g} Hz: {result['real_time_factor']:.0f}x real time (CPU), "
-            f"{result['real_time_factor_wall']:.0f}x (wall); one tick {result['tick_cost_us']:.0f} us; "
-            f"bare physics step {result['physics_step_us']:.1f} us")
+        print(f"headless core, world {result['world']}, {result['num_ir']} IR at "
+              f"{result['sensor_rate']:g} Hz, physics {result['physics_rate']:g} Hz: "
+              f"{result['real_time_factor']:.0f}x real time (CPU), "
+              f"{result['real_time_factor_wall']:.0f}x (wall); "
+              f"one tick {result['tick_cost_us']:.0f} us; "
+              f"bare physics step {result['physics_step_us']:.1f} us")
     return 0

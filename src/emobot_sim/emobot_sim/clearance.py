@@ -13,10 +13,8 @@ import numpy as np
 
 def wall_segments(walls) -> np.ndarray:
     """(M, 5): x0, y0, x1, y1, half thickness of every straight piece of the walls."""
-    rows = [
-        np.column_stack([w.segments(), np.full(len(w.segments()), w.thickness / 2.0)])
-        for w in walls
-    ]
+    rows = [np.column_stack([w.segments(), np.full(len(w.segments()), w.thickness / 2.0)])
+            for w in walls]
     return np.vstack(rows) if rows else np.zeros((0, 5))
 
 

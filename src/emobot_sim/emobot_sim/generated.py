@@ -26,7 +26,7 @@ from emobot_sim.clearance import clearance
 from emobot_sim.world import World
 
 STREAM = 0x14C1
-"""Mixed into the seed, so that a world's seed draws numbers no other generator of the project draws."""
+"""Mixed into the seed, so a world's seed draws numbers no other generator of the project draws."""
 
 
 def _box(rng, cx, cy, sx, sy):
@@ -38,10 +38,8 @@ def _box(rng, cx, cy, sx, sy):
 
 def _layout(rng):
     width, height = round(rng.uniform(3.0, 5.0), 2), round(rng.uniform(2.5, 4.0), 2)
-    walls = [{
-        'id': 'outer', 'closed': True, 'points': [[0.0, 0.0], [width, 0.0], [width, height],
-                                                  [0.0, height]]
-    }]
+    walls = [{'id': 'outer', 'closed': True,
+              'points': [[0.0, 0.0], [width, 0.0], [width, height], [0.0, height]]}]
 
     def inside(margin):
         return rng.uniform(margin, width - margin), rng.uniform(margin, height - margin)
@@ -88,8 +86,8 @@ def _layout(rng):
 
 
 def _enclosed(world, x, y) -> np.ndarray:
-    """Whether each point lies inside an odd number of the closed walls: in a room, not in a
-    pillar."""
+    """Whether each point lies inside an odd number of the closed walls:
+    in a room, not in a pillar."""
     count = np.zeros(np.shape(x), dtype=int)
     for wall in world.walls:
         if not wall.closed:
@@ -107,11 +105,9 @@ def free_pose(world, rng, min_clearance: float = 0.25, robot=None, tries: int = 
     whose body is at least min_clearance from every wall."""
     robot = robot or load_robot()
     for _ in range(tries // 100):
-        poses = np.column_stack([
-            rng.uniform(0.0, world.size[0], 100),
-            rng.uniform(0.0, world.size[1], 100),
-            rng.uniform(-math.pi, math.pi, 100)
-        ])
+        poses = np.column_stack([rng.uniform(0.0, world.size[0], 100),
+                                 rng.uniform(0.0, world.size[1], 100),
+                                 rng.uniform(-math.pi, math.pi, 100)])
         good = np.flatnonzero((clearance(poses, robot, world.walls) >= min_clearance)
                               & _enclosed(world, poses[:, 0], poses[:, 1]))
         if good.size:
@@ -124,13 +120,11 @@ def random_world(seed: int, start_clearance: float = 0.25, robot=None) -> World:
     """A random arena (see the module docstring), the same for the same seed."""
     rng = np.random.default_rng([int(seed), STREAM])
     width, height, walls = _layout(rng)
-    doc = {
-        'name': f'generated_{seed}', 'description': f'random_world({seed})',
-        'size': [width, height], 'walls': walls, 'lights': [], 'home': {
-            'x': round(width / 2.0, 2), 'y': round(height / 2.0, 2), 'rx': 0.3, 'ry': 0.2,
-            'lux': 400.0
-        }, 'start': {'x': width / 2.0, 'y': height / 2.0, 'yaw': 0.0}
-    }
+    doc = {'name': f'generated_{seed}', 'description': f'random_world({seed})',
+           'size': [width, height], 'walls': walls, 'lights': [],
+           'home': {'x': round(width / 2.0, 2), 'y': round(height / 2.0, 2), 'rx': 0.3, 'ry': 0.2,
+                    'lux': 400.0},
+           'start': {'x': width / 2.0, 'y': height / 2.0, 'yaw': 0.0}}
     world = World.from_dict(doc, source=f'<random_world({seed})>')
     x, y, yaw = free_pose(world, rng, start_clearance, robot)
     doc['start'] = {'x': x, 'y': y, 'yaw': math.degrees(yaw)}

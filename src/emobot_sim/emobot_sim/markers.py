@@ -38,7 +38,8 @@ def _p(x, y, z=0.0):
 
 
 def arena_markers(stamp, walls, world) -> list:
-    """The floor, walls (one line strip each, as thick as the wall), food lights, the home ellipse."""
+    """The floor, walls (one line strip each, as thick as the wall), food lights,
+    the home ellipse."""
     floor = _marker(stamp, 'floor', 0, Marker.CUBE, FLOOR)
     floor.pose.position = _p(world.size[0] / 2, world.size[1] / 2, -0.001)
     floor.scale.x, floor.scale.y, floor.scale.z = world.size[0], world.size[1], 0.002
@@ -53,8 +54,8 @@ def arena_markers(stamp, walls, world) -> list:
     for i, light in enumerate(world.lights):
         m = _marker(stamp, 'lights', i, Marker.CUBE, LIGHT)
         m.pose.position = _p(light.x, light.y, 0.15)
-        m.pose.orientation.z, m.pose.orientation.w = math.sin(light.facing / 2), math.cos(
-            light.facing / 2)
+        m.pose.orientation.z, m.pose.orientation.w = (math.sin(light.facing / 2),
+                                                      math.cos(light.facing / 2))
         m.scale.x, m.scale.y, m.scale.z = 0.03, 0.12, 0.08
         m.text = light.id
         out.append(m)
@@ -84,8 +85,8 @@ def robot_markers(stamp, robot, pose, ranges) -> list:
     for pose_i, reading in zip(robot.ir, ranges):
         hit = math.isfinite(reading)
         length = reading if hit else robot.ir_max_range
-        ex, ey = pose_i.x + length * math.cos(pose_i.heading), pose_i.y + length * math.sin(
-            pose_i.heading)
+        ex, ey = (pose_i.x + length * math.cos(pose_i.heading),
+                  pose_i.y + length * math.sin(pose_i.heading))
         beams.points += [_p(*world(pose_i.x, pose_i.y), 0.1), _p(*world(ex, ey), 0.1)]
         beams.colors += [BEAM_HIT if hit else BEAM_FREE] * 2
     return [foot, beams]

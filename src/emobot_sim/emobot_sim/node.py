@@ -38,8 +38,9 @@ from emobot_sim.simulator import Simulator
 from emobot_sim.world import load_world
 
 STAGE_TOPICS = ((contract.TOPIC_VIRTUAL_STATE, VirtualSensors),
-                (contract.TOPIC_IVS_STATE, InternalValues), (contract.TOPIC_SELECTION, Selection))
-"""The outputs of the stages between a tick and its cmd_vel, in pipeline order, with their types."""
+                (contract.TOPIC_IVS_STATE, InternalValues),
+                (contract.TOPIC_SELECTION, Selection))
+"""The outputs of the stages between a tick and its cmd_vel, in pipeline order, and their types."""
 
 
 class SimNode(LeanEntities, Node):
@@ -63,8 +64,8 @@ class SimNode(LeanEntities, Node):
         self.start_gate = StartGate(self, self.wait_for_nodes, p['start_delay'],
                                     'lockstep' if p['lockstep'] else 'start')
         self.end_time = p['end_time']
-        self.marker_every = ((max(1, round(p['sensor_rate']
-                                           / p['marker_rate'])) if p['marker_rate'] > 0 else 0))
+        self.marker_every = (max(1, round(p['sensor_rate'] / p['marker_rate']))
+                             if p['marker_rate'] > 0 else 0)
         self.ticks = 0
         self.finished = False
         # What ends the run once end_time is reached: this process's context, which ends its spin;
@@ -140,9 +141,8 @@ class SimNode(LeanEntities, Node):
     def publish_markers(self, stamp=None, frame=None):
         frame = frame or self.sim.observe()
         stamp = stamp or sec_to_stamp(frame.stamp)
-        self.marker_pub.publish(
-            scene(stamp, self.sim.walls(), self.sim.world, self.sim.robot, self.sim.pose,
-                  frame.ranges))
+        self.marker_pub.publish(scene(stamp, self.sim.walls(), self.sim.world, self.sim.robot,
+                                      self.sim.pose, frame.ranges))
 
     def finish(self):
         self.finished = True
@@ -186,14 +186,14 @@ class SimNode(LeanEntities, Node):
         action = self.ticker.poll(now)
         if action == STEP:
             self.get_logger().warning(
-                f'lockstep: no word on {contract.TOPIC_RECORDER_PROGRESS} for {self.ticker.recorder_timeout:g} s '
-                f'(recorder at t={self.ticker.recorded_tick * self.sim.period:.2f} s, simulator at '
+                f'lockstep: no word on {contract.TOPIC_RECORDER_PROGRESS} for '
+                f'{self.ticker.recorder_timeout:g} s (recorder at '
+                f't={self.ticker.recorded_tick * self.sim.period:.2f} s, simulator at '
                 f't={self.sim.time:.2f} s): going on without pacing; the bag may miss ticks')
             self.advance()
         elif action == REPEAT:
-            text = (
-                f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within {self.ticker.answer_timeout:g} s: '
-                'publishing the tick again')
+            text = (f'lockstep: no cmd_vel for t={self.sim.time:.3f} s within '
+                    f'{self.ticker.answer_timeout:g} s: publishing the tick again')
             if self.ticks == 1:     # the first tick: the rest of the graph is still starting up
                 self.get_logger().info(text + ' (the graph is starting)',
                                        throttle_duration_sec=5.0)
@@ -204,8 +204,8 @@ class SimNode(LeanEntities, Node):
             self.publish_tick()
 
     def stall_diagnosis(self) -> str:
-        """Which node of the pipeline has not answered the tick (docs/interfaces.md, the tick
-        protocol).
+        """Which node of the pipeline has not answered the tick
+        (docs/interfaces.md, the tick protocol).
 
         Nodes of wait_for_nodes gone from the graph are named at once. The stages' outputs are
         read only from the first stall on (a reader costs every tick), so the first warning of a
@@ -258,7 +258,8 @@ class SimNode(LeanEntities, Node):
 
     # --- moving walls during a run ---------------------------------------------------
     def _declare_wall_parameters(self, world):
-        """walls.<id>.offset [dx m, dy m, dyaw deg] and walls.<id>.present for each movable wall."""
+        """walls.<id>.offset [dx m, dy m, dyaw deg] and walls.<id>.present for each
+        movable wall."""
         self.wall_state = {}
         for wall in world.walls:
             if not wall.movable:
@@ -273,7 +274,8 @@ class SimNode(LeanEntities, Node):
 
     def _apply_wall(self, wall_id, offset, present):
         if len(offset) != 3 or not all(isinstance(v, float) and math.isfinite(v) for v in offset):
-            return f'offset must be three finite numbers [dx m, dy m, dyaw deg], got {list(offset)}'
+            return (f'offset must be three finite numbers [dx m, dy m, dyaw deg], '
+                    f'got {list(offset)}')
         if present:
             self.sim.move_wall(wall_id, offset[0], offset[1], math.radians(offset[2]))
         else:

@@ -12,12 +12,11 @@ import math
 
 import numpy as np
 
-# m: the robot model's noise_std holds here, growing with the square of the distance
-NOISE_REFERENCE_RANGE = 0.5
-# right sensor's response cos^k of the incidence angle: half power at 33°
-LIGHT_ACCEPTANCE_POWER = 4
-# readings beyond this many max_range are +inf whatever the noise (8 sigma away)
-NOISE_CEILING = 2.0
+NOISE_REFERENCE_RANGE = 0.5  # m: the robot model's noise_std holds here, growing with the
+                             # square of the distance
+LIGHT_ACCEPTANCE_POWER = 4   # right sensor's response cos^k of incidence angle: half power at 33°
+NOISE_CEILING = 2.0          # readings beyond this many max_range are +inf whatever the noise
+                             # (8 sigma away)
 LIGHT_NOISE = 0.01           # relative std of both light sensors
 
 
@@ -116,11 +115,9 @@ class RayFan:
         ox, oy, dx, dy = origins[:, 0], origins[:, 1], directions[:, 0], directions[:, 1]
         wdx, wdy = c * dx - s * dy, s * dx + c * dy
         # -(o' x d') = -(o x d) + (y cos - x sin) dx + (-x cos - y sin) dy: rotation keeps o x d
-        return np.array([
-            c * ox - s * oy + x, s * ox + c * oy + y,
-            np.full_like(ox, one), wdy, -wdx,
-            -(ox * dy - oy * dx) * one + cross_x * dx + cross_y * dy, wdx, wdy
-        ])
+        return np.array([c * ox - s * oy + x, s * ox + c * oy + y, np.full_like(ox, one),
+                         wdy, -wdx, -(ox * dy - oy * dx) * one + cross_x * dx + cross_y * dy,
+                         wdx, wdy])
 
     def rays(self, x, y, yaw) -> np.ndarray:
         """The fan's ray terms (RAY_TERMS x rays) at pose (x, y, yaw)."""
@@ -153,8 +150,8 @@ class IrModel:
         self.min_range, self.max_range = robot.ir_min_range, robot.ir_max_range
         self.noise_std = robot.ir_noise_std
         n = robot.ir_rays_per_beam
-        spread = (np.linspace(-robot.ir_beam_width / 2, robot.ir_beam_width
-                              / 2, n) if n > 1 else np.zeros(1))
+        spread = (np.linspace(-robot.ir_beam_width / 2, robot.ir_beam_width / 2, n) if n > 1
+                  else np.zeros(1))
         origins, directions = [], []
         # ray-major: row j of (rays_per_beam, count) is offset j of every beam
         for lateral in spread:
@@ -171,8 +168,8 @@ class IrModel:
         return self.fan.rays(x, y, yaw)
 
     def true_distances(self, hits) -> np.ndarray:
-        """Noise-free distance of each beam to the nearest wall (m, inf if none), from the rays'
-        hits."""
+        """Noise-free distance of each beam to the nearest wall (m, inf if none),
+        from the rays' hits."""
         return hits.reshape(self.rays_per_beam, self.count).min(axis=0)
 
     def readings(self, hits, noise=None) -> np.ndarray:
@@ -210,8 +207,7 @@ class LightModel:
         self.ids = tuple(light.id for light in lights)
         self.facing = [(math.cos(light.facing), math.sin(light.facing)) for light in lights]
         self.intensity = [light.intensity for light in lights]
-        # The lamp's glass sits just off its wall's surface, so the line of sight does not hit its
-        # own wall.
+        # The lamp's glass sits just off its wall's surface: the line of sight misses its own wall.
         offset = max(w.thickness for w in world.walls) / 2.0 + 0.002
         self.position = [(light.x + fx * offset, light.y + fy * offset)
                          for light, (fx, fy) in zip(lights, self.facing)]
@@ -225,8 +221,8 @@ class LightModel:
         sx, sy = x + c * self.right.x - s * self.right.y, y + s * self.right.x + c * self.right.y
         ax, ay = math.cos(yaw + self.right.heading), math.sin(yaw + self.right.heading)
         lux, lit, rays = [], [], []
-        for i, ((lx, ly), (fx, fy),
-                intensity) in enumerate(zip(self.position, self.facing, self.intensity)):
+        for i, ((lx, ly), (fx, fy), intensity) in enumerate(
+                zip(self.position, self.facing, self.intensity)):
             wx, wy = lx - sx, ly - sy
             dist = max(math.hypot(wx, wy), 0.02)
             cos_in, cos_out = (wx * ax + wy * ay) / dist, -(wx * fx + wy * fy) / dist
@@ -240,7 +236,8 @@ class LightModel:
 
     @staticmethod
     def shaded(lux, lit, hits) -> list:
-        """The lux of sight_lines with the lights whose line of sight hits a wall first set to 0."""
+        """The lux of sight_lines with the lights whose line of sight hits a wall first
+        set to 0."""
         lux = list(lux)
         for (i, dist), hit in zip(lit, hits):
             if hit < dist:
@@ -249,14 +246,15 @@ class LightModel:
 
     def ceiling_position(self, x, y, yaw):
         c, s = math.cos(yaw), math.sin(yaw)
-        return x + c * self.ceiling.x - s * self.ceiling.y, y + s * self.ceiling.x + c * self.ceiling.y
+        return (x + c * self.ceiling.x - s * self.ceiling.y,
+                y + s * self.ceiling.x + c * self.ceiling.y)
 
     def ceiling_lux(self, x, y, yaw) -> float:
         """The ceiling sensor's lux, noise-free."""
         home = self.world.home
         outside = home.normalised_radius(*self.ceiling_position(x, y, yaw)) - 1.0
         fade = (1.0 if outside <= 0.0 else
-                math.exp(-(outside * math.sqrt(home.rx * home.ry) / home.falloff)**2))
+                math.exp(-(outside * math.sqrt(home.rx * home.ry) / home.falloff) ** 2))
         return self.world.ambient_lux + home.lux * fade
 
     def in_view(self, edges, x, y, yaw, min_lux=None) -> tuple:
@@ -277,8 +275,8 @@ class Sensors:
 
     def read(self, edges, x, y, yaw, ir_noise=None) -> tuple:
         """(ranges, right lux, ceiling lux) at pose (x, y, yaw): the IR rays and the
-        lines of sight to the lights cast together; lux noise-free, ir_noise as IrModel.readings.
-        """
+        lines of sight to the lights cast together; lux noise-free,
+        ir_noise as IrModel.readings."""
         rays = self.ir.rays(x, y, yaw)
         lux, lit, sight = self.light.sight_lines(x, y, yaw)
         if sight is not None:

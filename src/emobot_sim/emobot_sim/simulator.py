@@ -25,11 +25,11 @@ from emobot_sim.sensors import Sensors, WallEdges
 
 GRAVITY = 9.81
 ROBOT_TYPE, WALL_TYPE = 1, 2
-# m of overlap pymunk tolerates before pushing apart (its default, 0.1, is 10 cm)
-COLLISION_SLOP = 0.0005
+COLLISION_SLOP = 0.0005      # m of overlap pymunk tolerates before pushing apart (its default,
+                             # 0.1, is 10 cm)
 ODOM_SCALE_NOISE = 0.02      # relative std of each track's travelled distance per control tick
-# relative std of each track's calibration error, fixed for a run (the drift)
-ODOM_GAIN_ERROR = 0.005
+ODOM_GAIN_ERROR = 0.005      # relative std of each track's calibration error, fixed for a run
+                             # (the drift)
 
 
 def _finite_positive(name, value):
@@ -56,9 +56,8 @@ class Simulator:
         self.sensor_rate = _finite_positive('sensor_rate', sensor_rate)
         ratio = self.physics_rate / self.sensor_rate
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(
-                f'physics_rate ({physics_rate}) must be a whole multiple of sensor_rate ({sensor_rate})'
-            )
+            raise ValueError(f'physics_rate ({physics_rate}) must be a whole multiple of '
+                             f'sensor_rate ({sensor_rate})')
         self.substeps = int(round(ratio))
         self.dt = 1.0 / self.physics_rate
         # the most a track's speed changes in a step
@@ -78,7 +77,8 @@ class Simulator:
         for wall in world.walls:
             self._add_wall_shapes(wall)
         self.contacts = 0
-        """Cumulative number of contact events: times the body went from touching no wall to touching one."""
+        """Cumulative number of contact events: times the body went from touching no wall
+        to touching one."""
         self._touching = 0
         self._check_start_clear()
         self.space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._on_begin,
@@ -132,7 +132,8 @@ class Simulator:
                 wall = next(w for w, shapes in self._wall_shapes.items() if hit.shape in shapes)
                 x, y, yaw = self.world.start
                 raise ValueError(
-                    f'{self.world.source}: start: the robot ({self.robot.length} x {self.robot.width} m) '
+                    f'{self.world.source}: start: the robot '
+                    f'({self.robot.length} x {self.robot.width} m) '
                     f'at ({x:g}, {y:g}, {math.degrees(yaw):g} deg) overlaps wall {wall!r} by '
                     f'{depth * 100:.1f} cm: move the start pose clear of the walls')
 

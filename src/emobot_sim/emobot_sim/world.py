@@ -82,7 +82,8 @@ class Home:
 class World:
     name: str
     source: str                 # file the world came from, or '<dict>'
-    size: tuple  # the floor [0, x] x [0, y] in m: start and home lie on it; drawn as a marker
+    size: tuple                 # the floor [0, x] x [0, y] in m: start and home lie on it;
+                                # drawn as a marker
     walls: tuple                # Wall
     lights: tuple               # Light
     home: Home
@@ -157,10 +158,9 @@ def _parse_wall(source, where, doc, default_thickness):
             _fail(source, f'{where}.{key}', f'expected true or false, got {flag!r}')
     if closed and len(pts) < 3:
         _fail(source, f'{where}.points', 'a closed wall needs at least three points')
-    wall = Wall(
-        wall_id, pts, closed, movable,
-        _number(source, f'{where}.thickness', doc.get('thickness', default_thickness), 0.0, 1.0,
-                True))
+    wall = Wall(wall_id, pts, closed, movable,
+                _number(source, f'{where}.thickness', doc.get('thickness', default_thickness),
+                        0.0, 1.0, True))
     lengths = np.hypot(*(wall.segments()[:, 2:] - wall.segments()[:, :2]).T)
     if np.any(lengths < 1e-6):
         _fail(source, f'{where}.points', 'two consecutive points coincide')
@@ -189,8 +189,8 @@ def _parse(doc, source):
 
     if not isinstance(doc['walls'], list) or not doc['walls']:
         _fail(source, 'walls', 'expected a non-empty list')
-    walls = tuple(
-        _parse_wall(source, f'walls[{i}]', w, thickness) for i, w in enumerate(doc['walls']))
+    walls = tuple(_parse_wall(source, f'walls[{i}]', w, thickness)
+                  for i, w in enumerate(doc['walls']))
     ids = [w.id for w in walls]
     for i, wall_id in enumerate(ids):
         if wall_id in ids[:i]:
@@ -211,10 +211,9 @@ def _parse(doc, source):
             _fail(source, f'{where}.id', f'duplicate id {light.id!r}')
         gap = min(_distance_to_wall(w, light.x, light.y) - w.thickness / 2 for w in walls)
         if gap > LIGHT_ON_WALL_TOLERANCE:
-            _fail(
-                source, where,
-                f'light {light.id!r} is {gap:.3f} m from the nearest wall: food lights sit in walls'
-            )
+            _fail(source, where,
+                  f'light {light.id!r} is {gap:.3f} m from the nearest wall: '
+                  'food lights sit in walls')
         lights.append(light)
 
     home = _mapping(source, 'home', doc['home'], ('x', 'y', 'rx', 'ry', 'lux'),
@@ -236,15 +235,15 @@ def _parse(doc, source):
     description = doc.get('description', '')
     if not isinstance(description, str):
         _fail(source, 'description', 'expected a string')
-    return World(
-        name=name, source=source, size=size, walls=walls, lights=tuple(lights),
-        home=home, start=start, floor_friction=_number(source, 'floor_friction',
-                                                       doc.get('floor_friction', 0.8), 0.0, 5.0,
-                                                       True),
-        wall_friction=_number(source, 'wall_friction', doc.get('wall_friction', 0.3), 0.0,
-                              5.0), ambient_lux=_number(source, 'ambient_lux',
-                                                        doc.get('ambient_lux', 20.0), 0.0,
-                                                        1e6), description=description)
+    return World(name=name, source=source, size=size, walls=walls, lights=tuple(lights),
+                 home=home, start=start,
+                 floor_friction=_number(source, 'floor_friction', doc.get('floor_friction', 0.8),
+                                        0.0, 5.0, True),
+                 wall_friction=_number(source, 'wall_friction', doc.get('wall_friction', 0.3),
+                                       0.0, 5.0),
+                 ambient_lux=_number(source, 'ambient_lux', doc.get('ambient_lux', 20.0),
+                                     0.0, 1e6),
+                 description=description)
 
 
 def world_names() -> tuple:

@@ -35,16 +35,16 @@ from emobot_behaviours.primitives.sequence import Run, Sequence
 from emobot_behaviours.primitives.wall_following import WallFollow
 
 NEEDS_SIDES = ('wall_follow_left', 'wall_follow_right', 'search_passage', 'round_trip', 'orbit')
-"""The primitives that follow a wall beside the robot (round_trip does on its detours): a robot without
-side rangers has none of them."""
+"""The primitives that follow a wall beside the robot (round_trip does on its detours): a robot
+without side rangers has none of them."""
 
 
 def build_primitives(ctx: Context) -> dict:
     """Every primitive of the bank by id: the canonical ones first, then the §6.2 variants.
 
     For a robot without side rangers (Sectors.has_sides False) the wall followers are left out
-    (NEEDS_SIDES), and escape is the paper's "180° turn and run" without the wall following after
-    it."""
+    (NEEDS_SIDES), and escape is the paper's "180° turn and run" without the wall following
+    after it."""
     gains, length = ctx.gains, ctx.robot.length
     speed, rate = gains['speed'], gains['turn_rate']
     front = ctx.sectors.front
@@ -81,13 +81,14 @@ def build_primitives(ctx: Context) -> dict:
         # escape (mid-level 2): turn 180° away and run, then leave the place by the right-hand
         # rule of escaping from a labyrinth (paper §2.3), following walls on the right until
         # deselected
-        'escape': Sequence([
-            Turn(ctx, math.pi, away=True),
-            Run(ctx, Braitenberg3b(ctx), 'escape_run'),
-            Run(ctx, WallFollow(ctx, -1))
-        ], ['turning', 'running', 'following']) if sides else Sequence(
-            [Turn(ctx, math.pi, away=True),
-             Run(ctx, Braitenberg3b(ctx), 'escape_run')], ['turning', 'running']),
+        'escape': (Sequence([Turn(ctx, math.pi, away=True),
+                             Run(ctx, Braitenberg3b(ctx), 'escape_run'),
+                             Run(ctx, WallFollow(ctx, -1))],
+                            ['turning', 'running', 'following'])
+                   if sides else
+                   Sequence([Turn(ctx, math.pi, away=True),
+                             Run(ctx, Braitenberg3b(ctx), 'escape_run')],
+                            ['turning', 'running'])),
         'search_passage': side(lambda: SearchPassage(ctx, +1)),
         'round_trip': side(lambda: RoundTrip(ctx)),
         'orbit': side(lambda: WallFollow(ctx, +1, 'orbit_distance', leave_islands=False)),
@@ -100,18 +101,16 @@ def build_primitives(ctx: Context) -> dict:
         'forward_4': Sequence([Drive(ctx, 4.0 * length)], ['driving']),
         'step_back': Sequence([Drive(ctx, -3.0 * length)], ['backing']),
         'side_step_right': Sequence(
-            [Turn(ctx, -math.pi / 2.0),
-             Drive(ctx, 2.0 * length),
-             Turn(ctx, math.pi / 2.0)], ['turning right', 'stepping', 'turning left']),
+            [Turn(ctx, -math.pi / 2.0), Drive(ctx, 2.0 * length), Turn(ctx, math.pi / 2.0)],
+            ['turning right', 'stepping', 'turning left']),
         'search_exit': Sequence([TurnUntil(ctx, -1.0, front_farther(0.75 * ctx.max_range))],
                                 ['searching']),
         'search_object': Sequence([Drive(ctx, 10.0 * length, until=front_nearer(ctx.max_range))],
                                   ['searching']),
-        'wander': Sequence([
-            wander,
-            TurnUntil(ctx, -1.0, front_farther(gains['front_distance']),
-                      at_least=lambda: math.radians(30.0) if wander.blocked else 0.0)
-        ], ['driving', 'turning'], repeat=True),
+        'wander': Sequence(
+            [wander, TurnUntil(ctx, -1.0, front_farther(gains['front_distance']),
+                               at_least=lambda: math.radians(30.0) if wander.blocked else 0.0)],
+            ['driving', 'turning'], repeat=True),
     }
     assert tuple(bank) == CANONICAL_BEHAVIOURS + VARIANTS
     return {name: primitive for name, primitive in bank.items() if primitive is not None}

@@ -41,8 +41,8 @@ def quaternion_from_yaw(yaw: float):
 
 def odometry_msg(stamp: Time, frame_id: str, x: float, y: float, yaw: float, v: float,
                  omega: float, vy: float = 0.0) -> Odometry:
-    """nav_msgs/Odometry of base_link in `frame_id` (REP 105): the pose, and the twist in
-    base_link."""
+    """nav_msgs/Odometry of base_link in `frame_id` (REP 105): the pose,
+    and the twist in base_link."""
     msg = Odometry()
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     msg.child_frame_id = FRAME_BASE
@@ -55,7 +55,8 @@ def odometry_msg(stamp: Time, frame_id: str, x: float, y: float, yaw: float, v: 
 
 
 VIRTUAL_FIELDS = VIRTUAL_SENSORS + tuple(name + '_level' for name in VIRTUAL_SENSORS)
-"""The fields of emobot_interfaces/VirtualSensors besides the header: the four sensors, then their levels."""
+"""The fields of emobot_interfaces/VirtualSensors besides the header:
+the four sensors, then their levels."""
 
 
 def _header(msg, stamp: float, frame_id: str = ''):
@@ -74,8 +75,8 @@ def virtual_sensors_msg(stamp: float, values: dict) -> VirtualSensors:
 
 
 def virtual_values(msg: VirtualSensors) -> dict:
-    """{name: float} of a virtual/state, the sensors as 0.0 / 1.0 (the selector's and the IVS's
-    input)."""
+    """{name: float} of a virtual/state, the sensors as 0.0 / 1.0
+    (the selector's and the IVS's input)."""
     return {name: float(getattr(msg, name)) for name in VIRTUAL_FIELDS}
 
 
@@ -101,14 +102,15 @@ def contacts_msg(stamp: Time, count: int, in_contact: bool) -> Contacts:
 
 
 def contacts_values(msg: Contacts) -> dict:
-    """The selector's view of `contacts`: {'count': cumulative contacts, 'in_contact': 0.0 / 1.0}."""
+    """The selector's view of `contacts`:
+    {'count': cumulative contacts, 'in_contact': 0.0 / 1.0}."""
     return {'count': float(msg.count), 'in_contact': 1.0 if msg.in_contact else 0.0}
 
 
 def selection_msg(stamp: float, behaviours, weights, behaviour: str, axes=(), levels=(),
                   priorities=()) -> Selection:
-    """`selection`: the weights over the bank, the chosen id, the box (axes, level indices 0..3),
-    its priorities."""
+    """`selection`: the weights over the bank, the chosen id,
+    the box (axes, level indices 0..3), its priorities."""
     msg = _header(Selection(), stamp)
     msg.behaviours = list(behaviours)
     msg.weights = [float(w) for w in weights]

@@ -32,12 +32,10 @@ def _descriptor(spec: ParamSpec) -> ParameterDescriptor:
             pass
         elif isinstance(spec.default, int):
             descriptor.integer_range = [
-                IntegerRange(from_value=int(lo), to_value=int(min(hi, 2**62)), step=0)
-            ]
+                IntegerRange(from_value=int(lo), to_value=int(min(hi, 2**62)), step=0)]
         else:
             descriptor.floating_point_range = [
-                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)
-            ]
+                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
     return descriptor
 
 

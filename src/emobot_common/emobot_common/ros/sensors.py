@@ -40,8 +40,8 @@ from emobot_interfaces.msg import SensorFrame as SensorFrameMsg
 
 SENSOR_INPUT_PARAM = ParamSpec(
     'sensor_input', SENSOR_INPUTS[0],
-    f'where sensor ticks come from: frame ({TOPIC_SENSOR_FRAME}, one message a tick) or topics (the 21 '
-    'standard Range/Illuminance/Odometry topics, e.g. from a third-party driver)',
+    f'where sensor ticks come from: frame ({TOPIC_SENSOR_FRAME}, one message a tick) or topics '
+    '(the 21 standard Range/Illuminance/Odometry topics, e.g. from a third-party driver)',
     choices=SENSOR_INPUTS, read_only=True)
 """Declared by every node that takes sensor frames; its value goes to SensorSubscriber."""
 
@@ -57,21 +57,20 @@ class SensorPublisher:
         self.frame_pub = node.create_publisher(SensorFrameMsg, TOPIC_SENSOR_FRAME, qos)
         count = len(robot.ir)     # one Range topic per ranger of the robot description
         self.range_pubs = [node.create_publisher(Range, ir_topic(i), qos) for i in range(count)]
-        self.light_pubs = ((node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT,
-                                                  qos), FRAME_LIGHT_RIGHT),
-                           (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING,
-                                                  qos), FRAME_LIGHT_CEILING))
+        self.light_pubs = (
+            (node.create_publisher(Illuminance, TOPIC_LIGHT_RIGHT, qos), FRAME_LIGHT_RIGHT),
+            (node.create_publisher(Illuminance, TOPIC_LIGHT_CEILING, qos), FRAME_LIGHT_CEILING))
         self.odom_pub = node.create_publisher(Odometry, TOPIC_ODOM, qos)
         fov = 2.0 * math.atan2(robot.ir_beam_width / 2.0, robot.ir_max_range)
-        self._ranges = [
-            Range(radiation_type=Range.INFRARED, field_of_view=fov, min_range=robot.ir_min_range,
-                  max_range=robot.ir_max_range) for _ in range(count)
-        ]
+        self._ranges = [Range(radiation_type=Range.INFRARED, field_of_view=fov,
+                              min_range=robot.ir_min_range, max_range=robot.ir_max_range)
+                        for _ in range(count)]
         for i, msg in enumerate(self._ranges):
             msg.header.frame_id = ir_frame(i)
 
     def publish(self, frame, stamp):
-        """All of one tick, each message stamped `stamp` (builtin_interfaces/Time of frame.stamp)."""
+        """All of one tick, each message stamped `stamp`
+        (builtin_interfaces/Time of frame.stamp)."""
         self.frame_pub.publish(sensor_frame_msg(frame, stamp))
         for msg, pub, value in zip(self._ranges, self.range_pubs, frame.ranges):
             if pub.get_subscription_count():
@@ -101,15 +100,13 @@ class SensorSubscriber:
         self._on_frame = on_frame
         self.source = source
         if source == 'frame':
-            self.subscriptions = [
-                node.create_subscription(SensorFrameMsg, TOPIC_SENSOR_FRAME, self._bundle, qos)
-            ]
+            self.subscriptions = [node.create_subscription(SensorFrameMsg, TOPIC_SENSOR_FRAME,
+                                                           self._bundle, qos)]
             return
         self._assembler = FrameAssembler(num_ir=num_ir)
         self.subscriptions = [
             node.create_subscription(Range, ir_topic(i), partial(self._range, i), qos)
-            for i in range(num_ir)
-        ]
+            for i in range(num_ir)]
         for topic, side in ((TOPIC_LIGHT_RIGHT, 'right'), (TOPIC_LIGHT_CEILING, 'ceiling')):
             self.subscriptions.append(
                 node.create_subscription(Illuminance, topic, partial(self._light, side), qos))
@@ -134,5 +131,5 @@ class SensorSubscriber:
         self._deliver(
             self._assembler.add_odom(stamp_to_sec(msg.header.stamp),
                                      pose.position.x, pose.position.y,
-                                     yaw_from_quaternion(pose.orientation), twist.linear.x,
-                                     twist.angular.z))
+                                     yaw_from_quaternion(pose.orientation),
+                                     twist.linear.x, twist.angular.z))

@@ -137,8 +137,7 @@ def run_node(node_class, args=None) -> int:
             try:
                 if closer is not None:
                     closer()
-            # e.g. a bag that cannot be finished: the disk is full
-            except (ValueError, OSError) as exc:
+            except (ValueError, OSError) as exc:  # e.g. a bag that cannot be finished: disk full
                 say(f'error: {exc}')
                 code = 1
             node.destroy_node()

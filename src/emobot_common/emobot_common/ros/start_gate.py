@@ -30,7 +30,6 @@ def node_names(text: str) -> set:
 
 
 class StartGate:
-
     def __init__(self, node, wait_for_nodes: set, start_delay: float,
                  what: str = 'the first tick'):
         self.node = node
@@ -42,7 +41,8 @@ class StartGate:
         self._last_log = -math.inf
 
     def ready(self, now: float) -> bool:
-        """True from the moment the graph is up and still (see the module); `now` in wall seconds."""
+        """True from the moment the graph is up and still (see the module);
+        `now` in wall seconds."""
         if self.open:
             return True
         node = self.node
@@ -50,11 +50,8 @@ class StartGate:
                  *(node.count_subscribers(topic) for topic in WATCHED_TOPICS))
         if graph != self._seen:
             self._seen, self._still_since = graph, now
-        readers = {
-            info.node_name
-            for topic in READER_TOPICS
-            for info in node.get_subscriptions_info_by_topic(topic)
-        }
+        readers = {info.node_name for topic in READER_TOPICS
+                   for info in node.get_subscriptions_info_by_topic(topic)}
         missing = self.wait_for_nodes - readers
         if graph[0] > 0 and not missing and now - self._still_since >= self.start_delay:
             node.get_logger().info(
@@ -64,7 +61,8 @@ class StartGate:
             return True
         if now - self._last_log >= WAITING_LOG_PERIOD:
             self._last_log = now
-            node.get_logger().info(f'{self.what}: waiting for a cmd_vel publisher' if graph[0] ==
-                                   0 else f'{self.what}: waiting for {", ".join(sorted(missing))}'
-                                   if missing else f'{self.what}: waiting for the graph to settle')
+            node.get_logger().info(
+                f'{self.what}: waiting for a cmd_vel publisher' if graph[0] == 0 else
+                f'{self.what}: waiting for {", ".join(sorted(missing))}' if missing else
+                f'{self.what}: waiting for the graph to settle')
         return False
