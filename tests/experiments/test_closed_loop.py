@@ -1,14 +1,12 @@
-"""The closed loop of all cores in one process, its metrics, and the Q-learning baseline."""
+"""The closed loop of all cores in one process and its metrics."""
 import math
 
 import numpy as np
 import pytest
 
-from emobot_common.contract import DRIVES, INTERNAL_VALUES
+from emobot_common.contract import INTERNAL_VALUES
 
 from emobot_experiments.closed_loop import ClosedLoop, Metrics, Tick
-from emobot_experiments.qlearning import QConfig, QLearner, drive_distance
-from emobot_selector.layout import MatrixLayout
 
 
 class FixedSelector:
@@ -90,22 +88,3 @@ def test_metrics_count_rising_edges_and_rates():
     assert summary['good_emotion_fraction'] == pytest.approx(0.5)
     with pytest.raises(ValueError):
         Metrics().summary(0.05)
-
-
-def test_q_learning_updates_with_drive_reduction_and_holds_decisions():
-    layout = MatrixLayout(DRIVES, behaviours=('forward', 'sit_and_rest'))
-    q = QLearner(layout,
-                 QConfig(alpha=0.5, gamma=0.0, epsilon=0.0, decision_period=1.0, reward_scale=1.0),
-                 seed=0)
-    high = dict(fatigue=0.6, hunger=0.0, homesickness=0.0, curiosity=0.0)
-    low = dict(fatigue=0.2, hunger=0.0, homesickness=0.0, curiosity=0.0)
-    assert drive_distance(high) == pytest.approx(0.6)
-    first = q.step(0.0, high)
-    assert q.step(0.5, low) == first and q.updates == 0            # decision held for 1 s
-    q.step(1.0, low)
-    box, action = layout.box_of(high), layout.behaviours.index(first)
-    assert q.updates == 1
-    assert q.q[box, action] == pytest.approx(0.5 * (0.6 - 0.2))     # alpha * (D(h_t) - D(h_t+1))
-    assert q.winners()[box] == first
-    with pytest.raises(ValueError):
-        QLearner(layout, QConfig(gamma=1.0))

@@ -119,15 +119,19 @@ def test_emotion_learning_reduced(tmp_path):
 
 
 def test_the_emotion_learner_and_q_learning_differ_only_in_the_reward():
-    """emotion_learned's selector and the Q baseline share boxes, decisions, ε, α and discount."""
+    """One selector configuration but for the source: the emotions' relief or the drives'."""
+    from dataclasses import asdict
+
     from emobot_experiments.emotion_learning import PARAMS, make_policy
     learned, q = make_policy('emotion_learned', 1, PARAMS), make_policy('q_learning', 1, PARAMS)
+    a, b = asdict(learned.config), asdict(q.config)
+    assert {key for key in a if a[key] != b[key]} == {'weights'}
+    assert [name for name, weight in a['weights'].items() if weight] == ['relief']
+    assert [name for name, weight in b['weights'].items() if weight] == ['drive_relief']
     c = learned.config
-    assert c.rule == 'epsilon' and c.epsilon == q.config.epsilon and c.td_rate == q.config.alpha
-    assert c.min_dwell == q.config.decision_period
-    assert math.exp(-c.min_dwell / c.td_horizon) == pytest.approx(q.config.gamma)
-    assert ([name for name, weight in c.weights.items() if weight] == ['relief']
-            and 'relief' in c.td_credit)
+    assert c.rule == 'epsilon' and {'relief', 'drive_relief'} <= set(c.td_credit)
+    assert c.epsilon == PARAMS['q_epsilon'] and c.td_rate == PARAMS['q_alpha']
+    assert math.exp(-c.min_dwell / c.td_horizon) == pytest.approx(PARAMS['q_gamma'])
 
 
 def test_emotion_learning_som_reduced(tmp_path):

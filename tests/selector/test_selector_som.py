@@ -7,13 +7,13 @@ import pytest
 
 from emobot_selector.matrix import PriorityMatrix
 from emobot_selector.persistence import StateFileError
+from emobot_selector.reinforcement import SOURCES
 from emobot_selector.selector import Selector, SelectorConfig
 from emobot_selector.som import SomLayout, map_shape
 
 AXES = ('fatigue', 'hunger')
 BEHAVIOURS = ('braitenberg_3b', 'wall_follow_right')
-NO_LEARNING = dict.fromkeys(
-    ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic'), 0.0)
+NO_LEARNING = dict.fromkeys(SOURCES, 0.0)
 
 
 def three_units(**extra):

@@ -1,16 +1,16 @@
-"""TD credit by hand: the 'relief' source, the ε-greedy rule and the Q-learning step."""
+"""TD credit by hand: the 'relief' and 'drive_relief' sources, the ε-greedy rule and the
+Q-learning step."""
 import json
 import math
 
 import numpy as np
 import pytest
 
-from emobot_selector.reinforcement import ReinforcementConfig, ReinforcementSources
+from emobot_selector.reinforcement import SOURCES, ReinforcementConfig, ReinforcementSources
 from emobot_selector.selection import choose, probabilities
 from emobot_selector.selector import Selector, SelectorConfig
 
-NO_LEARNING = dict.fromkeys(
-    ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic'), 0.0)
+NO_LEARNING = dict.fromkeys(SOURCES, 0.0)
 DRIVES = {'fatigue': 0.0, 'hunger': 0.2, 'homesickness': 0.0, 'curiosity': 0.0}
 
 
@@ -31,6 +31,29 @@ def test_relief_is_the_fall_of_the_emotions_mean_distance_from_zero():
     assert 'relief' not in sources.update(0.15, 0.05, emotions(-0.6, 0.2, -0.1, 0.5), None)
 
 
+def test_drive_relief_is_the_fall_of_the_drives_mean_distance_from_zero():
+    sources = ReinforcementSources(ReinforcementConfig())
+    values = emotions(0.0, 0.0, 0.0, 0.0)
+    sources.update(0.0, 0.0, dict(values, fatigue=0.6, hunger=-0.2, homesickness=0.0,
+                                  curiosity=0.2), None)
+    # D = (0.6 + 0.2 + 0 + 0.2)/4 = 0.25, then (0.2 + 0.2 + 0.1 + 0.1)/4 = 0.15: 0.10
+    out = sources.update(0.05, 0.05, dict(values, fatigue=0.2, hunger=0.2, homesickness=-0.1,
+                                          curiosity=0.1), None)
+    assert out['drive_relief'] == pytest.approx(0.10) and 'relief' not in out
+    # the §6.2 value set has no drives: no drive relief, and no error
+    assert 'drive_relief' not in sources.update(0.1, 0.05, {'tiredness': 0.3}, None)
+
+
+def test_drive_relief_is_credited_by_temporal_difference_as_relief_is():
+    sel = Selector(td_config(weights=dict(NO_LEARNING, drive_relief=100.0)), seed=0)
+    hungry = dict(emotions(0.0, 0.0, 0.0, 0.0), hunger=0.6)
+    box = sel.layout.box_of(hungry)
+    assert sel.step(0.0, hungry) == 'braitenberg_3b'                  # first of equals
+    sel.step(1.0, dict(hungry, hunger=0.2))     # D falls by 0.4/4: earned 100 * 0.1 = 10
+    # target 100 + 10 + e^-0.1 * (100 - 100); step 0.5 from 100
+    assert sel.matrix()[box, 0] == pytest.approx(105.0) and sel.matrix()[box, 1] == 100.0
+
+
 def test_epsilon_greedy_probabilities_and_draws():
     assert np.allclose(probabilities([1.0, 3.0, 2.0], 'epsilon', epsilon=0.3), [0.1, 0.8, 0.1])
     assert np.allclose(probabilities([1.0, 3.0, 2.0], 'epsilon', epsilon=0.0), [0.0, 1.0, 0.0])
@@ -42,13 +65,14 @@ def test_epsilon_greedy_probabilities_and_draws():
         probabilities([1.0, 2.0], 'epsilon', epsilon=1.5)
 
 
-def td_config(**extra):
-    """Hunger alone, two behaviours, flat at 100 (action value 0), greedy, α 0.5, horizon 10 s."""
+def td_config(weights=None, **extra):
+    """Hunger alone, two behaviours, flat at 100 (action value 0), greedy, α 0.5, horizon 10 s;
+    relief at 100 unless `weights` says otherwise."""
     return SelectorConfig(axes=('hunger',), behaviours=('braitenberg_3b', 'wall_follow_right'),
                           init='random', init_low=100.0, init_high=100.0, rule='epsilon',
                           epsilon=0.0, min_dwell=1.0, hysteresis=0.0, td_rate=0.5, td_horizon=10.0,
                           reward_step=1.0, punish_step=1.0,
-                          weights=dict(NO_LEARNING, relief=100.0), **extra)
+                          weights=weights or dict(NO_LEARNING, relief=100.0), **extra)
 
 
 def test_a_decision_moves_its_pair_towards_what_it_earned_plus_the_discounted_best_of_the_next_box():  # noqa: E501

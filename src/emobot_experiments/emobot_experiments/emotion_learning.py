@@ -22,8 +22,10 @@ Policies, each run for `duration` simulated seconds per seed in the closed loop:
 - `fig10`: the designed matrix of Fig. 10, winner-takes-all, no learning;
 - `random`: every decision uniformly at random over the same behaviours (the
   selector core with equal priorities and proportional selection, no learning);
-- `q_learning`: tabular Q-learning over the same boxes with the homeostatic
-  drive-reduction reward of Keramati & Gutkin (qlearning.py).
+- `q_learning`: `emotion_learned` with the reward from the drives instead: source
+  'drive_relief', the fall of the drives' mean distance from 0 (the homeostatic
+  drive-reduction reward of Keramati & Gutkin), gain `drive_gain`: tabular
+  Q-learning over the same boxes, the standard reinforcement-learning baseline.
 Every policy decides at most every min_dwell = 0.5 s (the temporal-difference
 learners every decision_period = 1 s) and drives the same bank of behaviours.
 
@@ -44,8 +46,7 @@ from emobot_experiments.framework import (
     save_figure,
     spread,
 )
-from emobot_experiments.qlearning import QConfig, QLearner
-from emobot_selector.layout import MatrixLayout
+from emobot_selector.reinforcement import SOURCES
 from emobot_selector.selector import Selector, SelectorConfig
 
 NAME = 'emotion_learning'
@@ -55,14 +56,14 @@ POLICIES = ('emotion_learned', 'emotion_learned_som', 'emotion_valence', 'emotio
             'random', 'q_learning')
 METRICS = ('mean_abs_drive', 'food_per_hour', 'contacts_per_hour', 'good_emotion_fraction')
 HEADLINE = ('policies_mean',)
-NO_LEARNING = {'objective': 0.0, 'human': 0.0, 'events': 0.0, 'emotion': 0.0, 'valence': 0.0,
-               'relief': 0.0, 'periodic': 0.0}
+NO_LEARNING = dict.fromkeys(SOURCES, 0.0)
 PARAMS = {
     'duration': 7200.0,            # simulated seconds a run (2 h)
     'policies': ('emotion_learned,emotion_learned_som,emotion_valence,emotion_state,fig10,random,'
                  'q_learning'),
     'world': 'default',
     'emotion_gain': 100.0,         # priority per unit of relief (weight of the 'relief' source)
+    'drive_gain': 100.0,           # q_learning: the same for the drives ('drive_relief')
     'valence_gain': 1000.0,        # priority per unit of valence change ('valence' source)
     'valence_temperature': 10.0,   # priority units
     'trace_tau': 6.0,              # s: the eligibility trace (the emotions relax with 6 s)
@@ -75,18 +76,27 @@ PARAMS = {
 }
 
 
+def temporal_difference_learner(source: str, gain: float, seed: int, params: dict,
+                                partition: str = 'tiling'):
+    """The selector core learning by temporal difference from one source: emotion_learned
+    ('relief'), emotion_learned_som (the same on a SOM) and q_learning ('drive_relief')."""
+    period = params['decision_period']
+    som = dict(som_units=int(params['som_units'])) if partition == 'som' else {}
+    return Selector(SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
+                                   reward_step=1.0, punish_step=1.0, min_dwell=period,
+                                   td_rate=params['q_alpha'],
+                                   td_horizon=-period / math.log(params['q_gamma']),
+                                   weights=dict(NO_LEARNING, **{source: gain}),
+                                   partition=partition, **som),
+                    seed=seed)
+
+
 def make_policy(name: str, seed: int, params: dict):
     if name in ('emotion_learned', 'emotion_learned_som'):
-        period = params['decision_period']
-        partition = (dict(partition='som', som_units=int(params['som_units']))
-                     if name.endswith('_som') else {})
-        return Selector(
-            SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
-                           reward_step=1.0, punish_step=1.0, min_dwell=period,
-                           td_rate=params['q_alpha'],
-                           td_horizon=-period / math.log(params['q_gamma']),
-                           weights=dict(NO_LEARNING, relief=params['emotion_gain']), **partition),
-            seed=seed)
+        return temporal_difference_learner('relief', params['emotion_gain'], seed, params,
+                                           'som' if name.endswith('_som') else 'tiling')
+    if name == 'q_learning':
+        return temporal_difference_learner('drive_relief', params['drive_gain'], seed, params)
     if name == 'emotion_valence':
         return Selector(
             SelectorConfig(init='random', rule='softmax',
@@ -105,14 +115,6 @@ def make_policy(name: str, seed: int, params: dict):
             SelectorConfig(init='random', init_low=100.0, init_high=100.0, rule='proportional',
                            weights=dict(NO_LEARNING)),
             seed=seed)
-    if name == 'q_learning':
-        c = SelectorConfig()
-        layout = MatrixLayout(c.axes, behaviours=c.behaviours)
-        return QLearner(layout,
-                        QConfig(alpha=params['q_alpha'], gamma=params['q_gamma'],
-                                epsilon=params['q_epsilon'],
-                                decision_period=params['decision_period']),
-                        seed=seed)
     raise ExperimentError(f'unknown policy {name!r} (one of {list(POLICIES)})')
 
 

@@ -34,6 +34,11 @@ give a fixed amount once per event.
   emotion 0 on average over balanced drives, docs/ivs.md), and rewards their
   reduction as Keramati & Gutkin's homeostatic reward does for drives. The Selector
   credits it by temporal difference (docs/selector.md, "Credit assignment").
+- 'drive_relief': the same fall for the drives, D(t − Δt) − D(t) with
+  D = (|fatigue| + |hunger| + |homesickness| + |curiosity|)/4: Keramati & Gutkin's
+  drive-reduction reward (2014, eLife 3:e04811), the standard reinforcement-learning
+  reading of homeostasis and the baseline the emotions are measured against
+  (emotion_learning's `q_learning`). Also credited by temporal difference.
 - 'periodic': −1 every `periodic_interval` seconds.
 """
 from dataclasses import dataclass
@@ -43,6 +48,7 @@ from typing import Optional
 import numpy as np
 
 from emobot_common.contract import (
+    DRIVES,
     EMOTIONS,
     IR_MIN_RANGE,
     NOMINAL_SPEED,
@@ -51,7 +57,8 @@ from emobot_common.contract import (
 )
 from emobot_common.schema import check, setting
 
-SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'periodic')
+SOURCES = ('objective', 'human', 'events', 'emotion', 'valence', 'relief', 'drive_relief',
+           'periodic')
 UNWANTED_EMOTIONS = ('fear', 'anger', 'boredom')
 NOMINAL_TURN_RATE = math.radians(NOMINAL_TURN_RATE_DEG)
 
@@ -129,6 +136,15 @@ def valence(values: dict) -> Optional[float]:
     return None
 
 
+def mean_distance(values: dict, names) -> Optional[float]:
+    """The mean of |value| over `names` (their mean distance from the set point 0); None when a
+    name is missing (the §6.2 value set has neither EMOBOT's drives nor its emotions)."""
+    try:
+        return sum(abs(values[name]) for name in names) / len(names)
+    except KeyError:
+        return None
+
+
 def closeness(ranges, safe_distance: float) -> float:
     """0 when nothing is nearer than safe_distance, 1 at the minimum range or too close;
     NaN readings ignored.
@@ -166,12 +182,14 @@ class ReinforcementSources:
         self._unwanted = {}
         self._valence = None
         self._intensity = None
+        self._drive_distance = None
         self._periodic_next = None
 
     def state(self) -> dict:
         return {'food': self._food, 'home': self._home, 'contacts': self._contacts,
                 'unwanted': dict(self._unwanted), 'valence': self._valence,
-                'intensity': self._intensity, 'periodic_next': self._periodic_next}
+                'intensity': self._intensity, 'drive_distance': self._drive_distance,
+                'periodic_next': self._periodic_next}
 
     def restore(self, state: dict):
         self._food = state.get('food')
@@ -180,6 +198,7 @@ class ReinforcementSources:
         self._unwanted = dict(state.get('unwanted') or {})
         self._valence = state.get('valence')
         self._intensity = state.get('intensity')
+        self._drive_distance = state.get('drive_distance')
         self._periodic_next = state.get('periodic_next')
 
     def update(self, t: float, dt: float, values: dict, obs: Optional[ReinforcementInput],
@@ -200,7 +219,9 @@ class ReinforcementSources:
                 out['objective'] = objective
         for name, value in (('events', self._events(obs)), ('emotion', self._emotion(dt, values)),
                             ('valence', self._valence_change(values)),
-                            ('relief', self._relief(values)), ('periodic', self._periodic(t))):
+                            ('relief', self._relief(values)),
+                            ('drive_relief', self._drive_relief(values)),
+                            ('periodic', self._periodic(t))):
             if value and name in wanted:
                 out[name] = value
         return out
@@ -258,12 +279,18 @@ class ReinforcementSources:
         return 0.0 if last is None else now - last
 
     def _relief(self, values):
-        try:
-            intensity = sum(abs(values[name]) for name in EMOTIONS) / 4.0
-        except KeyError:
+        intensity = mean_distance(values, EMOTIONS)
+        if intensity is None:
             return 0.0
         last, self._intensity = self._intensity, intensity
         return 0.0 if last is None else last - intensity
+
+    def _drive_relief(self, values):
+        distance = mean_distance(values, DRIVES)
+        if distance is None:
+            return 0.0
+        last, self._drive_distance = self._drive_distance, distance
+        return 0.0 if last is None else last - distance
 
     def _periodic(self, t):
         if self._periodic_next is None:

@@ -18,10 +18,10 @@ Per step (one control tick, stamp t):
    `current_credit`, by default the periodic punishment, as in Fig. 11), or, for the
    sources in `trace_credit` (the valence change), to every pair by its eligibility
    trace (the share of the last `trace_tau` seconds it was active), or, for the
-   sources in `td_credit` (the relief of the emotions), by temporal difference: the
-   priorities are then action values, and when a decision ends its pair moves by
-   `td_rate` towards what the decision earned plus the discounted best priority of
-   the box it ended in (Q-learning, Sutton & Barto §6.5); with
+   sources in `td_credit` (the relief of the emotions or of the drives), by temporal
+   difference: the priorities are then action values, and when a decision ends its
+   pair moves by `td_rate` towards what the decision earned plus the discounted best
+   priority of the box it ended in (Q-learning, Sutton & Barto §6.5); with
    `credit_spread` σ > 0 a matrix credit reaches the same behaviour in the
    neighbouring boxes too, weighted exp(−d²/2σ²) by the distance d in level steps;
 3. a new decision, by the selection rule, unless the current one is younger than
@@ -74,7 +74,7 @@ RELOAD_MODES = ('replace', 'keep')
 TRACE_FLOOR = 1e-6
 """Eligibility below this is dropped (after about 14 time constants): a trace spans a few boxes."""
 DEFAULT_WEIGHTS = {'objective': 0.0, 'human': 1.0, 'events': 1.0, 'emotion': 0.0, 'valence': 0.0,
-                   'relief': 0.0, 'periodic': 0.0}
+                   'relief': 0.0, 'drive_relief': 0.0, 'periodic': 0.0}
 
 
 @dataclass
@@ -112,9 +112,9 @@ class SelectorConfig:
     current_credit: tuple = setting(('periodic',), 'sources credited to the current pair instead')
     trace_credit: tuple = setting(
         ('valence',), 'sources credited to every pair by its eligibility trace')
-    td_credit: tuple = setting(('relief',), 'sources credited by temporal difference (the '
-                               'priorities become action values around the middle of the '
-                               'initial range)')
+    td_credit: tuple = setting(
+        ('relief', 'drive_relief'), 'sources credited by temporal difference (the priorities '
+        'become action values around the middle of the initial range)')
     td_horizon: float = setting(100.0, 's: temporal-difference discount, '
                                 'exp(-elapsed/td_horizon) per decision', min=1e-3, max=1e6)
     td_rate: float = setting(0.1, 'temporal-difference step size (the fraction of the error '
