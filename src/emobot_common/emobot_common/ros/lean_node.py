@@ -4,7 +4,7 @@ rclpy gives every publisher and subscription two event handlers (incompatible
 QoS, incompatible type) that only log a warning, and its executor rebuilds the
 wait set from every handler of the node on every wait: in the simulator, with 27
 publishers, they were most of its per-tick CPU time. Measured on lockstep runs
-(docs/benchmarks.md, 'Node graph after bundling the sensor frame'): the five
+(docs/benchmarks.md, 'Where a tick of the separate graph goes'): the five
 nodes together took about 6.5 ms of CPU a tick with them and 4.5 ms without.
 
 What is lost is rclpy's warning when a peer's QoS or type does not match. The
