@@ -181,15 +181,13 @@ class ReinforcementSources:
         self._contacts = None
         self._unwanted = {}
         self._valence = None
-        self._intensity = None
-        self._drive_distance = None
+        self._levels = {'intensity': None, 'drive_distance': None}
         self._periodic_next = None
 
     def state(self) -> dict:
         return {'food': self._food, 'home': self._home, 'contacts': self._contacts,
                 'unwanted': dict(self._unwanted), 'valence': self._valence,
-                'intensity': self._intensity, 'drive_distance': self._drive_distance,
-                'periodic_next': self._periodic_next}
+                **self._levels, 'periodic_next': self._periodic_next}
 
     def restore(self, state: dict):
         self._food = state.get('food')
@@ -197,8 +195,7 @@ class ReinforcementSources:
         self._contacts = state.get('contacts')
         self._unwanted = dict(state.get('unwanted') or {})
         self._valence = state.get('valence')
-        self._intensity = state.get('intensity')
-        self._drive_distance = state.get('drive_distance')
+        self._levels = {key: state.get(key) for key in self._levels}
         self._periodic_next = state.get('periodic_next')
 
     def update(self, t: float, dt: float, values: dict, obs: Optional[ReinforcementInput],
@@ -219,8 +216,8 @@ class ReinforcementSources:
                 out['objective'] = objective
         for name, value in (('events', self._events(obs)), ('emotion', self._emotion(dt, values)),
                             ('valence', self._valence_change(values)),
-                            ('relief', self._relief(values)),
-                            ('drive_relief', self._drive_relief(values)),
+                            ('relief', self._fall('intensity', values, EMOTIONS)),
+                            ('drive_relief', self._fall('drive_distance', values, DRIVES)),
                             ('periodic', self._periodic(t))):
             if value and name in wanted:
                 out[name] = value
@@ -278,19 +275,14 @@ class ReinforcementSources:
         last, self._valence = self._valence, now
         return 0.0 if last is None else now - last
 
-    def _relief(self, values):
-        intensity = mean_distance(values, EMOTIONS)
-        if intensity is None:
+    def _fall(self, key, values, names):
+        """How much the mean |value| of `names` fell since the last tick; its level is kept
+        as self._levels[key] ('intensity' for the emotions, 'drive_distance' for the drives)."""
+        level = mean_distance(values, names)
+        if level is None:
             return 0.0
-        last, self._intensity = self._intensity, intensity
-        return 0.0 if last is None else last - intensity
-
-    def _drive_relief(self, values):
-        distance = mean_distance(values, DRIVES)
-        if distance is None:
-            return 0.0
-        last, self._drive_distance = self._drive_distance, distance
-        return 0.0 if last is None else last - distance
+        last, self._levels[key] = self._levels[key], level
+        return 0.0 if last is None else last - level
 
     def _periodic(self, t):
         if self._periodic_next is None:
