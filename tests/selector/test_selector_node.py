@@ -448,6 +448,9 @@ def test_a_som_partition_in_the_node_answers_as_the_core(ros_env, probe, tmp_pat
             assert d.tick(stamp, values, food=k % 7 == 3) == expected
             assert probe.received['selector/box'][-1].data == reference.decision.box_label
         assert reference.decision.box_label.startswith('unit ')
+        info = json.loads(probe.received['selector/matrix_info'][-1].data)
+        assert (info['policy'], info['partition'], info['behaviours']) == (
+            'matrix', 'som', list(reference.layout.behaviours))
         last = probe.received['selection'][-1]
         assert list(last.priorities) == pytest.approx(reference.decision.priorities.tolist())
         probe.spin_until(lambda: probe.received['selector/matrix'], 'the matrix snapshot', process)

@@ -123,7 +123,8 @@ class SelectorNode(LeanEntities, Node):
 
         self.pub_info.publish(String(data=json.dumps({
             'axes': list(self.layout.axes), 'levels': list(LEVELS),
-            'behaviours': list(self.layout.behaviours)})))
+            'behaviours': list(self.layout.behaviours), 'policy': p['policy'],
+            'partition': p['partition']})))
         self._publish_matrix()
         source = self.selector.restored_from
         self.get_logger().info(
