@@ -62,10 +62,13 @@ NODE_CLASSES = {
 }
 """The class each executable of the graph runs (its console script is main_for(class))."""
 
-NODE_OPTIONS = {'recorder': {'handle_signals': False}, 'foxglove_bridge': {'request_poll': 0.05}}
+NODE_OPTIONS = {'recorder': {'handle_signals': False}, 'foxglove_bridge': {'request_poll': 0.05},
+                'driver': {'data_poll': 0.002}}
 """What a node does differently in one process: the recorder leaves the signals to the
-composition, which stops it last (request_stop); the Foxglove view looks for its server's
-requests on a timer, as the EventsExecutor has no guard conditions."""
+composition, which stops it last (request_stop); as the EventsExecutor has no guard conditions,
+the Foxglove view looks for its server's requests on a timer, and the driver for the bytes its
+reading thread has received every 2 ms (a board frame waits at most that long; about 1 % of a
+core)."""
 RECORDER_FOR_EVENTS = {'message_info': False}
 """The recorder on the EventsExecutor: no MessageInfo (see the module)."""
 SOURCES = ('sim', 'driver')

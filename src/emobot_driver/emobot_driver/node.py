@@ -12,6 +12,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.time import Time
 import serial
@@ -65,9 +66,15 @@ PARAMS = (
 )
 
 
+def _nothing():
+    """The reading thread's wake-up when the node polls instead."""
+
 
 class DriverNode(LeanEntities, Node):
-    def __init__(self, **node_options):
+    def __init__(self, data_poll=None, **node_options):
+        """data_poll: wall seconds between looks at what the reading thread has received,
+        instead of a guard condition it triggers (for an executor without guard conditions,
+        such as rclpy's EventsExecutor in emobot_bringup.compose)."""
         super().__init__('driver', **node_options)
         p = declare_parameters(self, PARAMS)
         if self.get_parameter('use_sim_time').value:
@@ -106,9 +113,14 @@ class DriverNode(LeanEntities, Node):
                                      lambda m: self._on_cmd(m.twist), PIPELINE)
         else:
             self.create_subscription(Twist, TOPIC_CMD_VEL, self._on_cmd, PIPELINE)
-        # Bytes come from the reading thread of SerialLink through this guard condition;
-        # the link is kept (reopen, silence, keep-alive commands) from the command timer.
-        self._data_ready = self.create_guard_condition(self._on_data)
+        # Bytes come from the reading thread of SerialLink through this guard condition (or a
+        # poll); the link is kept (reopen, silence, keep-alive commands) from the command timer.
+        if data_poll is None:
+            self._wake = self.create_guard_condition(self._on_data).trigger
+        else:
+            self._wake = _nothing
+            self.create_timer(data_poll, self._on_data,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_timer(self._command_period, self._keep_link)
         self.create_timer(p['diagnostics_period'], self._publish_diagnostics)
         self.get_logger().info(f'driving the board on {self._port} at {self._baud} bit/s')
@@ -169,7 +181,7 @@ class DriverNode(LeanEntities, Node):
 
     def _open(self, now):
         try:
-            self._serial = SerialLink(self._port, self._baud, self._data_ready.trigger)
+            self._serial = SerialLink(self._port, self._baud, self._wake)
         except (serial.SerialException, OSError, ValueError) as exc:
             self._fail(now, f'open {self._port}: {exc}')
             return
