@@ -104,8 +104,13 @@ def test_the_loop_closes_across_two_network_namespaces(namespaces, ros_env, tmp_
             '(recorder, behaviours, selector)' in robot_err)
     robot_run = json.loads((tmp_path / 'robot' / 'run.json').read_text())
     assert robot_run['ended_by'] == 'duration' and set(robot_run['nodes']) == set(ROBOT.split(','))
-    assert (set(json.loads((tmp_path / 'controller' / 'run.json').read_text())['nodes'])
-            == set(CONTROLLER.split(',')))
+    controller_run = json.loads((tmp_path / 'controller' / 'run.json').read_text())
+    assert set(controller_run['nodes']) == set(CONTROLLER.split(','))
+    # Each part heard the other's announcement across the pair, and they agreed.
+    for run, other in ((robot_run, CONTROLLER), (controller_run, ROBOT)):
+        assert run['parts']['disagreements'] == []
+        assert [sorted(nodes) for nodes in run['parts']['others'].values()] == [
+            sorted(other.split(','))]
     # Lockstep: every tick up to the end time was answered from the other namespace.
     ticks = int(re.search(r'reached after (\d+) ticks',
                           (tmp_path / 'robot' / 'logs' / 'sim.log').read_text())[1])
@@ -119,3 +124,29 @@ def test_the_loop_closes_across_two_network_namespaces(namespaces, ros_env, tmp_
     assert counts.get('/ivs/state', 0) > 0, counts            # produced in the robot's namespace
     assert counts.get('/selection', 0) > 0, counts            # made from them in the controller's
     assert counts.get('/cmd_vel', 0) >= ticks, counts
+
+
+def test_parts_that_do_not_make_one_graph_both_stop_and_say_why(ros_env, tmp_path):
+    """On this host: the controller's part was given another seed and also starts ivs."""
+    def start_part(name, nodes, seed):
+        argv = [EMOBOT, 'run', '--nodes', nodes, '--domain-id', ros_env['ROS_DOMAIN_ID'],
+                '--speed', 'max', '--duration', '60', '--seed', str(seed), '--no-record',
+                '--run-dir', str(tmp_path / name), '--no-foxglove', '--no-status']
+        return subprocess.Popen(argv, env=dict(ros_env, EMOBOT_LIVE_DIR=str(tmp_path / 'live')),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    runs = [start_part('robot', ROBOT, 0), start_part('controller', 'ivs,selector,behaviours', 1)]
+    try:
+        errors = [run.communicate(timeout=TIMEOUT)[1] for run in runs]
+    finally:
+        for run in runs:
+            if run.poll() is None:
+                run.kill()
+                run.communicate()
+    assert [run.returncode for run in runs] == [1, 1], errors
+    for err, seeds in zip(errors, ('seed: 0 here, 1 there', 'seed: 1 here, 0 there')):
+        assert 'the parts of the graph do not make one graph' in err, err
+        assert 'both start ivs' in err and seeds in err, err
+    summary = json.loads((tmp_path / 'robot' / 'run.json').read_text())
+    assert summary['ended_by'] == 'parts disagree' and summary['failed'] == []
+    assert 'seed: 0 here, 1 there' in ' '.join(summary['parts']['disagreements'])

@@ -17,12 +17,13 @@ import json
 import math
 import os
 import signal
+import socket
 import sys
 import time
 
 from emobot_common import contract, lifeline, param_files
 
-from emobot_bringup import live_runs
+from emobot_bringup import live_runs, parts
 from emobot_bringup.domains import MAX_ID, SAFE_MAX, DomainBusy, DomainLease
 from emobot_bringup.foxglove_channels import DEFAULT_ADDRESS, DEFAULT_PORT, LAYOUT, port_problem
 from emobot_bringup.graph import RunOptions, build_graph, ros_args
@@ -266,6 +267,14 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     except (ValueError, FileNotFoundError) as exc:
         report(f'error: {exc}')
         return 2
+    mine = None
+    if args.nodes is not None:
+        try:
+            mine = parts.announcement(f'{socket.gethostname()}:{os.getpid()}',
+                                      [spec.name for spec in nodes], options, args.params_file)
+        except OSError as exc:
+            report(f'error: --params-file: {exc}')
+            return 2
 
     env = dict(os.environ)
     env['ROS_DOMAIN_ID'] = str(domain_id)
@@ -298,6 +307,12 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     if foxglove_port is not None:
         report(f'Foxglove view: ws://localhost:{foxglove_port} '
                f'(layout to import: {foxglove_layout()})')
+    # The parts of a split graph check that they make one graph (parts.py).
+    watch = None
+    if mine is not None:
+        from emobot_bringup.parts_node import PartsWatch
+        watch = PartsWatch(env, mine)
+    disagreed = []
     status = None
     if not args.no_status:
         from emobot_bringup.status_node import ConsoleStatus
@@ -310,6 +325,15 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
             status.update(time.monotonic())
         if stop.signal is not None:
             ended_by = signal.Signals(stop.signal).name
+            break
+        disagreed = watch.check() if watch is not None else []
+        if disagreed:
+            if status is not None:
+                status.end_line()
+            report('error: the parts of the graph do not make one graph (each part must be '
+                   'given the same options, and the nodes of each part must be its own):\n'
+                   + '\n'.join(f'  {problem}' for problem in disagreed))
+            ended_by = 'parts disagree'
             break
         if (args.driver == 'hardware' and args.duration
                 and time.monotonic() - started >= args.duration):
@@ -334,6 +358,8 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
             ended_by = f'death of {exited.name}'
     if status is not None:
         status.close()
+    if watch is not None:
+        watch.close()
     report(f'stopping ({ended_by})')
     supervisor.stop(STOP_ORDER, args.grace)
 
@@ -347,6 +373,9 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
                   for p in supervisor.processes},
         'failed': [p.name for p in failed],
     }
+    if watch is not None:
+        summary['parts'] = {'here': mine['nodes'], 'others': watch.others,
+                            'disagreements': disagreed}
     with open(os.path.join(run_dir, 'run.json'), 'w') as stream:
         json.dump(summary, stream, indent=2)
     for process in supervisor.processes:
@@ -357,7 +386,7 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
     if failed:
         report('failed: ' + ', '.join(p.name for p in failed))
         return 1
-    return 0
+    return 1 if disagreed else 0
 
 
 def main(argv=None) -> int:

@@ -1,13 +1,11 @@
 """The console status line of `scripts/emobot run`, fed from the running graph (status_line.py).
 
-The runner holds one rclpy node of its own, on the run's domain, that reads
+The runner holds an rclpy node of its own, on the run's domain (runner_node.py), that reads
 ivs/state and selection with a history of one and best effort, and is never
 spun in between: at each redraw it takes what is there, the latest message of
 each topic. So the graph's per-tick messages cost the runner nothing between
-redraws and nobody waits for it. rclpy gets its own context and no signal
-handlers: SIGINT stays the runner's.
+redraws and nobody waits for it.
 """
-import os
 import shutil
 import sys
 import time
@@ -22,11 +20,11 @@ from emobot_common.ros.convert import stamp_to_sec
 from emobot_common.ros.lean_node import LeanEntities
 from emobot_interfaces.msg import InternalValues, Selection
 
+from emobot_bringup.runner_node import runner_context
 from emobot_bringup.status_line import Snapshot, SpeedMeter, StatusLine, bag_bytes, format_status
 
 LATEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                     reliability=ReliabilityPolicy.BEST_EFFORT)
-ROS_ENVIRONMENT = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_LOG_DIR')
 
 
 class _Watch(LeanEntities, Node):
@@ -50,16 +48,12 @@ class ConsoleStatus:
     def __init__(self, env: dict, bag=None, wall_stamps=False, stream=sys.stdout):
         """wall_stamps: the source stamps with the wall clock (the hardware driver), so the time
         shown is counted from the first tick seen instead."""
-        os.environ.update({key: env[key] for key in ROS_ENVIRONMENT if key in env})
         self._stream = stream
         self._bag = bag
         self._line = StatusLine(tty=stream.isatty())
         self._speed = SpeedMeter()
         self._origin = None if wall_stamps else 0.0
-        self._context = rclpy.Context()
-        # No log files of its own: the runner's messages are its report lines.
-        rclpy.init(args=['run', '--ros-args', '--disable-external-lib-logs'],
-                   context=self._context, domain_id=int(env['ROS_DOMAIN_ID']))
+        self._context = runner_context(env)
         self._node = _Watch(self._context)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
