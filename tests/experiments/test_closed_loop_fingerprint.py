@@ -22,7 +22,7 @@ from emobot_selector.selector import Selector, SelectorConfig
 TICKS = 2000
 RECORDED = {
     ('fig10', 1): 'c43258e794c0f7ce',
-    ('emotion_learned', 1): '647949e2e967a50e',
+    ('emotion_learned', 1): '14f9803ee6307e3f',
 }
 
 

@@ -2,7 +2,7 @@
 (paper §5.5, §6.3).
 
 Policies, each run for `duration` simulated seconds per seed in the closed loop:
-- `emotion_learned`: the selector core from uniformly random priorities [95, 100],
+- `emotion_learned`: the selector core from equal priorities (every action value 0),
   with only the emotion-based reinforcement (source 'relief': the fall of the
   emotions' mean distance from 0, gain `emotion_gain`, equal reward and punishment
   steps), credited by temporal difference with the same learner settings as
@@ -12,13 +12,14 @@ Policies, each run for `duration` simulated seconds per seed in the closed loop:
 - `emotion_learned_som`: `emotion_learned` over an adaptive partition (paper §5.7):
   the boxes are the `som_units` units of a self-organising map of the drives,
   adapted each tick from the states visited (selector partition 'som', som.py);
-- `emotion_valence`: the same start, source 'valence' (the change of the emotional
-  valence, credited by an eligibility trace over the last `trace_tau` seconds, gain
-  `valence_gain`), selecting by softmax at `valence_temperature`;
-- `emotion_state`: the same start and the paper-literal emotional-state source
+- `emotion_valence`: from uniformly random priorities [95, 100], source 'valence' (the
+  change of the emotional valence, credited by an eligibility trace over the last
+  `trace_tau` seconds, gain `valence_gain`), selecting by softmax at
+  `valence_temperature`;
+- `emotion_state`: the same random start and the paper-literal emotional-state source
   (source 'emotion': reward while in a good emotional state, punishment when Fear,
   Anger or Boredom crosses the unwanted threshold), probability-proportional
-  selection (the previous `emotion_learned`);
+  selection;
 - `fig10`: the designed matrix of Fig. 10, winner-takes-all, no learning;
 - `random`: every decision uniformly at random over the same behaviours (the
   selector core with equal priorities and proportional selection, no learning);
@@ -79,10 +80,14 @@ PARAMS = {
 def temporal_difference_learner(source: str, gain: float, seed: int, params: dict,
                                 partition: str = 'tiling'):
     """The selector core learning by temporal difference from one source: emotion_learned
-    ('relief'), emotion_learned_som (the same on a SOM) and q_learning ('drive_relief')."""
+    ('relief'), emotion_learned_som (the same on a SOM) and q_learning ('drive_relief').
+
+    Every action value starts at 0 (all priorities 100, the middle of the initial range), as
+    tabular Q-learning starts (docs/experiments.md, "The emotion-based reinforcement")."""
     period = params['decision_period']
     som = dict(som_units=int(params['som_units'])) if partition == 'som' else {}
-    return Selector(SelectorConfig(init='random', rule='epsilon', epsilon=params['q_epsilon'],
+    return Selector(SelectorConfig(init='random', init_low=100.0, init_high=100.0, rule='epsilon',
+                                   epsilon=params['q_epsilon'],
                                    reward_step=1.0, punish_step=1.0, min_dwell=period,
                                    td_rate=params['q_alpha'],
                                    td_horizon=-period / math.log(params['q_gamma']),
