@@ -137,7 +137,7 @@ def test_parts_that_do_not_make_one_graph_both_stop_and_say_why(ros_env, tmp_pat
 
     runs = [start_part('robot', ROBOT, 0), start_part('controller', 'ivs,selector,behaviours', 1)]
     try:
-        errors = [run.communicate(timeout=TIMEOUT)[1] for run in runs]
+        errors = [run.communicate(timeout=120)[1] for run in runs]
     finally:
         for run in runs:
             if run.poll() is None:

@@ -3,8 +3,17 @@
 One rclpy node in the runner of each `run --nodes`, on the run's domain (runner_node.py): it
 publishes the part's announcement on `run/parts`, latched (a part that starts later still gets
 it), and takes the others' when the runner looks (`check()`), about every 0.1 s.
+
+A part that finds a disagreement stops, and its announcement would go with it: the other part
+may have sent its own (which is how this one found out) before it has matched this one's, and
+would then wait for ever for the nodes that stopped. So `close(disagreed=True)` first waits, up
+to SETTLE seconds, until a reader of each part heard from is matched and has acknowledged the
+announcement.
 """
+import time
+
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -22,6 +31,8 @@ HEARD = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=16,
                    reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL)
 """A reader keeps more than one sample: every part's writer hands it its latched one."""
+SETTLE = 5.0
+"""Wall seconds a disagreeing part waits at most for the others to have its announcement."""
 
 
 class _Parts(LeanEntities, Node):
@@ -29,8 +40,8 @@ class _Parts(LeanEntities, Node):
         super().__init__('run_parts', context=context, start_parameter_services=False)
         self.heard = []
         self.create_subscription(String, parts.TOPIC, self._on_part, HEARD)
-        self.create_publisher(String, parts.TOPIC, ANNOUNCED).publish(
-            String(data=parts.encode(mine)))
+        self.announcer = self.create_publisher(String, parts.TOPIC, ANNOUNCED)
+        self.announcer.publish(String(data=parts.encode(mine)))
 
     def _on_part(self, msg):
         self.heard.append(msg.data)
@@ -65,7 +76,15 @@ class PartsWatch:
                          f'{problem}' for problem in parts.disagreements(self._mine, theirs)]
         return problems
 
-    def close(self) -> None:
+    def close(self, disagreed=False) -> None:
+        if disagreed:
+            # this part's own reader, and one of each other part
+            deadline = time.monotonic() + SETTLE
+            while (self._node.announcer.get_subscription_count() < 1 + len(self.others)
+                   and time.monotonic() < deadline):
+                self._executor.spin_once(timeout_sec=0.05)
+            self._node.announcer.wait_for_all_acked(
+                Duration(seconds=max(0.0, deadline - time.monotonic())))
         self._executor.shutdown()
         self._node.destroy_node()
         rclpy.try_shutdown(context=self._context)

@@ -358,10 +358,10 @@ def supervise(args, domain_id: int, lease: DomainLease) -> int:
             ended_by = f'death of {exited.name}'
     if status is not None:
         status.close()
-    if watch is not None:
-        watch.close()
     report(f'stopping ({ended_by})')
     supervisor.stop(STOP_ORDER, args.grace)
+    if watch is not None:
+        watch.close(disagreed=bool(disagreed))
 
     failed = [p for p in supervisor.processes
               if p in died or p.killed or (p.returncode not in (0, None) and p not in gone)]
