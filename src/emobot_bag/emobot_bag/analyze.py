@@ -195,8 +195,8 @@ def _colours(names):
 
 
 def _marker_shapes(messages):
-    """Outline pieces of the last arena/markers array as ('line', xs, ys, colour) /
-    ('patch', ...)."""
+    """Outline pieces of the last arena/markers array: ('line', xs, ys, colour) for the line
+    markers, ('fill', xs, ys, colour) for boxes and discs seen from above."""
     arrays = messages.get('markers')
     if not arrays:
         return []
