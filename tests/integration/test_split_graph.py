@@ -148,5 +148,9 @@ def test_parts_that_do_not_make_one_graph_both_stop_and_say_why(ros_env, tmp_pat
         assert 'the parts of the graph do not make one graph' in err, err
         assert 'both start ivs' in err and seeds in err, err
     summary = json.loads((tmp_path / 'robot' / 'run.json').read_text())
-    assert summary['ended_by'] == 'parts disagree' and summary['failed'] == []
+    assert summary['ended_by'] == 'parts disagree'
     assert 'seed: 0 here, 1 there' in ' '.join(summary['parts']['disagreements'])
+    # Every node stopped when told: at exit code 0, or by the SIGINT itself when it came while
+    # the node was still importing (the disagreement can be found that early); none was killed.
+    assert all(not node['killed'] and node['exit_code'] in (0, -signal.SIGINT)
+               for node in summary['nodes'].values()), summary['nodes']
